@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// Timing for vmp_bench: a recorded stream is run once untimed (warm-up), then `repeat` times, each
+// measured both by GPU timestamps around the work and by the wall clock around submit+wait.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "engine/device.h"
+#include "engine/stream.h"
+
+namespace bench {
+
+struct Stats {
+  double median = 0, min = 0, max = 0;
+  static Stats of(std::vector<double> v);
+};
+
+struct Timing {
+  Stats gpu_ms, wall_ms;
+  bool has_gpu = false;
+  // The figure rates are computed from: GPU time when timestamps exist, else wall time.
+  double best_estimate_ms() const { return has_gpu ? gpu_ms.median : wall_ms.median; }
+};
+
+// `record` records the work between the two timestamps the helper writes.
+template <class Record>
+Timing time_work(engine::Device& device, int repeat, Record&& record);
+
+Timing time_recorded(engine::Stream& s, bool has_timestamps, int repeat);
+
+template <class Record>
+Timing time_work(engine::Device& device, int repeat, Record&& record) {
+  engine::Stream s(device, 2);
+  const bool ts = device.caps().timestamps;
+  if (ts) s.timestamp();
+  record(s);
+  if (ts) s.timestamp();
+  return time_recorded(s, ts, repeat);
+}
+
+std::string format_ms(const Stats& s);
+
+}  // namespace bench

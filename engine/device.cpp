@@ -1,0 +1,588 @@
+// SPDX-License-Identifier: MIT
+#include "engine/device.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+
+#include "engine/error.h"
+#include "engine/log.h"
+
+namespace engine {
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// 0 off, 1 core validation, 2 core + synchronization validation.
+int validation_mode(int requested) {
+  if (requested >= 0) return requested;
+  const char* v = std::getenv("VMP_VALIDATE");
+  if (!v || !*v || !std::strcmp(v, "0")) return 0;
+  if (!std::strcmp(v, "sync") || !std::strcmp(v, "2")) return 2;
+  return 1;
+}
+
+bool has_layer(const char* name) {
+  uint32_t n = 0;
+  vkEnumerateInstanceLayerProperties(&n, nullptr);
+  std::vector<VkLayerProperties> layers(n);
+  vkEnumerateInstanceLayerProperties(&n, layers.data());
+  for (auto& l : layers)
+    if (!std::strcmp(l.layerName, name)) return true;
+  return false;
+}
+
+bool has_instance_extension(const char* name) {
+  uint32_t n = 0;
+  vkEnumerateInstanceExtensionProperties(nullptr, &n, nullptr);
+  std::vector<VkExtensionProperties> ext(n);
+  vkEnumerateInstanceExtensionProperties(nullptr, &n, ext.data());
+  for (auto& e : ext)
+    if (!std::strcmp(e.extensionName, name)) return true;
+  return false;
+}
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                VkDebugUtilsMessageTypeFlagsEXT,
+                                                const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
+  if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT && user)
+    static_cast<Device*>(user)->on_validation_message(data->pMessage);
+  return VK_FALSE;
+}
+
+VkInstance create_instance(int validation, Device* user, VkDebugUtilsMessengerEXT* messenger) {
+  uint32_t loader_version = VK_API_VERSION_1_0;
+  vkEnumerateInstanceVersion(&loader_version);
+  if (loader_version < VK_API_VERSION_1_1)
+    VMP_FAIL("the Vulkan loader supports only Vulkan 1.0; vmp needs 1.1 or newer");
+
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "vmp";
+  app.pEngineName = "vmp";
+  app.apiVersion = std::min<uint32_t>(loader_version, VK_API_VERSION_1_3);
+
+  std::vector<const char*> layers, extensions;
+  if (validation) {
+    if (!has_layer(kValidationLayer))
+      VMP_FAIL("VMP_VALIDATE is set but the Khronos validation layer is not installed "
+               "(Debian: apt-get install vulkan-validationlayers)");
+    layers.push_back(kValidationLayer);
+    if (!has_instance_extension(VK_EXT_DEBUG_UTILS_EXTENSION_NAME))
+      VMP_FAIL("VMP_VALIDATE is set but VK_EXT_debug_utils is missing, so messages cannot be routed");
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+  }
+
+  VkDebugUtilsMessengerCreateInfoEXT dbg{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                    VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  dbg.pfnUserCallback = on_debug_message;
+  dbg.pUserData = user;
+
+  VkValidationFeatureEnableEXT sync_feature = VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT;
+  VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = &sync_feature;
+  if (validation == 2) dbg.pNext = &features;
+
+  VkInstanceCreateInfo ci{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  ci.pApplicationInfo = &app;
+  ci.enabledLayerCount = static_cast<uint32_t>(layers.size());
+  ci.ppEnabledLayerNames = layers.data();
+  ci.enabledExtensionCount = static_cast<uint32_t>(extensions.size());
+  ci.ppEnabledExtensionNames = extensions.data();
+  if (validation) ci.pNext = &dbg;  // also catches messages from vkCreateInstance itself
+
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult r = vkCreateInstance(&ci, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER || r == VK_ERROR_INITIALIZATION_FAILED)
+    throw Error(std::string("no Vulkan driver found: vkCreateInstance returned ") + vk_result_name(r) +
+                    " (install a Vulkan driver; on a plain CPU, Debian's mesa-vulkan-drivers provides lavapipe)",
+                "device.cpp", r);
+  VK_CHECK(r);
+
+  if (validation && messenger) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
+    dbg.pNext = nullptr;
+    VK_CHECK(create(instance, &dbg, nullptr, messenger));
+  }
+  return instance;
+}
+
+DeviceType to_type(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return DeviceType::discrete;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return DeviceType::integrated;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return DeviceType::virtual_gpu;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return DeviceType::cpu;
+    default: return DeviceType::other;
+  }
+}
+
+bool texel_format_ok(VkPhysicalDevice pd, VkFormat f) {
+  VkFormatProperties fp{};
+  vkGetPhysicalDeviceFormatProperties(pd, f, &fp);
+  return fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT;
+}
+
+Caps query_caps(VkPhysicalDevice pd) {
+  Caps c;
+  VkPhysicalDeviceProperties base{};
+  vkGetPhysicalDeviceProperties(pd, &base);
+  c.api_version = base.apiVersion;
+
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceIDProperties ids{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ID_PROPERTIES};
+  VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  props.pNext = &subgroup;
+  subgroup.pNext = &ids;
+  if (base.apiVersion >= VK_API_VERSION_1_2) ids.pNext = &driver;
+  vkGetPhysicalDeviceProperties2(pd, &props);
+  const VkPhysicalDeviceLimits& lim = props.properties.limits;
+
+  c.name = props.properties.deviceName;
+  c.type = to_type(props.properties.deviceType);
+  c.vendor_id = props.properties.vendorID;
+  c.device_id = props.properties.deviceID;
+  std::memcpy(c.uuid, ids.deviceUUID, VK_UUID_SIZE);
+  if (base.apiVersion >= VK_API_VERSION_1_2)
+    c.driver = std::string(driver.driverName) + " " + driver.driverInfo;
+  else
+    c.driver = "driver version " + std::to_string(props.properties.driverVersion);
+
+  c.subgroup_size = subgroup.subgroupSize;
+  c.subgroup_ops = subgroup.supportedOperations;
+  c.subgroups_in_compute = subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT;
+  c.max_shared_memory = lim.maxComputeSharedMemorySize;
+  c.max_storage_buffer_range = lim.maxStorageBufferRange;
+  c.max_texel_buffer_elements = lim.maxTexelBufferElements;
+  c.max_push_constants = lim.maxPushConstantsSize;
+  for (int i = 0; i < 3; ++i) {
+    c.max_group_count[i] = lim.maxComputeWorkGroupCount[i];
+    c.max_group_size[i] = lim.maxComputeWorkGroupSize[i];
+  }
+  c.max_group_invocations = lim.maxComputeWorkGroupInvocations;
+  c.min_storage_offset_alignment = lim.minStorageBufferOffsetAlignment;
+  c.min_texel_offset_alignment = lim.minTexelBufferOffsetAlignment;
+  c.timestamp_period_ns = lim.timestampPeriod;
+  c.timestamps = lim.timestampComputeAndGraphics;
+
+  VkPhysicalDeviceMaintenance3Properties m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+  VkPhysicalDeviceProperties2 props_m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  props_m3.pNext = &m3;
+  vkGetPhysicalDeviceProperties2(pd, &props_m3);
+  c.max_allocation_size = m3.maxMemoryAllocationSize;
+
+  VkPhysicalDeviceMemoryProperties mem{};
+  vkGetPhysicalDeviceMemoryProperties(pd, &mem);
+  for (uint32_t i = 0; i < mem.memoryHeapCount; ++i)
+    if (mem.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT)
+      c.device_local_bytes = std::max<uint64_t>(c.device_local_bytes, mem.memoryHeaps[i].size);
+
+  VkPhysicalDevice16BitStorageFeatures storage16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_16BIT_STORAGE_FEATURES};
+  VkPhysicalDeviceShaderFloat16Int8Features f16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_FLOAT16_INT8_FEATURES};
+  VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  feats.pNext = &storage16;
+  if (base.apiVersion >= VK_API_VERSION_1_2) storage16.pNext = &f16;
+  vkGetPhysicalDeviceFeatures2(pd, &feats);
+  c.storage_16bit = storage16.storageBuffer16BitAccess;
+  c.fp16_arithmetic = f16.shaderFloat16;
+  c.int8_arithmetic = f16.shaderInt8;
+
+  c.texel_rgba32f = texel_format_ok(pd, VK_FORMAT_R32G32B32A32_SFLOAT);
+  c.texel_rgba16f = texel_format_ok(pd, VK_FORMAT_R16G16B16A16_SFLOAT);
+  c.texel_r32f = texel_format_ok(pd, VK_FORMAT_R32_SFLOAT);
+
+  uint32_t nq = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, nullptr);
+  std::vector<VkQueueFamilyProperties> qf(nq);
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, qf.data());
+  for (auto& q : qf)
+    if (q.queueFlags & VK_QUEUE_COMPUTE_BIT) {
+      c.timestamp_valid_bits = q.timestampValidBits;
+      break;
+    }
+  if (c.timestamp_valid_bits == 0) c.timestamps = false;
+
+  const bool is_lavapipe = c.type == DeviceType::cpu && lower(c.name).find("llvmpipe") != std::string::npos;
+  c.quirks.prefer_texel_loads = is_lavapipe && c.texel_rgba32f;
+  c.quirks.shared_memory_slow = is_lavapipe;
+  return c;
+}
+
+struct Found {
+  VkPhysicalDevice physical;
+  DeviceInfo info;
+};
+
+std::vector<Found> enumerate(VkInstance instance) {
+  uint32_t n = 0;
+  VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, nullptr));
+  std::vector<VkPhysicalDevice> pds(n);
+  if (n) VK_CHECK(vkEnumeratePhysicalDevices(instance, &n, pds.data()));
+  std::vector<Found> out;
+  for (VkPhysicalDevice pd : pds) {
+    Caps c = query_caps(pd);
+    if (c.api_version < VK_API_VERSION_1_1) continue;
+    // The same GPU can appear once per installed driver; keep the first (llama.cpp PR #7582).
+    bool dup = std::any_of(out.begin(), out.end(), [&](const Found& f) {
+      return std::memcmp(f.info.caps.uuid, c.uuid, VK_UUID_SIZE) == 0 && f.info.caps.device_id == c.device_id;
+    });
+    if (dup) continue;
+    out.push_back(Found{pd, DeviceInfo{static_cast<uint32_t>(out.size()), std::move(c)}});
+  }
+  return out;
+}
+
+std::vector<DeviceInfo> infos(const std::vector<Found>& found) {
+  std::vector<DeviceInfo> out;
+  for (auto& f : found) out.push_back(f.info);
+  return out;
+}
+
+std::string device_list_text(const std::vector<DeviceInfo>& devices) {
+  std::string s;
+  for (auto& d : devices)
+    s += "\n  " + std::to_string(d.index) + ": " + d.caps.name + " (" + device_type_name(d.caps.type) + ")";
+  return s.empty() ? std::string(" (none)") : s;
+}
+
+std::string mib(uint64_t bytes) { return std::to_string(bytes >> 20) + " MiB"; }
+
+}  // namespace
+
+const char* device_type_name(DeviceType t) {
+  switch (t) {
+    case DeviceType::discrete: return "discrete GPU";
+    case DeviceType::integrated: return "integrated GPU";
+    case DeviceType::virtual_gpu: return "virtual GPU";
+    case DeviceType::cpu: return "CPU";
+    default: return "other";
+  }
+}
+
+std::string Caps::summary() const {
+  std::ostringstream s;
+  s << name << " | " << driver << " | " << device_type_name(type) << " | Vulkan " << VK_API_VERSION_MAJOR(api_version)
+    << "." << VK_API_VERSION_MINOR(api_version) << "." << VK_API_VERSION_PATCH(api_version)
+    << " | subgroup " << subgroup_size
+    << (has_subgroup_ops(VK_SUBGROUP_FEATURE_SHUFFLE_BIT) ? " (shuffle)" : " (no shuffle)")
+    << " | fp16 math " << (fp16_arithmetic ? "yes" : "no") << ", 16-bit storage " << (storage_16bit ? "yes" : "no")
+    << " | shared " << max_shared_memory << " B | SSBO range " << mib(max_storage_buffer_range)
+    << " | texel elems " << max_texel_buffer_elements << " | push " << max_push_constants << " B"
+    << " | groups " << max_group_count[0] << "x" << max_group_count[1] << "x" << max_group_count[2]
+    << " | max alloc " << mib(max_allocation_size) << " | timestamps ";
+  if (timestamps)
+    s << timestamp_period_ns << " ns";
+  else
+    s << "no";
+  return s.str();
+}
+
+uint32_t choose_device(const std::vector<DeviceInfo>& devices, const std::string& selector) {
+  if (devices.empty())
+    VMP_FAIL("no Vulkan device found (the driver loaded but reports no device with Vulkan 1.1)");
+  if (!selector.empty()) {
+    bool numeric = std::all_of(selector.begin(), selector.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+    if (numeric) {
+      unsigned long idx = std::strtoul(selector.c_str(), nullptr, 10);
+      if (selector.size() > 9 || idx >= devices.size())
+        VMP_FAIL("device index " + selector + " is out of range; devices are:" + device_list_text(devices));
+      return static_cast<uint32_t>(idx);
+    }
+    const std::string want = lower(selector);
+    for (auto& d : devices)
+      if (lower(d.caps.name).find(want) != std::string::npos) return d.index;
+    VMP_FAIL("no device name contains \"" + selector + "\"; devices are:" + device_list_text(devices));
+  }
+  // CPU implementations are a last resort: never preferred over a real GPU (llama.cpp PR #14099).
+  for (DeviceType t : {DeviceType::discrete, DeviceType::integrated, DeviceType::virtual_gpu, DeviceType::cpu,
+                       DeviceType::other})
+    for (auto& d : devices)
+      if (d.caps.type == t) return d.index;
+  return 0;
+}
+
+std::vector<DeviceInfo> Device::list() {
+  VkInstance instance = create_instance(0, nullptr, nullptr);
+  std::vector<DeviceInfo> out;
+  try {
+    out = infos(enumerate(instance));
+  } catch (...) {
+    vkDestroyInstance(instance, nullptr);
+    throw;
+  }
+  vkDestroyInstance(instance, nullptr);
+  return out;
+}
+
+Device::Device(const DeviceOptions& options) {
+  const int validation = validation_mode(options.validation);
+  instance_ = create_instance(validation, this, &messenger_);
+  try {
+    std::vector<Found> found = enumerate(instance_);
+    std::vector<DeviceInfo> devices = infos(found);
+    std::string selector = options.selector;
+    if (selector.empty())
+      if (const char* env = std::getenv("VMP_DEVICE")) selector = env;
+    index_ = choose_device(devices, selector);
+    physical_ = found[index_].physical;
+    caps_ = devices[index_].caps;
+    vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+
+    uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> qf(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, qf.data());
+    bool has_compute = false;
+    for (uint32_t i = 0; i < nq && !has_compute; ++i)
+      if (qf[i].queueFlags & VK_QUEUE_COMPUTE_BIT) {
+        queue_family_ = i;
+        has_compute = true;
+      }
+    if (!has_compute) VMP_FAIL("device " + caps_.name + " has no compute queue");
+
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    qci.queueFamilyIndex = queue_family_;
+    qci.queueCount = 1;
+    qci.pQueuePriorities = &priority;
+
+    // Turn on exactly the optional features the device has; kernels check Caps before using them.
+    VkPhysicalDevice16BitStorageFeatures storage16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_16BIT_STORAGE_FEATURES};
+    storage16.storageBuffer16BitAccess = caps_.storage_16bit;
+    VkPhysicalDeviceShaderFloat16Int8Features f16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_FLOAT16_INT8_FEATURES};
+    f16.shaderFloat16 = caps_.fp16_arithmetic;
+    f16.shaderInt8 = caps_.int8_arithmetic;
+    VkPhysicalDeviceFeatures2 feats{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    feats.pNext = &storage16;
+    if (caps_.api_version >= VK_API_VERSION_1_2) storage16.pNext = &f16;
+
+    VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    dci.pNext = &feats;
+    dci.queueCreateInfoCount = 1;
+    dci.pQueueCreateInfos = &qci;
+    VK_CHECK(vkCreateDevice(physical_, &dci, nullptr, &device_));
+    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+
+    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pci.queueFamilyIndex = queue_family_;
+    VK_CHECK(vkCreateCommandPool(device_, &pci, nullptr, &once_pool_));
+    VkCommandBufferAllocateInfo cai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    cai.commandPool = once_pool_;
+    cai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    cai.commandBufferCount = 1;
+    VK_CHECK(vkAllocateCommandBuffers(device_, &cai, &once_cmd_));
+    VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VK_CHECK(vkCreateFence(device_, &fci, nullptr, &once_fence_));
+
+    dummy_ = std::make_unique<Buffer>(*this, 4096, MemoryKind::device, "warm-up dummy");
+
+    if (options.log_choice) {
+      log_info("device " + std::to_string(index_) + ": " + caps_.summary() +
+               (validation ? (validation == 2 ? " | validation+sync on" : " | validation on") : ""));
+      if (caps_.type == DeviceType::cpu)
+        log_info("device " + std::to_string(index_) +
+                 " is a CPU implementation: correct, but far slower than a GPU");
+    }
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+Device::~Device() { release(); }
+
+void Device::release() noexcept {
+  if (device_) vkDeviceWaitIdle(device_);
+  pipelines_.clear();
+  staging_.reset();
+  dummy_.reset();
+  if (once_fence_) vkDestroyFence(device_, once_fence_, nullptr);
+  if (once_pool_) vkDestroyCommandPool(device_, once_pool_, nullptr);
+  once_fence_ = VK_NULL_HANDLE;
+  once_pool_ = VK_NULL_HANDLE;
+  if (device_) vkDestroyDevice(device_, nullptr);
+  device_ = VK_NULL_HANDLE;
+  if (messenger_) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+    destroy(instance_, messenger_, nullptr);
+    messenger_ = VK_NULL_HANDLE;
+  }
+  if (instance_) vkDestroyInstance(instance_, nullptr);
+  instance_ = VK_NULL_HANDLE;
+}
+
+void Device::on_validation_message(const char* message) {
+  ++validation_messages_;
+  {
+    std::lock_guard<std::mutex> lock(validation_mutex_);
+    last_validation_message_ = message ? message : "";
+  }
+  log_warn(std::string("validation: ") + (message ? message : ""));
+}
+
+std::string Device::last_validation_message() const {
+  std::lock_guard<std::mutex> lock(validation_mutex_);
+  return last_validation_message_;
+}
+
+uint32_t Device::memory_type(uint32_t type_bits, VkMemoryPropertyFlags want) const {
+  for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i)
+    if ((type_bits & (1u << i)) && (memory_.memoryTypes[i].propertyFlags & want) == want) return i;
+  VMP_FAIL("device " + caps_.name + " has no memory type with the needed properties");
+}
+
+void Device::begin_once() {
+  VK_CHECK(vkResetCommandBuffer(once_cmd_, 0));
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  VK_CHECK(vkBeginCommandBuffer(once_cmd_, &bi));
+}
+
+void Device::end_once_and_wait() {
+  VK_CHECK(vkEndCommandBuffer(once_cmd_));
+  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  si.commandBufferCount = 1;
+  si.pCommandBuffers = &once_cmd_;
+  VK_CHECK(vkResetFences(device_, 1, &once_fence_));
+  VK_CHECK(vkQueueSubmit(queue_, 1, &si, once_fence_));
+  VK_CHECK(vkWaitForFences(device_, 1, &once_fence_, VK_TRUE, UINT64_MAX));
+}
+
+void Device::ensure_staging(VkDeviceSize bytes) {
+  // One staging buffer, grown on demand up to 64 MiB; larger transfers go through it in chunks.
+  constexpr VkDeviceSize kMax = VkDeviceSize(64) << 20;
+  VkDeviceSize want = std::min(std::max<VkDeviceSize>(bytes, 1 << 20), kMax);
+  if (staging_ && staging_->size() >= want) return;
+  staging_.reset();
+  staging_ = std::make_unique<Buffer>(*this, want, MemoryKind::host, "staging");
+}
+
+void Device::upload(const Buffer& dst, VkDeviceSize offset, const void* src, VkDeviceSize bytes) {
+  if (offset + bytes > dst.size())
+    VMP_FAIL("upload of " + std::to_string(bytes) + " bytes at offset " + std::to_string(offset) +
+             " overruns buffer '" + dst.label() + "' of " + std::to_string(dst.size()) + " bytes");
+  std::lock_guard<std::mutex> lock(once_mutex_);
+  ensure_staging(bytes);
+  const auto* p = static_cast<const uint8_t*>(src);
+  for (VkDeviceSize done = 0; done < bytes;) {
+    VkDeviceSize n = std::min(bytes - done, staging_->size());
+    std::memcpy(staging_->mapped(), p + done, n);
+    begin_once();
+    VkBufferCopy region{0, offset + done, n};
+    vkCmdCopyBuffer(once_cmd_, staging_->vk(), dst.vk(), 1, &region);
+    end_once_and_wait();
+    done += n;
+  }
+}
+
+void Device::download(const Buffer& src, VkDeviceSize offset, void* dst, VkDeviceSize bytes) {
+  if (offset + bytes > src.size())
+    VMP_FAIL("download of " + std::to_string(bytes) + " bytes at offset " + std::to_string(offset) +
+             " overruns buffer '" + src.label() + "' of " + std::to_string(src.size()) + " bytes");
+  std::lock_guard<std::mutex> lock(once_mutex_);
+  ensure_staging(bytes);
+  auto* p = static_cast<uint8_t*>(dst);
+  for (VkDeviceSize done = 0; done < bytes;) {
+    VkDeviceSize n = std::min(bytes - done, staging_->size());
+    begin_once();
+    // Make earlier compute writes visible to the transfer, whichever submission made them.
+    VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+    mb.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+    vkCmdPipelineBarrier(once_cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
+    VkBufferCopy region{offset + done, 0, n};
+    vkCmdCopyBuffer(once_cmd_, src.vk(), staging_->vk(), 1, &region);
+    VkMemoryBarrier hb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    hb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    hb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    vkCmdPipelineBarrier(once_cmd_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &hb, 0,
+                         nullptr, 0, nullptr);
+    end_once_and_wait();
+    std::memcpy(p + done, staging_->mapped(), n);
+    done += n;
+  }
+}
+
+const Pipeline& Device::pipeline(const PipelineDesc& desc) {
+  std::lock_guard<std::mutex> lock(pipelines_mutex_);
+  const std::string key = desc.key();
+  auto it = pipelines_.find(key);
+  if (it != pipelines_.end()) return *it->second;
+  auto p = std::make_unique<Pipeline>(*this, desc);
+  warm(*p);
+  const Pipeline& ref = *p;
+  pipelines_.emplace(key, std::move(p));
+  return ref;
+}
+
+void Device::warm(const Pipeline& p) {
+  const PipelineDesc& d = p.desc();
+  std::vector<VkDescriptorPoolSize> sizes;
+  uint32_t n_storage = 0, n_texel = 0;
+  for (BindingKind k : d.bindings) (k == BindingKind::storage ? n_storage : n_texel)++;
+  if (n_storage) sizes.push_back({VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, n_storage});
+  if (n_texel) sizes.push_back({VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, n_texel});
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  pci.maxSets = 1;
+  pci.poolSizeCount = static_cast<uint32_t>(sizes.size());
+  pci.pPoolSizes = sizes.data();
+  VK_CHECK(vkCreateDescriptorPool(device_, &pci, nullptr, &pool));
+  try {
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    VkDescriptorSetLayout layout = p.set_layout();
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = pool;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &layout;
+    VK_CHECK(vkAllocateDescriptorSets(device_, &ai, &set));
+    std::vector<VkDescriptorBufferInfo> infos(d.bindings.size());
+    std::vector<VkBufferView> views(d.bindings.size());
+    std::vector<VkWriteDescriptorSet> writes(d.bindings.size());
+    for (size_t i = 0; i < d.bindings.size(); ++i) {
+      VkWriteDescriptorSet& w = writes[i];
+      w = VkWriteDescriptorSet{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+      w.dstSet = set;
+      w.dstBinding = static_cast<uint32_t>(i);
+      w.descriptorCount = 1;
+      if (d.bindings[i] == BindingKind::storage) {
+        infos[i] = {dummy_->vk(), 0, dummy_->size()};
+        w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        w.pBufferInfo = &infos[i];
+      } else {
+        views[i] = dummy_->texel_view(texel_format(d.bindings[i]), 0, dummy_->size());
+        w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+        w.pTexelBufferView = &views[i];
+      }
+    }
+    vkUpdateDescriptorSets(device_, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+    std::vector<uint8_t> zeros(d.push_bytes, 0);
+    run_once([&](VkCommandBuffer cmd) {
+      vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.vk());
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout(), 0, 1, &set, 0, nullptr);
+      if (d.push_bytes)
+        vkCmdPushConstants(cmd, p.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, d.push_bytes, zeros.data());
+      vkCmdDispatch(cmd, 1, 1, 1);
+    });
+  } catch (...) {
+    vkDestroyDescriptorPool(device_, pool, nullptr);
+    throw;
+  }
+  vkDestroyDescriptorPool(device_, pool, nullptr);
+}
+
+}  // namespace engine

@@ -1,0 +1,8 @@
+# SPDX-License-Identifier: MIT
+# One op per unit: kernels/<op>.cpp is the launcher, kernels/ref/<op>_ref.cpp its CPU reference.
+add_library(vmp_kernels STATIC
+  copy.cpp
+  ref/copy_ref.cpp
+  scaled_add.cpp
+  ref/scaled_add_ref.cpp)
+target_link_libraries(vmp_kernels PUBLIC vmp_engine vmp_shaders PRIVATE vmp_warnings)

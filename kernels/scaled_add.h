@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "engine/device.h"
+#include "engine/stream.h"
+
+namespace kernels {
+
+// out = alpha * x + beta * y, elementwise over n floats. x and y are read as RGBA32F texels.
+class ScaledAdd {
+ public:
+  struct Push {  // mirrors `Push` in shaders/scaled_add.comp
+    uint32_t n;
+    float alpha;
+    float beta;
+  };
+  static_assert(sizeof(Push) == 12, "push block layout");
+  static constexpr uint32_t kLocalSize = 64, kPerInvocation = 4;
+
+  explicit ScaledAdd(engine::Device& device);
+  void record(engine::Stream& s, const engine::Binding& x, const engine::Binding& y, const engine::Binding& out,
+              uint32_t n, float alpha, float beta) const;
+
+  static double flops(uint64_t n) { return 3.0 * static_cast<double>(n); }
+  static double bytes(uint64_t n) { return 12.0 * static_cast<double>(n); }
+
+ private:
+  engine::Device& device_;
+  const engine::Pipeline& pipeline_;
+};
+
+void scaled_add_ref(const float* x, const float* y, float* out, size_t n, float alpha, float beta);
+
+}  // namespace kernels

@@ -1,0 +1,18 @@
+# SPDX-License-Identifier: MIT
+find_package(GTest REQUIRED)
+
+add_library(vmp_test_support STATIC kernel_check.cpp)
+target_link_libraries(vmp_test_support PUBLIC vmp_kernels GTest::gtest PRIVATE vmp_warnings)
+
+# One executable per area; each is one ctest entry so a binary opens the device once.
+function(vmp_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE vmp_test_support GTest::gtest_main vmp_warnings)
+  add_test(NAME ${name} COMMAND ${name})
+  # Validation (with synchronization checks) is on for every test; a message fails the test.
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600)
+endfunction()
+
+vmp_test(test_device test_device.cpp)
+vmp_test(test_buffer test_buffer.cpp)
+vmp_test(test_elementwise test_elementwise.cpp)
