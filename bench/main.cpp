@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bench/ceiling.h"
+#include "bench/entries.h"
 #include "bench/timing.h"
 #include "engine/device.h"
 #include "engine/error.h"
@@ -67,90 +68,6 @@ int list_devices() {
   return 0;
 }
 
-struct Row {
-  std::string name;
-  bench::Timing timing;
-  double work = 0;       // flops or bytes per run
-  bool memory_bound = false;
-  bool ok = true;
-  std::string note;
-};
-
-void print_row(const Row& r, const bench::Ceilings& c) {
-  if (!r.ok) {
-    std::printf("  %-34s FAILED: %s\n", r.name.c_str(), r.note.c_str());
-    return;
-  }
-  const double ms = r.timing.best_estimate_ms();
-  if (r.memory_bound) {
-    const double gbps = r.work / (ms * 1e6);
-    std::printf("  %-34s %10.3f ms %9.2f GB/s      %5.2fx shader copy (%.2f GB/s)\n", r.name.c_str(), ms, gbps,
-                gbps / c.shader_copy_gbps, c.shader_copy_gbps);
-  } else {
-    const double gf = r.work / (ms * 1e6);
-    std::printf("  %-34s %10.3f ms %9.2f GFLOP/s   %5.2fx arithmetic (%.1f GFLOP/s)\n", r.name.c_str(), ms, gf,
-                gf / c.gflops, c.gflops);
-  }
-  std::printf("  %-34s   gpu %s | wall %s\n", "", r.timing.has_gpu ? bench::format_ms(r.timing.gpu_ms).c_str() : "n/a",
-              bench::format_ms(r.timing.wall_ms).c_str());
-}
-
-std::vector<float> random_floats(size_t n, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> dist(-1.f, 1.f);
-  std::vector<float> v(n);
-  for (float& x : v) x = dist(rng);
-  return v;
-}
-
-bool matches(const std::vector<float>& got, const std::vector<float>& want, std::string& why) {
-  for (size_t i = 0; i < got.size(); ++i)
-    if (!(std::fabs(got[i] - want[i]) <= 1e-6f * (1.f + std::fabs(want[i])))) {
-      why = "element " + std::to_string(i) + " is " + std::to_string(got[i]) + ", expected " + std::to_string(want[i]);
-      return false;
-    }
-  return true;
-}
-
-std::vector<Row> bench_elementwise(engine::Device& dev, int repeat) {
-  std::vector<Row> rows;
-  const uint32_t n = 1u << 24;  // 64 MiB per tensor
-  const size_t bytes = size_t(n) * 4;
-  auto x = random_floats(n, 1), y = random_floats(n, 2);
-  engine::Buffer bx(dev, bytes, engine::MemoryKind::device, "x"), by(dev, bytes, engine::MemoryKind::device, "y"),
-      bo(dev, bytes, engine::MemoryKind::device, "out");
-  dev.upload(bx, 0, x.data(), bytes);
-  dev.upload(by, 0, y.data(), bytes);
-  std::vector<float> want(n), got(n);
-
-  {
-    Row r{"scaled_add n=16M", {}, kernels::ScaledAdd::bytes(n), true};
-    kernels::ScaledAdd op(dev);
-    auto rec = [&](engine::Stream& s) { op.record(s, bx.all(), by.all(), bo.all(), n, 0.5f, -2.f); };
-    engine::Stream check(dev);
-    rec(check);
-    check.submit_and_wait();
-    dev.download(bo, 0, got.data(), bytes);
-    kernels::scaled_add_ref(x.data(), y.data(), want.data(), n, 0.5f, -2.f);
-    r.ok = matches(got, want, r.note);
-    if (r.ok) r.timing = bench::time_work(dev, repeat, rec);
-    rows.push_back(r);
-  }
-  {
-    Row r{"copy (shader) n=16M", {}, kernels::Copy::bytes(n), true};
-    kernels::Copy op(dev);
-    auto rec = [&](engine::Stream& s) { op.record(s, bx.all(), bo.all(), n); };
-    engine::Stream check(dev);
-    rec(check);
-    check.submit_and_wait();
-    dev.download(bo, 0, got.data(), bytes);
-    r.ok = matches(got, x, r.note);
-    if (r.ok) r.timing = bench::time_work(dev, repeat, rec);
-    rows.push_back(r);
-  }
-  return rows;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -194,8 +111,13 @@ int main(int argc, char** argv) {
 
     bool failed = false;
     std::printf("\nkernels: elementwise (memory-bound; ratio to the shader-copy ceiling)\n");
-    for (const Row& r : bench_elementwise(dev, repeat)) {
-      print_row(r, c);
+    for (const bench::Row& r : bench::bench_elementwise(dev, repeat)) {
+      bench::print_row(r, c);
+      failed |= !r.ok;
+    }
+    std::printf("\nkernels: GEMM (compute-bound; ratio to the arithmetic ceiling)\n");
+    for (const bench::Row& r : bench::bench_gemm(dev, repeat)) {
+      bench::print_row(r, c);
       failed |= !r.ok;
     }
     return failed ? 1 : 0;

@@ -9,7 +9,11 @@ namespace engine {
 Buffer::Buffer(Device& device, VkDeviceSize bytes, MemoryKind kind, std::string label)
     : device_(&device), size_(bytes), kind_(kind), label_(std::move(label)) {
   if (bytes == 0) VMP_FAIL("buffer '" + label_ + "': size 0 requested");
-  capacity_ = (bytes + 15) & ~VkDeviceSize(15);
+  // 16-byte units so any tensor can be read as RGBA32F texels, plus slack that lets texel views be
+  // stretched into llvmpipe's canonical shape (see Stream::dispatch), off powers of two for the same
+  // reason: llvmpipe keys compiled shaders on the bound buffer size being a power of two.
+  capacity_ = ((bytes + 15) & ~VkDeviceSize(15)) + kTexelViewSlack;
+  if ((capacity_ & (capacity_ - 1)) == 0) capacity_ += 16;
   const Caps& caps = device.caps();
   if (caps.max_allocation_size && capacity_ > caps.max_allocation_size)
     VMP_FAIL("buffer '" + label_ + "' of " + std::to_string(bytes) + " bytes exceeds this device's " +

@@ -27,9 +27,11 @@ struct Binding {
 };
 
 // One VkBuffer with its own memory. Allocations are rounded up to 16 bytes so that any tensor can
-// also be read as RGBA32F texels; size() is what was asked for.
+// also be read as RGBA32F texels, plus a little slack (capacity()); size() is what was asked for.
 class Buffer {
  public:
+  static constexpr VkDeviceSize kTexelViewSlack = 256;
+
   Buffer() = default;
   Buffer(Device& device, VkDeviceSize bytes, MemoryKind kind = MemoryKind::device,
          std::string label = "buffer");

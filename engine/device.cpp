@@ -160,6 +160,13 @@ Caps query_caps(VkPhysicalDevice pd) {
     c.driver = "driver version " + std::to_string(props.properties.driverVersion);
 
   c.subgroup_size = subgroup.subgroupSize;
+  if (base.apiVersion >= VK_API_VERSION_1_3) {
+    VkPhysicalDeviceSubgroupSizeControlProperties sizes{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_SIZE_CONTROL_PROPERTIES};
+    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    p2.pNext = &sizes;
+    vkGetPhysicalDeviceProperties2(pd, &p2);
+    c.subgroup_size_varies = sizes.minSubgroupSize != sizes.maxSubgroupSize;
+  }
   c.subgroup_ops = subgroup.supportedOperations;
   c.subgroups_in_compute = subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT;
   c.max_shared_memory = lim.maxComputeSharedMemorySize;
@@ -386,7 +393,7 @@ Device::Device(const DeviceOptions& options) {
     VkFenceCreateInfo fci{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     VK_CHECK(vkCreateFence(device_, &fci, nullptr, &once_fence_));
 
-    dummy_ = std::make_unique<Buffer>(*this, 4096, MemoryKind::device, "warm-up dummy");
+    dummy_ = std::make_unique<Buffer>(*this, 16384, MemoryKind::device, "warm-up dummy");
 
     if (options.log_choice) {
       log_info("device " + std::to_string(index_) + ": " + caps_.summary() +
@@ -560,11 +567,13 @@ void Device::warm(const Pipeline& p) {
       w.dstBinding = static_cast<uint32_t>(i);
       w.descriptorCount = 1;
       if (d.bindings[i] == BindingKind::storage) {
-        infos[i] = {dummy_->vk(), 0, dummy_->size()};
+        infos[i] = {dummy_->vk(), 256 * i, dummy_->size() - 256 * i};
         w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         w.pBufferInfo = &infos[i];
       } else {
-        views[i] = dummy_->texel_view(texel_format(d.bindings[i]), 0, dummy_->size());
+        // A view of its own per binding, as real dispatches have (sharing one changes llvmpipe's key).
+        const VkDeviceSize off = 256 * i;
+        views[i] = dummy_->texel_view(texel_format(d.bindings[i]), off, dummy_->size() - off);
         w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
         w.pTexelBufferView = &views[i];
       }

@@ -29,6 +29,9 @@ struct Caps {
   uint8_t uuid[VK_UUID_SIZE] = {};
 
   uint32_t subgroup_size = 1;
+  // The device may run compute shaders with another subgroup size than subgroup_size
+  // (subgroupSizeControl with min != max, e.g. Intel); kernels built for one size must not assume it.
+  bool subgroup_size_varies = false;
   VkSubgroupFeatureFlags subgroup_ops = 0;  // only meaningful when subgroups_in_compute
   bool subgroups_in_compute = false;
   bool has_subgroup_ops(VkSubgroupFeatureFlags ops) const {

@@ -159,7 +159,13 @@ void Stream::dispatch(const Pipeline& p, const std::vector<Binding>& bindings, c
       // Texel views cover whole texels; buffers are allocated in 16-byte units so a tensor whose size
       // is not a multiple of the texel can still be viewed (the tail texel's extra lanes are unused).
       const VkDeviceSize tb = texel_bytes(kind);
-      const VkDeviceSize range = (b.range + tb - 1) / tb * tb;
+      VkDeviceSize range = (b.range + tb - 1) / tb * tb;
+      // llvmpipe (Mesa 22.3) reads a buffer view's byte size through a union with texture levels:
+      // when bits 8..15 of the size are zero it compiles another shader variant ("level zero
+      // only"), 1-2 s of JIT at the first real dispatch. Stretch such views by 256 bytes (into the
+      // buffer's slack) so every dispatch matches the variant the warm-up compiled.
+      if (((range >> 8) & 0xFF) == 0 && b.offset + range + Buffer::kTexelViewSlack <= b.buffer->capacity())
+        range += Buffer::kTexelViewSlack;
       if (b.offset + range > b.buffer->capacity())
         VMP_FAIL(binding_name(p, i, b) + ": texel range overruns the buffer");
       if (range / tb > caps.max_texel_buffer_elements)

@@ -3,5 +3,21 @@
 vmp_shader(NAME scaled_add SOURCE scaled_add.comp)
 vmp_shader(NAME copy SOURCE copy.comp)
 vmp_shader(NAME fma_peak SOURCE fma_peak.comp)
+# GEMM: subgroup variants by subgroup size (TM rows per subgroup) x B layout x ragged K, and a
+# portable fallback. Layout and raggedness are -D variants because spec constants made lavapipe's
+# inner loop slower (see gemm.comp).
+foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
+  list(GET sgs_tm 0 sgs)
+  list(GET sgs_tm 1 tm)
+  foreach(layout IN ITEMS nk kn)
+    set(kn 0)
+    if(layout STREQUAL "kn")
+      set(kn 1)
+    endif()
+    vmp_shader(NAME gemm_sg${sgs}_${layout} SOURCE gemm.comp DEFINES SGS=${sgs} TM=${tm} B_KN=${kn}u K_RAGGED=0u)
+    vmp_shader(NAME gemm_sg${sgs}_${layout}_ragged SOURCE gemm.comp DEFINES SGS=${sgs} TM=${tm} B_KN=${kn}u K_RAGGED=1u)
+  endforeach()
+endforeach()
+vmp_shader(NAME gemm_simple SOURCE gemm_simple.comp)
 
 vmp_shader_library(vmp_shaders)

@@ -17,4 +17,25 @@ layout(local_size_x_id = 100, local_size_y_id = 101, local_size_z_id = 102) in;
 uint vmp_group_index() { return gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; }
 uint vmp_global_index() { return vmp_group_index() * gl_WorkGroupSize.x + gl_LocalInvocationID.x; }
 
+// erf with |error| < 1.5e-7 (Abramowitz & Stegun 7.1.26); GLSL has no erf.
+float vmp_erf(float x) {
+  const float t = 1.0 / (1.0 + 0.3275911 * abs(x));
+  const float y = 1.0 - (((((1.061405429 * t - 1.453152027) * t) + 1.421413741) * t - 0.284496736) * t +
+                         0.254829592) * t * exp(-x * x);
+  return x < 0.0 ? -y : y;
+}
+vec4 vmp_erf(vec4 x) { return vec4(vmp_erf(x.x), vmp_erf(x.y), vmp_erf(x.z), vmp_erf(x.w)); }
+
+// Activations fused into producers. Codes match kernels::Activation.
+#define VMP_ACT_NONE 0u
+#define VMP_ACT_RELU 1u
+#define VMP_ACT_GELU 2u        // exact (erf) GELU, as torch.nn.functional.gelu
+#define VMP_ACT_LEAKY_GAIN 3u  // (x >= 0 ? x : slope * x) * gain, StyleGAN's lrelu with gain sqrt(2)
+vec4 vmp_activate(vec4 v, uint act, float slope, float gain) {
+  if (act == VMP_ACT_RELU) return max(v, vec4(0.0));
+  if (act == VMP_ACT_GELU) return 0.5 * v * (1.0 + vmp_erf(v * 0.70710678118654752));
+  if (act == VMP_ACT_LEAKY_GAIN) return mix(v * slope, v, greaterThanEqual(v, vec4(0.0))) * gain;
+  return v;
+}
+
 #endif

@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: MIT
+#include "kernels/gemm.h"
+
+#include <string>
+
+#include "engine/error.h"
+#include "vmp_shaders.h"
+
+namespace kernels {
+
+using engine::BindingKind;
+
+namespace {
+
+constexpr uint32_t kLocal = 64;
+
+// Floats a view must cover: the last row of the last batch, read a whole texel at a time.
+// Floats a view must cover: up to the end of the last row of the last batch; read-only views are
+// fetched a whole texel at a time, so their rows count rounded up to 4.
+uint64_t floats_needed(const MatrixView& v, const uint32_t batch[3], uint32_t rows, uint32_t row_floats) {
+  uint64_t last = v.offset;
+  for (int i = 0; i < 3; ++i) last += uint64_t(batch[i] - 1) * v.batch_stride[i];
+  return last + uint64_t(rows - 1) * v.ld + row_floats;
+}
+
+void check_view(const char* name, const MatrixView& v, const uint32_t batch[3], uint32_t rows, uint32_t row_floats,
+                bool texel) {
+  const std::string what = std::string("gemm: ") + name;
+  if (!v.binding.buffer) VMP_FAIL(what + " has no buffer");
+  if ((v.offset | v.ld | v.batch_stride[0] | v.batch_stride[1] | v.batch_stride[2]) & 3u)
+    VMP_FAIL(what + ": offset, row stride and batch strides must be multiples of 4 floats");
+  if (rows > 1 && v.ld < row_floats) VMP_FAIL(what + ": row stride " + std::to_string(v.ld) + " < row length " + std::to_string(row_floats));
+  const uint64_t have = texel ? (v.binding.range + 15) / 16 * 4 : v.binding.range / 4;
+  const uint64_t need = floats_needed(v, batch, rows, texel ? round_up4(row_floats) : row_floats);
+  if (need > have)
+    VMP_FAIL(what + " needs " + std::to_string(need) + " floats but its binding holds " + std::to_string(have));
+}
+
+bool subgroup_variant_fits(const engine::Caps& c) {
+  return c.has_subgroup_ops(VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT) &&
+         !c.subgroup_size_varies && (c.subgroup_size == 8 || c.subgroup_size == 16 || c.subgroup_size == 32);
+}
+
+}  // namespace
+
+Gemm::Gemm(engine::Device& device, Variant variant) : device_(device), variant_(variant) {
+  const engine::Caps& caps = device.caps();
+  if (variant_ == Variant::automatic) variant_ = subgroup_variant_fits(caps) ? Variant::subgroup : Variant::simple;
+  if (variant_ == Variant::subgroup) {
+    if (!subgroup_variant_fits(caps))
+      VMP_FAIL("gemm: the subgroup variant needs shuffles and a fixed subgroup size of 8, 16 or 32 (device has " +
+               std::to_string(caps.subgroup_size) + ")");
+    sgs_ = caps.subgroup_size;
+    tm_ = sgs_ == 8 ? 16 : 32;
+  }
+}
+
+const engine::SpirvBlob* Gemm::blob(bool kn, bool ragged) const {
+  if (variant_ == Variant::simple) return &shaders::gemm_simple;
+  // [subgroup size][layout][ragged], as declared in shaders/CMakeLists.txt.
+  static const engine::SpirvBlob* const table[3][2][2] = {
+      {{&shaders::gemm_sg8_nk, &shaders::gemm_sg8_nk_ragged}, {&shaders::gemm_sg8_kn, &shaders::gemm_sg8_kn_ragged}},
+      {{&shaders::gemm_sg16_nk, &shaders::gemm_sg16_nk_ragged}, {&shaders::gemm_sg16_kn, &shaders::gemm_sg16_kn_ragged}},
+      {{&shaders::gemm_sg32_nk, &shaders::gemm_sg32_nk_ragged}, {&shaders::gemm_sg32_kn, &shaders::gemm_sg32_kn_ragged}}};
+  const int s = sgs_ == 8 ? 0 : sgs_ == 16 ? 1 : 2;
+  return table[s][kn ? 1 : 0][ragged ? 1 : 0];
+}
+
+void Gemm::record(engine::Stream& s, const GemmShape& sh, const MatrixView& a, const MatrixView& b, const MatrixView& c,
+                  const engine::Binding* bias, const engine::Binding* residual, const Epilogue& ep) const {
+  if (sh.M == 0 || sh.N == 0 || sh.K == 0) VMP_FAIL("gemm: M, N and K must be positive");
+  const uint64_t batches = uint64_t(sh.batch[0]) * sh.batch[1] * sh.batch[2];
+  if (batches == 0) VMP_FAIL("gemm: batch counts must be positive");
+  check_view("A", a, sh.batch, sh.M, sh.K, true);
+  if (sh.b_is_kn)
+    check_view("B", b, sh.batch, sh.K, sh.N, true);
+  else
+    check_view("B", b, sh.batch, sh.N, sh.K, true);
+  check_view("C", c, sh.batch, sh.M, sh.N, false);
+  if (bias && bias->range < uint64_t(sh.N) * 4) VMP_FAIL("gemm: bias binding holds fewer than N floats");
+  if (residual && residual->range < c.binding.range) VMP_FAIL("gemm: residual binding is smaller than C's");
+
+  GemmPush p{};
+  p.M = sh.M;
+  p.N = sh.N;
+  p.K = sh.K;
+  p.lda = a.ld;
+  p.ldb = b.ld;
+  p.ldc = c.ld;
+  p.batch1 = sh.batch[1];
+  p.batch2 = sh.batch[2];
+  for (int i = 0; i < 3; ++i) {
+    p.sa[i] = a.batch_stride[i];
+    p.sb[i] = b.batch_stride[i];
+    p.sc[i] = c.batch_stride[i];
+  }
+  p.a_off = a.offset;
+  p.b_off = b.offset;
+  p.c_off = c.offset;
+  p.alpha = ep.alpha;
+  p.slope = ep.slope;
+  p.gain = ep.gain;
+
+  engine::PipelineDesc desc;
+  desc.spirv = blob(sh.b_is_kn, sh.K % 4 != 0);
+  desc.bindings = {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
+                   BindingKind::texel_rgba32f, BindingKind::storage};
+  desc.push_bytes = sizeof(GemmPush);
+  engine::Groups g;
+  uint32_t wn = 1;
+  if (variant_ == Variant::subgroup) {
+    const uint32_t per_wg = kLocal / sgs_;
+    const uint32_t col_tiles = (sh.N + 4 * sgs_ - 1) / (4 * sgs_);
+    while (wn * 2 <= per_wg && wn < col_tiles) wn *= 2;
+    const uint32_t wm = per_wg / wn;
+    desc.local_size = {kLocal, 1, 1};
+    g = {(sh.N + wn * 4 * sgs_ - 1) / (wn * 4 * sgs_), (sh.M + wm * tm_ - 1) / (wm * tm_),
+         static_cast<uint32_t>(batches)};
+  } else {
+    desc.local_size = {kLocal, 1, 1};
+    g = {(sh.N + kLocal - 1) / kLocal, sh.M, static_cast<uint32_t>(batches)};
+  }
+  if (batches > 0xFFFFFFFFu) VMP_FAIL("gemm: too many batches");
+  p.wn = wn;
+  p.act = static_cast<uint32_t>(ep.act);
+  p.flags = (bias ? 1u : 0u) | (residual ? 2u : 0u) | (sh.b_is_kn ? 4u : 0u);
+  const engine::Pipeline& pipe = device_.pipeline(desc);
+  s.dispatch(pipe, {a.binding, b.binding, bias ? *bias : a.binding, residual ? *residual : a.binding, c.binding}, p, g);
+}
+
+void record_linear(const Gemm& gemm, engine::Stream& s, const LinearArgs& x) {
+  GemmShape sh;
+  sh.M = x.M;
+  sh.N = x.N;
+  sh.K = x.K;
+  MatrixView a{x.x, 0, x.ldx ? x.ldx : round_up4(x.K)};
+  MatrixView w{x.weight, 0, x.ldw ? x.ldw : round_up4(x.K)};
+  MatrixView y{x.y, 0, x.ldy ? x.ldy : round_up4(x.N)};
+  gemm.record(s, sh, a, w, y, x.bias, x.residual, x.epilogue);
+}
+
+}  // namespace kernels
