@@ -21,16 +21,10 @@ std::vector<Row> bench_gemm(engine::Device& dev, int repeat) {
     auto x = random_floats(size_t(sh.M) * sh.K, 3), w = random_floats(size_t(sh.N) * sh.K, 4),
          b = random_floats(sh.N, 5);
     engine::Buffer bx(dev, x.size() * 4, engine::MemoryKind::device, "x");
-    engine::Buffer bw(dev, w.size() * 4, engine::MemoryKind::device, "w");
-    engine::Buffer bb(dev, b.size() * 4, engine::MemoryKind::device, "b");
     engine::Buffer by(dev, size_t(sh.M) * sh.N * 4, engine::MemoryKind::device, "y");
     dev.upload(bx, 0, x.data(), x.size() * 4);
-    dev.upload(bw, 0, w.data(), w.size() * 4);
-    dev.upload(bb, 0, b.data(), b.size() * 4);
-    engine::Binding bias = bb.all();
-    kernels::LinearArgs args{sh.M, sh.N, sh.K, bx.all(), bw.all(), by.all()};
-    args.bias = &bias;
-    auto rec = [&](engine::Stream& s) { kernels::record_linear(gemm, s, args); };
+    kernels::Linear linear(dev, gemm, sh.K, sh.N, w.data(), b.data());
+    auto rec = [&](engine::Stream& s) { linear.record(s, sh.M, bx.all(), by.all()); };
 
     kernels::GemmShape gs;
     gs.M = sh.M;
@@ -48,6 +42,36 @@ std::vector<Row> bench_gemm(engine::Device& dev, int repeat) {
     kernels::gemm_ref(gs, {x.data(), 0, sh.K, {0, 0, 0}}, {w.data(), 0, sh.K, {0, 0, 0}}, want.data(), 0, sh.N, zero,
                       b.data(), nullptr, {});
     r.ok = matches(got, want, 1e-4f, r.note);
+    if (r.ok) r.timing = time_work(dev, repeat, rec);
+    rows.push_back(r);
+  }
+  {
+    // The same product with B in PyTorch's [N, K] layout, as attention's Q K^T uses it: for comparison.
+    const uint32_t n = 1024;
+    auto x = random_floats(size_t(n) * n, 6), w = random_floats(size_t(n) * n, 7);
+    engine::Buffer bx(dev, x.size() * 4, engine::MemoryKind::device, "x");
+    engine::Buffer bw(dev, w.size() * 4, engine::MemoryKind::device, "w");
+    engine::Buffer by(dev, x.size() * 4, engine::MemoryKind::device, "y");
+    dev.upload(bx, 0, x.data(), x.size() * 4);
+    dev.upload(bw, 0, w.data(), w.size() * 4);
+    kernels::GemmShape gs;
+    gs.M = gs.N = gs.K = n;
+    Row r{"gemm " + variant + " B[N,K] 1024^3", {}, kernels::Gemm::flops(gs), false};
+    auto rec = [&](engine::Stream& s) {
+      gemm.record(s, gs, {bx.all(), 0, n}, {bw.all(), 0, n}, {by.all(), 0, n});
+    };
+    engine::Stream check(dev);
+    rec(check);
+    check.submit_and_wait();
+    std::vector<float> got(x.size());
+    dev.download(by, 0, got.data(), got.size() * 4);
+    // Spot-check 64 entries against the double-precision dot product.
+    for (uint32_t t = 0; t < 64 && r.ok; ++t) {
+      const uint32_t m = (t * 337u) % n, c = (t * 911u) % n;
+      double want = 0;
+      for (uint32_t k = 0; k < n; ++k) want += double(x[size_t(m) * n + k]) * w[size_t(c) * n + k];
+      r.ok = matches({got[size_t(m) * n + c]}, {static_cast<float>(want)}, 1e-4f, r.note);
+    }
     if (r.ok) r.timing = time_work(dev, repeat, rec);
     rows.push_back(r);
   }

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/gemm.h"
 
+#include <algorithm>
 #include <string>
 
 #include "engine/error.h"
@@ -137,6 +138,42 @@ void record_linear(const Gemm& gemm, engine::Stream& s, const LinearArgs& x) {
   MatrixView w{x.weight, 0, x.ldw ? x.ldw : round_up4(x.K)};
   MatrixView y{x.y, 0, x.ldy ? x.ldy : round_up4(x.N)};
   gemm.record(s, sh, a, w, y, x.bias, x.residual, x.epilogue);
+}
+
+std::vector<float> transpose_weight(const float* weight, uint32_t in, uint32_t out) {
+  const uint32_t ld = round_up4(out);
+  std::vector<float> t(size_t(in) * ld, 0.f);
+  for (uint32_t o = 0; o < out; ++o)
+    for (uint32_t i = 0; i < in; ++i) t[size_t(i) * ld + o] = weight[size_t(o) * in + i];
+  return t;
+}
+
+Linear::Linear(engine::Device& device, const Gemm& gemm, uint32_t in, uint32_t out, const float* weight,
+               const float* bias)
+    : gemm_(gemm),
+      in_(in),
+      out_(out),
+      weight_t_(device, size_t(in) * round_up4(out) * 4, engine::MemoryKind::device, "linear weight"),
+      bias_(device, size_t(round_up4(out)) * 4, engine::MemoryKind::device, "linear bias"),
+      has_bias_(bias != nullptr) {
+  if (in == 0 || out == 0) VMP_FAIL("linear: in and out must be positive");
+  std::vector<float> t = transpose_weight(weight, in, out);
+  device.upload(weight_t_, 0, t.data(), t.size() * 4);
+  std::vector<float> b(round_up4(out), 0.f);
+  if (bias) std::copy(bias, bias + out, b.begin());
+  device.upload(bias_, 0, b.data(), b.size() * 4);
+}
+
+void Linear::record(engine::Stream& s, uint32_t rows, const engine::Binding& x, const engine::Binding& y,
+                    const Epilogue& epilogue, const engine::Binding* residual, uint32_t ldx, uint32_t ldy) const {
+  GemmShape sh;
+  sh.M = rows;
+  sh.N = out_;
+  sh.K = in_;
+  sh.b_is_kn = true;
+  const engine::Binding b = bias_.all();
+  gemm_.record(s, sh, MatrixView{x, 0, ldx ? ldx : round_up4(in_)}, MatrixView{weight_t_.all(), 0, round_up4(out_)},
+               MatrixView{y, 0, ldy ? ldy : round_up4(out_)}, has_bias_ ? &b : nullptr, residual, epilogue);
 }
 
 }  // namespace kernels

@@ -81,6 +81,33 @@ void record_linear(const Gemm& gemm, engine::Stream& s, const LinearArgs& args);
 
 inline uint32_t round_up4(uint32_t v) { return (v + 3u) & ~3u; }
 
+// A Linear layer with its weights on the device: y[rows, out] = act(x[rows, in] . W^T + b) (+ residual).
+// Takes W as a PyTorch state_dict stores it ([out, in], row-major) and keeps it transposed on the
+// device ([in, out], rows padded to 4): streaming 4 rows of B per k-quad instead of 4*SGS strided
+// rows runs about 1.5x faster on lavapipe at K = 1024 (the hardware prefetchers keep up).
+class Linear {
+ public:
+  Linear(engine::Device& device, const Gemm& gemm, uint32_t in, uint32_t out, const float* weight,
+         const float* bias = nullptr);
+  // ldx / ldy default to in / out rounded up to 4.
+  void record(engine::Stream& s, uint32_t rows, const engine::Binding& x, const engine::Binding& y,
+              const Epilogue& epilogue = {}, const engine::Binding* residual = nullptr, uint32_t ldx = 0,
+              uint32_t ldy = 0) const;
+  uint32_t in() const { return in_; }
+  uint32_t out() const { return out_; }
+  double flops(uint32_t rows) const { return 2.0 * rows * in_ * out_; }
+
+ private:
+  const Gemm& gemm_;
+  uint32_t in_, out_;
+  engine::Buffer weight_t_;
+  engine::Buffer bias_;
+  bool has_bias_;
+};
+
+// W [out, in] -> W^T [in, round_up4(out)], zero padded.
+std::vector<float> transpose_weight(const float* weight, uint32_t in, uint32_t out);
+
 // CPU reference (double accumulation) with the same indexing as the kernel. bias may be null; if
 // residual is non-null it is indexed like C.
 struct HostMatrix {

@@ -164,6 +164,37 @@ TEST_P(GemmTest, LinearHelperMatchesPyTorchLayout) {
       }));
 }
 
+TEST_P(GemmTest, LinearLayerWithTransposedWeights) {
+  // kernels::Linear takes the PyTorch [out, in] weight and keeps it transposed on the device.
+  for (uint32_t K : {1u, 157u, 256u})
+    for (uint32_t N : {1u, 7u, 256u}) {
+      const uint32_t M = 13, ldk = kernels::round_up4(K), ldn = kernels::round_up4(N);
+      auto w = vmp_test::random_uniform(size_t(N) * K, 20 + K + N), b = vmp_test::random_uniform(N, 30 + N);
+      auto x = vmp_test::random_uniform(size_t(M) * ldk, 40 + K);
+      auto r = vmp_test::random_uniform(size_t(M) * ldn, 50 + N);
+      Gemm gemm(dev(), GetParam());
+      kernels::Linear lin(dev(), gemm, K, N, w.data(), b.data());
+      kernels::Epilogue ep;
+      ep.act = Activation::gelu;
+      vmp_test::OpCase oc{"Linear " + std::to_string(K) + "->" + std::to_string(N), {x, r}, {size_t(M) * ldn}, {}};
+      auto result = vmp_test::matches_reference(
+          oc, [&](engine::Stream& s, const auto& in, const auto& out) { lin.record(s, M, in[0], out[0], ep, &in[1]); },
+          [&](const Tensors& in, Tensors& out) {
+            for (uint32_t m = 0; m < M; ++m)
+              for (uint32_t n = 0; n < ldn; ++n) {
+                if (n >= N) {
+                  out[0][m * ldn + n] = std::numeric_limits<float>::quiet_NaN();  // never written
+                  continue;
+                }
+                double acc = b[n];
+                for (uint32_t k = 0; k < K; ++k) acc += double(in[0][m * ldk + k]) * w[size_t(n) * K + k];
+                out[0][m * ldn + n] = kernels::activate_ref(static_cast<float>(acc), ep) + in[1][m * ldn + n];
+              }
+          });
+      EXPECT_TRUE(result);
+    }
+}
+
 TEST_P(GemmTest, NanAndInfPropagate) {
   const uint32_t M = 9, N = 12, K = 8;
   auto a = vmp_test::random_uniform(M * K, 1), b = vmp_test::random_uniform(N * K, 2);
