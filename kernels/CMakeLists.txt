@@ -5,6 +5,10 @@ add_library(vmp_kernels STATIC
   ref/copy_ref.cpp
   gemm.cpp
   ref/gemm_ref.cpp
+  softmax.cpp
+  ref/softmax_ref.cpp
+  attention.cpp
+  ref/attention_ref.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)
 target_link_libraries(vmp_kernels PUBLIC vmp_engine vmp_shaders PRIVATE vmp_warnings)

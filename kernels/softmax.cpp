@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+#include "kernels/softmax.h"
+
+#include "engine/error.h"
+#include "vmp_shaders.h"
+
+namespace kernels {
+
+using engine::BindingKind;
+constexpr uint32_t kLocal = 64;
+
+Softmax::Softmax(engine::Device& device)
+    : device_(device),
+      pipeline_(device.pipeline(engine::PipelineDesc{
+          &shaders::softmax,
+          {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::storage},
+          sizeof(SoftmaxPush),
+          {kLocal, 1, 1},
+          {}})) {}
+
+void Softmax::record(engine::Stream& s, const engine::Binding& x, const engine::Binding& out, uint32_t rows,
+                     uint32_t L, uint32_t ld, float scale, const engine::Binding* mask, uint32_t rows_per_batch,
+                     uint32_t ldm) const {
+  if (rows == 0 || L == 0) VMP_FAIL("softmax: rows and L must be positive");
+  if (ld % 4 || ld < L) VMP_FAIL("softmax: row stride must be a multiple of 4 and at least L");
+  if (mask && (ldm % 4 || ldm < L || rows_per_batch == 0))
+    VMP_FAIL("softmax: mask row stride must be a multiple of 4 and at least L, rows_per_batch positive");
+  if (x.range < uint64_t(rows) * ld * 4 || out.range < uint64_t(rows) * ld * 4)
+    VMP_FAIL("softmax: x or out holds fewer than rows * ld floats");
+  const uint32_t batches = mask ? (rows + rows_per_batch - 1) / rows_per_batch : 0;
+  if (mask && mask->range < uint64_t(batches) * ldm * 4) VMP_FAIL("softmax: mask holds fewer than batches * ldm floats");
+  SoftmaxPush p{rows, L, ld, rows_per_batch ? rows_per_batch : 1, mask ? ldm : 0, mask ? 1u : 0u, scale};
+  s.dispatch(pipeline_, {x, mask ? *mask : x, out}, p, engine::grid_1d(device_, rows, kLocal));
+}
+
+}  // namespace kernels
