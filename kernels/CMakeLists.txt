@@ -9,6 +9,8 @@ add_library(vmp_kernels STATIC
   ref/softmax_ref.cpp
   attention.cpp
   ref/attention_ref.cpp
+  layernorm.cpp
+  ref/layernorm_ref.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)
 target_link_libraries(vmp_kernels PUBLIC vmp_engine vmp_shaders PRIVATE vmp_warnings)

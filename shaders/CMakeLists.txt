@@ -20,5 +20,6 @@ foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
 endforeach()
 vmp_shader(NAME gemm_simple SOURCE gemm_simple.comp)
 vmp_shader(NAME softmax SOURCE softmax.comp)
+vmp_shader(NAME layernorm SOURCE layernorm.comp)
 
 vmp_shader_library(vmp_shaders)
