@@ -11,6 +11,10 @@ add_library(vmp_kernels STATIC
   ref/attention_ref.cpp
   layernorm.cpp
   ref/layernorm_ref.cpp
+  activation.cpp
+  ref/activation_ref.cpp
+  sequence_ops.cpp
+  ref/sequence_ops_ref.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)
 target_link_libraries(vmp_kernels PUBLIC vmp_engine vmp_shaders PRIVATE vmp_warnings)
