@@ -28,7 +28,7 @@ find_program(GLSLC_EXECUTABLE glslc REQUIRED)
 
 add_library(vmp_warnings INTERFACE)
 target_compile_options(vmp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                       -Wold-style-cast -Wcast-align -Wnull-dereference -Wformat=2
+                       -Wold-style-cast -Wcast-align -Wformat=2
                        # `VkXxxCreateInfo ci{VK_STRUCTURE_TYPE_...}` zero-fills the rest on purpose.
                        -Wno-missing-field-initializers)
 if(VMP_WERROR)

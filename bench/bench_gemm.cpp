@@ -6,18 +6,25 @@
 
 namespace bench {
 
-std::vector<Row> bench_gemm(engine::Device& dev, int repeat) {
+void bench_gemm(Session& session) {
+  engine::Device& dev = session.device();
+  const int repeat = session.repeat();
   struct Shape {
     uint32_t M, N, K;
   };
-  // Transformer shapes (1024 tokens = 16 clips x 64 frames, width 256, ff 1024) and the square case.
-  const Shape shapes[] = {{1024, 256, 256}, {1024, 768, 256}, {1024, 1024, 256}, {1024, 256, 1024}, {1024, 1024, 1024}};
-  std::vector<Row> rows;
+  // Transformer shapes (1024 tokens = 16 clips x 64 frames, width 256, ff 1024) and the square case;
+  // tiny keeps the widths and takes 64 tokens.
+  const uint32_t M = session.tiny() ? 64 : 1024;
+  const Shape shapes[] = {{M, 256, 256}, {M, 768, 256}, {M, 1024, 256}, {M, 256, 1024}, {M, 1024, 1024}};
   kernels::Gemm gemm(dev);
   const std::string variant = gemm.variant() == kernels::Gemm::Variant::subgroup
-                                  ? "sg" + std::to_string(gemm.subgroup_size())
+                                  ? "subgroup-" + std::to_string(gemm.subgroup_size())
                                   : std::string("simple");
+  session.section("kernels: GEMM, " + variant + " variant (compute-bound; ratio to the arithmetic ceiling)");
   for (const Shape& sh : shapes) {
+    const std::string name = "linear M=" + std::to_string(sh.M) + " N=" + std::to_string(sh.N) + " K=" +
+                             std::to_string(sh.K);
+    if (!session.wants(name)) continue;
     auto x = random_floats(size_t(sh.M) * sh.K, 3), w = random_floats(size_t(sh.N) * sh.K, 4),
          b = random_floats(sh.N, 5);
     engine::Buffer bx(dev, x.size() * 4, engine::MemoryKind::device, "x");
@@ -30,9 +37,7 @@ std::vector<Row> bench_gemm(engine::Device& dev, int repeat) {
     gs.M = sh.M;
     gs.N = sh.N;
     gs.K = sh.K;
-    Row r{"linear " + variant + " M=" + std::to_string(sh.M) + " N=" + std::to_string(sh.N) + " K=" +
-              std::to_string(sh.K),
-          {}, kernels::Gemm::flops(gs), false};
+    Row r{name, "kernels", {}, kernels::Gemm::flops(gs), false};
     engine::Stream check(dev);
     rec(check);
     check.submit_and_wait();
@@ -41,22 +46,24 @@ std::vector<Row> bench_gemm(engine::Device& dev, int repeat) {
     const uint32_t zero[3] = {0, 0, 0};
     kernels::gemm_ref(gs, {x.data(), 0, sh.K, {0, 0, 0}}, {w.data(), 0, sh.K, {0, 0, 0}}, want.data(), 0, sh.N, zero,
                       b.data(), nullptr, {});
-    r.ok = matches(got, want, 1e-4f, r.note);
+    session.verify(r, got, want, 1e-4f);
     if (r.ok) r.timing = time_work(dev, repeat, rec);
-    rows.push_back(r);
+    session.emit(std::move(r));
   }
-  {
+  const std::string nk_name = "gemm B[N,K] " + std::to_string(M) + "x1024x1024";
+  if (session.wants(nk_name)) {
     // The same product with B in PyTorch's [N, K] layout, as attention's Q K^T uses it: for comparison.
     const uint32_t n = 1024;
-    auto x = random_floats(size_t(n) * n, 6), w = random_floats(size_t(n) * n, 7);
+    auto x = random_floats(size_t(M) * n, 6), w = random_floats(size_t(n) * n, 7);
     engine::Buffer bx(dev, x.size() * 4, engine::MemoryKind::device, "x");
     engine::Buffer bw(dev, w.size() * 4, engine::MemoryKind::device, "w");
     engine::Buffer by(dev, x.size() * 4, engine::MemoryKind::device, "y");
     dev.upload(bx, 0, x.data(), x.size() * 4);
     dev.upload(bw, 0, w.data(), w.size() * 4);
     kernels::GemmShape gs;
-    gs.M = gs.N = gs.K = n;
-    Row r{"gemm " + variant + " B[N,K] 1024^3", {}, kernels::Gemm::flops(gs), false};
+    gs.M = M;
+    gs.N = gs.K = n;
+    Row r{nk_name, "kernels", {}, kernels::Gemm::flops(gs), false};
     auto rec = [&](engine::Stream& s) {
       gemm.record(s, gs, {bx.all(), 0, n}, {bw.all(), 0, n}, {by.all(), 0, n});
     };
@@ -65,17 +72,19 @@ std::vector<Row> bench_gemm(engine::Device& dev, int repeat) {
     check.submit_and_wait();
     std::vector<float> got(x.size());
     dev.download(by, 0, got.data(), got.size() * 4);
-    // Spot-check 64 entries against the double-precision dot product.
-    for (uint32_t t = 0; t < 64 && r.ok; ++t) {
-      const uint32_t m = (t * 337u) % n, c = (t * 911u) % n;
-      double want = 0;
-      for (uint32_t k = 0; k < n; ++k) want += double(x[size_t(m) * n + k]) * w[size_t(c) * n + k];
-      r.ok = matches({got[size_t(m) * n + c]}, {static_cast<float>(want)}, 1e-4f, r.note);
+    // Check 64 spread entries against the double-precision dot product.
+    std::vector<float> sample, want;
+    for (uint32_t t = 0; t < 64; ++t) {
+      const uint32_t m = (t * 337u) % M, c = (t * 911u) % n;
+      double acc = 0;
+      for (uint32_t k = 0; k < n; ++k) acc += double(x[size_t(m) * n + k]) * w[size_t(c) * n + k];
+      sample.push_back(got[size_t(m) * n + c]);
+      want.push_back(static_cast<float>(acc));
     }
+    session.verify(r, sample, want, 1e-4f);
     if (r.ok) r.timing = time_work(dev, repeat, rec);
-    rows.push_back(r);
+    session.emit(std::move(r));
   }
-  return rows;
 }
 
 }  // namespace bench

@@ -35,7 +35,7 @@ double fma_ref(uint32_t gid, uint32_t iterations, float m, float c) {
   return s;
 }
 
-void measure_fma(engine::Device& device, int repeat, Ceilings& out) {
+void measure_fma(engine::Device& device, int repeat, double target_ms, Ceilings& out) {
   const engine::Pipeline& p = device.pipeline(
       engine::PipelineDesc{&shaders::fma_peak, {engine::BindingKind::storage}, sizeof(FmaPush), {kFmaLocal, 1, 1}, {}});
   // CPU devices saturate with a few thousand invocations; GPUs need enough to fill every core.
@@ -48,12 +48,12 @@ void measure_fma(engine::Device& device, int repeat, Ceilings& out) {
       s.dispatch(p, {result.all()}, FmaPush{invocations, iterations, m, c}, engine::grid_1d(device, invocations, kFmaLocal));
     });
   };
-  // Calibrate so that one run takes about 100 ms.
+  // Calibrate so that one run takes about target_ms.
   uint32_t iterations = 256;
   for (int i = 0; i < 8; ++i) {
     const double ms = run(iterations, 1).best_estimate_ms();
-    if (ms > 50) break;
-    iterations = static_cast<uint32_t>(std::min(1e7, iterations * std::max(2.0, 100.0 / std::max(ms, 0.01))));
+    if (ms > target_ms / 2) break;
+    iterations = static_cast<uint32_t>(std::min(1e7, iterations * std::max(2.0, target_ms / std::max(ms, 0.01))));
   }
   out.fma = run(iterations, repeat);
   out.gflops = double(invocations) * iterations * kFlopsPerIteration / (out.fma.best_estimate_ms() * 1e6);
@@ -76,10 +76,10 @@ void measure_fma(engine::Device& device, int repeat, Ceilings& out) {
     }
 }
 
-void measure_copies(engine::Device& device, int repeat, Ceilings& out) {
+void measure_copies(engine::Device& device, int repeat, uint64_t max_bytes, Ceilings& out) {
   const engine::Caps& caps = device.caps();
   // Large enough to leave every cache; no larger than one storage binding.
-  const uint64_t bytes = std::min<uint64_t>(caps.max_storage_buffer_range, uint64_t(128) << 20) / 16 * 16;
+  const uint64_t bytes = std::min<uint64_t>(caps.max_storage_buffer_range, max_bytes) / 16 * 16;
   const uint32_t n = static_cast<uint32_t>(bytes / 4);
   engine::Buffer src(device, bytes, engine::MemoryKind::device, "copy source");
   engine::Buffer dst(device, bytes, engine::MemoryKind::device, "copy destination");
@@ -104,10 +104,10 @@ void measure_copies(engine::Device& device, int repeat, Ceilings& out) {
 
 }  // namespace
 
-Ceilings measure_ceilings(engine::Device& device, int repeat) {
+Ceilings measure_ceilings(engine::Device& device, int repeat, bool tiny) {
   Ceilings c;
-  measure_fma(device, repeat, c);
-  if (c.failure.empty()) measure_copies(device, repeat, c);
+  measure_fma(device, repeat, tiny ? 20.0 : 100.0, c);
+  if (c.failure.empty()) measure_copies(device, repeat, uint64_t(tiny ? 32 : 128) << 20, c);
   c.verified = c.failure.empty();
   return c;
 }

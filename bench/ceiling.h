@@ -18,6 +18,7 @@ struct Ceilings {
   std::string failure;
 };
 
-Ceilings measure_ceilings(engine::Device& device, int repeat);
+// tiny: smaller buffers and shorter runs (CI); the figures are then rougher.
+Ceilings measure_ceilings(engine::Device& device, int repeat, bool tiny = false);
 
 }  // namespace bench

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
-// vmp_bench entries: each verifies its kernel once against the CPU reference, then times it.
+// vmp_bench entries and the session they report to. Every entry verifies its kernel once against the
+// CPU reference, then times it (time_work), then emits one Row.
 #pragma once
+#include <csignal>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -11,20 +14,58 @@ namespace bench {
 
 struct Row {
   std::string name;
+  std::string group;      // "kernels", "stages", "pipeline"
   Timing timing;
-  double work = 0;  // flops, or bytes when memory_bound, per run
+  double work = 0;        // flops, or bytes when memory_bound, per run
   bool memory_bound = false;
   bool ok = true;
-  std::string note;  // why it FAILED
+  std::string note;       // why it FAILED
+  double torch_ms = 0;    // the PyTorch CPU peer's median for the same entry, 0 if not measured
+
+  double rate() const;    // GFLOP/s or GB/s
+};
+
+struct Options {
+  int repeat = 5;
+  std::string filter;           // ECMAScript regex on entry names; empty: all
+  std::string config = "base";  // base: the paper's sizes; tiny: small shapes for CI
+  std::string break_pattern;    // test-only: corrupt the device result of matching entries before verification
+};
+
+class Session {
+ public:
+  Session(engine::Device& device, Options options, Ceilings ceilings);
+  engine::Device& device() { return device_; }
+  int repeat() const { return options_.repeat; }
+  bool tiny() const { return options_.config == "tiny"; }
+  const Ceilings& ceilings() const { return ceilings_; }
+
+  // Whether to run an entry: it matches the filter and Ctrl-C has not been pressed.
+  bool wants(const std::string& name) const;
+  void section(const std::string& title);
+  // Compares the device's output with the reference (|d| <= tol * (1 + |want|)); fills row.ok/note.
+  void verify(Row& row, std::vector<float> got, const std::vector<float>& want, float tol) const;
+  void emit(Row row);  // prints it and keeps it
+  std::vector<Row>& rows() { return rows_; }
+  bool any_failed() const;
+
+  static void install_interrupt_handler();
+  static bool interrupted();
+
+ private:
+  engine::Device& device_;
+  Options options_;
+  Ceilings ceilings_;
+  std::regex filter_, break_;
+  std::vector<Row> rows_;
+  std::string pending_section_;
 };
 
 void print_row(const Row& r, const Ceilings& c);
-
 std::vector<float> random_floats(size_t n, uint32_t seed);
-// Per-element |got - want| <= tol * (1 + |want|); says where it is not.
-bool matches(const std::vector<float>& got, const std::vector<float>& want, float tol, std::string& why);
 
-std::vector<Row> bench_elementwise(engine::Device& dev, int repeat);
-std::vector<Row> bench_gemm(engine::Device& dev, int repeat);
+void bench_elementwise(Session& s);
+void bench_gemm(Session& s);
+void bench_transformer(Session& s);
 
 }  // namespace bench

@@ -1,59 +1,24 @@
 // SPDX-License-Identifier: MIT
 // vmp_bench: measures the device's ceilings and vmp's kernels on it, each figure beside the ceiling
-// that bounds it, measured in the same run.
+// that bounds it, measured in the same run, and (with --torch) beside PyTorch on the CPU.
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <functional>
-#include <random>
 #include <string>
-#include <thread>
-#include <vector>
 
 #include "bench/ceiling.h"
 #include "bench/entries.h"
-#include "bench/timing.h"
+#include "bench/json_report.h"
+#include "bench/torch_peer.h"
 #include "engine/device.h"
 #include "engine/error.h"
-#include "engine/log.h"
-#include "kernels/copy.h"
-#include "kernels/scaled_add.h"
 
-#ifndef VMP_BUILD_TYPE
-#define VMP_BUILD_TYPE "unknown"
-#endif
-#ifndef VMP_GIT_REVISION
-#define VMP_GIT_REVISION "unknown"
+#ifndef VMP_TORCH_PEER_SCRIPT
+#define VMP_TORCH_PEER_SCRIPT "bench/torch_peer.py"
 #endif
 
 namespace {
-
-std::string cpu_model() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("model name", 0) == 0) {
-      auto p = line.find(':');
-      if (p != std::string::npos) return line.substr(p + 2);
-    }
-  return "unknown CPU";
-}
-
-std::string env_or(const char* name, const char* fallback) {
-  const char* v = std::getenv(name);
-  return v ? v : fallback;
-}
-
-void print_header(const engine::Device& d) {
-  std::printf("vmp_bench %s (%s build)\n", VMP_GIT_REVISION, VMP_BUILD_TYPE);
-  std::printf("device %u: %s\n", d.index(), d.caps().summary().c_str());
-  std::printf("host: %s, %u hardware threads | LP_NUM_THREADS=%s LP_NATIVE_VECTOR_WIDTH=%s\n", cpu_model().c_str(),
-              std::thread::hardware_concurrency(), env_or("LP_NUM_THREADS", "(unset)").c_str(),
-              env_or("LP_NATIVE_VECTOR_WIDTH", "(unset)").c_str());
-}
 
 int list_devices() {
   auto devices = engine::Device::list();
@@ -68,59 +33,98 @@ int list_devices() {
   return 0;
 }
 
+void print_ceilings(const bench::Ceilings& c, int repeat) {
+  std::printf("\nceilings (median of %d runs)\n", repeat);
+  auto line = [](const char* name, const bench::Timing& t, double rate, const char* unit) {
+    std::printf("  %-42s %9.3f ms %9.2f %-8s (gpu %s | wall %s)\n", name, t.best_estimate_ms(), rate, unit,
+                t.has_gpu ? bench::format_ms(t.gpu_ms).c_str() : "n/a", bench::format_ms(t.wall_ms).c_str());
+  };
+  line("arithmetic (fp32 mul+add chains)", c.fma, c.gflops, "GFLOP/s");
+  line("memory: shader copy", c.shader_copy, c.shader_copy_gbps, "GB/s");
+  line("memory: vkCmdCopyBuffer", c.transfer_copy, c.transfer_copy_gbps, "GB/s");
+}
+
+void print_torch(const bench::TorchPeer& peer, const std::vector<bench::Row>& rows) {
+  std::printf("\nPyTorch CPU peer");
+  if (!peer.ran) {
+    std::printf(": not measured (%s)\n", peer.why_not.c_str());
+    return;
+  }
+  std::printf(" (torch %s, %d threads, %s; BLAS %s)\n", peer.torch_version.c_str(), peer.threads,
+              peer.interpreter.c_str(), peer.blas.c_str());
+  for (const bench::Row& r : rows)
+    if (r.ok && r.torch_ms > 0)
+      std::printf("  %-42s vmp %9.3f ms | PyTorch %9.3f ms | vmp speed %5.2fx PyTorch\n", r.name.c_str(),
+                  r.timing.best_estimate_ms(), r.torch_ms, r.torch_ms / r.timing.best_estimate_ms());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"vmp_bench: vmp's kernels on a Vulkan device, each figure beside the device's measured ceiling"};
-  std::string mode = "all";
-  std::string device_sel;
-  bool list = false, ceiling_only = false;
-  int repeat = 5;
-  app.add_option("mode", mode, "what to run: ceiling | kernels | all")
-      ->check(CLI::IsMember({"ceiling", "kernels", "all"}));
+  CLI::App app{"vmp_bench: vmp's kernels on a Vulkan device, each figure beside the device's own measured ceiling"};
+  std::string mode = "all", device_sel, json_path, torch_script = VMP_TORCH_PEER_SCRIPT;
+  std::vector<std::string> compare;
+  bool list = false, ceiling_only = false, torch = false;
+  bench::Options opt;
+  app.add_option("mode", mode, "ceiling | kernels | stages | pipeline | all (default all)")
+      ->check(CLI::IsMember({"ceiling", "kernels", "stages", "pipeline", "all"}));
   app.add_flag("--list-devices", list, "list Vulkan devices and exit");
   app.add_option("--device", device_sel, "device index or name substring (default: VMP_DEVICE, else the best GPU)");
-  app.add_flag("--ceiling", ceiling_only, "measure only the device's arithmetic and memory ceilings");
-  app.add_option("--repeat", repeat, "timed runs per entry (after one warm-up run)")->check(CLI::Range(1, 1000));
+  app.add_flag("--ceiling", ceiling_only, "same as the mode `ceiling`");
+  app.add_option("--config", opt.config, "base: the paper's sizes; tiny: small shapes (CI)")
+      ->check(CLI::IsMember({"base", "tiny"}));
+  app.add_option("--filter", opt.filter, "run only entries whose name matches this regular expression");
+  app.add_option("--repeat", opt.repeat, "timed runs per entry, after one warm-up run (default 5)")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--json", json_path, "also write everything measured to this JSON file");
+  app.add_option("--compare", compare, "print per-entry ratios between two --json files, then exit")
+      ->expected(2)
+      ->check(CLI::ExistingFile);
+  app.add_flag("--torch", torch, "also time the same entries with PyTorch on the CPU and print the ratios");
+  app.add_option("--torch-script", torch_script, "path of bench/torch_peer.py")->group("");
+  app.add_option("--break", opt.break_pattern, "test-only: corrupt matching entries' output before verification")
+      ->group("");
   CLI11_PARSE(app, argc, argv);
   if (ceiling_only) mode = "ceiling";
 
   try {
+    if (!compare.empty()) return bench::compare_reports(compare[0], compare[1]);
     if (list) return list_devices();
-    engine::DeviceOptions opt;
-    opt.selector = device_sel;
-    engine::Device dev(opt);
-    print_header(dev);
+    bench::Session::install_interrupt_handler();
+    engine::DeviceOptions dopt;
+    dopt.selector = device_sel;
+    engine::Device dev(dopt);
+    bench::print_header(dev, opt);
 
-    std::printf("\nceilings (median of %d runs)\n", repeat);
-    bench::Ceilings c = bench::measure_ceilings(dev, repeat);
+    bench::Ceilings c = bench::measure_ceilings(dev, opt.repeat, opt.config == "tiny");
     if (!c.verified) {
-      std::printf("  FAILED: %s\n", c.failure.c_str());
+      std::printf("  ceiling kernels FAILED: %s\n", c.failure.c_str());
       return 1;
     }
-    std::printf("  %-34s %10.3f ms %9.2f GFLOP/s   (gpu %s | wall %s)\n", "arithmetic (fp32 mul+add chains)",
-                c.fma.best_estimate_ms(), c.gflops, bench::format_ms(c.fma.gpu_ms).c_str(),
-                bench::format_ms(c.fma.wall_ms).c_str());
-    std::printf("  %-34s %10.3f ms %9.2f GB/s      (gpu %s | wall %s)\n", "memory: shader copy 128 MiB",
-                c.shader_copy.best_estimate_ms(), c.shader_copy_gbps, bench::format_ms(c.shader_copy.gpu_ms).c_str(),
-                bench::format_ms(c.shader_copy.wall_ms).c_str());
-    std::printf("  %-34s %10.3f ms %9.2f GB/s      (gpu %s | wall %s)\n", "memory: vkCmdCopyBuffer 128 MiB",
-                c.transfer_copy.best_estimate_ms(), c.transfer_copy_gbps,
-                bench::format_ms(c.transfer_copy.gpu_ms).c_str(), bench::format_ms(c.transfer_copy.wall_ms).c_str());
-    if (mode == "ceiling") return 0;
-
-    bool failed = false;
-    std::printf("\nkernels: elementwise (memory-bound; ratio to the shader-copy ceiling)\n");
-    for (const bench::Row& r : bench::bench_elementwise(dev, repeat)) {
-      bench::print_row(r, c);
-      failed |= !r.ok;
+    print_ceilings(c, opt.repeat);
+    bench::Session session(dev, opt, c);
+    if (mode == "kernels" || mode == "all") {
+      bench::bench_elementwise(session);
+      bench::bench_gemm(session);
+      bench::bench_transformer(session);
     }
-    std::printf("\nkernels: GEMM (compute-bound; ratio to the arithmetic ceiling)\n");
-    for (const bench::Row& r : bench::bench_gemm(dev, repeat)) {
-      bench::print_row(r, c);
-      failed |= !r.ok;
+    if (mode == "stages" || mode == "pipeline" || mode == "all")
+      std::printf("\n%s: no entries yet (the model's stage graphs and the capture pipeline are not built yet)\n",
+                  mode == "all" ? "stages, pipeline" : mode.c_str());
+    bench::TorchPeer peer;
+    if (torch && !bench::Session::interrupted()) {
+      std::printf("\nrunning the PyTorch CPU peer...\n");
+      std::fflush(stdout);
+      peer = bench::run_torch_peer(session.rows(), opt.repeat, opt.config, torch_script);
+      print_torch(peer, session.rows());
     }
-    return failed ? 1 : 0;
+    if (bench::Session::interrupted()) std::printf("\ninterrupted: the figures above are what was measured\n");
+    if (!json_path.empty()) bench::write_report(json_path, dev, opt, c, session.rows(), peer);
+    if (session.any_failed()) {
+      std::printf("\nFAILED: at least one entry did not match its CPU reference\n");
+      return 1;
+    }
+    return bench::Session::interrupted() ? 130 : 0;
   } catch (const engine::Error& e) {
     std::fprintf(stderr, "vmp_bench: %s (%s)\n", e.what(), e.where().c_str());
     return 1;

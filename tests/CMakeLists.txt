@@ -20,3 +20,10 @@ vmp_test(test_gemm test_gemm.cpp)
 vmp_test(test_attention test_attention.cpp)
 vmp_test(test_layernorm test_layernorm.cpp)
 vmp_test(test_sequence_ops test_sequence_ops.cpp)
+
+if(VMP_BUILD_BENCH)
+  add_test(NAME vmp_bench_smoke
+           COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:vmp_bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.cmake)
+  set_tests_properties(vmp_bench_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600)
+endif()

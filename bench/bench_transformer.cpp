@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: MIT
+// Attention and a whole post-norm TransformerEncoderLayer (d 256, 4 heads, ff 1024, GELU; PyTorch's
+// layer math, spec/MODEL.md §3) through vmp's kernels, checked against the CPU references.
+#include <cmath>
+#include <string>
+
+#include "bench/entries.h"
+#include "kernels/attention.h"
+#include "kernels/gemm.h"
+#include "kernels/layernorm.h"
+
+namespace bench {
+namespace {
+
+struct Dev {
+  engine::Device& d;
+  engine::Buffer make(const std::vector<float>& v, const char* label) {
+    engine::Buffer b(d, v.size() * 4, engine::MemoryKind::device, label);
+    d.upload(b, 0, v.data(), v.size() * 4);
+    return b;
+  }
+  engine::Buffer zeros(size_t n, const char* label) { return engine::Buffer(d, n * 4, engine::MemoryKind::device, label); }
+  std::vector<float> read(const engine::Buffer& b, size_t n) {
+    std::vector<float> v(n);
+    d.download(b, 0, v.data(), n * 4);
+    return v;
+  }
+};
+
+}  // namespace
+
+void bench_transformer(Session& session) {
+  engine::Device& dev = session.device();
+  const int repeat = session.repeat();
+  const std::string attn_name = session.tiny() ? "attention B=2 H=4 L=64 dh=64" : "attention B=16 H=4 L=64 dh=64";
+  const std::string layer_name =
+      session.tiny() ? "TransformerEncoderLayer 2x64x256 ff1024" : "TransformerEncoderLayer 16x64x256 ff1024";
+  if (!session.wants(attn_name) && !session.wants(layer_name)) return;
+  session.section("kernels: attention and a transformer layer (ratio to the arithmetic ceiling)");
+  Dev h{dev};
+  kernels::Gemm gemm(dev);
+  kernels::Attention attention(dev, gemm);
+  kernels::LayerNorm layernorm(dev);
+  const uint32_t B = session.tiny() ? 2 : 16, T = 64, C = 256, H = 4, F = 1024, N = B * T;
+
+  // --- attention alone: softmax(Q K^T / sqrt(64)) V on packed qkv [B, T, 3C]
+  auto qkv = random_floats(size_t(N) * 3 * C, 11);
+  engine::Buffer qkv_b = h.make(qkv, "qkv"), att_b = h.zeros(size_t(N) * C, "att");
+  kernels::AttentionArgs args;
+  args.batch = B;
+  args.heads = H;
+  args.q_len = args.kv_len = T;
+  args.head_dim = C / H;
+  args.q = {qkv_b.all(), 0, 3 * C};
+  args.k = {qkv_b.all(), C, 3 * C};
+  args.v = {qkv_b.all(), 2 * C, 3 * C};
+  args.out = {att_b.all(), 0, C};
+  engine::Buffer scores = h.zeros(kernels::Attention::scores_floats(args), "scores");
+  args.scores = scores.all();
+  if (session.wants(attn_name)) {
+    Row r{attn_name, "kernels", {}, kernels::Attention::flops(args), false};
+    auto rec = [&](engine::Stream& s) { attention.record(s, args); };
+    engine::Stream check(dev);
+    rec(check);
+    check.submit_and_wait();
+    std::vector<float> want(size_t(N) * C);
+    kernels::attention_ref(B, H, T, T, C / H, {qkv.data(), 0, 3 * C, 0}, {qkv.data(), C, 3 * C, 0},
+                           {qkv.data(), 2 * C, 3 * C, 0}, want.data(), 0, C, 0, nullptr, 0, 0.f);
+    session.verify(r, h.read(att_b, want.size()), want, 1e-4f);
+    if (r.ok) r.timing = time_work(dev, repeat, rec);
+    session.emit(std::move(r));
+  }
+  if (!session.wants(layer_name)) return;
+
+  // --- the encoder layer
+  const float s_in = 1.f / std::sqrt(float(C)), s_ff = 1.f / std::sqrt(float(F));
+  auto x = random_floats(size_t(N) * C, 20);
+  auto w_in = random_floats(size_t(3 * C) * C, 21), b_in = random_floats(3 * C, 22);
+  auto w_out = random_floats(size_t(C) * C, 23), b_out = random_floats(C, 24);
+  auto w1 = random_floats(size_t(F) * C, 25), b1 = random_floats(F, 26);
+  auto w2 = random_floats(size_t(C) * F, 27), b2 = random_floats(C, 28);
+  for (auto* w : {&w_in, &w_out, &w1}) for (float& v : *w) v *= s_in;  // keep activations O(1)
+  for (float& v : w2) v *= s_ff;
+  std::vector<float> ln(4 * C);  // gamma1, beta1, gamma2, beta2
+  for (uint32_t c = 0; c < C; ++c) {
+    ln[c] = 1.f + 0.1f * std::sin(float(c));
+    ln[C + c] = 0.05f * std::cos(float(c));
+    ln[2 * C + c] = 1.f - 0.1f * std::cos(float(c));
+    ln[3 * C + c] = 0.02f * std::sin(0.5f * float(c));
+  }
+  kernels::Linear in_proj(dev, gemm, C, 3 * C, w_in.data(), b_in.data());
+  kernels::Linear out_proj(dev, gemm, C, C, w_out.data(), b_out.data());
+  kernels::Linear ff1(dev, gemm, C, F, w1.data(), b1.data());
+  kernels::Linear ff2(dev, gemm, F, C, w2.data(), b2.data());
+  engine::Buffer x_b = h.make(x, "x"), ln_b = h.make(ln, "ln"), y_b = h.zeros(size_t(N) * C, "y"),
+                 x1_b = h.zeros(size_t(N) * C, "x1"), ff_b = h.zeros(size_t(N) * F, "ff"),
+                 out_b = h.zeros(size_t(N) * C, "out");
+  const engine::Binding ln_bind = ln_b.all(), x_bind = x_b.all(), x1_bind = x1_b.all();
+  kernels::Epilogue gelu;
+  gelu.act = kernels::Activation::gelu;
+  auto norm = [&](const engine::Buffer& in, const engine::Buffer& out, uint32_t gamma_off) {
+    kernels::LayerNormArgs a;
+    a.rows = N;
+    a.C = C;
+    a.x = in.all();
+    a.out = out.all();
+    a.modulation = &ln_bind;
+    a.gamma_off = gamma_off;
+    a.beta_off = gamma_off + C;
+    return a;
+  };
+  auto rec = [&](engine::Stream& s) {
+    in_proj.record(s, N, x_b.all(), qkv_b.all());
+    s.barrier();
+    attention.record(s, args);
+    s.barrier();
+    out_proj.record(s, N, att_b.all(), y_b.all(), {}, &x_bind);  // x + SA(x)
+    s.barrier();
+    layernorm.record(s, norm(y_b, x1_b, 0));
+    s.barrier();
+    ff1.record(s, N, x1_b.all(), ff_b.all(), gelu);
+    s.barrier();
+    ff2.record(s, N, ff_b.all(), y_b.all(), {}, &x1_bind);  // x1 + FF(x1)
+    s.barrier();
+    layernorm.record(s, norm(y_b, out_b, 2 * C));
+  };
+  Row r{layer_name, "kernels", {}, 0, false};
+  r.work = 2.0 * N * (double(C) * 3 * C + double(C) * C + 2.0 * C * F) + kernels::Attention::flops(args);
+  {
+    engine::Stream check(dev);
+    rec(check);
+    check.submit_and_wait();
+    // The same layer from the CPU references.
+    const uint32_t zero[3] = {0, 0, 0};
+    auto linear_ref = [&](const std::vector<float>& in, uint32_t K, const std::vector<float>& w,
+                          const std::vector<float>& b, uint32_t M2, const float* residual, const kernels::Epilogue& ep) {
+      std::vector<float> out(size_t(N) * M2);
+      kernels::GemmShape g;
+      g.M = N;
+      g.N = M2;
+      g.K = K;
+      kernels::gemm_ref(g, {in.data(), 0, K, {0, 0, 0}}, {w.data(), 0, K, {0, 0, 0}}, out.data(), 0, M2, zero, b.data(),
+                        residual, ep);
+      return out;
+    };
+    auto qkv_ref = linear_ref(x, C, w_in, b_in, 3 * C, nullptr, {});
+    std::vector<float> att(size_t(N) * C);
+    kernels::attention_ref(B, H, T, T, C / H, {qkv_ref.data(), 0, 3 * C, 0}, {qkv_ref.data(), C, 3 * C, 0},
+                           {qkv_ref.data(), 2 * C, 3 * C, 0}, att.data(), 0, C, 0, nullptr, 0, 0.f);
+    auto y = linear_ref(att, C, w_out, b_out, C, x.data(), {});
+    std::vector<float> x1(size_t(N) * C), out(size_t(N) * C);
+    kernels::layernorm_ref(norm(y_b, x1_b, 0), y.data(), nullptr, ln.data(), x1.data());
+    auto f = linear_ref(x1, C, w1, b1, F, nullptr, gelu);
+    auto y2 = linear_ref(f, F, w2, b2, C, x1.data(), {});
+    kernels::layernorm_ref(norm(y_b, out_b, 2 * C), y2.data(), nullptr, ln.data(), out.data());
+    session.verify(r, h.read(out_b, out.size()), out, 2e-4f);
+  }
+  if (r.ok) r.timing = time_work(dev, repeat, rec);
+  session.emit(std::move(r));
+}
+
+}  // namespace bench

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: MIT
+#include "bench/torch_peer.h"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+
+namespace bench {
+namespace {
+
+std::string run_command(const std::string& cmd, int& status) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) {
+    status = -1;
+    return out;
+  }
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  status = pclose(p);
+  return out;
+}
+
+// Debian's python3-torch lives on the system interpreter, which need not be the first python3 on PATH.
+std::string find_interpreter() {
+  for (const char* cand : {"/usr/bin/python3", "python3"}) {
+    int status = 0;
+    run_command(std::string(cand) + " -c 'import torch' >/dev/null 2>&1", status);
+    if (status == 0) return cand;
+  }
+  return "";
+}
+
+}  // namespace
+
+TorchPeer run_torch_peer(std::vector<Row>& rows, int repeat, const std::string& config, const std::string& script) {
+  TorchPeer peer;
+  peer.interpreter = find_interpreter();
+  if (peer.interpreter.empty()) {
+    peer.why_not = "no python3 that imports torch (Debian: apt-get install python3-torch libopenblas0-openmp)";
+    return peer;
+  }
+  // Fair settings from spec/CPU_PEERS.md: OpenBLAS picks its own kernel (no preset core type), and
+  // OpenMP threads sleep instead of spinning against the BLAS pool.
+  const std::string cmd = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_WAIT_POLICY=PASSIVE " + peer.interpreter +
+                          " '" + script + "' --repeat " + std::to_string(std::max(3, repeat)) + " --config " + config;
+  int status = 0;
+  const std::string out = run_command(cmd + " 2>/dev/null", status);
+  if (status != 0) {
+    peer.why_not = "the PyTorch peer script failed (" + cmd + ")";
+    return peer;
+  }
+  try {
+    const auto j = nlohmann::json::parse(out);
+    peer.torch_version = j.value("torch", "");
+    peer.threads = j.value("threads", 0);
+    for (const auto& lib : j.at("blas")) peer.blas += (peer.blas.empty() ? "" : ", ") + lib.get<std::string>();
+    for (Row& r : rows) {
+      auto it = j.at("entries").find(r.name);
+      if (it != j.at("entries").end()) r.torch_ms = it->at("median_ms").get<double>();
+    }
+    peer.ran = true;
+  } catch (const std::exception& e) {
+    peer.why_not = std::string("could not read the PyTorch peer's output: ") + e.what();
+  }
+  return peer;
+}
+
+}  // namespace bench

@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""PyTorch CPU peer for vmp_bench: times the same shapes vmp_bench runs, on the CPU, and prints one
+JSON object {"entries": {name: {"median_ms", "min_ms", "max_ms"}}, "threads", "torch", "blas"}.
+
+Run by `vmp_bench --torch` with an interpreter that imports torch (Debian's python3-torch runs on
+the system /usr/bin/python3). Medians over --repeat runs after 3 warm-ups, torch.set_num_threads =
+core count, eval mode, no_grad, dropout 0.
+"""
+import argparse
+import json
+import os
+import statistics
+import time
+
+import torch
+
+
+def timed(fn, repeat):
+    with torch.no_grad():
+        for _ in range(3):
+            fn()
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            fn()
+            times.append((time.perf_counter() - t0) * 1e3)
+    return {"median_ms": statistics.median(times), "min_ms": min(times), "max_ms": max(times)}
+
+
+def loaded_blas():
+    """The BLAS library this process actually mapped (Debian's libblas.so.3 is an alternative)."""
+    libs = set()
+    with open("/proc/self/maps") as maps:
+        for line in maps:
+            path = line.split()[-1]
+            if "blas" in os.path.basename(path).lower():
+                libs.add(os.path.realpath(path))
+    return sorted(libs)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--config", choices=["base", "tiny"], default="base",
+                    help="tiny: 64 tokens and 2 clips, as vmp_bench --config tiny")
+    args = ap.parse_args()
+    threads = os.cpu_count() or 1
+    torch.set_num_threads(threads)
+    torch.manual_seed(0)
+    entries = {}
+
+    m = 64 if args.config == "tiny" else 1024
+    clips = 2 if args.config == "tiny" else 16
+    for n, k in [(256, 256), (768, 256), (1024, 256), (256, 1024), (1024, 1024)]:
+        lin = torch.nn.Linear(k, n).eval()
+        x = torch.randn(m, k)
+        entries[f"linear M={m} N={n} K={k}"] = timed(lambda: lin(x), args.repeat)
+
+    q = torch.randn(clips, 4, 64, 64)
+    k = torch.randn(clips, 4, 64, 64)
+    v = torch.randn(clips, 4, 64, 64)
+
+    def attention():
+        p = torch.softmax(q @ k.transpose(-1, -2) / 8.0, dim=-1)
+        return p @ v
+
+    entries[f"attention B={clips} H=4 L=64 dh=64"] = timed(attention, args.repeat)
+
+    layer = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu").eval()
+    xs = torch.randn(64, clips, 256)  # (T, B, C), batch_first=False as ACTOR uses it
+    entries[f"TransformerEncoderLayer {clips}x64x256 ff1024"] = timed(lambda: layer(xs), args.repeat)
+
+    print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
+                      "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))
+
+
+if __name__ == "__main__":
+    main()

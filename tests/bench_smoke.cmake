@@ -1,0 +1,53 @@
+# SPDX-License-Identifier: MIT
+# vmp_bench as CI runs it: the tiny config, one timed run, a JSON report that parses and holds every
+# entry, all verified; and the test-only --break hook must turn into FAILED and a non-zero exit.
+# Usage: cmake -DBENCH=path/to/vmp_bench -DOUT=dir -P bench_smoke.cmake
+cmake_minimum_required(VERSION 3.20)
+set(expected
+  "scaled_add n=1M" "copy (shader) n=1M"
+  "linear M=64 N=256 K=256" "linear M=64 N=768 K=256" "linear M=64 N=1024 K=256"
+  "linear M=64 N=256 K=1024" "linear M=64 N=1024 K=1024" "gemm B[N,K] 64x1024x1024"
+  "attention B=2 H=4 L=64 dh=64" "TransformerEncoderLayer 2x64x256 ff1024")
+
+file(REMOVE "${OUT}/bench.json")
+execute_process(COMMAND "${BENCH}" all --config tiny --repeat 1 --json "${OUT}/bench.json"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "vmp_bench exited with ${rc}\n${out}\n${err}")
+endif()
+if(err MATCHES "validation:")
+  message(FATAL_ERROR "the validation layer reported problems during vmp_bench:\n${err}")
+endif()
+file(READ "${OUT}/bench.json" report)
+string(JSON n LENGTH "${report}" entries)
+string(JSON gflops GET "${report}" ceilings gflops)
+if(gflops LESS_EQUAL 0)
+  message(FATAL_ERROR "no arithmetic ceiling in the report")
+endif()
+set(found "")
+math(EXPR last "${n} - 1")
+foreach(i RANGE ${last})
+  string(JSON name GET "${report}" entries ${i} name)
+  string(JSON ok GET "${report}" entries ${i} ok)
+  if(NOT ok)
+    message(FATAL_ERROR "entry ${name} FAILED in the report")
+  endif()
+  string(JSON ratio GET "${report}" entries ${i} ratio)
+  if(ratio LESS_EQUAL 0)
+    message(FATAL_ERROR "entry ${name} has no ratio to its ceiling")
+  endif()
+  list(APPEND found "${name}")
+endforeach()
+foreach(e IN LISTS expected)
+  if(NOT e IN_LIST found)
+    message(FATAL_ERROR "entry '${e}' missing from the JSON report; it has: ${found}")
+  endif()
+endforeach()
+
+execute_process(COMMAND "${BENCH}" kernels --config tiny --repeat 1 --filter "^linear M=64 N=256 K=256$"
+                        --break "linear"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT out MATCHES "FAILED")
+  message(FATAL_ERROR "a deliberately wrong kernel was not reported FAILED (exit ${rc})\n${out}\n${err}")
+endif()
+message(STATUS "vmp_bench smoke: ${n} entries verified and reported; the broken entry was FAILED")
