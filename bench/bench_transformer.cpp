@@ -104,7 +104,7 @@ void bench_transformer(Session& session) {
     a.C = C;
     a.x = in.all();
     a.out = out.all();
-    a.modulation = &ln_bind;
+    a.gamma = a.beta = &ln_bind;
     a.gamma_off = gamma_off;
     a.beta_off = gamma_off + C;
     return a;
@@ -149,10 +149,10 @@ void bench_transformer(Session& session) {
                            {qkv_ref.data(), 2 * C, 3 * C, 0}, att.data(), 0, C, 0, nullptr, 0, 0.f);
     auto y = linear_ref(att, C, w_out, b_out, C, x.data(), {});
     std::vector<float> x1(size_t(N) * C), out(size_t(N) * C);
-    kernels::layernorm_ref(norm(y_b, x1_b, 0), y.data(), nullptr, ln.data(), x1.data());
+    kernels::layernorm_ref(norm(y_b, x1_b, 0), y.data(), nullptr, ln.data(), ln.data(), x1.data());
     auto f = linear_ref(x1, C, w1, b1, F, nullptr, gelu);
     auto y2 = linear_ref(f, F, w2, b2, C, x1.data(), {});
-    kernels::layernorm_ref(norm(y_b, out_b, 2 * C), y2.data(), nullptr, ln.data(), out.data());
+    kernels::layernorm_ref(norm(y_b, out_b, 2 * C), y2.data(), nullptr, ln.data(), ln.data(), out.data());
     session.verify(r, h.read(out_b, out.size()), out, 2e-4f);
   }
   if (r.ok) r.timing = time_work(dev, repeat, rec);

@@ -3,8 +3,12 @@ add_library(vmp_engine STATIC
   buffer.cpp
   device.cpp
   error.cpp
+  executor.cpp
+  graph.cpp
   log.cpp
   pipeline.cpp
+  planner.cpp
+  safetensors.cpp
   stream.cpp)
 target_include_directories(vmp_engine PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(vmp_engine PUBLIC Vulkan::Vulkan Threads::Threads PRIVATE vmp_warnings)
+target_link_libraries(vmp_engine PUBLIC Vulkan::Vulkan Threads::Threads PRIVATE nlohmann_json::nlohmann_json vmp_warnings)

@@ -460,12 +460,19 @@ void Device::begin_once() {
 
 void Device::end_once_and_wait() {
   VK_CHECK(vkEndCommandBuffer(once_cmd_));
+  submit_and_wait(once_cmd_, once_fence_);
+}
+
+void Device::submit_and_wait(VkCommandBuffer cmd, VkFence fence) {
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
-  si.pCommandBuffers = &once_cmd_;
-  VK_CHECK(vkResetFences(device_, 1, &once_fence_));
-  VK_CHECK(vkQueueSubmit(queue_, 1, &si, once_fence_));
-  VK_CHECK(vkWaitForFences(device_, 1, &once_fence_, VK_TRUE, UINT64_MAX));
+  si.pCommandBuffers = &cmd;
+  VK_CHECK(vkResetFences(device_, 1, &fence));
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    VK_CHECK(vkQueueSubmit(queue_, 1, &si, fence));
+  }
+  VK_CHECK(vkWaitForFences(device_, 1, &fence, VK_TRUE, UINT64_MAX));
 }
 
 void Device::ensure_staging(VkDeviceSize bytes) {

@@ -132,6 +132,10 @@ class Device {
     end_once_and_wait();
   }
 
+  // vkQueueSubmit + wait on the fence, serialised: the queue needs external synchronisation when
+  // several streams or executors submit from different threads.
+  void submit_and_wait(VkCommandBuffer cmd, VkFence fence);
+
   // A small buffer that every binding of a warm-up dispatch points at.
   const Buffer& dummy_buffer() const { return *dummy_; }
 
@@ -156,6 +160,7 @@ class Device {
   VkPhysicalDeviceMemoryProperties memory_{};
 
   std::mutex once_mutex_;
+  std::mutex queue_mutex_;
   VkCommandPool once_pool_ = VK_NULL_HANDLE;
   VkCommandBuffer once_cmd_ = VK_NULL_HANDLE;
   VkFence once_fence_ = VK_NULL_HANDLE;

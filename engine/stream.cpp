@@ -239,12 +239,7 @@ void Stream::submit_and_wait() {
     VK_CHECK(vkEndCommandBuffer(cmd_));
     recording_ = false;
   }
-  VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
-  si.commandBufferCount = 1;
-  si.pCommandBuffers = &cmd_;
-  VK_CHECK(vkResetFences(dev, 1, &fence_));
-  VK_CHECK(vkQueueSubmit(device_.queue(), 1, &si, fence_));
-  VK_CHECK(vkWaitForFences(dev, 1, &fence_, VK_TRUE, UINT64_MAX));
+  device_.submit_and_wait(cmd_, fence_);
   timestamp_values_.assign(timestamps_used_, 0);
   if (timestamps_used_)
     VK_CHECK(vkGetQueryPoolResults(dev, queries_, 0, timestamps_used_, timestamps_used_ * sizeof(uint64_t),

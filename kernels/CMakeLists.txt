@@ -15,6 +15,7 @@ add_library(vmp_kernels STATIC
   ref/activation_ref.cpp
   sequence_ops.cpp
   ref/sequence_ops_ref.cpp
+  ops.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)
 target_link_libraries(vmp_kernels PUBLIC vmp_engine vmp_shaders PRIVATE vmp_warnings)

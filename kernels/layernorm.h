@@ -23,9 +23,10 @@ struct LayerNormArgs {
   const engine::Binding* residual = nullptr;  // added to x first; same layout as x
   NormMode mode = NormMode::affine;
   float eps = 1e-5f;
-  // affine: gamma and beta [C]; adain: gamma and beta rows of the per-sample modulation, e.g. the
-  // [S, 2C] output of Linear(w_dim -> 2C) with gamma at offset 0 and beta at offset C, mod_ld 2C.
-  const engine::Binding* modulation = nullptr;
+  // affine: gamma and beta [C]; adain: gamma and beta rows of the per-sample modulation, e.g. both
+  // in the [S, 2C] output of Linear(w_dim -> 2C): gamma at offset 0, beta at offset C, mod_ld 2C.
+  const engine::Binding* gamma = nullptr;
+  const engine::Binding* beta = nullptr;
   uint32_t gamma_off = 0, beta_off = 0, mod_ld = 0;
   uint32_t rows_per_sample = 1;      // adain: tokens per sample
 };
@@ -43,6 +44,7 @@ class LayerNorm {
 };
 
 // Reference in double; host pointers with the same layout as the device bindings.
-void layernorm_ref(const LayerNormArgs& a, const float* x, const float* residual, const float* modulation, float* out);
+void layernorm_ref(const LayerNormArgs& a, const float* x, const float* residual, const float* gamma, const float* beta,
+                   float* out);
 
 }  // namespace kernels

@@ -13,8 +13,9 @@
 
 layout(binding = 0) uniform samplerBuffer x_tex;    // rows of stride ldx
 layout(binding = 1) uniform samplerBuffer r_tex;    // residual, same layout as x
-layout(binding = 2) uniform samplerBuffer mod_tex;  // gamma and beta
-layout(binding = 3) writeonly buffer Out { vec4 out_v[]; };
+layout(binding = 2) uniform samplerBuffer gamma_tex;
+layout(binding = 3) uniform samplerBuffer beta_tex;
+layout(binding = 4) writeonly buffer Out { vec4 out_v[]; };
 
 layout(push_constant) uniform Push {  // kernels::LayerNormPush
   uint rows, C, ldx, ldo;
@@ -62,8 +63,8 @@ void main() {
   const int bb = int((pc.beta_off + s_idx * pc.mod_ld) >> 2);
   for (uint q = lane; q < quads; q += step) {
     vec4 y = (load(xb + int(q), xb + int(q), res) - mean) * rstd;
-    if (mode == 0u) y = y * texelFetch(mod_tex, gb + int(q)) + texelFetch(mod_tex, bb + int(q));
-    if (mode == 2u) y = y * (1.0 + texelFetch(mod_tex, gb + int(q))) + texelFetch(mod_tex, bb + int(q));
+    if (mode == 0u) y = y * texelFetch(gamma_tex, gb + int(q)) + texelFetch(beta_tex, bb + int(q));
+    if (mode == 2u) y = y * (1.0 + texelFetch(gamma_tex, gb + int(q))) + texelFetch(beta_tex, bb + int(q));
     out_v[ob + int(q)] = y;
   }
 }

@@ -52,12 +52,13 @@ void check(uint32_t rows, uint32_t C, NormMode mode, bool residual, uint32_t row
         d.x = ib[0];
         d.out = ob[0];
         d.residual = residual ? &ib[1] : nullptr;
-        d.modulation = &ib[2];
+        d.gamma = d.beta = &ib[2];
         op.record(s, d);
       },
       [&](const Tensors& ih, Tensors& oh) {
         std::fill(oh[0].begin(), oh[0].end(), std::numeric_limits<float>::quiet_NaN());  // padding untouched
-        kernels::layernorm_ref(a, ih[0].data(), residual ? ih[1].data() : nullptr, ih[2].data(), oh[0].data());
+        kernels::layernorm_ref(a, ih[0].data(), residual ? ih[1].data() : nullptr, ih[2].data(), ih[2].data(),
+                               oh[0].data());
       });
   EXPECT_TRUE(r);
 }
@@ -92,7 +93,7 @@ TEST_F(LayerNormTest, InPlace) {
   s.submit_and_wait();
   std::vector<float> got(rows * C), want(rows * C);
   dev().download(t.buffer(), 0, got.data(), got.size() * 4);
-  kernels::layernorm_ref(a, x.data(), nullptr, nullptr, want.data());
+  kernels::layernorm_ref(a, x.data(), nullptr, nullptr, nullptr, want.data());
   EXPECT_TRUE(vmp_test::compare(got, want, {}));
 }
 
@@ -114,7 +115,9 @@ TEST_F(LayerNormTest, NanInARowStaysInThatRow) {
         d.out = ob[0];
         op.record(s, d);
       },
-      [&](const Tensors& ih, Tensors& oh) { kernels::layernorm_ref(a, ih[0].data(), nullptr, nullptr, oh[0].data()); });
+      [&](const Tensors& ih, Tensors& oh) {
+        kernels::layernorm_ref(a, ih[0].data(), nullptr, nullptr, nullptr, oh[0].data());
+      });
   EXPECT_TRUE(r);
 }
 

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: MIT
+// How kernels/ plugs ops into the engine: a factory per op name builds an OpKernel for one node,
+// checking its shapes and attributes at compile time; the executor then asks it to record.
+#pragma once
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/buffer.h"
+#include "engine/graph.h"
+#include "engine/stream.h"
+
+namespace engine {
+
+class Device;
+
+// How an op wants a weight laid out on the device.
+enum class WeightLayout {
+  natural,     // as stored: [..., last] with rows padded to 4
+  transposed,  // a 2-D weight [out, in] stored as [in, round_up4(out)] (what kernels::Linear streams fastest)
+};
+
+struct BoundTensor {
+  const TensorDesc* desc = nullptr;
+  Binding binding;  // exactly desc->bytes() long
+};
+
+class OpKernel {
+ public:
+  virtual ~OpKernel() = default;
+  // Records the node's dispatches. Multi-dispatch ops put barriers between their own stages; the
+  // executor orders the node against the others.
+  virtual void record(Stream& s, const std::vector<BoundTensor>& inputs,
+                      const std::vector<BoundTensor>& outputs) const = 0;
+  virtual double flops() const { return 0; }
+  virtual double bytes() const { return 0; }
+  // Index of an input whose bytes output 0 may overwrite (elementwise ops), or -1.
+  virtual int in_place_input() const { return -1; }
+  virtual WeightLayout weight_layout(size_t /*input*/) const { return WeightLayout::natural; }
+  // Bytes of device scratch the op needs while it runs (the executor plans it like an intermediate).
+  virtual uint64_t scratch_bytes() const { return 0; }
+  // Called with the scratch binding before record, when scratch_bytes() > 0.
+  virtual void set_scratch(const Binding&) {}
+};
+
+using OpFactory = std::function<std::unique_ptr<OpKernel>(Device&, const Graph&, const Node&)>;
+
+class OpRegistry {
+ public:
+  void add(const std::string& op, OpFactory factory);
+  const OpFactory& get(const std::string& op) const;  // throws naming the op
+  bool has(const std::string& op) const { return factories_.count(op) != 0; }
+
+ private:
+  std::map<std::string, OpFactory> factories_;
+};
+
+}  // namespace engine

@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: MIT
+// The kernels as graph ops. The engine knows no op by name: register_ops() tells it these.
+//   scaled_add  (x, y) -> out                 attrs alpha, beta          same shapes; may run in place
+//   copy        (x) -> out
+//   activation  (x) -> out                    attrs act (gelu|relu|leaky), slope, gain
+//   linear      (x [.., in], W [out, in] [, b [out]] [, residual]) -> y [.., out]
+//               attrs act, slope, gain, residual (1: the last input is added after the activation)
+//   layernorm   (x [.., C], gamma [C], beta [C] [, residual]) -> out  attrs eps, residual
+//   softmax     (x [.., L]) -> out            attr scale
+#pragma once
+#include "engine/op.h"
+
+namespace kernels {
+
+void register_ops(engine::OpRegistry& registry);
+
+}  // namespace kernels
