@@ -13,6 +13,7 @@ endif()
 option(VMP_WERROR "Treat compiler warnings as errors" OFF)
 option(VMP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(VMP_BUILD_BENCH "Build vmp_bench" ON)
+option(VMP_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -26,6 +26,15 @@ struct Binding {
   VkDeviceSize range = 0;
 };
 
+// The smallest size >= bytes (in 16-byte units) that llvmpipe binds as a texel view without a
+// shader-variant switch (see Stream::dispatch): bits 8..15 of the byte size must not all be zero.
+// Planned tensors are given this size so their views never reach into a neighbour's bytes.
+inline VkDeviceSize texel_friendly_bytes(VkDeviceSize bytes) {
+  VkDeviceSize b = (bytes + 15) & ~VkDeviceSize(15);
+  if (((b >> 8) & 0xFF) == 0) b += 256;
+  return b;
+}
+
 // One VkBuffer with its own memory. Allocations are rounded up to 16 bytes so that any tensor can
 // also be read as RGBA32F texels, plus a little slack (capacity()); size() is what was asked for.
 class Buffer {

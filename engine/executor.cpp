@@ -10,6 +10,7 @@
 #include "engine/device.h"
 #include "engine/error.h"
 #include "engine/log.h"
+#include "engine/safetensors.h"
 
 namespace engine {
 namespace {
@@ -33,6 +34,14 @@ std::vector<float> transpose_padded(const TensorDesc& d, const std::vector<float
 }
 
 }  // namespace
+
+WeightSource safetensors_weights(const SafetensorsFile& file) {
+  return [&file](const TensorDesc& d) {
+    std::vector<uint64_t> shape(d.shape.begin(), d.shape.end());
+    file.expect(d.name, shape);
+    return file.read_f32(d.name);
+  };
+}
 
 void OpRegistry::add(const std::string& op, OpFactory factory) { factories_[op] = std::move(factory); }
 
@@ -106,11 +115,11 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
   const uint64_t chunk = std::min<uint64_t>(device.caps().max_allocation_size, uint64_t(1) << 30);
   std::vector<std::pair<uint64_t, std::vector<size_t>>> arenas;  // size, members of `host`
   for (size_t h = 0; h < host.size(); ++h) {
-    const uint64_t b = aligned(host[h].second.size() * 4);
+    const uint64_t b = aligned(texel_friendly_bytes(host[h].second.size() * 4));
     if (b > chunk) VMP_FAIL("weight '" + tensors[host[h].first].name + "' is larger than one device allocation");
     if (arenas.empty() || arenas.back().first + b > chunk) arenas.push_back({0, {}});
     placed_[host[h].first].offset = arenas.back().first;
-    placed_[host[h].first].bytes = host[h].second.size() * 4;
+    placed_[host[h].first].bytes = texel_friendly_bytes(host[h].second.size() * 4);
     arenas.back().first += b;
     arenas.back().second.push_back(h);
   }
@@ -132,7 +141,7 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
     if (tensors[t].role == Role::weight) continue;
     life_of[t] = static_cast<int>(life.size());
     Lifetime l;
-    l.bytes = tensors[t].bytes();
+    l.bytes = texel_friendly_bytes(tensors[t].bytes());
     l.first = l.last = tensors[t].role == Role::input ? 0 : steps;  // set below from the writer
     life.push_back(l);
   }
@@ -157,7 +166,7 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
   for (uint32_t i = 0; i < steps; ++i)
     if (uint64_t b = kernels_[i]->scratch_bytes()) {
       scratch_life[i] = static_cast<int>(life.size());
-      life.push_back(Lifetime{i, i, b, -1});
+      life.push_back(Lifetime{i, i, texel_friendly_bytes(b), -1});
     }
   plan_ = plan_memory(life, align);
   if (plan_.peak > device.caps().max_allocation_size)
@@ -165,7 +174,8 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
              std::to_string(device.caps().max_allocation_size >> 20) + " MiB); use a smaller batch");
   if (plan_.peak) arena_ = std::make_unique<Buffer>(device, plan_.peak, MemoryKind::device, "activations");
   for (uint32_t t = 0; t < tensors.size(); ++t)
-    if (life_of[t] >= 0) placed_[t] = Placed{arena_.get(), plan_.offsets[life_of[t]], tensors[t].bytes()};
+    if (life_of[t] >= 0)
+      placed_[t] = Placed{arena_.get(), plan_.offsets[life_of[t]], texel_friendly_bytes(tensors[t].bytes())};
   for (uint32_t i = 0; i < steps; ++i)
     if (scratch_life[i] >= 0) {
       scratch_offsets_[i] = plan_.offsets[scratch_life[i]];

@@ -29,6 +29,10 @@ class Device;
 // error (missing, wrong shape). Called at compile time only.
 using WeightSource = std::function<std::vector<float>(const TensorDesc&)>;
 
+class SafetensorsFile;
+// Weights by tensor name from a safetensors file, each checked for presence and exact shape.
+WeightSource safetensors_weights(const SafetensorsFile& file);
+
 struct ExecutorOptions {
   bool profile = false;        // per-node GPU timestamps (also with VMP_PROFILE=1)
   bool full_barriers = false;  // a barrier after every node: the reference the hazard tracking is tested against

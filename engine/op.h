@@ -24,7 +24,7 @@ enum class WeightLayout {
 
 struct BoundTensor {
   const TensorDesc* desc = nullptr;
-  Binding binding;  // exactly desc->bytes() long
+  Binding binding;  // desc->bytes() rounded up by texel_friendly_bytes()
 };
 
 class OpKernel {

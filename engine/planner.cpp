@@ -2,85 +2,81 @@
 #include "engine/planner.h"
 
 #include <algorithm>
-#include <iterator>
-#include <map>
+#include <numeric>
 
 #include "engine/error.h"
 
 namespace engine {
 
+// Offline greedy-by-size placement: tensors (after merging in-place chains into one block with the
+// union of their lifetimes) are placed largest first, each at the lowest offset where it fits among
+// the already placed blocks that are alive at the same time (best-fit over the gaps). Unlike a
+// first-come allocator this cannot strand a small early tensor below a large later one, which is what
+// keeps a chain's peak at its largest neighbouring pair.
 MemoryPlan plan_memory(const std::vector<Lifetime>& t, uint64_t alignment) {
   if (alignment == 0 || (alignment & (alignment - 1))) VMP_FAIL("plan_memory: alignment must be a power of two");
   MemoryPlan plan;
-  plan.offsets.assign(t.size(), 0);
+  const size_t n = t.size();
+  plan.offsets.assign(n, 0);
   auto aligned = [&](uint64_t b) { return (b + alignment - 1) & ~(alignment - 1); };
-  uint32_t steps = 0;
   for (const Lifetime& l : t) {
     if (l.first > l.last) VMP_FAIL("plan_memory: a lifetime ends before it starts");
-    steps = std::max(steps, l.last + 1);
     plan.total += aligned(l.bytes);
   }
-  std::vector<std::vector<size_t>> born(steps), dying(steps);
-  for (size_t i = 0; i < t.size(); ++i) {
-    born[t[i].first].push_back(i);
-    dying[t[i].last].push_back(i);
+
+  // In-place chains: a tensor joins the block of the input it overwrites when that input dies at the
+  // very step the tensor is written (and nothing else took it over already).
+  std::vector<size_t> block(n);
+  std::iota(block.begin(), block.end(), 0);
+  std::vector<bool> taken(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    const int src = t[i].in_place_of;
+    if (src < 0 || size_t(src) >= n || size_t(src) == i) continue;
+    if (t[src].last != t[i].first || t[src].first >= t[i].first || taken[src]) continue;
+    taken[src] = true;
+    block[i] = block[src];
+    ++plan.in_place;
   }
-  std::map<uint64_t, uint64_t> free_blocks;  // offset -> size, merged with neighbours
-  std::vector<uint64_t> size(t.size());
-  std::vector<bool> taken_over(t.size(), false);
-  uint64_t end = 0;
-  auto release = [&](uint64_t off, uint64_t sz) {
-    auto it = free_blocks.emplace(off, sz).first;
-    if (it != free_blocks.begin()) {
-      auto prev = std::prev(it);
-      if (prev->first + prev->second == it->first) {
-        prev->second += it->second;
-        free_blocks.erase(it);
-        it = prev;
-      }
-    }
-    auto next = std::next(it);
-    if (next != free_blocks.end() && it->first + it->second == next->first) {
-      it->second += next->second;
-      free_blocks.erase(next);
-    }
-    if (it->first + it->second == end) {  // the arena's tail: shrink instead of keeping a free block
-      end = it->first;
-      free_blocks.erase(it);
-    }
+  struct Block {
+    uint32_t first = ~0u, last = 0;
+    uint64_t bytes = 0, offset = 0;
+    bool used = false;
   };
-  for (uint32_t s = 0; s < steps; ++s) {
-    for (size_t i : born[s]) {
-      size[i] = aligned(t[i].bytes);
-      const int src = t[i].in_place_of;
-      // In place: the source dies at this very step and is at least as large.
-      if (src >= 0 && size_t(src) < t.size() && t[src].last == s && t[src].first < s && !taken_over[src] &&
-          size[src] >= size[i]) {
-        plan.offsets[i] = plan.offsets[src];
-        taken_over[src] = true;
-        ++plan.in_place;
-        if (size[src] > size[i]) release(plan.offsets[src] + size[i], size[src] - size[i]);
-        continue;
-      }
-      auto best = free_blocks.end();
-      for (auto it = free_blocks.begin(); it != free_blocks.end(); ++it)
-        if (it->second >= size[i] && (best == free_blocks.end() || it->second < best->second)) best = it;
-      if (best != free_blocks.end()) {
-        plan.offsets[i] = best->first;
-        const uint64_t rest = best->second - size[i], at = best->first + size[i];
-        free_blocks.erase(best);
-        if (rest) free_blocks.emplace(at, rest);
-      } else {
-        plan.offsets[i] = end;
-        end += size[i];
-      }
-      plan.peak = std::max(plan.peak, end);
-    }
-    // Tensors whose last use is this step are free for the next one (an output written at this step
-    // must not land on an input read at this step, so release only after allocating).
-    for (size_t i : dying[s])
-      if (!taken_over[i]) release(plan.offsets[i], size[i]);
+  std::vector<Block> blocks(n);
+  for (size_t i = 0; i < n; ++i) {
+    Block& b = blocks[block[i]];
+    b.used = true;
+    b.first = std::min(b.first, t[i].first);
+    b.last = std::max(b.last, t[i].last);
+    b.bytes = std::max(b.bytes, aligned(t[i].bytes));
   }
+  std::vector<size_t> order;
+  for (size_t i = 0; i < n; ++i)
+    if (blocks[i].used) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return blocks[a].bytes > blocks[b].bytes; });
+
+  std::vector<size_t> placed;
+  for (size_t bi : order) {
+    Block& b = blocks[bi];
+    std::vector<std::pair<uint64_t, uint64_t>> busy;  // [offset, end) of placed blocks alive with b
+    for (size_t pi : placed) {
+      const Block& p = blocks[pi];
+      if (p.first <= b.last && b.first <= p.last) busy.push_back({p.offset, p.offset + p.bytes});
+    }
+    std::sort(busy.begin(), busy.end());
+    uint64_t best = ~uint64_t(0), best_gap = ~uint64_t(0), cursor = 0;
+    for (const auto& r : busy) {
+      if (r.first > cursor && r.first - cursor >= b.bytes && r.first - cursor < best_gap) {
+        best = cursor;
+        best_gap = r.first - cursor;
+      }
+      cursor = std::max(cursor, r.second);
+    }
+    b.offset = best != ~uint64_t(0) ? best : cursor;
+    plan.peak = std::max(plan.peak, b.offset + b.bytes);
+    placed.push_back(bi);
+  }
+  for (size_t i = 0; i < n; ++i) plan.offsets[i] = blocks[block[i]].offset;
   return plan;
 }
 
