@@ -4,6 +4,7 @@
 #include "engine/device.h"
 #include "engine/error.h"
 #include "kernels/activation.h"
+#include "kernels/attention.h"
 #include "kernels/copy.h"
 #include "kernels/gemm.h"
 #include "kernels/layernorm.h"
@@ -201,6 +202,49 @@ class SoftmaxOp : public engine::OpKernel {
   float scale_ = 1.f;
 };
 
+// Self-attention over packed projections: qkv [B, T, 3C] (PyTorch's in_proj output, q | k | v) ->
+// out [B, T, C]; attr heads; an optional key-padding mask [B, T] (> 0.5 = ignore) as second input.
+class AttentionOp : public engine::OpKernel {
+ public:
+  AttentionOp(engine::Device& d, const Graph& g, const Node& n) : gemm_(d), attention_(d, gemm_) {
+    expect_arity(n, 1, 2, 1);
+    const TensorDesc &qkv = in_desc(g, n, 0), &out = out_desc(g, n, 0);
+    if (qkv.shape.size() != 3 || qkv.last() % 3) VMP_FAIL("input must be [batch, tokens, 3 * channels]");
+    const uint32_t C = qkv.last() / 3, heads = static_cast<uint32_t>(n.attrs.number("heads", 1));
+    if (heads == 0 || C % heads || (C / heads) % 4) VMP_FAIL("channels must split into heads of a multiple of 4");
+    if (out.shape != std::vector<uint32_t>{qkv.shape[0], qkv.shape[1], C}) VMP_FAIL("output must be [batch, tokens, channels]");
+    has_mask_ = n.inputs.size() == 2;
+    if (has_mask_ && in_desc(g, n, 1).shape != std::vector<uint32_t>{qkv.shape[0], qkv.shape[1]})
+      VMP_FAIL("key-padding mask must be [batch, tokens]");
+    a_.batch = qkv.shape[0];
+    a_.heads = heads;
+    a_.q_len = a_.kv_len = qkv.shape[1];
+    a_.head_dim = C / heads;
+    C_ = C;
+    mask_ld_ = has_mask_ ? in_desc(g, n, 1).row_stride() : 0;
+  }
+  uint64_t scratch_bytes() const override { return Attention::scores_floats(a_) * 4; }
+  void set_scratch(const engine::Binding& b) override { a_.scores = b; }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    AttentionArgs a = a_;
+    a.q = {in[0].binding, 0, 3 * C_};
+    a.k = {in[0].binding, C_, 3 * C_};
+    a.v = {in[0].binding, 2 * C_, 3 * C_};
+    a.out = {out[0].binding, 0, C_};
+    a.key_padding_mask = has_mask_ ? &in[1].binding : nullptr;
+    a.mask_ld = mask_ld_;
+    attention_.record(s, a);
+  }
+  double flops() const override { return Attention::flops(a_); }
+
+ private:
+  Gemm gemm_;
+  Attention attention_;
+  AttentionArgs a_;
+  uint32_t C_ = 0, mask_ld_ = 0;
+  bool has_mask_ = false;
+};
+
 template <class Op>
 engine::OpFactory factory() {
   return [](engine::Device& d, const Graph& g, const Node& n) -> std::unique_ptr<engine::OpKernel> {
@@ -217,6 +261,7 @@ void register_ops(engine::OpRegistry& r) {
   r.add("linear", factory<LinearOp>());
   r.add("layernorm", factory<LayerNormOp>());
   r.add("softmax", factory<SoftmaxOp>());
+  r.add("attention", factory<AttentionOp>());
 }
 
 }  // namespace kernels

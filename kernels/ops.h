@@ -7,6 +7,7 @@
 //               attrs act, slope, gain, residual (1: the last input is added after the activation)
 //   layernorm   (x [.., C], gamma [C], beta [C] [, residual]) -> out  attrs eps, residual
 //   softmax     (x [.., L]) -> out            attr scale
+//   attention   (qkv [B, T, 3C] [, key_padding_mask [B, T]]) -> out [B, T, C]   attr heads
 #pragma once
 #include "engine/op.h"
 

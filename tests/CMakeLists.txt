@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: MIT
 find_package(GTest REQUIRED)
 
-add_library(vmp_test_support STATIC kernel_check.cpp)
-target_link_libraries(vmp_test_support PUBLIC vmp_kernels GTest::gtest PRIVATE vmp_warnings)
+add_library(vmp_test_support STATIC kernel_check.cpp torch_golden.cpp)
+target_link_libraries(vmp_test_support PUBLIC vmp_kernels vmp_model GTest::gtest PRIVATE vmp_warnings)
+target_compile_definitions(vmp_test_support PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One executable per area; each is one ctest entry so a binary opens the device once.
 function(vmp_test name)
@@ -31,6 +32,7 @@ endif()
 vmp_test(test_planner test_planner.cpp)
 vmp_test(test_safetensors test_safetensors.cpp)
 vmp_test(test_executor test_executor.cpp)
+vmp_test(test_transformer_graph test_transformer_graph.cpp)
 
 if(VMP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

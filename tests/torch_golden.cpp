@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+#include "tests/torch_golden.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#ifndef VMP_SOURCE_DIR
+#define VMP_SOURCE_DIR "."
+#endif
+
+namespace vmp_test {
+
+bool torch_required() {
+  const char* v = std::getenv("VMP_REQUIRE_TORCH");
+  return v && std::strcmp(v, "0") != 0;
+}
+
+std::string torch_golden(const std::string& case_name, std::string& why) {
+  // Debian's python3-torch is on the system interpreter, not necessarily the first python3 on PATH.
+  std::string python;
+  for (const char* cand : {"/usr/bin/python3", "python3"})
+    if (std::system((std::string(cand) + " -c 'import torch' >/dev/null 2>&1").c_str()) == 0) {
+      python = cand;
+      break;
+    }
+  if (python.empty()) {
+    why = "no python3 that imports torch (Debian: apt-get install python3-torch)";
+    return "";
+  }
+  const std::string out = testing::TempDir() + "/vmp_golden_" + case_name + ".safetensors";
+  const std::string cmd = python + " " + VMP_SOURCE_DIR + "/tests/torch_goldens.py " + case_name + " " + out;
+  if (std::system(cmd.c_str()) != 0) {
+    why = "the golden script failed: " + cmd;
+    return "";
+  }
+  return out;
+}
+
+}  // namespace vmp_test
