@@ -1,10 +1,16 @@
 // SPDX-License-Identifier: MIT
 // Attention and a whole post-norm TransformerEncoderLayer (d 256, 4 heads, ff 1024, GELU; PyTorch's
 // layer math, spec/MODEL.md §3) through vmp's kernels, checked against the CPU references.
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <map>
 #include <string>
 
 #include "bench/entries.h"
+#include "engine/executor.h"
+#include "kernels/ops.h"
+#include "vmp/transformer.h"
 #include "kernels/attention.h"
 #include "kernels/gemm.h"
 #include "kernels/layernorm.h"
@@ -156,7 +162,50 @@ void bench_transformer(Session& session) {
     session.verify(r, h.read(out_b, out.size()), out, 2e-4f);
   }
   if (r.ok) r.timing = time_work(dev, repeat, rec);
+  const std::vector<float> direct = h.read(out_b, size_t(N) * C);
+  const double layer_flops = r.work;
   session.emit(std::move(r));
+
+  // The same layer built as a graph and run by the executor (planned arena, tracked barriers).
+  const std::string graph_name = layer_name + " (graph)";
+  if (!session.wants(graph_name)) return;
+  engine::Graph g;
+  vmp::EncoderLayerConfig cfg;
+  cfg.batch = B;
+  cfg.tokens = T;
+  engine::TensorId gx = g.input("x", {B, T, C});
+  engine::TensorId gy = vmp::add_encoder_layer(g, gx, "layer", cfg);
+  g.mark_output(gy);
+  std::vector<float> g1(ln.begin(), ln.begin() + C), be1(ln.begin() + C, ln.begin() + 2 * C),
+      g2(ln.begin() + 2 * C, ln.begin() + 3 * C), be2(ln.begin() + 3 * C, ln.end());
+  const std::map<std::string, const std::vector<float>*> weights = {
+      {"layer.self_attn.in_proj_weight", &w_in}, {"layer.self_attn.in_proj_bias", &b_in},
+      {"layer.self_attn.out_proj.weight", &w_out}, {"layer.self_attn.out_proj.bias", &b_out},
+      {"layer.linear1.weight", &w1}, {"layer.linear1.bias", &b1}, {"layer.linear2.weight", &w2},
+      {"layer.linear2.bias", &b2}, {"layer.norm1.weight", &g1}, {"layer.norm1.bias", &be1},
+      {"layer.norm2.weight", &g2}, {"layer.norm2.bias", &be2}};
+  engine::OpRegistry ops;
+  kernels::register_ops(ops);
+  engine::ExecutorOptions eo;
+  eo.profile = session.profile();
+  engine::Executor ex(dev, g, ops, [&](const engine::TensorDesc& d) { return *weights.at(d.name); }, eo);
+  ex.set_input("x", x);
+  Row gr{graph_name, "kernels", {}, layer_flops, false};
+  ex.run();
+  session.verify(gr, ex.output(g.desc(gy).name), direct, 1e-5f);
+  if (gr.ok) {
+    std::vector<double> ms;
+    for (int i = 0; i < repeat; ++i) {
+      auto t0 = std::chrono::steady_clock::now();
+      ex.run();
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    gr.timing.wall_ms = Stats::of(ms);
+  }
+  session.emit(std::move(gr));
+  std::printf("  %-48s   activations: peak %.2f MiB planned vs %.2f MiB unplanned; %u barriers for %zu nodes\n", "",
+              ex.plan().peak / 1048576.0, ex.plan().total / 1048576.0, ex.barriers(), g.nodes().size());
+  if (session.profile()) std::printf("%s", ex.profile_table().c_str());
 }
 
 }  // namespace bench

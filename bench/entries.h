@@ -30,6 +30,7 @@ struct Options {
   std::string filter;           // ECMAScript regex on entry names; empty: all
   std::string config = "base";  // base: the paper's sizes; tiny: small shapes for CI
   std::string break_pattern;    // test-only: corrupt the device result of matching entries before verification
+  bool profile = false;         // per-node GPU time tables for graph entries
 };
 
 class Session {
@@ -38,6 +39,7 @@ class Session {
   engine::Device& device() { return device_; }
   int repeat() const { return options_.repeat; }
   bool tiny() const { return options_.config == "tiny"; }
+  bool profile() const { return options_.profile; }
   const Ceilings& ceilings() const { return ceilings_; }
 
   // Whether to run an entry: it matches the filter and Ctrl-C has not been pressed.

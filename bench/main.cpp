@@ -36,7 +36,7 @@ int list_devices() {
 void print_ceilings(const bench::Ceilings& c, int repeat) {
   std::printf("\nceilings (median of %d runs)\n", repeat);
   auto line = [](const char* name, const bench::Timing& t, double rate, const char* unit) {
-    std::printf("  %-42s %9.3f ms %9.2f %-8s (gpu %s | wall %s)\n", name, t.best_estimate_ms(), rate, unit,
+    std::printf("  %-48s %9.3f ms %9.2f %-8s (gpu %s | wall %s)\n", name, t.best_estimate_ms(), rate, unit,
                 t.has_gpu ? bench::format_ms(t.gpu_ms).c_str() : "n/a", bench::format_ms(t.wall_ms).c_str());
   };
   line("arithmetic (fp32 mul+add chains)", c.fma, c.gflops, "GFLOP/s");
@@ -54,7 +54,7 @@ void print_torch(const bench::TorchPeer& peer, const std::vector<bench::Row>& ro
               peer.interpreter.c_str(), peer.blas.c_str());
   for (const bench::Row& r : rows)
     if (r.ok && r.torch_ms > 0)
-      std::printf("  %-42s vmp %9.3f ms | PyTorch %9.3f ms | vmp speed %5.2fx PyTorch\n", r.name.c_str(),
+      std::printf("  %-48s vmp %9.3f ms | PyTorch %9.3f ms | vmp speed %5.2fx PyTorch\n", r.name.c_str(),
                   r.timing.best_estimate_ms(), r.torch_ms, r.torch_ms / r.timing.best_estimate_ms());
 }
 
@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
   app.add_option("--compare", compare, "print per-entry ratios between two --json files, then exit")
       ->expected(2)
       ->check(CLI::ExistingFile);
+  app.add_flag("--profile", opt.profile, "print per-node GPU times for graph entries (also VMP_PROFILE=1)");
   app.add_flag("--torch", torch, "also time the same entries with PyTorch on the CPU and print the ratios");
   app.add_option("--torch-script", torch_script, "path of bench/torch_peer.py")->group("");
   app.add_option("--break", opt.break_pattern, "test-only: corrupt matching entries' output before verification")

@@ -62,17 +62,17 @@ bool Session::interrupted() { return g_interrupted != 0; }
 
 void print_row(const Row& r, const Ceilings& c) {
   if (!r.ok) {
-    std::printf("  %-42s FAILED: %s\n", r.name.c_str(), r.note.c_str());
+    std::printf("  %-48s FAILED: %s\n", r.name.c_str(), r.note.c_str());
     return;
   }
   const double ms = r.timing.best_estimate_ms();
   if (r.memory_bound)
-    std::printf("  %-42s %9.3f ms %9.2f GB/s     %5.2fx shader copy (%.2f GB/s)\n", r.name.c_str(), ms, r.rate(),
+    std::printf("  %-48s %9.3f ms %9.2f GB/s     %5.2fx shader copy (%.2f GB/s)\n", r.name.c_str(), ms, r.rate(),
                 r.rate() / c.shader_copy_gbps, c.shader_copy_gbps);
   else
-    std::printf("  %-42s %9.3f ms %9.2f GFLOP/s  %5.2fx arithmetic (%.1f GFLOP/s)\n", r.name.c_str(), ms, r.rate(),
+    std::printf("  %-48s %9.3f ms %9.2f GFLOP/s  %5.2fx arithmetic (%.1f GFLOP/s)\n", r.name.c_str(), ms, r.rate(),
                 r.rate() / c.gflops, c.gflops);
-  std::printf("  %-42s   gpu %s | wall %s\n", "", r.timing.has_gpu ? format_ms(r.timing.gpu_ms).c_str() : "n/a",
+  std::printf("  %-48s   gpu %s | wall %s\n", "", r.timing.has_gpu ? format_ms(r.timing.gpu_ms).c_str() : "n/a",
               format_ms(r.timing.wall_ms).c_str());
 }
 
