@@ -15,6 +15,8 @@ add_library(vmp_kernels STATIC
   ref/activation_ref.cpp
   sequence_ops.cpp
   ref/sequence_ops_ref.cpp
+  conv2d.cpp
+  ref/conv2d_ref.cpp
   ops.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)

@@ -27,4 +27,14 @@ vmp_shader(NAME reparameterize SOURCE reparameterize.comp)
 vmp_shader(NAME masked_mean SOURCE masked_mean.comp)
 vmp_shader(NAME copy_rows SOURCE copy_rows.comp)
 
+
+# conv2d: the GEMM core with an implicit im2col A, by subgroup size x ragged input channels.
+foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
+  list(GET sgs_tm 0 sgs)
+  list(GET sgs_tm 1 tm)
+  vmp_shader(NAME conv2d_sg${sgs} SOURCE conv2d.comp DEFINES SGS=${sgs} TM=${tm} C_RAGGED=0u)
+  vmp_shader(NAME conv2d_sg${sgs}_ragged SOURCE conv2d.comp DEFINES SGS=${sgs} TM=${tm} C_RAGGED=1u)
+endforeach()
+vmp_shader(NAME conv2d_simple SOURCE conv2d_simple.comp)
+
 vmp_shader_library(vmp_shaders)

@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT
+// 2-D convolution as an implicit GEMM on NHWC tensors whose channels are padded to 4 ("NHWC4"):
+//   out[n, oy, ox, co] = act(sum_{ky, kx, ci} x[n, oy*s - p + ky, ox*s - p + kx, ci] * W[co, ci, ky, kx]
+//                            + bias[co]) + residual[n, oy, ox, co]
+// GEMM view: M = N*Ho*Wo output pixels, K = KH*KW*Cp taps x channels, N = Cout. The weights are
+// packed at load time (kernels::pack_conv_weight) as B [K, round_up4(Cout)], the layout the GEMM
+// streams fastest. The core is gemm.comp's subgroup kernel (spec/LAVAPIPE.md §5): a subgroup owns
+// TM output pixels x 4*SGS output channels; A texels (4 input channels of one pixel at one tap) are
+// fetched once per lane and shared with subgroupShuffle. Taps outside the image read as zero.
+#version 450
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_shuffle : require
+#include "common.glsl"
+
+#ifndef SGS
+#define SGS 8
+#endif
+#ifndef TM
+#define TM 16
+#endif
+#define AF (TM / SGS)
+#ifndef C_RAGGED
+#define C_RAGGED 0u  // Cin % 4 != 0: the last channel quad is masked (its padding may hold anything)
+#endif
+
+layout(binding = 0) uniform samplerBuffer x_tex;     // [N, H, W, Cp]
+layout(binding = 1) uniform samplerBuffer w_tex;     // [KH*KW*Cp, ldb]
+layout(binding = 2) uniform samplerBuffer bias_tex;  // [Cout]
+layout(binding = 3) uniform samplerBuffer r_tex;     // residual, [N, Ho, Wo, ldb]
+layout(binding = 4) writeonly buffer OV { vec4 o_v[]; };
+layout(binding = 4) writeonly buffer OS { float o_s[]; };
+
+layout(push_constant) uniform Push {  // kernels::Conv2dPush
+  uint N, H, W, Cp, Cin;
+  uint Ho, Wo, Cout, ldb;
+  uint KH, KW, stride, pad;
+  uint wn, act, flags;               // flags: 1 bias, 2 residual
+  float slope, gain;
+} pc;
+
+void main() {
+  const uint WN = pc.wn;
+  if (WN == 0u || pc.N == 0u) return;  // the all-zero warm-up dispatch
+  const uint M = pc.N * pc.Ho * pc.Wo, Cout = pc.Cout;
+  const uint WM = gl_WorkGroupSize.x / (SGS * WN);
+  const uint sg = gl_SubgroupID, lane = gl_SubgroupInvocationID;
+  const uint col_base = (gl_WorkGroupID.x * WN + sg % WN) * (4u * SGS);
+  const uint m0 = (gl_WorkGroupID.y * WM + sg / WN) * TM;
+  if (col_base >= Cout || m0 >= M) return;  // whole subgroups only
+  const uint n0 = col_base + 4u * lane;
+
+  const uint H = pc.H, W = pc.W, cq_count = pc.Cp >> 2, KW = pc.KW, taps = pc.KH * pc.KW;
+  // Per A row this lane fetches: image base texel and the top-left input coordinate.
+  int pix_base[AF];
+  int iy0[AF], ix0[AF];
+  bool row_ok[AF];
+  [[unroll]] for (uint r = 0; r < AF; ++r) {
+    const uint m = m0 + lane + r * SGS;
+    row_ok[r] = m < M;
+    const uint mm = min(m, M - 1u);
+    const uint ox = mm % pc.Wo, oy = (mm / pc.Wo) % pc.Ho, n = mm / (pc.Wo * pc.Ho);
+    pix_base[r] = int(n * H * W);
+    iy0[r] = int(oy * pc.stride) - int(pc.pad);
+    ix0[r] = int(ox * pc.stride) - int(pc.pad);
+  }
+  const int b_step = int(pc.ldb >> 2);
+  const int b_col = int(min(n0, (Cout - 1u) & ~3u) >> 2);
+  const uint last_valid = pc.Cin - (cq_count - 1u) * 4u;  // channels in the last quad
+  const bvec4 cmask = greaterThan(uvec4(last_valid), uvec4(0u, 1u, 2u, 3u));
+
+  vec4 acc[TM];
+  [[unroll]] for (uint i = 0; i < TM; ++i) acc[i] = vec4(0.0);
+  for (uint t = 0u; t < taps; ++t) {
+    const int ky = int(t / KW), kx = int(t % KW);
+    int a_at[AF];
+    bool inside[AF];
+    [[unroll]] for (uint r = 0; r < AF; ++r) {
+      const int iy = iy0[r] + ky, ix = ix0[r] + kx;
+      inside[r] = row_ok[r] && iy >= 0 && iy < int(H) && ix >= 0 && ix < int(W);
+      a_at[r] = inside[r] ? ((pix_base[r] + iy * int(W) + ix) * int(cq_count)) : 0;
+    }
+    int b_row = (int(t * pc.Cp) * b_step) + b_col;
+    for (uint q = 0u; q < cq_count; ++q) {
+      vec4 av[AF];
+      [[unroll]] for (uint r = 0; r < AF; ++r)
+        av[r] = mix(vec4(0.0), texelFetch(x_tex, a_at[r] + int(q)), bvec4(inside[r]));
+      if (C_RAGGED != 0u && q == cq_count - 1u) {
+        [[unroll]] for (uint r = 0; r < AF; ++r) av[r] = mix(vec4(0.0), av[r], cmask);
+      }
+      const vec4 b0 = texelFetch(w_tex, b_row);
+      const vec4 b1 = texelFetch(w_tex, b_row + b_step);
+      const vec4 b2 = texelFetch(w_tex, b_row + 2 * b_step);
+      const vec4 b3 = texelFetch(w_tex, b_row + 3 * b_step);
+      b_row += 4 * b_step;
+      [[unroll]] for (uint i = 0; i < TM; ++i) {
+        const vec4 a = subgroupShuffle(av[i / SGS], i % SGS);
+        acc[i] += a.x * b0 + a.y * b1 + a.z * b2 + a.w * b3;
+      }
+    }
+  }
+
+  if (n0 >= Cout) return;
+  const uint act = pc.act, flags = pc.flags, ldo = pc.ldb;
+  const float slope = pc.slope, gain = pc.gain;
+  const vec4 bias = (flags & 1u) != 0u ? texelFetch(bias_tex, int(n0 >> 2)) : vec4(0.0);
+  const bool full = n0 + 4u <= Cout;
+  [[unroll]] for (uint i = 0; i < TM; ++i) {
+    const uint m = m0 + i;
+    if (m < M) {
+      const uint at = m * ldo + n0;
+      vec4 v = vmp_activate(acc[i] + bias, act, slope, gain);
+      if ((flags & 2u) != 0u) v += texelFetch(r_tex, int(at >> 2));
+      // No loop here (see gemm.comp): it would stop the unrolling and move acc[] to memory.
+      if (full) {
+        o_v[at >> 2] = v;
+      } else {
+        o_s[at] = v.x;
+        if (n0 + 1u < Cout) o_s[at + 1u] = v.y;
+        if (n0 + 2u < Cout) o_s[at + 2u] = v.z;
+      }
+    }
+  }
+}
