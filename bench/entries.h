@@ -69,5 +69,6 @@ std::vector<float> random_floats(size_t n, uint32_t seed);
 void bench_elementwise(Session& s);
 void bench_gemm(Session& s);
 void bench_transformer(Session& s);
+void bench_conv(Session& s);
 
 }  // namespace bench

@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
       bench::bench_elementwise(session);
       bench::bench_gemm(session);
       bench::bench_transformer(session);
+      bench::bench_conv(session);
     }
     if (mode == "stages" || mode == "pipeline" || mode == "all")
       std::printf("\n%s: no entries yet (the model's stage graphs and the capture pipeline are not built yet)\n",

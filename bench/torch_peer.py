@@ -71,6 +71,18 @@ def main():
     xs = torch.randn(64, clips, 256)  # (T, B, C), batch_first=False as ACTOR uses it
     entries[f"TransformerEncoderLayer {clips}x64x256 ff1024"] = timed(lambda: layer(xs), args.repeat)
 
+    # Convolutions as vmp_bench names them: NCHW batch 1 through oneDNN, with bias and ReLU.
+    convs = ([("conv3x3 64->64 @14x14", 64, 64, 14, 3, 1), ("conv1x1 64->32 @14x14", 64, 32, 14, 1, 1),
+              ("stem conv3x3 s2 3->64 @32x32", 3, 64, 32, 3, 2)] if args.config == "tiny" else
+             [("conv3x3 256->256 @56x56", 256, 256, 56, 3, 1), ("conv3x3 32->32 @56x56", 32, 32, 56, 3, 1),
+              ("conv3x3 64->64 @28x28", 64, 64, 28, 3, 1), ("conv3x3 128->128 @14x14", 128, 128, 14, 3, 1),
+              ("conv3x3 256->256 @7x7", 256, 256, 7, 3, 1), ("conv1x1 256->64 @56x56", 256, 64, 56, 1, 1),
+              ("stem conv3x3 s2 3->64 @224x224", 3, 64, 224, 3, 2)])
+    for name, cin, cout, hw, k, stride in convs:
+        conv = torch.nn.Conv2d(cin, cout, k, stride=stride, padding=k // 2).eval()
+        x = torch.randn(1, cin, hw, hw)
+        entries[name] = timed(lambda: torch.relu(conv(x)), args.repeat)
+
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))
 
