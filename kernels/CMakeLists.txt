@@ -17,6 +17,8 @@ add_library(vmp_kernels STATIC
   ref/sequence_ops_ref.cpp
   conv2d.cpp
   ref/conv2d_ref.cpp
+  image_ops.cpp
+  ref/image_ops_ref.cpp
   ops.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)

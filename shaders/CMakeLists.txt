@@ -37,4 +37,9 @@ foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
 endforeach()
 vmp_shader(NAME conv2d_simple SOURCE conv2d_simple.comp)
 
+vmp_shader(NAME upsample_add SOURCE upsample_add.comp)
+vmp_shader(NAME avgpool SOURCE avgpool.comp)
+vmp_shader(NAME layout_convert SOURCE layout_convert.comp)
+vmp_shader(NAME image_to_tensor SOURCE image_to_tensor.comp)
+
 vmp_shader_library(vmp_shaders)
