@@ -93,7 +93,26 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
   auto aligned = [&](uint64_t b) { return (b + align - 1) / align * align; };
   placed_.resize(tensors.size());
   std::vector<int> layout(tensors.size(), -1);
-  for (size_t i = 0; i < nodes.size(); ++i)
+  auto checked_weight = [&](uint32_t t) {
+    std::vector<float> dense = weights(tensors[t]);
+    if (dense.size() != tensors[t].elements())
+      VMP_FAIL("weight '" + tensors[t].name + "' has " + std::to_string(dense.size()) + " values, the graph needs " +
+               std::to_string(tensors[t].elements()));
+    return dense;
+  };
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (kernels_[i]->owns_weights()) {
+      try {
+        kernels_[i]->load_weights(device, [&](size_t j) {
+          const uint32_t t = nodes[i].inputs.at(j).index;
+          if (tensors[t].role != Role::weight) VMP_FAIL("input " + std::to_string(j) + " is not a weight");
+          return checked_weight(t);
+        });
+      } catch (const Error& e) {
+        throw Error("node " + nodes[i].name + " (" + nodes[i].op + "): " + e.what(), e.where(), e.result());
+      }
+      continue;
+    }
     for (size_t j = 0; j < nodes[i].inputs.size(); ++j) {
       const uint32_t t = nodes[i].inputs[j].index;
       if (tensors[t].role != Role::weight) continue;
@@ -102,13 +121,11 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
         VMP_FAIL("weight '" + tensors[t].name + "' is wanted in two layouts (node " + nodes[i].name + ")");
       layout[t] = want;
     }
+  }
   std::vector<std::pair<uint32_t, std::vector<float>>> host;
   for (uint32_t t = 0; t < tensors.size(); ++t) {
     if (layout[t] < 0) continue;
-    std::vector<float> dense = weights(tensors[t]);
-    if (dense.size() != tensors[t].elements())
-      VMP_FAIL("weight '" + tensors[t].name + "' has " + std::to_string(dense.size()) + " values, the graph needs " +
-               std::to_string(tensors[t].elements()));
+    std::vector<float> dense = checked_weight(t);
     host.emplace_back(t, layout[t] == int(WeightLayout::transposed) ? transpose_padded(tensors[t], dense)
                                                                      : pad_rows(tensors[t], dense));
   }

@@ -39,6 +39,11 @@ class OpKernel {
   // Index of an input whose bytes output 0 may overwrite (elementwise ops), or -1.
   virtual int in_place_input() const { return -1; }
   virtual WeightLayout weight_layout(size_t /*input*/) const { return WeightLayout::natural; }
+  // Ops that prepare their own weights (pack, fold batch-norm, ...) return true; the executor then
+  // calls load_weights once at compile with a fetcher of each weight input's dense host values, and
+  // binds nothing for those inputs (their BoundTensor has no buffer).
+  virtual bool owns_weights() const { return false; }
+  virtual void load_weights(Device& /*device*/, const std::function<std::vector<float>(size_t input)>& /*fetch*/) {}
   // Bytes of device scratch the op needs while it runs (the executor plans it like an intermediate).
   virtual uint64_t scratch_bytes() const { return 0; }
   // Called with the scratch binding before record, when scratch_bytes() > 0.

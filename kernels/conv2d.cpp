@@ -67,7 +67,7 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   if (bias) require_floats("conv2d", "bias", *bias, sh.Cout);
   if (residual) require_floats("conv2d", "residual", *residual, (M - 1) * ldo + sh.Cout);
   Conv2dPush p{sh.N, sh.H, sh.W, cp, sh.Cin, sh.Ho(), sh.Wo(), sh.Cout, ldo, sh.KH, sh.KW, sh.stride, sh.pad,
-               0, static_cast<uint32_t>(ep.act), (bias ? 1u : 0u) | (residual ? 2u : 0u), ep.slope, ep.gain};
+               0, static_cast<uint32_t>(ep.act), (bias ? 1u : 0u) | (residual ? 2u : 0u) | (ep.act_after_residual ? 4u : 0u), ep.slope, ep.gain};
   engine::PipelineDesc desc;
   desc.bindings = {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
                    BindingKind::texel_rgba32f, BindingKind::storage};

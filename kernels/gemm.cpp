@@ -80,6 +80,8 @@ void Gemm::record(engine::Stream& s, const GemmShape& sh, const MatrixView& a, c
   check_view("C", c, sh.batch, sh.M, sh.N, false);
   if (bias && bias->range < uint64_t(sh.N) * 4) VMP_FAIL("gemm: bias binding holds fewer than N floats");
   if (residual && residual->range < c.binding.range) VMP_FAIL("gemm: residual binding is smaller than C's");
+  if (ep.act_after_residual && residual && ep.act != Activation::none)
+    VMP_FAIL("gemm: an activation after the residual is not supported (conv2d supports it)");
 
   GemmPush p{};
   p.M = sh.M;

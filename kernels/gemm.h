@@ -16,6 +16,8 @@ struct Epilogue {
   float alpha = 1.f;   // scales A . op(B) before the bias
   float slope = 0.2f;  // leaky_gain: negative slope
   float gain = 1.f;    // leaky_gain: output gain (StyleGAN uses sqrt(2))
+  // With a residual: act(x + residual) instead of act(x) + residual (ResNet blocks). conv2d only.
+  bool act_after_residual = false;
 };
 
 // A matrix inside a buffer: element (batch z0,z1,z2; row r; column c) lives at float index

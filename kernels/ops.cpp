@@ -5,6 +5,8 @@
 #include "engine/error.h"
 #include "kernels/activation.h"
 #include "kernels/attention.h"
+#include "kernels/conv2d.h"
+#include "kernels/image_ops.h"
 #include "kernels/copy.h"
 #include "kernels/gemm.h"
 #include "kernels/layernorm.h"
@@ -245,6 +247,127 @@ class AttentionOp : public engine::OpKernel {
   bool has_mask_ = false;
 };
 
+// conv2d (x [N, H, W, Cin], weight [Cout, Cin, KH, KW] [, bias [Cout]] [, bn gamma, beta, mean, var]
+// [, residual [N, Ho, Wo, Cout]]) -> [N, Ho, Wo, Cout]; attrs stride, pad, act, act_after_residual,
+// bias, bn, eps, residual. Batch-norm is folded and the weight packed once, at compile time.
+class Conv2dOp : public engine::OpKernel {
+ public:
+  Conv2dOp(engine::Device& d, const Graph& g, const Node& n) : conv_(d), e_(epilogue_of(n)) {
+    has_bias_ = n.attrs.number("bias", 0) != 0;
+    has_bn_ = n.attrs.number("bn", 0) != 0;
+    has_res_ = n.attrs.number("residual", 0) != 0;
+    const size_t want = 2 + (has_bias_ ? 1 : 0) + (has_bn_ ? 4 : 0) + (has_res_ ? 1 : 0);
+    expect_arity(n, want, want, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &w = in_desc(g, n, 1), &y = out_desc(g, n, 0);
+    if (x.shape.size() != 4 || w.shape.size() != 4) VMP_FAIL("x must be [N, H, W, C] and the weight [Cout, Cin, KH, KW]");
+    s_.N = x.shape[0];
+    s_.H = x.shape[1];
+    s_.W = x.shape[2];
+    s_.Cin = x.shape[3];
+    s_.Cout = w.shape[0];
+    s_.KH = w.shape[2];
+    s_.KW = w.shape[3];
+    s_.stride = static_cast<uint32_t>(n.attrs.number("stride", 1));
+    s_.pad = static_cast<uint32_t>(n.attrs.number("pad", s_.KH / 2));
+    if (w.shape[1] != s_.Cin) VMP_FAIL("weight takes " + std::to_string(w.shape[1]) + " input channels, x has " + std::to_string(s_.Cin));
+    if (y.shape != std::vector<uint32_t>{s_.N, s_.Ho(), s_.Wo(), s_.Cout})
+      VMP_FAIL("output '" + y.name + "' must be [" + std::to_string(s_.N) + ", " + std::to_string(s_.Ho()) + ", " +
+               std::to_string(s_.Wo()) + ", " + std::to_string(s_.Cout) + "]");
+    if (has_res_) expect_same(in_desc(g, n, want - 1), y);
+    e_.act_after_residual = n.attrs.number("act_after_residual", 0) != 0;
+    eps_ = static_cast<float>(n.attrs.number("eps", 1e-5));
+  }
+  bool owns_weights() const override { return true; }
+  void load_weights(engine::Device& d, const std::function<std::vector<float>(size_t)>& fetch) override {
+    std::vector<float> w = fetch(1), b;
+    size_t next = 2;
+    if (has_bias_) b = fetch(next++);
+    if (has_bn_) {
+      BatchNorm bn;
+      bn.gamma = fetch(next);
+      bn.beta = fetch(next + 1);
+      bn.mean = fetch(next + 2);
+      bn.var = fetch(next + 3);
+      bn.eps = eps_;
+      fold_batchnorm(w, b, bn, s_.Cout);
+    }
+    const std::vector<float> packed = pack_conv_weight(w.data(), s_);
+    weight_ = std::make_unique<engine::Buffer>(d, packed.size() * 4, engine::MemoryKind::device, "conv weight");
+    d.upload(*weight_, 0, packed.data(), packed.size() * 4);
+    if (!b.empty()) {
+      b.resize(round_up4(s_.Cout), 0.f);
+      bias_ = std::make_unique<engine::Buffer>(d, b.size() * 4, engine::MemoryKind::device, "conv bias");
+      d.upload(*bias_, 0, b.data(), b.size() * 4);
+    }
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    const engine::Binding bias = bias_ ? bias_->all() : engine::Binding{};
+    conv_.record(s, s_, in[0].binding, weight_->all(), bias_ ? &bias : nullptr, has_res_ ? &in.back().binding : nullptr,
+                 out[0].binding, e_);
+  }
+  double flops() const override { return s_.flops(); }
+
+ private:
+  Conv2d conv_;
+  Epilogue e_;
+  Conv2dShape s_;
+  float eps_ = 1e-5f;
+  bool has_bias_ = false, has_bn_ = false, has_res_ = false;
+  std::unique_ptr<engine::Buffer> weight_, bias_;
+};
+
+// upsample_add (a [N, H, W, C], b [N, H/f, W/f, C]) -> act(a + nearest_upsample(b)); attr act.
+class UpsampleAddOp : public engine::OpKernel {
+ public:
+  UpsampleAddOp(engine::Device& d, const Graph& g, const Node& n) : op_(d), act_(epilogue_of(n).act) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &a = in_desc(g, n, 0), &b = in_desc(g, n, 1);
+    expect_same(a, out_desc(g, n, 0));
+    if (a.shape.size() != 4 || b.shape.size() != 4 || a.shape[3] != b.shape[3] || a.shape[0] != b.shape[0] ||
+        a.shape[1] % b.shape[1] || a.shape[1] / b.shape[1] != a.shape[2] / b.shape[2] || a.shape[2] % b.shape[2])
+      VMP_FAIL("b must be a by an integer factor smaller, same batch and channels");
+    N_ = a.shape[0];
+    H_ = a.shape[1];
+    W_ = a.shape[2];
+    C_ = a.shape[3];
+    f_ = a.shape[1] / b.shape[1];
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, in[1].binding, out[0].binding, N_, H_, W_, C_, f_, act_);
+  }
+  double bytes() const override { return 4.0 * N_ * H_ * W_ * round_up4(C_) * (2.0 + 1.0 / (f_ * f_)); }
+  int in_place_input() const override { return 0; }
+
+ private:
+  UpsampleAdd op_;
+  Activation act_;
+  uint32_t N_, H_, W_, C_, f_;
+};
+
+// avgpool (x [N, H, W, C]) -> [N, Ho, Wo, C], adaptive average pooling.
+class AvgPoolOp : public engine::OpKernel {
+ public:
+  AvgPoolOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 1, 1, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &y = out_desc(g, n, 0);
+    if (x.shape.size() != 4 || y.shape.size() != 4 || x.shape[0] != y.shape[0] || x.shape[3] != y.shape[3])
+      VMP_FAIL("x and out must be [N, H, W, C] with the same N and C");
+    N_ = x.shape[0];
+    H_ = x.shape[1];
+    W_ = x.shape[2];
+    C_ = x.shape[3];
+    Ho_ = y.shape[1];
+    Wo_ = y.shape[2];
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, out[0].binding, N_, H_, W_, C_, Ho_, Wo_);
+  }
+
+ private:
+  AdaptiveAvgPool op_;
+  uint32_t N_, H_, W_, C_, Ho_, Wo_;
+};
+
 template <class Op>
 engine::OpFactory factory() {
   return [](engine::Device& d, const Graph& g, const Node& n) -> std::unique_ptr<engine::OpKernel> {
@@ -262,6 +385,9 @@ void register_ops(engine::OpRegistry& r) {
   r.add("layernorm", factory<LayerNormOp>());
   r.add("softmax", factory<SoftmaxOp>());
   r.add("attention", factory<AttentionOp>());
+  r.add("conv2d", factory<Conv2dOp>());
+  r.add("upsample_add", factory<UpsampleAddOp>());
+  r.add("avgpool", factory<AvgPoolOp>());
 }
 
 }  // namespace kernels

@@ -8,6 +8,10 @@
 //   layernorm   (x [.., C], gamma [C], beta [C] [, residual]) -> out  attrs eps, residual
 //   softmax     (x [.., L]) -> out            attr scale
 //   attention   (qkv [B, T, 3C] [, key_padding_mask [B, T]]) -> out [B, T, C]   attr heads
+//   conv2d      (x [N, H, W, Cin], W [Cout, Cin, KH, KW] [, b] [, bn gamma, beta, mean, var] [, residual])
+//               -> [N, Ho, Wo, Cout]; attrs stride, pad, act, act_after_residual, bias, bn, eps, residual
+//   upsample_add (a [N, H, W, C], b [N, H/f, W/f, C]) -> act(a + upsample(b))     attr act
+//   avgpool     (x [N, H, W, C]) -> [N, Ho, Wo, C]  (adaptive)
 #pragma once
 #include "engine/op.h"
 

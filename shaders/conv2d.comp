@@ -34,7 +34,7 @@ layout(push_constant) uniform Push {  // kernels::Conv2dPush
   uint N, H, W, Cp, Cin;
   uint Ho, Wo, Cout, ldb;
   uint KH, KW, stride, pad;
-  uint wn, act, flags;               // flags: 1 bias, 2 residual
+  uint wn, act, flags;               // flags: 1 bias, 2 residual, 4 activation after the residual
   float slope, gain;
 } pc;
 
@@ -108,8 +108,13 @@ void main() {
     const uint m = m0 + i;
     if (m < M) {
       const uint at = m * ldo + n0;
-      vec4 v = vmp_activate(acc[i] + bias, act, slope, gain);
-      if ((flags & 2u) != 0u) v += texelFetch(r_tex, int(at >> 2));
+      vec4 v = acc[i] + bias;
+      if ((flags & 6u) == 6u) {  // residual, then activation: ReLU(conv + identity) in ResNet blocks
+        v = vmp_activate(v + texelFetch(r_tex, int(at >> 2)), act, slope, gain);
+      } else {
+        v = vmp_activate(v, act, slope, gain);
+        if ((flags & 2u) != 0u) v += texelFetch(r_tex, int(at >> 2));
+      }
       // No loop here (see gemm.comp): it would stop the unrolling and move acc[] to memory.
       if (full) {
         o_v[at >> 2] = v;

@@ -40,8 +40,13 @@ void main() {
     }
   vec4 v = vec4(sum, 0.0, 0.0, 0.0);
   if ((pc.flags & 1u) != 0u) v.x += component(texelFetch(bias_tex, int(co >> 2)), co & 3u);
-  v = vmp_activate(v, pc.act, pc.slope, pc.gain);
   const uint at = m * pc.ldb + co;
-  if ((pc.flags & 2u) != 0u) v.x += component(texelFetch(r_tex, int(at >> 2)), at & 3u);
+  const float res = (pc.flags & 2u) != 0u ? component(texelFetch(r_tex, int(at >> 2)), at & 3u) : 0.0;
+  if ((pc.flags & 4u) != 0u) {
+    v = vmp_activate(v + vec4(res, 0.0, 0.0, 0.0), pc.act, pc.slope, pc.gain);
+  } else {
+    v = vmp_activate(v, pc.act, pc.slope, pc.gain);
+    v.x += res;
+  }
   o_s[at] = v.x;
 }

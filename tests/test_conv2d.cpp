@@ -40,7 +40,7 @@ std::vector<float> random_nhwc4(uint32_t N, uint32_t H, uint32_t W, uint32_t C, 
 }
 
 void check(const Conv2dShape& s, bool bias, bool residual, kernels::Activation act, Conv2d::Variant variant,
-           uint32_t seed) {
+           uint32_t seed, bool act_after_residual = false) {
   const uint32_t ldo = kernels::round_up4(s.Cout);
   const size_t out_n = size_t(s.N) * s.Ho() * s.Wo() * ldo;
   auto w = vmp_test::random_uniform(size_t(s.Cout) * s.Cin * s.KH * s.KW, seed + 1, -0.3f, 0.3f);
@@ -49,9 +49,10 @@ void check(const Conv2dShape& s, bool bias, bool residual, kernels::Activation a
   std::ostringstream name;
   name << "conv2d N=" << s.N << " " << s.H << "x" << s.W << " " << s.Cin << "->" << s.Cout << " k" << s.KH << "x"
        << s.KW << " s" << s.stride << " p" << s.pad << " bias=" << bias << " res=" << residual
-       << " act=" << int(act);
+       << " act=" << int(act) << (act_after_residual ? " act after residual" : "");
   kernels::Epilogue ep;
   ep.act = act;
+  ep.act_after_residual = act_after_residual;
   Conv2d conv(vmp_test::device(), variant);
   vmp_test::OpCase c{name.str(), in, {out_n}, {}};
   if (s.Cin * s.KH * s.KW > 500) c.tol.rel = c.tol.abs = 3e-5;
@@ -96,6 +97,8 @@ TEST_P(Conv2dTest, FusedBiasReluAndResidual) {
       check(shape(2, 11, 7, 32, 48, 3, 1), true, res, act, GetParam(), seed += 10);
       check(shape(1, 14, 14, 64, 32, 1, 1), false, res, act, GetParam(), seed += 10);
     }
+  // ReLU(conv + identity), the ResNet/HRNet block ending.
+  check(shape(2, 11, 7, 32, 32, 3, 1), true, true, kernels::Activation::relu, GetParam(), 900, true);
 }
 
 TEST_P(Conv2dTest, FoldedBatchNormMatchesConvThenBatchNorm) {

@@ -36,8 +36,27 @@ def encoder_layer(out):
     safetensors_io.save(out, tensors, {"batch": B, "tokens": T, "d_model": C, "heads": H, "ff": F})
 
 
+def hrnet_small(out):
+    """HRNet with every op of W32 (all stages and modules, fuse layers, the head) at width 8 and a 64x64
+    input, BN statistics randomised; vmp's tensors are NHWC, so inputs and features are permuted."""
+    import hrnet
+
+    torch.manual_seed(3)
+    model = hrnet.HRNet(width=8, head=(8, 16, 32, 64)).eval()
+    hrnet.randomize_batchnorm(model, seed=4)
+    x = torch.randn(2, 3, 64, 64)
+    with torch.no_grad():
+        feats = model(x)
+    tensors = dict(model.state_dict())
+    tensors = {k: v for k, v in tensors.items() if not k.endswith("num_batches_tracked")}
+    tensors["images"] = x.permute(0, 2, 3, 1).contiguous()
+    for name, f in zip(("f8", "f16", "f32"), feats):
+        tensors[name] = f.permute(0, 2, 3, 1).contiguous()
+    safetensors_io.save(out, tensors, {"batch": 2, "height": 64, "width": 8})
+
+
 if __name__ == "__main__":
-    cases = {"encoder_layer": encoder_layer}
+    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small}
     if len(sys.argv) != 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors")
     cases[sys.argv[1]](sys.argv[2])

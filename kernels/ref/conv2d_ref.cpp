@@ -20,8 +20,13 @@ void conv2d_ref(const Conv2dShape& s, const float* x, const float* w, const floa
                 acc += double(px[ci]) * w[((size_t(co) * s.Cin + ci) * s.KH + ky) * s.KW + kx];
             }
           const size_t at = ((size_t(n) * Ho + oy) * Wo + ox) * ldo + co;
-          float v = activate_ref(static_cast<float>(acc), ep);
-          if (residual) v = static_cast<float>(double(v) + residual[at]);
+          float v;
+          if (residual && ep.act_after_residual) {
+            v = activate_ref(static_cast<float>(acc + residual[at]), ep);
+          } else {
+            v = activate_ref(static_cast<float>(acc), ep);
+            if (residual) v = static_cast<float>(double(v) + residual[at]);
+          }
           out[at] = v;
         }
 }
