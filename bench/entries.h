@@ -70,5 +70,6 @@ void bench_elementwise(Session& s);
 void bench_gemm(Session& s);
 void bench_transformer(Session& s);
 void bench_conv(Session& s);
+void bench_hrnet(Session& s);
 
 }  // namespace bench

@@ -110,9 +110,9 @@ int main(int argc, char** argv) {
       bench::bench_transformer(session);
       bench::bench_conv(session);
     }
-    if (mode == "stages" || mode == "pipeline" || mode == "all")
-      std::printf("\n%s: no entries yet (the model's stage graphs and the capture pipeline are not built yet)\n",
-                  mode == "all" ? "stages, pipeline" : mode.c_str());
+    if (mode == "stages" || mode == "all") bench::bench_hrnet(session);
+    if (mode == "pipeline" || mode == "all")
+      std::printf("\npipeline: no entries yet (the capture pipeline is not built yet)\n");
     bench::TorchPeer peer;
     if (torch && !bench::Session::interrupted()) {
       std::printf("\nrunning the PyTorch CPU peer...\n");

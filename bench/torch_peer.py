@@ -13,7 +13,12 @@ import os
 import statistics
 import time
 
+import sys
+
 import torch
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "vmp", "reference"))
+import hrnet  # noqa: E402
 
 
 def timed(fn, repeat):
@@ -82,6 +87,15 @@ def main():
         conv = torch.nn.Conv2d(cin, cout, k, stride=stride, padding=k // 2).eval()
         x = torch.randn(1, cin, hw, hw)
         entries[name] = timed(lambda: torch.relu(conv(x)), args.repeat)
+
+    # The image backbone, vmp/reference/hrnet.py (random weights; eval mode).
+    if args.config == "tiny":
+        net, size, tag = hrnet.HRNet(width=8, head=(8, 16, 32, 64)).eval(), 64, "HRNet-W8 64x64"
+    else:
+        net, size, tag = hrnet.HRNet().eval(), 224, "HRNet-W32 224x224"
+    for batch in (1, 4):
+        images = torch.randn(batch, 3, size, size)
+        entries[f"{tag} batch {batch}"] = timed(lambda: net(images), max(3, args.repeat // 3))
 
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))
