@@ -19,6 +19,10 @@ add_library(vmp_kernels STATIC
   ref/conv2d_ref.cpp
   image_ops.cpp
   ref/image_ops_ref.cpp
+  rotation.cpp
+  ref/rotation_ref.cpp
+  smpl.cpp
+  ref/smpl_ref.cpp
   ops.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)

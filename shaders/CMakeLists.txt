@@ -41,5 +41,8 @@ vmp_shader(NAME upsample_add SOURCE upsample_add.comp)
 vmp_shader(NAME avgpool SOURCE avgpool.comp)
 vmp_shader(NAME layout_convert SOURCE layout_convert.comp)
 vmp_shader(NAME image_to_tensor SOURCE image_to_tensor.comp)
+vmp_shader(NAME rotation SOURCE rotation.comp)
+vmp_shader(NAME smpl_fk SOURCE smpl_fk.comp)
+vmp_shader(NAME smpl_skin SOURCE smpl_skin.comp)
 
 vmp_shader_library(vmp_shaders)
