@@ -256,6 +256,26 @@ std::vector<float> SafetensorsFile::read_f32(const std::string& name) const {
   return out;
 }
 
+std::vector<int64_t> SafetensorsFile::read_int(const std::string& name) const {
+  const TensorInfo& t = info(name);
+  const uint8_t* p = data_ + data_start_ + t.begin;
+  std::vector<int64_t> out(t.elements());
+  for (size_t i = 0; i < out.size(); ++i) {
+    switch (t.dtype) {
+      case DType::i32: {
+        int32_t v;
+        std::memcpy(&v, p + 4 * i, 4);
+        out[i] = v;
+        break;
+      }
+      case DType::i64: std::memcpy(&out[i], p + 8 * i, 8); break;
+      case DType::u8: out[i] = p[i]; break;
+      default: VMP_FAIL(path_ + ": tensor '" + name + "' is " + dtype_name(t.dtype) + ", not an integer tensor");
+    }
+  }
+  return out;
+}
+
 void write_safetensors(const std::string& path, const std::vector<TensorToWrite>& tensors,
                        const std::map<std::string, std::string>& metadata) {
   nlohmann::json header = nlohmann::json::object();
@@ -264,9 +284,12 @@ void write_safetensors(const std::string& path, const std::vector<TensorToWrite>
   for (const auto& t : tensors) {
     uint64_t n = 1;
     for (uint64_t d : t.shape) n *= d;
-    if (n != t.values.size()) VMP_FAIL("write_safetensors: tensor '" + t.name + "' shape does not match its values");
-    header[t.name] = {{"dtype", "F32"}, {"shape", t.shape}, {"data_offsets", {offset, offset + n * 4}}};
-    offset += n * 4;
+    const bool ints = t.values.empty() && !t.ints.empty();
+    if (n != (ints ? t.ints.size() : t.values.size()))
+      VMP_FAIL("write_safetensors: tensor '" + t.name + "' shape does not match its values");
+    const uint64_t bytes = n * (ints ? 8 : 4);
+    header[t.name] = {{"dtype", ints ? "I64" : "F32"}, {"shape", t.shape}, {"data_offsets", {offset, offset + bytes}}};
+    offset += bytes;
   }
   std::string text = header.dump();
   while ((8 + text.size()) % 8) text += ' ';  // keep the data section 8-byte aligned
@@ -278,8 +301,12 @@ void write_safetensors(const std::string& path, const std::vector<TensorToWrite>
     for (int i = 0; i < 8; ++i) len[i] = uint8_t(uint64_t(text.size()) >> (8 * i));
     f.write(reinterpret_cast<const char*>(len), 8);
     f.write(text.data(), static_cast<std::streamsize>(text.size()));
-    for (const auto& t : tensors)
-      f.write(reinterpret_cast<const char*>(t.values.data()), static_cast<std::streamsize>(t.values.size() * 4));
+    for (const auto& t : tensors) {
+      if (t.values.empty() && !t.ints.empty())
+        f.write(reinterpret_cast<const char*>(t.ints.data()), static_cast<std::streamsize>(t.ints.size() * 8));
+      else
+        f.write(reinterpret_cast<const char*>(t.values.data()), static_cast<std::streamsize>(t.values.size() * 4));
+    }
     if (!f) VMP_FAIL("writing " + tmp + " failed");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) VMP_FAIL("cannot rename " + tmp + " to " + path);

@@ -41,6 +41,8 @@ class SafetensorsFile {
   const TensorInfo& info(const std::string& name) const;  // throws naming the file and the tensor
   // The tensor converted to float32 (F32 as is, F16 and BF16 widened).
   std::vector<float> read_f32(const std::string& name) const;
+  // An integer tensor (I32, I64, U8) widened to int64.
+  std::vector<int64_t> read_int(const std::string& name) const;
   // Checks the tensor exists with exactly this shape.
   const TensorInfo& expect(const std::string& name, const std::vector<uint64_t>& shape) const;
 
@@ -62,7 +64,8 @@ class SafetensorsFile {
 struct TensorToWrite {
   std::string name;
   std::vector<uint64_t> shape;
-  std::vector<float> values;  // written as F32
+  std::vector<float> values;   // written as F32
+  std::vector<int64_t> ints;   // or, when values is empty and ints is not, as I64
 };
 // Writes to `path` through a temporary file and a rename: no half-written file on failure.
 void write_safetensors(const std::string& path, const std::vector<TensorToWrite>& tensors,

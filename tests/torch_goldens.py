@@ -55,8 +55,36 @@ def hrnet_small(out):
     safetensors_io.save(out, tensors, {"batch": 2, "height": 64, "width": 8})
 
 
+def smpl(out):
+    """A random body with SMPL's shapes (rows of J_regressor and weights sum to 1), 6D poses in the
+    ACTOR convention, betas and translations; the forward pass in float64."""
+    import smpl as smpl_ref
+
+    g = torch.Generator().manual_seed(11)
+    V, S, B = 6890, 10, 5
+    body = {
+        "v_template": (torch.rand(V, 3, generator=g) - 0.5) * torch.tensor([0.6, 1.7, 0.3]),
+        "shapedirs": (torch.rand(V, 3, S, generator=g) - 0.5) * 0.04,
+        "posedirs": (torch.rand(V, 3, 207, generator=g) - 0.5) * 0.004,
+        "J_regressor": torch.rand(24, V, generator=g) ** 8,
+        "weights": torch.rand(V, 24, generator=g) ** 4,
+        "parents": torch.tensor([-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21]),
+    }
+    body["J_regressor"] /= body["J_regressor"].sum(1, keepdim=True)
+    body["weights"] /= body["weights"].sum(1, keepdim=True)
+    d6 = torch.randn(B, 24, 6, generator=g)
+    betas = torch.randn(B, S, generator=g)
+    trans = torch.randn(B, 3, generator=g)
+    dbody = {k: (v.double() if v.is_floating_point() else v) for k, v in body.items()}
+    verts, joints = smpl_ref.smpl_forward(dbody, smpl_ref.rot6d_to_matrix(d6.double()), betas.double(), trans.double())
+    tensors = {k: v.float() for k, v in body.items() if k != "parents"}
+    tensors["parents"] = body["parents"].to(torch.int32)
+    tensors.update({"rot6d": d6, "betas": betas, "trans": trans, "verts": verts.float(), "joints": joints.float()})
+    safetensors_io.save(out, tensors, {"frames": B, "vertices": V, "betas": S})
+
+
 if __name__ == "__main__":
-    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small}
+    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl}
     if len(sys.argv) != 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors")
     cases[sys.argv[1]](sys.argv[2])

@@ -1,0 +1,24 @@
+// SPDX-License-Identifier: MIT
+// SMPL-format body models (spec/MODEL.md §1.1): v_template, shapedirs, posedirs, J_regressor,
+// weights, the kinematic tree (kintree_table [2, 24] with the root's parent stored as 4294967295, or
+// parents [24] with -1) and faces, read from a safetensors file and checked array by array.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "kernels/smpl.h"
+
+namespace vmp {
+
+struct BodyModel {
+  kernels::SmplArrays arrays;
+  std::vector<uint32_t> faces;  // [F, 3], may be empty
+  std::string source;
+};
+
+// Throws engine::Error naming the file and the array: a missing array, a wrong shape, parents not
+// topologically ordered, a weights row that does not sum to 1, NaN or Inf anywhere.
+BodyModel load_body_model(const std::string& path);
+void validate(const BodyModel& body);
+
+}  // namespace vmp
