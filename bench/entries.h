@@ -71,5 +71,6 @@ void bench_gemm(Session& s);
 void bench_transformer(Session& s);
 void bench_conv(Session& s);
 void bench_hrnet(Session& s);
+void bench_smpl(Session& s);
 
 }  // namespace bench

@@ -110,7 +110,10 @@ int main(int argc, char** argv) {
       bench::bench_transformer(session);
       bench::bench_conv(session);
     }
-    if (mode == "stages" || mode == "all") bench::bench_hrnet(session);
+    if (mode == "stages" || mode == "all") {
+      bench::bench_hrnet(session);
+      bench::bench_smpl(session);
+    }
     if (mode == "pipeline" || mode == "all")
       std::printf("\npipeline: no entries yet (the capture pipeline is not built yet)\n");
     bench::TorchPeer peer;

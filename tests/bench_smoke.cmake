@@ -10,7 +10,8 @@ set(expected
   "attention B=2 H=4 L=64 dh=64" "TransformerEncoderLayer 2x64x256 ff1024"
   "TransformerEncoderLayer 2x64x256 ff1024 (graph)"
   "conv3x3 64->64 @14x14" "conv1x1 64->32 @14x14" "stem conv3x3 s2 3->64 @32x32"
-  "HRNet-W8 64x64 batch 1" "HRNet-W8 64x64 batch 4")
+  "HRNet-W8 64x64 batch 1" "HRNet-W8 64x64 batch 4"
+  "smpl 6D->vertices batch 1" "smpl 6D->vertices batch 16")
 
 file(REMOVE "${OUT}/bench.json")
 execute_process(COMMAND "${BENCH}" all --config tiny --repeat 1 --json "${OUT}/bench.json"
