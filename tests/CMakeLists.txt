@@ -50,3 +50,9 @@ vmp_test(test_image_ops test_image_ops.cpp)
 vmp_test(test_hrnet test_hrnet.cpp)
 vmp_test(test_rotation_smpl test_rotation_smpl.cpp)
 vmp_test(test_smpl_model test_smpl_model.cpp)
+
+if(VMP_BUILD_BENCH)
+  add_test(NAME vmp_bench_errors
+           COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:vmp_bench> -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.cmake)
+  set_tests_properties(vmp_bench_errors PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 120)
+endif()
