@@ -49,18 +49,8 @@ std::map<std::string, std::vector<float>> evaluate_cpu(const engine::Graph& g, c
     std::vector<float> y(out.rows() * out.row_stride(), 0.f);
     if (n.op == "conv2d") {
       const engine::TensorDesc& x = g.desc(n.inputs[0]);
-      const engine::TensorDesc& wd = g.desc(n.inputs[1]);
-      kernels::Conv2dShape s;
-      s.N = x.shape[0];
-      s.H = x.shape[1];
-      s.W = x.shape[2];
-      s.Cin = x.shape[3];
-      s.Cout = wd.shape[0];
-      s.KH = wd.shape[2];
-      s.KW = wd.shape[3];
-      s.stride = static_cast<uint32_t>(n.attrs.number("stride", 1));
-      s.pad = static_cast<uint32_t>(n.attrs.number("pad", s.KH / 2));
-      std::vector<float> w = make_weight(wd), b;
+      const kernels::Conv2dShape s = kernels::conv2d_node_shape(g, n);
+      std::vector<float> w = make_weight(g.desc(n.inputs[1])), b;
       size_t next = 2;
       if (n.attrs.number("bias", 0) != 0) b = make_weight(g.desc(n.inputs[next++]));
       kernels::BatchNorm bn;

@@ -37,19 +37,11 @@ void fold_batchnorm(std::vector<float>& weight, std::vector<float>& bias, const 
   }
 }
 
-namespace {
-bool subgroup_fits(const engine::Caps& c) {
-  return c.has_subgroup_ops(VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT) &&
-         !c.subgroup_size_varies && (c.subgroup_size == 8 || c.subgroup_size == 16 || c.subgroup_size == 32);
-}
-}  // namespace
-
 Conv2d::Conv2d(engine::Device& device, Variant variant) : device_(device), variant_(variant) {
-  if (variant_ == Variant::automatic) variant_ = subgroup_fits(device.caps()) ? Variant::subgroup : Variant::simple;
+  if (variant_ == Variant::automatic) variant_ = subgroup_core_fits(device.caps()) ? Variant::subgroup : Variant::simple;
   if (variant_ == Variant::subgroup) {
-    if (!subgroup_fits(device.caps())) VMP_FAIL("conv2d: the subgroup variant needs shuffles and subgroups of 8, 16 or 32");
+    if (!subgroup_core_fits(device.caps())) VMP_FAIL("conv2d: the subgroup variant needs shuffles and subgroups of 8, 16 or 32");
     sgs_ = device.caps().subgroup_size;
-    tm_ = sgs_ == 8 ? 16 : 32;
   }
 }
 
@@ -80,14 +72,10 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
                                                          {&shaders::conv2d_sg16, &shaders::conv2d_sg16_ragged},
                                                          {&shaders::conv2d_sg32, &shaders::conv2d_sg32_ragged}};
     desc.spirv = table[sgs_ == 8 ? 0 : sgs_ == 16 ? 1 : 2][ragged ? 1 : 0];
-    const uint32_t per_wg = kLocalSize / sgs_, col_tiles = (sh.Cout + 4 * sgs_ - 1) / (4 * sgs_);
-    uint32_t wn = 1;
-    while (wn * 2 <= per_wg && wn < col_tiles) wn *= 2;
-    p.wn = wn;
-    const uint32_t wm = per_wg / wn;
-    const uint64_t gy = (M + uint64_t(wm) * tm_ - 1) / (uint64_t(wm) * tm_);
-    if (gy > device_.caps().max_group_count[1]) VMP_FAIL("conv2d: too many output pixels for one dispatch");
-    g = {(sh.Cout + wn * 4 * sgs_ - 1) / (wn * 4 * sgs_), static_cast<uint32_t>(gy), 1};
+    const SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout);
+    p.wn = t.wn;
+    if (t.groups_y > device_.caps().max_group_count[1]) VMP_FAIL("conv2d: too many output pixels for one dispatch");
+    g = {t.groups_x, static_cast<uint32_t>(t.groups_y), 1};
   } else {
     desc.spirv = &shaders::conv2d_simple;
     if (M > device_.caps().max_group_count[1]) VMP_FAIL("conv2d: too many output pixels for one dispatch");

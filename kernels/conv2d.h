@@ -51,7 +51,7 @@ class Conv2d {
  private:
   engine::Device& device_;
   Variant variant_;
-  uint32_t sgs_ = 0, tm_ = 0;
+  uint32_t sgs_ = 0;
 };
 
 // Reference in double: x [N, H, W, Cp] (padding ignored), weight in PyTorch's layout, out

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/error.h"
+#include "kernels/launch.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -12,8 +13,6 @@ namespace kernels {
 using engine::BindingKind;
 
 namespace {
-
-constexpr uint32_t kLocal = 64;
 
 // Floats a view must cover: the last row of the last batch, read a whole texel at a time.
 // Floats a view must cover: up to the end of the last row of the last batch; read-only views are
@@ -37,22 +36,16 @@ void check_view(const char* name, const MatrixView& v, const uint32_t batch[3], 
     VMP_FAIL(what + " needs " + std::to_string(need) + " floats but its binding holds " + std::to_string(have));
 }
 
-bool subgroup_variant_fits(const engine::Caps& c) {
-  return c.has_subgroup_ops(VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT) &&
-         !c.subgroup_size_varies && (c.subgroup_size == 8 || c.subgroup_size == 16 || c.subgroup_size == 32);
-}
-
 }  // namespace
 
 Gemm::Gemm(engine::Device& device, Variant variant) : device_(device), variant_(variant) {
   const engine::Caps& caps = device.caps();
-  if (variant_ == Variant::automatic) variant_ = subgroup_variant_fits(caps) ? Variant::subgroup : Variant::simple;
+  if (variant_ == Variant::automatic) variant_ = subgroup_core_fits(caps) ? Variant::subgroup : Variant::simple;
   if (variant_ == Variant::subgroup) {
-    if (!subgroup_variant_fits(caps))
+    if (!subgroup_core_fits(caps))
       VMP_FAIL("gemm: the subgroup variant needs shuffles and a fixed subgroup size of 8, 16 or 32 (device has " +
                std::to_string(caps.subgroup_size) + ")");
     sgs_ = caps.subgroup_size;
-    tm_ = sgs_ == 8 ? 16 : 32;
   }
 }
 
@@ -111,17 +104,13 @@ void Gemm::record(engine::Stream& s, const GemmShape& sh, const MatrixView& a, c
   desc.push_bytes = sizeof(GemmPush);
   engine::Groups g;
   uint32_t wn = 1;
+  desc.local_size = {kLocalSize, 1, 1};
   if (variant_ == Variant::subgroup) {
-    const uint32_t per_wg = kLocal / sgs_;
-    const uint32_t col_tiles = (sh.N + 4 * sgs_ - 1) / (4 * sgs_);
-    while (wn * 2 <= per_wg && wn < col_tiles) wn *= 2;
-    const uint32_t wm = per_wg / wn;
-    desc.local_size = {kLocal, 1, 1};
-    g = {(sh.N + wn * 4 * sgs_ - 1) / (wn * 4 * sgs_), (sh.M + wm * tm_ - 1) / (wm * tm_),
-         static_cast<uint32_t>(batches)};
+    const SubgroupTiling t = subgroup_tiling(sgs_, sh.M, sh.N);
+    wn = t.wn;
+    g = {t.groups_x, static_cast<uint32_t>(t.groups_y), static_cast<uint32_t>(batches)};
   } else {
-    desc.local_size = {kLocal, 1, 1};
-    g = {(sh.N + kLocal - 1) / kLocal, sh.M, static_cast<uint32_t>(batches)};
+    g = {(sh.N + kLocalSize - 1) / kLocalSize, sh.M, static_cast<uint32_t>(batches)};
   }
   if (batches > 0xFFFFFFFFu) VMP_FAIL("gemm: too many batches");
   p.wn = wn;

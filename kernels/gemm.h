@@ -66,7 +66,7 @@ class Gemm {
 
   engine::Device& device_;
   Variant variant_;
-  uint32_t sgs_ = 0, tm_ = 0;
+  uint32_t sgs_ = 0;
 };
 
 // Linear layer on rows: y[M, N] = act(x[M, K] . W[N, K]^T + b) (+ residual), PyTorch's weight layout.

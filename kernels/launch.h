@@ -28,4 +28,31 @@ inline void require_floats(const char* op, const char* what, const engine::Bindi
              std::to_string(floats));
 }
 
+// The subgroup GEMM core (gemm.comp, conv2d.comp) runs where shuffles work in compute and the
+// subgroup size is fixed at one of the sizes it is compiled for.
+inline bool subgroup_core_fits(const engine::Caps& c) {
+  return c.has_subgroup_ops(VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT) &&
+         !c.subgroup_size_varies && (c.subgroup_size == 8 || c.subgroup_size == 16 || c.subgroup_size == 32);
+}
+inline uint32_t subgroup_rows(uint32_t sgs) { return sgs == 8 ? 16 : 32; }  // TM of each compiled variant
+
+// How a workgroup of kLocalSize lanes is split into subgroups of TM rows x 4*SGS columns: wn side by
+// side along the columns (as many as the width needs, a power of two), the rest stacked along rows;
+// and the grid for rows x cols outputs.
+struct SubgroupTiling {
+  uint32_t wn = 1, wm = 1;
+  uint32_t groups_x = 0;
+  uint64_t groups_y = 0;
+};
+inline SubgroupTiling subgroup_tiling(uint32_t sgs, uint64_t rows, uint32_t cols) {
+  SubgroupTiling t;
+  const uint32_t per_wg = kLocalSize / sgs, col_tiles = (cols + 4 * sgs - 1) / (4 * sgs);
+  while (t.wn * 2 <= per_wg && t.wn < col_tiles) t.wn *= 2;
+  t.wm = per_wg / t.wn;
+  const uint64_t tile_rows = uint64_t(t.wm) * subgroup_rows(sgs);
+  t.groups_x = (cols + t.wn * 4 * sgs - 1) / (t.wn * 4 * sgs);
+  t.groups_y = (rows + tile_rows - 1) / tile_rows;
+  return t;
+}
+
 }  // namespace kernels

@@ -258,18 +258,8 @@ class Conv2dOp : public engine::OpKernel {
     has_res_ = n.attrs.number("residual", 0) != 0;
     const size_t want = 2 + (has_bias_ ? 1 : 0) + (has_bn_ ? 4 : 0) + (has_res_ ? 1 : 0);
     expect_arity(n, want, want, 1);
-    const TensorDesc &x = in_desc(g, n, 0), &w = in_desc(g, n, 1), &y = out_desc(g, n, 0);
-    if (x.shape.size() != 4 || w.shape.size() != 4) VMP_FAIL("x must be [N, H, W, C] and the weight [Cout, Cin, KH, KW]");
-    s_.N = x.shape[0];
-    s_.H = x.shape[1];
-    s_.W = x.shape[2];
-    s_.Cin = x.shape[3];
-    s_.Cout = w.shape[0];
-    s_.KH = w.shape[2];
-    s_.KW = w.shape[3];
-    s_.stride = static_cast<uint32_t>(n.attrs.number("stride", 1));
-    s_.pad = static_cast<uint32_t>(n.attrs.number("pad", s_.KH / 2));
-    if (w.shape[1] != s_.Cin) VMP_FAIL("weight takes " + std::to_string(w.shape[1]) + " input channels, x has " + std::to_string(s_.Cin));
+    const TensorDesc& y = out_desc(g, n, 0);
+    s_ = conv2d_node_shape(g, n);
     if (y.shape != std::vector<uint32_t>{s_.N, s_.Ho(), s_.Wo(), s_.Cout})
       VMP_FAIL("output '" + y.name + "' must be [" + std::to_string(s_.N) + ", " + std::to_string(s_.Ho()) + ", " +
                std::to_string(s_.Wo()) + ", " + std::to_string(s_.Cout) + "]");
@@ -376,6 +366,26 @@ engine::OpFactory factory() {
 }
 
 }  // namespace
+
+Conv2dShape conv2d_node_shape(const Graph& g, const Node& n) {
+  if (n.inputs.size() < 2) VMP_FAIL("conv2d takes x and a weight");
+  const TensorDesc &x = in_desc(g, n, 0), &w = in_desc(g, n, 1);
+  if (x.shape.size() != 4 || w.shape.size() != 4) VMP_FAIL("x must be [N, H, W, C] and the weight [Cout, Cin, KH, KW]");
+  Conv2dShape s;
+  s.N = x.shape[0];
+  s.H = x.shape[1];
+  s.W = x.shape[2];
+  s.Cin = x.shape[3];
+  s.Cout = w.shape[0];
+  s.KH = w.shape[2];
+  s.KW = w.shape[3];
+  s.stride = static_cast<uint32_t>(n.attrs.number("stride", 1));
+  s.pad = static_cast<uint32_t>(n.attrs.number("pad", s.KH / 2));
+  if (w.shape[1] != s.Cin)
+    VMP_FAIL("weight takes " + std::to_string(w.shape[1]) + " input channels, x has " + std::to_string(s.Cin));
+  if (s.stride == 0 || s.H + 2 * s.pad < s.KH || s.W + 2 * s.pad < s.KW) VMP_FAIL("kernel, stride or padding out of range");
+  return s;
+}
 
 void register_ops(engine::OpRegistry& r) {
   r.add("scaled_add", factory<ScaledAddOp>());

@@ -14,9 +14,14 @@
 //   avgpool     (x [N, H, W, C]) -> [N, Ho, Wo, C]  (adaptive)
 #pragma once
 #include "engine/op.h"
+#include "kernels/conv2d.h"
 
 namespace kernels {
 
 void register_ops(engine::OpRegistry& registry);
+
+// The convolution a conv2d node describes (x [N, H, W, Cin], weight [Cout, Cin, KH, KW], attrs
+// stride and pad); throws when the shapes do not fit together.
+Conv2dShape conv2d_node_shape(const engine::Graph& g, const engine::Node& n);
 
 }  // namespace kernels

@@ -17,12 +17,7 @@ namespace {
 class HrnetTest : public vmp_test::DeviceTest {};
 
 TEST_F(HrnetTest, SmallHrnetMatchesPyTorch) {
-  std::string why;
-  const std::string path = vmp_test::torch_golden("hrnet_small", why);
-  if (path.empty()) {
-    if (vmp_test::torch_required()) FAIL() << why;
-    GTEST_SKIP() << why;
-  }
+  VMP_TORCH_GOLDEN(path, "hrnet_small");
   engine::SafetensorsFile golden(path);
   vmp::HrnetConfig cfg;
   cfg.batch = 2;

@@ -18,12 +18,7 @@ namespace {
 class SmplModelTest : public vmp_test::DeviceTest {};
 
 TEST_F(SmplModelTest, DeviceSmplMatchesPyTorchWithin1e5Metres) {
-  std::string why;
-  const std::string path = vmp_test::torch_golden("smpl", why);
-  if (path.empty()) {
-    if (vmp_test::torch_required()) FAIL() << why;
-    GTEST_SKIP() << why;
-  }
+  VMP_TORCH_GOLDEN(path, "smpl");
   const vmp::BodyModel body = vmp::load_body_model(path);  // the golden file is also a body model file
   engine::SafetensorsFile golden(path);
   const uint32_t F = std::stoi(golden.metadata().at("frames")), S = body.arrays.S;

@@ -17,12 +17,7 @@ namespace {
 class TransformerGraphTest : public vmp_test::DeviceTest {};
 
 TEST_F(TransformerGraphTest, EncoderLayerMatchesPyTorch) {
-  std::string why;
-  const std::string path = vmp_test::torch_golden("encoder_layer", why);
-  if (path.empty()) {
-    if (vmp_test::torch_required()) FAIL() << why;
-    GTEST_SKIP() << why;
-  }
+  VMP_TORCH_GOLDEN(path, "encoder_layer");
   engine::SafetensorsFile golden(path);
   vmp::EncoderLayerConfig cfg;
   cfg.batch = std::stoi(golden.metadata().at("batch"));

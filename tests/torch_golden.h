@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Golden files from the PyTorch model of record (tests/torch_goldens.py), made on the fly.
 #pragma once
+#include <gtest/gtest.h>
+
 #include <string>
 
 namespace vmp_test {
@@ -9,5 +11,22 @@ namespace vmp_test {
 // With VMP_REQUIRE_TORCH=1 (CI) a missing torch is a test failure, not a skip.
 std::string torch_golden(const std::string& case_name, std::string& why);
 bool torch_required();
+
+}  // namespace vmp_test
+
+// In a test body: declares `var` as the golden file's path, or skips the test (fails it under
+// VMP_REQUIRE_TORCH=1) when torch is not there.
+#define VMP_TORCH_GOLDEN(var, case_name)                     \
+  std::string var;                                           \
+  {                                                          \
+    std::string why_;                                        \
+    var = ::vmp_test::torch_golden(case_name, why_);         \
+    if (var.empty()) {                                       \
+      if (::vmp_test::torch_required()) FAIL() << why_;      \
+      GTEST_SKIP() << why_;                                  \
+    }                                                        \
+  }
+
+namespace vmp_test {
 
 }  // namespace vmp_test
