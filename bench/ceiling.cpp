@@ -56,7 +56,7 @@ void measure_fma(engine::Device& device, int repeat, double target_ms, Ceilings&
     iterations = static_cast<uint32_t>(std::min(1e7, iterations * std::max(2.0, target_ms / std::max(ms, 0.01))));
   }
   out.fma = run(iterations, repeat);
-  out.gflops = double(invocations) * iterations * kFlopsPerIteration / (out.fma.best_estimate_ms() * 1e6);
+  out.gflops = double(invocations) * iterations * kFlopsPerIteration / (out.fma.fastest_ms() * 1e6);
 
   std::vector<float> got(invocations);
   device.download(result, 0, got.data(), invocations * 4ull);
@@ -78,7 +78,8 @@ void measure_fma(engine::Device& device, int repeat, double target_ms, Ceilings&
 
 void measure_copies(engine::Device& device, int repeat, uint64_t max_bytes, Ceilings& out) {
   const engine::Caps& caps = device.caps();
-  // Large enough to leave every cache; no larger than one storage binding.
+  // Large enough to leave every cache (64 MiB each way, twice the L3 of these CPUs), as large as the
+  // elementwise entries it bounds, and no larger than one storage binding.
   const uint64_t bytes = std::min<uint64_t>(caps.max_storage_buffer_range, max_bytes) / 16 * 16;
   const uint32_t n = static_cast<uint32_t>(bytes / 4);
   engine::Buffer src(device, bytes, engine::MemoryKind::device, "copy source");
@@ -91,7 +92,7 @@ void measure_copies(engine::Device& device, int repeat, uint64_t max_bytes, Ceil
 
   kernels::Copy copy(device);
   out.shader_copy = time_work(device, repeat, [&](engine::Stream& s) { copy.record(s, src.all(), dst.all(), n); });
-  out.shader_copy_gbps = 2.0 * bytes / (out.shader_copy.best_estimate_ms() * 1e6);
+  out.shader_copy_gbps = 2.0 * bytes / (out.shader_copy.fastest_ms() * 1e6);
   std::vector<float> back(n);
   device.download(dst, 0, back.data(), bytes);
   if (std::memcmp(back.data(), host.data(), bytes) != 0) {
@@ -99,7 +100,7 @@ void measure_copies(engine::Device& device, int repeat, uint64_t max_bytes, Ceil
     return;
   }
   out.transfer_copy = time_work(device, repeat, [&](engine::Stream& s) { s.copy(src.all(), dst.all()); });
-  out.transfer_copy_gbps = 2.0 * bytes / (out.transfer_copy.best_estimate_ms() * 1e6);
+  out.transfer_copy_gbps = 2.0 * bytes / (out.transfer_copy.fastest_ms() * 1e6);
 }
 
 }  // namespace
@@ -107,7 +108,7 @@ void measure_copies(engine::Device& device, int repeat, uint64_t max_bytes, Ceil
 Ceilings measure_ceilings(engine::Device& device, int repeat, bool tiny) {
   Ceilings c;
   measure_fma(device, repeat, tiny ? 20.0 : 100.0, c);
-  if (c.failure.empty()) measure_copies(device, repeat, uint64_t(tiny ? 32 : 128) << 20, c);
+  if (c.failure.empty()) measure_copies(device, repeat, uint64_t(tiny ? 32 : 64) << 20, c);
   c.verified = c.failure.empty();
   return c;
 }

@@ -34,9 +34,9 @@ int list_devices() {
 }
 
 void print_ceilings(const bench::Ceilings& c, int repeat) {
-  std::printf("\nceilings (median of %d runs)\n", repeat);
+  std::printf("\nceilings (the fastest of %d runs: a bound is the best the device did)\n", repeat);
   auto line = [](const char* name, const bench::Timing& t, double rate, const char* unit) {
-    std::printf("  %-48s %9.3f ms %9.2f %-8s (gpu %s | wall %s)\n", name, t.best_estimate_ms(), rate, unit,
+    std::printf("  %-48s %9.3f ms %9.2f %-8s (gpu %s | wall %s)\n", name, t.fastest_ms(), rate, unit,
                 t.has_gpu ? bench::format_ms(t.gpu_ms).c_str() : "n/a", bench::format_ms(t.wall_ms).c_str());
   };
   line("arithmetic (fp32 mul+add chains)", c.fma, c.gflops, "GFLOP/s");

@@ -20,6 +20,8 @@ struct Timing {
   bool has_gpu = false;
   // The figure rates are computed from: GPU time when timestamps exist, else wall time.
   double best_estimate_ms() const { return has_gpu ? gpu_ms.median : wall_ms.median; }
+  // The fastest run: what ceilings are taken from (a bound is the best the device did, not its median).
+  double fastest_ms() const { return has_gpu ? gpu_ms.min : wall_ms.min; }
 };
 
 // `record` records the work between the two timestamps the helper writes.
