@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+// Real motion capture (../shared/data/cmu, BVH) onto the synthetic SMPL body: parsing, forward
+// kinematics, retargeting to SMPL rotations, the device SMPL layer, and a rendered walking frame
+// (cmu_walk.png next to the test binary).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "engine/error.h"
+#include "kernels/gemm.h"
+#include "kernels/rotation.h"
+#include "kernels/smpl.h"
+#include "tests/kernel_check.h"
+#include "vmp/bvh.h"
+#include "vmp/render.h"
+#include "vmp/retarget.h"
+#include "vmp/synthetic_body.h"
+
+#ifndef VMP_SOURCE_DIR
+#define VMP_SOURCE_DIR "."
+#endif
+
+namespace {
+
+std::string clip(const std::string& name) {
+  const std::string path = std::string(VMP_SOURCE_DIR) + "/../shared/data/cmu/" + name;
+  return std::ifstream(path).good() ? path : "";
+}
+
+TEST(Bvh, ParsesTheCmuClips) {
+  for (auto [name, frames] : {std::pair<const char*, size_t>{"131_01_walk.bvh", 995}, {"131_02_walk.bvh", 1248}}) {
+    const std::string path = clip(name);
+    if (path.empty()) GTEST_SKIP() << "../shared/data/cmu is not beside the checkout";
+    const vmp::BvhMotion m = vmp::load_bvh(path);
+    EXPECT_EQ(m.frames.size(), frames) << name;
+    size_t joints = 0;
+    for (const auto& j : m.joints) joints += !j.end_site;
+    EXPECT_EQ(joints, 31u) << name;
+    EXPECT_NEAR(m.frame_time, 1.0 / 120, 1e-4);
+    // It is a walk: the hips travel more than a metre on the ground plane.
+    const auto a = m.world_positions(0), b = m.world_positions(m.frames.size() - 1);
+    EXPECT_GT(std::hypot(b[0][0] - a[0][0], b[0][2] - a[0][2]), 1.0) << name;
+  }
+}
+
+TEST(Bvh, MalformedFilesAreClearErrors) {
+  const std::string path = testing::TempDir() + "/vmp_bad.bvh";
+  std::ofstream(path) << "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Qrotation\n}\nMOTION\n";
+  try {
+    vmp::load_bvh(path);
+    ADD_FAILURE();
+  } catch (const engine::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("vmp_bad.bvh:5: unknown channel Qrotation"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+class CmuRetargetTest : public vmp_test::DeviceTest {};
+
+TEST_F(CmuRetargetTest, WalkingFrameDrivesTheSyntheticBody) {
+  const std::string path = clip("131_01_walk.bvh");
+  if (path.empty()) GTEST_SKIP() << "../shared/data/cmu is not beside the checkout";
+  const vmp::BvhMotion m = vmp::load_bvh(path);
+  const vmp::SyntheticBody body = vmp::make_synthetic_body();
+  const size_t frame = 500;  // mid-stride
+  const auto posed = vmp::cmu_positions_as_smpl(m, frame);
+  const vmp::SmplPose pose = vmp::retarget_to_smpl(posed, body.rest_joints, body.model.arrays.parents);
+  std::vector<float> d6(24 * 6);
+  for (int j = 0; j < 24; ++j) kernels::matrix_to_rot6d(&pose.rotmats[9 * j], &d6[6 * j]);
+  kernels::Gemm gemm(dev());
+  kernels::SmplLayer layer(dev(), gemm, body.model.arrays, 1);
+  vmp_test::DeviceTensor rot(d6), betas(std::vector<float>(12, 0.f)),
+      trans(std::vector<float>(pose.trans.begin(), pose.trans.end()));
+  engine::Stream s(dev());
+  layer.record(s, 1, kernels::RotationInput::rot6d, rot.binding(), betas.binding(), trans.binding());
+  s.submit_and_wait();
+  std::vector<float> joints(72), verts(6890 * 3);
+  dev().download(layer.joints(), 0, joints.data(), joints.size() * 4);
+  dev().download(layer.vertices(), 0, verts.data(), verts.size() * 4);
+  // The pelvis lands on the clip's hips, and every one-child bone points where the clip's does.
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(joints[k], posed[0][k], 1e-4);
+  const int bones[][2] = {{1, 4}, {4, 7}, {2, 5}, {5, 8}, {16, 18}, {18, 20}, {17, 19}, {19, 21}, {12, 15}};
+  for (auto& b : bones) {
+    double ds[3], dc[3], ns = 0, nc = 0, d = 0;
+    for (int k = 0; k < 3; ++k) {
+      ds[k] = joints[3 * b[1] + k] - joints[3 * b[0] + k];
+      dc[k] = posed[b[1]][k] - posed[b[0]][k];
+      ns += ds[k] * ds[k], nc += dc[k] * dc[k], d += ds[k] * dc[k];
+    }
+    const double angle = std::acos(std::clamp(d / std::sqrt(ns * nc), -1.0, 1.0)) * 180 / M_PI;
+    EXPECT_LT(angle, 1.0) << "bone " << b[0] << "->" << b[1];
+  }
+  vmp::RenderOptions o;
+  o.center_x = joints[0];
+  o.yaw_deg = 0;
+  // Look at the walker from its side: turn the view so that the walking direction is across the image.
+  const auto a = m.world_positions(0), e = m.world_positions(m.frames.size() - 1);
+  o.yaw_deg = float(std::atan2(e[0][2] - a[0][2], e[0][0] - a[0][0]) * 180 / M_PI);
+  std::vector<float> centred = verts;  // centre the body in x/z about its pelvis
+  for (size_t v = 0; v < 6890; ++v) {
+    centred[3 * v] -= joints[0];
+    centred[3 * v + 2] -= joints[2];
+  }
+  o.center_x = 0;
+  const auto img = vmp::render_mesh(centred.data(), 6890, body.model.faces, o);
+  vmp::write_png("cmu_walk.png", img, o.width, o.height);
+}
+
+}  // namespace

@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: MIT
+#include "vmp/bvh.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "engine/error.h"
+
+namespace vmp {
+namespace {
+
+using Mat = std::array<double, 9>;
+Mat mul(const Mat& a, const Mat& b) {
+  Mat r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) r[3 * i + j] += a[3 * i + k] * b[3 * k + j];
+  return r;
+}
+Mat axis_rotation(char axis, double degrees) {
+  const double t = degrees * M_PI / 180, c = std::cos(t), s = std::sin(t);
+  if (axis == 'X') return {1, 0, 0, 0, c, -s, 0, s, c};
+  if (axis == 'Y') return {c, 0, s, 0, 1, 0, -s, 0, c};
+  return {c, -s, 0, s, c, 0, 0, 0, 1};
+}
+
+}  // namespace
+
+int BvhMotion::find(const std::string& name) const {
+  for (size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == name && !joints[i].end_site) return int(i);
+  return -1;
+}
+
+std::vector<std::array<double, 3>> BvhMotion::world_positions(size_t frame) const {
+  const std::vector<double>& f = frames.at(frame);
+  std::vector<Mat> R(joints.size());
+  std::vector<std::array<double, 3>> P(joints.size());
+  for (size_t j = 0; j < joints.size(); ++j) {
+    const BvhJoint& b = joints[j];
+    Mat local = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    std::array<double, 3> t = b.offset;
+    for (size_t c = 0; c < b.channels.size(); ++c) {
+      const std::string& ch = b.channels[c];
+      const double v = f[b.first_channel + c];
+      if (ch.size() == 9 && ch.compare(1, 8, "position") == 0)
+        t[ch[0] - 'X'] += v;
+      else
+        local = mul(local, axis_rotation(ch[0], v));
+    }
+    if (b.parent < 0) {
+      R[j] = local;
+      P[j] = t;
+    } else {
+      const Mat& pr = R[b.parent];
+      for (int i = 0; i < 3; ++i) P[j][i] = P[b.parent][i] + pr[3 * i] * t[0] + pr[3 * i + 1] * t[1] + pr[3 * i + 2] * t[2];
+      R[j] = mul(pr, local);
+    }
+  }
+  return P;
+}
+
+BvhMotion load_bvh(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) VMP_FAIL(path + ": cannot open");
+  BvhMotion m;
+  std::vector<int> stack;
+  std::string line;
+  int line_no = 0, pending = -1;
+  auto fail = [&](const std::string& what) { VMP_FAIL(path + ":" + std::to_string(line_no) + ": " + what); };
+  bool motion = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    std::istringstream s(line);
+    std::string word;
+    if (!(s >> word)) continue;
+    if (!motion) {
+      if (word == "HIERARCHY" || word == "{") {
+        if (word == "{") {
+          if (pending < 0) fail("'{' without a joint");
+          stack.push_back(pending);
+          pending = -1;
+        }
+      } else if (word == "ROOT" || word == "JOINT" || word == "End") {
+        BvhJoint j;
+        j.end_site = word == "End";
+        s >> j.name;
+        if (j.end_site) j.name = m.joints.at(stack.back()).name + "_end";
+        if (word != "ROOT" && stack.empty()) fail(word + " outside a joint");
+        j.parent = stack.empty() ? -1 : stack.back();
+        pending = int(m.joints.size());
+        m.joints.push_back(j);
+      } else if (word == "OFFSET") {
+        if (stack.empty()) fail("OFFSET outside a joint");
+        auto& o = m.joints[stack.back()].offset;
+        if (!(s >> o[0] >> o[1] >> o[2])) fail("OFFSET needs three numbers");
+      } else if (word == "CHANNELS") {
+        if (stack.empty()) fail("CHANNELS outside a joint");
+        int n = 0;
+        s >> n;
+        BvhJoint& j = m.joints[stack.back()];
+        j.first_channel = int(m.channels_per_frame);
+        for (int i = 0; i < n; ++i) {
+          std::string ch;
+          if (!(s >> ch)) fail("fewer channel names than announced");
+          if (ch.size() != 9 || (ch[0] < 'X' || ch[0] > 'Z') ||
+              (ch.compare(1, 8, "position") != 0 && ch.compare(1, 8, "rotation") != 0))
+            fail("unknown channel " + ch);
+          j.channels.push_back(ch);
+        }
+        m.channels_per_frame += n;
+      } else if (word == "}") {
+        if (stack.empty()) fail("unbalanced '}'");
+        stack.pop_back();
+      } else if (word == "MOTION") {
+        if (!stack.empty()) fail("MOTION inside the hierarchy");
+        motion = true;
+      } else {
+        fail("unexpected '" + word + "'");
+      }
+      continue;
+    }
+    if (word == "Frames:") continue;
+    if (word == "Frame") {
+      std::string time;
+      s >> time >> m.frame_time;
+      continue;
+    }
+    std::vector<double> f;
+    f.reserve(m.channels_per_frame);
+    f.push_back(std::stod(word));
+    double v;
+    while (s >> v) f.push_back(v);
+    if (f.size() != m.channels_per_frame)
+      fail("frame has " + std::to_string(f.size()) + " values, the hierarchy has " + std::to_string(m.channels_per_frame) + " channels");
+    m.frames.push_back(std::move(f));
+  }
+  if (m.joints.empty()) VMP_FAIL(path + ": no joints");
+  if (m.frames.empty()) VMP_FAIL(path + ": no frames");
+  return m;
+}
+
+}  // namespace vmp

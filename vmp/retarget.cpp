@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: MIT
+#include "vmp/retarget.h"
+
+#include <cmath>
+
+#include "engine/error.h"
+
+namespace vmp {
+namespace {
+
+using Vec = std::array<double, 3>;
+using Mat = std::array<double, 9>;
+Vec sub(Vec a, Vec b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(Vec a, Vec b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec cross(Vec a, Vec b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
+Vec unit(Vec a) {
+  const double n = std::sqrt(dot(a, a));
+  return n > 1e-12 ? Vec{a[0] / n, a[1] / n, a[2] / n} : Vec{0, 0, 0};
+}
+Mat mul(const Mat& a, const Mat& b) {
+  Mat r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) r[3 * i + j] += a[3 * i + k] * b[3 * k + j];
+  return r;
+}
+Mat transpose(const Mat& a) { return {a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8]}; }
+Vec apply(const Mat& m, Vec v) {
+  return {m[0] * v[0] + m[1] * v[1] + m[2] * v[2], m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
+          m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};
+}
+Mat identity() { return {1, 0, 0, 0, 1, 0, 0, 0, 1}; }
+
+// The smallest rotation taking unit vector a onto unit vector b.
+Mat min_rotation(Vec a, Vec b) {
+  const Vec v = cross(a, b);
+  const double c = dot(a, b), s = std::sqrt(dot(v, v));
+  if (s < 1e-9) {
+    if (c > 0) return identity();
+    // Opposite: half a turn about any axis perpendicular to a.
+    Vec axis = unit(cross(a, std::fabs(a[0]) < 0.9 ? Vec{1, 0, 0} : Vec{0, 1, 0}));
+    return {2 * axis[0] * axis[0] - 1, 2 * axis[0] * axis[1], 2 * axis[0] * axis[2], 2 * axis[1] * axis[0],
+            2 * axis[1] * axis[1] - 1, 2 * axis[1] * axis[2], 2 * axis[2] * axis[0], 2 * axis[2] * axis[1],
+            2 * axis[2] * axis[2] - 1};
+  }
+  const Vec k = {v[0] / s, v[1] / s, v[2] / s};
+  const Mat K = {0, -k[2], k[1], k[2], 0, -k[0], -k[1], k[0], 0};
+  const Mat K2 = mul(K, K);
+  Mat R = identity();
+  for (int i = 0; i < 9; ++i) R[i] += s * K[i] + (1 - c) * K2[i];
+  return R;
+}
+
+// The rotation R minimising sum |R a_i - b_i|^2 (Horn: the top eigenvector of a 4x4 matrix).
+Mat best_rotation(const std::vector<Vec>& a, const std::vector<Vec>& b) {
+  double S[3][3] = {};
+  for (size_t n = 0; n < a.size(); ++n)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) S[i][j] += a[n][i] * b[n][j];
+  const double N[4][4] = {{S[0][0] + S[1][1] + S[2][2], S[1][2] - S[2][1], S[2][0] - S[0][2], S[0][1] - S[1][0]},
+                          {S[1][2] - S[2][1], S[0][0] - S[1][1] - S[2][2], S[0][1] + S[1][0], S[2][0] + S[0][2]},
+                          {S[2][0] - S[0][2], S[0][1] + S[1][0], -S[0][0] + S[1][1] - S[2][2], S[1][2] + S[2][1]},
+                          {S[0][1] - S[1][0], S[2][0] + S[0][2], S[1][2] + S[2][1], -S[0][0] - S[1][1] + S[2][2]}};
+  double shift = 0;
+  for (auto& row : N)
+    for (double x : row) shift += std::fabs(x);
+  double q[4] = {1, 0, 0, 0};
+  for (int it = 0; it < 200; ++it) {  // power iteration on N + shift I (positive definite)
+    double r[4];
+    for (int i = 0; i < 4; ++i) {
+      r[i] = shift * q[i];
+      for (int j = 0; j < 4; ++j) r[i] += N[i][j] * q[j];
+    }
+    const double n = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+    for (int i = 0; i < 4; ++i) q[i] = r[i] / n;
+  }
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  return {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+          2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+          2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
+}
+
+}  // namespace
+
+const std::array<const char*, 24>& cmu_to_smpl_joint_names() {
+  static const std::array<const char*, 24> names = {
+      "Hips",      "LeftHip",    "RightHip",     "lowerback",     "LeftKnee",  "RightKnee",
+      "Chest",     "LeftAnkle",  "RightAnkle",   "Chest2",        "LeftToe",   "RightToe",
+      "Neck",      "LeftCollar", "RightCollar",  "Head",          "LeftShoulder", "RightShoulder",
+      "LeftElbow", "RightElbow", "LeftWrist",    "RightWrist",    "lhand",     "rhand"};
+  return names;
+}
+
+std::vector<std::array<double, 3>> cmu_positions_as_smpl(const BvhMotion& m, size_t frame) {
+  const auto world = m.world_positions(frame);
+  std::vector<std::array<double, 3>> out;
+  for (const char* name : cmu_to_smpl_joint_names()) {
+    const int j = m.find(name);
+    if (j < 0) VMP_FAIL(std::string("BVH has no joint ") + name + " (CMU's 31-joint skeleton expected)");
+    out.push_back(world[j]);
+  }
+  return out;
+}
+
+SmplPose retarget_to_smpl(const std::vector<std::array<double, 3>>& P, const std::vector<float>& rest,
+                          const std::vector<int32_t>& parents) {
+  if (P.size() != 24 || rest.size() != 72 || parents.size() != 24) VMP_FAIL("retarget: 24 SMPL joints expected");
+  auto J = [&](int j) { return Vec{rest[3 * j], rest[3 * j + 1], rest[3 * j + 2]}; };
+  std::vector<std::vector<int>> children(24);
+  for (int j = 1; j < 24; ++j) children[parents[j]].push_back(j);
+  std::vector<Mat> G(24);
+  for (int j = 0; j < 24; ++j) {
+    const Mat parent = j == 0 ? identity() : G[parents[j]];
+    if (children[j].empty()) {
+      G[j] = parent;
+    } else if (children[j].size() == 1) {
+      const int c = children[j][0];
+      const Vec rest_dir = apply(parent, unit(sub(J(c), J(j)))), posed_dir = unit(sub(P[c], P[j]));
+      // A bone the other skeleton does not have (CMU's wrist and hand share a point): no direction
+      // to follow, so the joint keeps its parent's orientation.
+      G[j] = dot(posed_dir, posed_dir) > 0.5 ? mul(min_rotation(rest_dir, posed_dir), parent) : parent;
+    } else {
+      std::vector<Vec> a, b;
+      for (int c : children[j]) {
+        a.push_back(unit(sub(J(c), J(j))));
+        b.push_back(unit(sub(P[c], P[j])));
+      }
+      G[j] = best_rotation(a, b);
+    }
+  }
+  SmplPose pose;
+  pose.rotmats.resize(24 * 9);
+  for (int j = 0; j < 24; ++j) {
+    const Mat local = j == 0 ? G[0] : mul(transpose(G[parents[j]]), G[j]);
+    for (int e = 0; e < 9; ++e) pose.rotmats[9 * j + e] = static_cast<float>(local[e]);
+  }
+  for (int k = 0; k < 3; ++k) pose.trans[k] = static_cast<float>(P[0][k] - J(0)[k]);
+  return pose;
+}
+
+}  // namespace vmp
