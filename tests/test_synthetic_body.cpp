@@ -9,7 +9,9 @@
 
 #include "kernels/gemm.h"
 #include "kernels/smpl.h"
+#include "engine/safetensors.h"
 #include "tests/kernel_check.h"
+#include "tests/torch_golden.h"
 #include "vmp/render.h"
 #include "vmp/synthetic_body.h"
 
@@ -68,6 +70,32 @@ TEST(SyntheticBody, FileRoundTripsThroughTheLoader) {
 }
 
 class SyntheticBodyRender : public vmp_test::DeviceTest {};
+
+TEST_F(SyntheticBodyRender, DeviceSmplOnTheSyntheticBodyMatchesPyTorchWithin1e5Metres) {
+  const std::string body_path = testing::TempDir() + "/vmp_synthetic_for_torch.safetensors";
+  vmp::write_body_model(body_path, body());
+  VMP_TORCH_GOLDEN(path, "smpl_on_body", body_path);
+  engine::SafetensorsFile golden(path);
+  const uint32_t F = std::stoi(golden.metadata().at("frames"));
+  kernels::Gemm gemm(dev());
+  kernels::SmplLayer layer(dev(), gemm, body().model.arrays, F);
+  const auto betas = golden.read_f32("betas");
+  std::vector<float> padded(size_t(F) * 12, 0.f);
+  for (uint32_t f = 0; f < F; ++f)
+    for (int l = 0; l < 10; ++l) padded[f * 12 + l] = betas[f * 10 + l];
+  vmp_test::DeviceTensor rot(golden.read_f32("rot6d")), b(padded), t(golden.read_f32("trans"));
+  engine::Stream s(dev());
+  layer.record(s, F, kernels::RotationInput::rot6d, rot.binding(), b.binding(), t.binding());
+  s.submit_and_wait();
+  std::vector<float> verts(size_t(F) * 6890 * 3);
+  dev().download(layer.vertices(), 0, verts.data(), verts.size() * 4);
+  vmp_test::Tol tol;
+  tol.abs = 1e-5;
+  tol.rel = 0;
+  EXPECT_TRUE(vmp_test::compare(verts, golden.read_f32("verts"), tol, "synthetic body vertices vs PyTorch"));
+  std::remove(path.c_str());
+  std::remove(body_path.c_str());
+}
 
 // Renders the posed body and checks the silhouette: a person-shaped bounding box, filled in.
 void render_and_check(const std::vector<float>& aa, const std::string& file, double min_aspect) {

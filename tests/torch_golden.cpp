@@ -17,7 +17,7 @@ bool torch_required() {
   return v && std::strcmp(v, "0") != 0;
 }
 
-std::string torch_golden(const std::string& case_name, std::string& why) {
+std::string torch_golden(std::string& why, const std::string& case_name, const std::string& extra) {
   // Debian's python3-torch is on the system interpreter, not necessarily the first python3 on PATH.
   std::string python;
   for (const char* cand : {"/usr/bin/python3", "python3"})
@@ -30,7 +30,7 @@ std::string torch_golden(const std::string& case_name, std::string& why) {
     return "";
   }
   const std::string out = testing::TempDir() + "/vmp_golden_" + case_name + ".safetensors";
-  const std::string cmd = python + " " + VMP_SOURCE_DIR + "/tests/torch_goldens.py " + case_name + " " + out;
+  const std::string cmd = python + " " + VMP_SOURCE_DIR + "/tests/torch_goldens.py " + case_name + " " + out + " " + extra;
   if (std::system(cmd.c_str()) != 0) {
     why = "the golden script failed: " + cmd;
     return "";

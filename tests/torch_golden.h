@@ -9,18 +9,19 @@ namespace vmp_test {
 
 // Path of a fresh golden file for `case_name`, or "" with `why` set when no python3 imports torch.
 // With VMP_REQUIRE_TORCH=1 (CI) a missing torch is a test failure, not a skip.
-std::string torch_golden(const std::string& case_name, std::string& why);
+// `extra` is appended to the script's command line (an input file, for some cases).
+std::string torch_golden(std::string& why, const std::string& case_name, const std::string& extra = "");
 bool torch_required();
 
 }  // namespace vmp_test
 
 // In a test body: declares `var` as the golden file's path, or skips the test (fails it under
 // VMP_REQUIRE_TORCH=1) when torch is not there.
-#define VMP_TORCH_GOLDEN(var, case_name)                     \
+#define VMP_TORCH_GOLDEN(var, ...)                           \
   std::string var;                                           \
   {                                                          \
     std::string why_;                                        \
-    var = ::vmp_test::torch_golden(case_name, why_);         \
+    var = ::vmp_test::torch_golden(why_, __VA_ARGS__);       \
     if (var.empty()) {                                       \
       if (::vmp_test::torch_required()) FAIL() << why_;      \
       GTEST_SKIP() << why_;                                  \

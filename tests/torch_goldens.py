@@ -83,8 +83,31 @@ def smpl(out):
     safetensors_io.save(out, tensors, {"frames": B, "vertices": V, "betas": S})
 
 
+def smpl_on_body(out, body_path):
+    """SMPL on a given SMPL-format body file (vmp's synthetic body): random 6D poses, betas and
+    translations, the forward pass in float64."""
+    import numpy as np
+    import smpl as smpl_ref
+
+    arrays, _ = safetensors_io.load(body_path)
+    kt = arrays["kintree_table"].astype(np.int64)
+    parents = kt[0].copy()
+    parents[0] = -1
+    body = {k: torch.from_numpy(arrays[k].astype(np.float64)) for k in
+            ("v_template", "shapedirs", "posedirs", "J_regressor", "weights")}
+    body["parents"] = torch.from_numpy(parents)
+    g = torch.Generator().manual_seed(12)
+    B, S = 4, body["shapedirs"].shape[2]
+    d6 = torch.randn(B, 24, 6, generator=g) * 0.5 + torch.tensor([1.0, 0, 0, 0, 1, 0])  # near the rest pose
+    betas = torch.randn(B, S, generator=g)
+    trans = torch.randn(B, 3, generator=g)
+    verts, joints = smpl_ref.smpl_forward(body, smpl_ref.rot6d_to_matrix(d6.double()), betas.double(), trans.double())
+    safetensors_io.save(out, {"rot6d": d6, "betas": betas, "trans": trans, "verts": verts.float(), "joints": joints.float()},
+                        {"frames": B})
+
+
 if __name__ == "__main__":
-    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl}
-    if len(sys.argv) != 3 or sys.argv[1] not in cases:
-        sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors")
-    cases[sys.argv[1]](sys.argv[2])
+    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body}
+    if len(sys.argv) < 3 or sys.argv[1] not in cases:
+        sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
+    cases[sys.argv[1]](*sys.argv[2:])
