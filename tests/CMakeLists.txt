@@ -59,3 +59,10 @@ endif()
 vmp_test(test_synthetic_body test_synthetic_body.cpp)
 vmp_test(test_cmu_retarget test_cmu_retarget.cpp)
 target_compile_definitions(test_cmu_retarget PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The SMPL pickle converter on a stand-in pickle with the official file's structure, then the C++
+# loader on its output (needs a python3 with numpy; CI installs it).
+add_executable(vmp_load_body load_body_main.cpp)
+target_link_libraries(vmp_load_body PRIVATE vmp_model vmp_warnings)
+add_test(NAME convert_smpl_pickle
+         COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors")
