@@ -65,4 +65,4 @@ target_compile_definitions(test_cmu_retarget PRIVATE VMP_SOURCE_DIR="${PROJECT_S
 add_executable(vmp_load_body load_body_main.cpp)
 target_link_libraries(vmp_load_body PRIVATE vmp_model vmp_warnings)
 add_test(NAME convert_smpl_pickle
-         COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors")
+         COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.npz")

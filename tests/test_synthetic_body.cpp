@@ -12,6 +12,7 @@
 #include "engine/safetensors.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
+#include "vmp/npz.h"
 #include "vmp/render.h"
 #include "vmp/synthetic_body.h"
 
@@ -65,6 +66,26 @@ TEST(SyntheticBody, FileRoundTripsThroughTheLoader) {
   const vmp::BodyModel m = vmp::load_body_model(path);
   EXPECT_EQ(m.arrays.v_template, body().model.arrays.v_template);
   EXPECT_EQ(m.arrays.parents, body().model.arrays.parents);
+  EXPECT_EQ(m.faces, body().model.faces);
+  std::remove(path.c_str());
+}
+
+TEST(SyntheticBody, NpzBodyFilesLoadToo) {
+  const auto& a = body().model.arrays;
+  auto as_double = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
+  std::vector<double> kt(48), faces(body().model.faces.begin(), body().model.faces.end());
+  for (int j = 0; j < 24; ++j) kt[j] = a.parents[j] < 0 ? 4294967295.0 : a.parents[j], kt[24 + j] = j;
+  const std::string path = testing::TempDir() + "/vmp_synthetic_body.npz";
+  vmp::write_npz(path, {{"v_template", {{a.V, 3}, as_double(a.v_template)}},
+                        {"shapedirs", {{a.V, 3, a.S}, as_double(a.shapedirs)}},
+                        {"posedirs", {{a.V, 3, 207}, as_double(a.posedirs)}},
+                        {"J_regressor", {{24, a.V}, as_double(a.J_regressor)}},
+                        {"weights", {{a.V, 24}, as_double(a.weights)}},
+                        {"kintree_table", {{2, 24}, kt}},
+                        {"f", {{faces.size() / 3, 3}, faces}}});
+  const vmp::BodyModel m = vmp::load_body_model(path);
+  EXPECT_EQ(m.arrays.v_template, a.v_template);
+  EXPECT_EQ(m.arrays.parents, a.parents);
   EXPECT_EQ(m.faces, body().model.faces);
   std::remove(path.c_str());
 }

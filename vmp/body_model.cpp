@@ -2,9 +2,11 @@
 #include "vmp/body_model.h"
 
 #include <cmath>
+#include <memory>
 
 #include "engine/error.h"
 #include "engine/safetensors.h"
+#include "vmp/npz.h"
 
 namespace vmp {
 namespace {
@@ -51,42 +53,78 @@ void validate(const BodyModel& b) {
     if (f >= V) VMP_FAIL(src + ": f refers to vertex " + std::to_string(f) + " of " + std::to_string(V));
 }
 
+namespace {
+
+// The two containers body models come in, behind one interface.
+struct Arrays {
+  explicit Arrays(const std::string& path) {
+    if (path.size() > 4 && path.compare(path.size() - 4, 4, ".npz") == 0)
+      npz = std::make_unique<NpzFile>(path);
+    else
+      st = std::make_unique<engine::SafetensorsFile>(path);
+  }
+  bool has(const std::string& n) const { return npz ? npz->has(n) : st->has(n); }
+  std::vector<uint64_t> shape(const std::string& n) const { return npz ? npz->get(n).shape : st->info(n).shape; }
+  std::vector<float> floats(const std::string& n) const { return npz ? npz->floats(n) : st->read_f32(n); }
+  std::vector<int64_t> ints(const std::string& n) const { return npz ? npz->ints(n) : st->read_int(n); }
+  std::unique_ptr<NpzFile> npz;
+  std::unique_ptr<engine::SafetensorsFile> st;
+};
+
+std::string shape_text(const std::vector<uint64_t>& s) {
+  std::string t = "[";
+  for (size_t i = 0; i < s.size(); ++i) t += (i ? ", " : "") + std::to_string(s[i]);
+  return t + "]";
+}
+
+}  // namespace
+
 BodyModel load_body_model(const std::string& path) {
-  engine::SafetensorsFile file(path);
+  const Arrays file(path);
   BodyModel b;
   b.source = path;
   auto& a = b.arrays;
-  const engine::TensorInfo& vt = file.info("v_template");
-  if (vt.shape.size() != 2 || vt.shape[1] != 3) VMP_FAIL(path + ": v_template must be [V, 3]");
-  a.V = static_cast<uint32_t>(vt.shape[0]);
-  const engine::TensorInfo& sd = file.info("shapedirs");
-  if (sd.shape.size() != 3 || sd.shape[0] != a.V || sd.shape[1] != 3)
+  auto need = [&](const std::string& name) {
+    if (!file.has(name)) VMP_FAIL(path + ": tensor '" + name + "' is missing");
+    return file.shape(name);
+  };
+  auto expect = [&](const std::string& name, const std::vector<uint64_t>& want) {
+    const auto got = need(name);
+    if (got != want)
+      VMP_FAIL(path + ": tensor '" + name + "' has shape " + shape_text(got) + ", expected " + shape_text(want));
+  };
+  const auto vt = need("v_template");
+  if (vt.size() != 2 || vt[1] != 3) VMP_FAIL(path + ": v_template must be [V, 3]");
+  a.V = static_cast<uint32_t>(vt[0]);
+  const auto sd = need("shapedirs");
+  if (sd.size() != 3 || sd[0] != a.V || sd[1] != 3)
     VMP_FAIL(path + ": shapedirs must be [V, 3, S] with V = " + std::to_string(a.V));
-  a.S = static_cast<uint32_t>(sd.shape[2]);
-  file.expect("posedirs", {a.V, 3, 207});
-  file.expect("J_regressor", {kernels::kSmplJoints, a.V});
-  file.expect("weights", {a.V, kernels::kSmplJoints});
-  a.v_template = file.read_f32("v_template");
-  a.shapedirs = file.read_f32("shapedirs");
-  a.posedirs = file.read_f32("posedirs");
-  a.J_regressor = file.read_f32("J_regressor");
-  a.weights = file.read_f32("weights");
+  a.S = static_cast<uint32_t>(sd[2]);
+  expect("posedirs", {a.V, 3, 207});
+  expect("J_regressor", {kernels::kSmplJoints, a.V});
+  expect("weights", {a.V, kernels::kSmplJoints});
+  a.v_template = file.floats("v_template");
+  a.shapedirs = file.floats("shapedirs");
+  a.posedirs = file.floats("posedirs");
+  a.J_regressor = file.floats("J_regressor");
+  a.weights = file.floats("weights");
   std::vector<int64_t> parents;
   if (file.has("kintree_table")) {
-    file.expect("kintree_table", {2, kernels::kSmplJoints});
-    const auto k = file.read_int("kintree_table");
+    expect("kintree_table", {2, kernels::kSmplJoints});
+    const auto k = file.ints("kintree_table");
     parents.assign(k.begin(), k.begin() + kernels::kSmplJoints);
     if (parents[0] == 4294967295LL) parents[0] = -1;  // the root's parent as SMPL stores it (uint32 -1)
   } else if (file.has("parents")) {
-    file.expect("parents", {kernels::kSmplJoints});
-    parents = file.read_int("parents");
+    expect("parents", {kernels::kSmplJoints});
+    parents = file.ints("parents");
   } else {
     VMP_FAIL(path + ": neither kintree_table nor parents is present");
   }
   a.parents.assign(parents.begin(), parents.end());
   if (file.has("f")) {
-    const auto f = file.read_int("f");
-    if (file.info("f").shape.size() != 2 || file.info("f").shape[1] != 3) VMP_FAIL(path + ": f must be [F, 3]");
+    const auto fs = file.shape("f");
+    if (fs.size() != 2 || fs[1] != 3) VMP_FAIL(path + ": f must be [F, 3]");
+    const auto f = file.ints("f");
     b.faces.assign(f.begin(), f.end());
   }
   validate(b);

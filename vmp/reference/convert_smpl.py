@@ -135,6 +135,8 @@ def self_test(tmp):
     assert back["shapedirs"].shape == (V, 3, 10) and np.allclose(back["shapedirs"], arrays["shapedirs"][:, :, :10])
     assert np.allclose(back["J_regressor"], dense_j)
     assert back["kintree_table"][0, 0] == 4294967295 and back["f"].shape == (20, 3)
+    # The same arrays as a compressed .npz, the other container vmp reads.
+    np.savez_compressed(os.path.join(tmp, "fake_smpl.npz"), **back)
     print("convert_smpl self-test: ok")
 
 

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// NumPy .npz archives (np.savez and np.savez_compressed: a zip of .npy files), as AMASS motions and
+// many body-model files come: each array read as float32 or int64, with its shape; everything is
+// checked and errors name the file and the array.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace vmp {
+
+struct NpyArray {
+  std::vector<uint64_t> shape;
+  std::string dtype;             // numpy's descr, e.g. "<f8", "<i4", "|u1"
+  std::vector<double> values;    // every element, converted; row-major (C order)
+  uint64_t elements() const;
+};
+
+class NpzFile {
+ public:
+  explicit NpzFile(const std::string& path);
+  bool has(const std::string& name) const { return arrays_.count(name) != 0; }
+  const NpyArray& get(const std::string& name) const;  // throws naming the file and the array
+  std::vector<float> floats(const std::string& name) const;
+  std::vector<int64_t> ints(const std::string& name) const;
+  std::vector<std::string> names() const;
+
+ private:
+  std::string path_;
+  std::map<std::string, NpyArray> arrays_;
+};
+
+// Parses one .npy image; `what` names it in errors.
+NpyArray parse_npy(const uint8_t* data, size_t size, const std::string& what);
+
+// Writes a stored (uncompressed) .npz, as np.savez does, through a temporary file and a rename.
+void write_npz(const std::string& path, const std::map<std::string, std::pair<std::vector<uint64_t>, std::vector<double>>>& arrays);
+
+}  // namespace vmp
