@@ -2,11 +2,11 @@
 // The SMPL layer (6D -> vertices) at batch 1, 16 and 256 frames. Memory-bound (posedirs alone is
 // 17 MB per pass): GB/s beside the shader-copy ceiling.
 #include <cstdio>
-#include <random>
 #include <string>
 
 #include "bench/entries.h"
 #include "kernels/smpl.h"
+#include "vmp/synthetic_body.h"
 
 namespace bench {
 
@@ -17,25 +17,10 @@ void bench_smpl(Session& session) {
   bool any = false;
   for (uint32_t b : batches) any |= session.wants("smpl 6D->vertices batch " + std::to_string(b));
   if (!any) return;
-  session.section("stages: SMPL body layer, V=6890 (memory-bound; ratio to the shader-copy ceiling)");
-  // A random body of SMPL's sizes: the real model is licensed and cannot ship.
-  kernels::SmplArrays body;
-  body.V = V;
-  body.S = S;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> u(0.f, 1.f);
-  body.v_template = random_floats(size_t(V) * 3, 2);
-  body.shapedirs = random_floats(size_t(V) * 3 * S, 3);
-  body.posedirs = random_floats(size_t(V) * 3 * 207, 4);
-  for (float& x : body.posedirs) x *= 1e-3f;
-  body.J_regressor.assign(size_t(24) * V, 1.f / V);
-  body.weights.resize(size_t(V) * 24);
-  for (uint32_t v = 0; v < V; ++v) {
-    float sum = 0;
-    for (int j = 0; j < 24; ++j) sum += body.weights[v * 24 + j] = u(rng);
-    for (int j = 0; j < 24; ++j) body.weights[v * 24 + j] /= sum;
-  }
-  body.parents = {-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21};
+  session.section("stages: SMPL body layer on the synthetic body, V=6890 (memory-bound; ratio to the shader-copy ceiling)");
+  // The synthetic stand-in: SMPL's sizes (the real model is licensed and cannot ship).
+  const vmp::SyntheticBody synthetic = vmp::make_synthetic_body();
+  const kernels::SmplArrays& body = synthetic.model.arrays;
   kernels::Gemm gemm(dev);
   for (uint32_t F : batches) {
     const std::string name = "smpl 6D->vertices batch " + std::to_string(F);

@@ -16,7 +16,8 @@ std::unique_ptr<Buffer> make(engine::Device& d, size_t floats, const char* label
 }
 }  // namespace
 
-SmplLayer::SmplLayer(engine::Device& d, const Gemm& gemm, const SmplArrays& b, uint32_t max_frames)
+SmplLayer::SmplLayer(engine::Device& d, const Gemm& gemm, const SmplArrays& b, uint32_t max_frames,
+                     const std::vector<float>& extra_regressor)
     : device_(d),
       V_(b.V),
       S_(b.S),
@@ -29,7 +30,10 @@ SmplLayer::SmplLayer(engine::Device& d, const Gemm& gemm, const SmplArrays& b, u
       skin_(elementwise_pipeline(d, shaders::smpl_skin,
                                  {BindingKind::storage, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
                                   BindingKind::storage, BindingKind::storage},
-                                 sizeof(SmplSkinPush))) {
+                                 sizeof(SmplSkinPush))),
+      regress_(elementwise_pipeline(d, shaders::smpl_regress,
+                                    {BindingKind::storage, BindingKind::storage, BindingKind::storage},
+                                    sizeof(SmplRegressPush))) {
   const uint32_t V = b.V, S = b.S, J = kSmplJoints;
   if (V == 0 || S == 0 || max_frames == 0) VMP_FAIL("smpl: empty body model or batch");
   if (b.v_template.size() != size_t(V) * 3 || b.shapedirs.size() != size_t(V) * 3 * S ||
@@ -70,6 +74,13 @@ SmplLayer::SmplLayer(engine::Device& d, const Gemm& gemm, const SmplArrays& b, u
   v_posed_ = make(d, F * ldv, "smpl v_posed");
   verts_ = make(d, F * V * 3, "smpl vertices");
   joints_ = make(d, F * J * 3, "smpl joints");
+  if (!extra_regressor.empty()) {
+    if (extra_regressor.size() % V) VMP_FAIL("smpl: the extra regressor must be [E, V]");
+    E_ = static_cast<uint32_t>(extra_regressor.size() / V);
+    regressor_ = make(d, extra_regressor.size(), "smpl extra regressor");
+    d.upload(*regressor_, 0, extra_regressor.data(), extra_regressor.size() * 4);
+    extra_ = make(d, F * E_ * 3, "smpl extra joints");
+  }
 }
 
 void SmplLayer::record(engine::Stream& s, uint32_t frames, RotationInput kind, const engine::Binding& rotations,
@@ -90,6 +101,11 @@ void SmplLayer::record(engine::Stream& s, uint32_t frames, RotationInput kind, c
   s.barrier();
   s.dispatch(skin_, {v_posed_->all(), weights_->all(), A_->all(), trans, verts_->all()}, SmplSkinPush{frames, V_, ldv},
              engine::grid_1d(device_, uint64_t(frames) * V_, kLocalSize));
+  if (E_) {
+    s.barrier();
+    s.dispatch(regress_, {regressor_->all(), verts_->all(), extra_->all()}, SmplRegressPush{frames, E_, V_},
+               engine::grid_1d(device_, uint64_t(frames) * E_ * 3, kLocalSize));
+  }
 }
 
 double SmplLayer::bytes(uint32_t frames) const {

@@ -69,7 +69,7 @@ TEST_F(CmuRetargetTest, WalkingFrameDrivesTheSyntheticBody) {
   std::vector<float> d6(24 * 6);
   for (int j = 0; j < 24; ++j) kernels::matrix_to_rot6d(&pose.rotmats[9 * j], &d6[6 * j]);
   kernels::Gemm gemm(dev());
-  kernels::SmplLayer layer(dev(), gemm, body.model.arrays, 1);
+  kernels::SmplLayer layer(dev(), gemm, body.model.arrays, 1, body.J_regressor_lsp14);
   vmp_test::DeviceTensor rot(d6), betas(std::vector<float>(12, 0.f)),
       trans(std::vector<float>(pose.trans.begin(), pose.trans.end()));
   engine::Stream s(dev());
@@ -90,6 +90,21 @@ TEST_F(CmuRetargetTest, WalkingFrameDrivesTheSyntheticBody) {
     }
     const double angle = std::acos(std::clamp(d / std::sqrt(ns * nc), -1.0, 1.0)) * 180 / M_PI;
     EXPECT_LT(angle, 1.0) << "bone " << b[0] << "->" << b[1];
+  }
+  // The 14 LSP evaluation joints, regressed from the skinned mesh, agree with the CPU regression.
+  ASSERT_EQ(layer.extra_joint_count(), 14u);
+  std::vector<float> lsp(14 * 3);
+  dev().download(*layer.extra_joints(), 0, lsp.data(), lsp.size() * 4);
+  for (int e = 0; e < 14; ++e)
+    for (int k = 0; k < 3; ++k) {
+      double want = 0;
+      for (int v = 0; v < 6890; ++v) want += double(body.J_regressor_lsp14[e * 6890 + v]) * verts[3 * v + k];
+      EXPECT_NEAR(lsp[3 * e + k], want, 1e-5) << "LSP joint " << e;
+    }
+  // LSP joint 2 is the right hip ring, 12 the neck: they sit on the posed skeleton's joints.
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(lsp[3 * 2 + k], joints[3 * 2 + k], 1e-4);
+    EXPECT_NEAR(lsp[3 * 12 + k], joints[3 * 12 + k], 2e-2);  // the neck ring also moves with the head and collars
   }
   vmp::RenderOptions o;
   o.center_x = joints[0];
