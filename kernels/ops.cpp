@@ -11,6 +11,7 @@
 #include "kernels/gemm.h"
 #include "kernels/layernorm.h"
 #include "kernels/scaled_add.h"
+#include "kernels/sequence_ops.h"
 #include "kernels/softmax.h"
 
 namespace kernels {
@@ -358,6 +359,83 @@ class AvgPoolOp : public engine::OpKernel {
   uint32_t N_, H_, W_, C_, Ho_, Wo_;
 };
 
+// prepend (prefix [C] or [P, C], x [B, T, C]) -> [B, P + T, C]: learned tokens before every sequence
+// (ACTOR's mu and sigma queries).
+class PrependOp : public engine::OpKernel {
+ public:
+  PrependOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &p = in_desc(g, n, 0), &x = in_desc(g, n, 1), &y = out_desc(g, n, 0);
+    if ((p.shape.size() != 1 && p.shape.size() != 2) || x.shape.size() != 3 || p.last() != x.shape[2])
+      VMP_FAIL("prefix must be [C] or [P, C] and x [B, T, C] with the same C");
+    B_ = x.shape[0];
+    P_ = p.shape.size() == 2 ? p.shape[0] : 1;
+    T_ = x.shape[1];
+    ld_ = x.row_stride();
+    if (y.shape != std::vector<uint32_t>{B_, P_ + T_, x.shape[2]}) VMP_FAIL("output must be [B, P + T, C]");
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    const uint32_t L = P_ + T_;
+    op_.record(s, in[0].binding, out[0].binding, CopyRowsPush{B_, P_, ld_, 0, 0, ld_, 0, L * ld_, ld_});
+    op_.record(s, in[1].binding, out[0].binding, CopyRowsPush{B_, T_, ld_, 0, T_ * ld_, ld_, P_ * ld_, L * ld_, ld_});
+  }
+
+ private:
+  CopyRows op_;
+  uint32_t B_, P_, T_, ld_;
+};
+
+// rows (x [B, T, C]) -> [B, count, C]: tokens start .. start+count-1 of every sequence; attr start.
+class RowsOp : public engine::OpKernel {
+ public:
+  RowsOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 1, 1, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &y = out_desc(g, n, 0);
+    start_ = static_cast<uint32_t>(n.attrs.number("start", 0));
+    if (x.shape.size() != 3 || y.shape.size() != 3 || y.shape[0] != x.shape[0] || y.shape[2] != x.shape[2] ||
+        start_ + y.shape[1] > x.shape[1])
+      VMP_FAIL("output must be [B, count, C] with start + count within x's tokens");
+    B_ = x.shape[0];
+    T_ = x.shape[1];
+    count_ = y.shape[1];
+    ld_ = x.row_stride();
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, out[0].binding,
+               CopyRowsPush{B_, count_, ld_, start_ * ld_, T_ * ld_, ld_, 0, count_ * ld_, ld_});
+  }
+
+ private:
+  CopyRows op_;
+  uint32_t B_, T_, count_, start_, ld_;
+};
+
+// add_positional (x [B, T, C]) -> x + pe[offset .. offset + T), ACTOR's sinusoidal table; attr offset.
+class AddPositionalOp : public engine::OpKernel {
+ public:
+  AddPositionalOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 1, 1, 1);
+    const TensorDesc& x = in_desc(g, n, 0);
+    expect_same(x, out_desc(g, n, 0));
+    if (x.shape.size() != 3 || x.last() % 4) VMP_FAIL("x must be [B, T, C] with C a multiple of 4");
+    const uint32_t offset = static_cast<uint32_t>(n.attrs.number("offset", 0));
+    n_ = static_cast<uint32_t>(x.elements());
+    period_ = x.shape[1] * x.shape[2];
+    const auto pe = positional_encoding_table(offset + x.shape[1], x.shape[2]);
+    table_ = std::make_unique<engine::Buffer>(d, size_t(period_) * 4, engine::MemoryKind::device, "positional table");
+    d.upload(*table_, 0, pe.data() + size_t(offset) * x.shape[2], size_t(period_) * 4);
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, table_->all(), out[0].binding, n_, period_, 0);
+  }
+  int in_place_input() const override { return 0; }
+
+ private:
+  AddBroadcast op_;
+  uint32_t n_, period_;
+  std::unique_ptr<engine::Buffer> table_;
+};
+
 template <class Op>
 engine::OpFactory factory() {
   return [](engine::Device& d, const Graph& g, const Node& n) -> std::unique_ptr<engine::OpKernel> {
@@ -398,6 +476,9 @@ void register_ops(engine::OpRegistry& r) {
   r.add("conv2d", factory<Conv2dOp>());
   r.add("upsample_add", factory<UpsampleAddOp>());
   r.add("avgpool", factory<AvgPoolOp>());
+  r.add("prepend", factory<PrependOp>());
+  r.add("rows", factory<RowsOp>());
+  r.add("add_positional", factory<AddPositionalOp>());
 }
 
 }  // namespace kernels

@@ -12,6 +12,9 @@
 //               -> [N, Ho, Wo, Cout]; attrs stride, pad, act, act_after_residual, bias, bn, eps, residual
 //   upsample_add (a [N, H, W, C], b [N, H/f, W/f, C]) -> act(a + upsample(b))     attr act
 //   avgpool     (x [N, H, W, C]) -> [N, Ho, Wo, C]  (adaptive)
+//   prepend     (prefix [P, C], x [B, T, C]) -> [B, P + T, C]   learned tokens before each sequence
+//   rows        (x [B, T, C]) -> [B, count, C]                  attr start
+//   add_positional (x [B, T, C]) -> x + pe[offset:offset+T]     attr offset (ACTOR's sinusoids)
 #pragma once
 #include "engine/op.h"
 #include "kernels/conv2d.h"

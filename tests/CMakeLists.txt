@@ -66,3 +66,4 @@ add_executable(vmp_load_body load_body_main.cpp)
 target_link_libraries(vmp_load_body PRIVATE vmp_model vmp_warnings)
 add_test(NAME convert_smpl_pickle
          COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.npz")
+vmp_test(test_motion_model test_motion_model.cpp)

@@ -106,8 +106,29 @@ def smpl_on_body(out, body_path):
                         {"frames": B})
 
 
+def motion_encoder(out, config="tiny", seed="1"):
+    """The motion encoder with fresh random weights and inputs (seeded), clips of different lengths."""
+    import model
+
+    cfg = model.TINY if config == "tiny" else model.BASE
+    seed = int(seed)
+    torch.manual_seed(seed)
+    enc = model.MotionEncoder(cfg).eval()
+    model.randomize(enc, seed)
+    B, T = (3, 11) if config == "tiny" else (1, 16)
+    x = torch.randn(B, T, cfg["features"])
+    lengths = torch.tensor([T, max(1, T - 4), 1][:B])
+    valid = torch.arange(T)[None, :] < lengths[:, None]
+    with torch.no_grad():
+        mu, logvar = enc(x, valid)
+    key_padding = torch.cat([torch.zeros(B, 2), (~valid).float()], 1)  # 1 = ignored, for vmp's graph
+    model.export(enc, out, {**cfg, "batch": B, "frames": T, "seed": seed},
+                 {"x": x, "key_padding": key_padding, "mu": mu, "logvar": logvar})
+
+
 if __name__ == "__main__":
-    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body}
+    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
+             "motion_encoder": motion_encoder}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
     cases[sys.argv[1]](*sys.argv[2:])

@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: MIT
+// The motion VAE's graphs against vmp/reference/model.py: fresh random weights and inputs per run
+// (seeded; the seed is printed on failure), clips shorter than T, normalized error <= 1e-4.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "engine/error.h"
+#include "engine/executor.h"
+#include "engine/safetensors.h"
+#include "kernels/ops.h"
+#include "tests/kernel_check.h"
+#include "tests/torch_golden.h"
+#include "vmp/motion.h"
+
+namespace {
+
+class MotionModelTest : public vmp_test::DeviceTest {};
+
+engine::OpRegistry& ops() {
+  static engine::OpRegistry r = [] {
+    engine::OpRegistry x;
+    kernels::register_ops(x);
+    return x;
+  }();
+  return r;
+}
+
+void check_encoder(engine::Device& dev, const std::string& config, unsigned seed) {
+  VMP_TORCH_GOLDEN(path, "motion_encoder", config + " " + std::to_string(seed));
+  engine::SafetensorsFile golden(path);
+  const std::string meta = golden.metadata().at("config");
+  const vmp::MotionConfig cfg = vmp::MotionConfig::from_json(meta);
+  const auto x_info = golden.info("x");
+  const uint32_t B = uint32_t(x_info.shape[0]), T = uint32_t(x_info.shape[1]);
+  engine::Graph g;
+  engine::TensorId x = g.input("x", {B, T, cfg.features});
+  engine::TensorId kp = g.input("key_padding", {B, T + 2});
+  const vmp::MotionEncoderOutputs out = vmp::add_motion_encoder(g, x, kp, cfg);
+  g.mark_output(out.mu);
+  g.mark_output(out.logvar);
+  engine::Executor ex(dev, g, ops(), engine::safetensors_weights(golden));
+  ex.set_input("x", golden.read_f32("x"));
+  ex.set_input("key_padding", golden.read_f32("key_padding"));
+  ex.run();
+  vmp_test::Tol tol;
+  tol.nmse = 1e-8;  // normalized RMS error 1e-4
+  tol.abs = tol.rel = 1e-3;
+  const std::string tag = config + " seed " + std::to_string(seed) + " (" + meta + ")";
+  EXPECT_TRUE(vmp_test::compare(ex.output("mu"), golden.read_f32("mu"), tol, "mu " + tag));
+  EXPECT_TRUE(vmp_test::compare(ex.output("logvar"), golden.read_f32("logvar"), tol, "logvar " + tag));
+  std::remove(path.c_str());
+}
+
+TEST_F(MotionModelTest, TinyMotionEncoderMatchesTheReference) {
+  const unsigned seed = unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000);
+  check_encoder(dev(), "tiny", seed);
+}
+
+TEST_F(MotionModelTest, BaseMotionEncoderMatchesTheReferenceOnOneClip) { check_encoder(dev(), "base", 7); }
+
+TEST_F(MotionModelTest, WeightsOfAnotherConfigAreAClearError) {
+  VMP_TORCH_GOLDEN(path, "motion_encoder", "tiny 3");
+  engine::SafetensorsFile golden(path);
+  vmp::MotionConfig base;  // d_model 256, but the file holds the tiny model (32)
+  engine::Graph g;
+  engine::TensorId x = g.input("x", {3, 11, 157});
+  engine::TensorId kp = g.input("key_padding", {3, 13});
+  const auto out = vmp::add_motion_encoder(g, x, kp, base);
+  g.mark_output(out.mu);
+  g.mark_output(out.logvar);
+  try {
+    engine::Executor ex(dev(), g, ops(), engine::safetensors_weights(golden));
+    ADD_FAILURE() << "a config/weights mismatch compiled";
+  } catch (const engine::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'skel_embedding.weight' has shape [32, 157], expected [256, 157]"),
+              std::string::npos)
+        << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+}  // namespace

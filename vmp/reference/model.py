@@ -1,0 +1,77 @@
+# SPDX-License-Identifier: MIT
+"""The VMP model of record in PyTorch, written from spec/MODEL.md (§3, §4, §9 D1-D6).
+
+MotionEncoder (ACTOR's Encoder_TRANSFORMER with one action class, D4): Linear(157 -> d) per frame,
+two learned tokens (mu, sigma) before the frames, sinusoidal positions, a post-norm
+nn.TransformerEncoder (GELU, eps 1e-5), mu = output token 0, logvar = output token 1; a key-padding
+mask hides frames past each clip's length.
+
+Decisions beyond the spec, also in docs (README "Model"):
+- The positional table is computed in float64 and rounded to float32 (ACTOR computes it in float32;
+  the difference is < 1e-6 at these lengths, and float64 is what vmp's C++ side uses).
+- Tensors are batch-major [B, T, C] at the module boundary; inside, PyTorch's seq-first layers are
+  used as ACTOR uses them (batch_first=False), so no nested-tensor fast path changes the numbers.
+"""
+import json
+import math
+
+import torch
+from torch import nn
+
+BASE = {"features": 157, "d_model": 256, "heads": 4, "ff": 1024, "layers": 8, "dropout": 0.1}
+TINY = {"features": 157, "d_model": 32, "heads": 4, "ff": 48, "layers": 2, "dropout": 0.1}
+
+
+def positional_table(length, d):
+    p = torch.arange(length, dtype=torch.float64)[:, None]
+    div = torch.exp(torch.arange(0, d, 2, dtype=torch.float64) * (-math.log(10000.0) / d))
+    pe = torch.zeros(length, d, dtype=torch.float64)
+    pe[:, 0::2] = torch.sin(p * div)
+    pe[:, 1::2] = torch.cos(p * div)
+    return pe.float()
+
+
+class MotionEncoder(nn.Module):
+    def __init__(self, cfg):
+        super().__init__()
+        d = cfg["d_model"]
+        self.cfg = cfg
+        self.skel_embedding = nn.Linear(cfg["features"], d)
+        self.mu_token = nn.Parameter(torch.randn(d))
+        self.sigma_token = nn.Parameter(torch.randn(d))
+        layer = nn.TransformerEncoderLayer(d, cfg["heads"], cfg["ff"], cfg["dropout"], activation="gelu")
+        self.encoder = nn.TransformerEncoder(layer, cfg["layers"], enable_nested_tensor=False)
+
+    def forward(self, x, valid):
+        """x [B, T, features], valid [B, T] bool (True = a real frame) -> mu, logvar [B, d]."""
+        B, T, _ = x.shape
+        d = self.cfg["d_model"]
+        h = self.skel_embedding(x)
+        seq = torch.cat([self.mu_token.expand(B, 1, d), self.sigma_token.expand(B, 1, d), h], 1)
+        seq = seq + positional_table(T + 2, d)[None]
+        keep = torch.cat([torch.ones(B, 2, dtype=torch.bool), valid], 1)
+        out = self.encoder(seq.transpose(0, 1), src_key_padding_mask=~keep)
+        return out[0], out[1]
+
+
+def randomize(module, seed):
+    """Distinct random values for every parameter (nn.TransformerEncoder copies one layer N times),
+    and non-trivial norms, so that a mixed-up layer or parameter cannot go unnoticed."""
+    g = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for name, p in module.named_parameters():
+            if name.endswith("norm1.weight") or name.endswith("norm2.weight") or name.endswith("norm3.weight"):
+                p.copy_(torch.rand(p.shape, generator=g) * 0.5 + 0.75)
+            elif p.dim() >= 2:
+                p.copy_((torch.rand(p.shape, generator=g) * 2 - 1) * (3.0 / p.shape[1]) ** 0.5)
+            else:
+                p.copy_(torch.randn(p.shape, generator=g) * 0.1)
+
+
+def export(module, path, config, extra=None):
+    """The module's state_dict (+ extra tensors) to safetensors, the config as JSON in __metadata__."""
+    import safetensors_io
+
+    tensors = {k: v for k, v in module.state_dict().items() if not k.endswith("num_batches_tracked")}
+    tensors.update(extra or {})
+    safetensors_io.save(path, tensors, {"config": json.dumps(config)})
