@@ -109,21 +109,30 @@ class ActivationGraphOp : public engine::OpKernel {
   uint32_t n_;
 };
 
+// linear: attrs act/slope/gain, alpha (scales x . W^T before the bias: StyleGAN's weight gain),
+// residual, and row_start/rows to use only rows [row_start, row_start + rows) of W and b (PyTorch's
+// packed in_proj_weight: q rows, or k and v rows, for cross-attention).
 class LinearOp : public engine::OpKernel {
  public:
   LinearOp(engine::Device& d, const Graph& g, const Node& n) : gemm_(d), e_(epilogue_of(n)) {
     residual_ = n.attrs.number("residual", 0) != 0;
+    e_.alpha = static_cast<float>(n.attrs.number("alpha", 1.0));
     expect_arity(n, 2, 4, 1);
     const TensorDesc &x = in_desc(g, n, 0), &w = in_desc(g, n, 1), &y = out_desc(g, n, 0);
     if (w.role != engine::Role::weight || w.shape.size() != 2) VMP_FAIL("input 1 must be a 2-D weight [out, in]");
     in_ = w.shape[1];
-    out_ = w.shape[0];
+    stored_out_ = w.shape[0];
+    row_start_ = static_cast<uint32_t>(n.attrs.number("row_start", 0));
+    out_ = static_cast<uint32_t>(n.attrs.number("rows", stored_out_ - row_start_));
+    if (row_start_ % 4 || row_start_ + out_ > stored_out_)
+      VMP_FAIL("row_start must be a multiple of 4 and row_start + rows within the weight's rows");
     if (x.last() != in_) VMP_FAIL("'" + x.name + "' has " + std::to_string(x.last()) + " features, the weight takes " + std::to_string(in_));
     if (y.last() != out_ || y.rows() != x.rows()) VMP_FAIL("output '" + y.name + "' must be [rows of x, " + std::to_string(out_) + "]");
     size_t extra = n.inputs.size() - 2;
     if (residual_ && extra == 0) VMP_FAIL("residual=1 needs a residual input");
     has_bias_ = extra > (residual_ ? 1u : 0u);
-    if (has_bias_ && in_desc(g, n, 2).elements() != out_) VMP_FAIL("bias must hold " + std::to_string(out_) + " values");
+    if (has_bias_ && in_desc(g, n, 2).elements() != stored_out_)
+      VMP_FAIL("bias must hold " + std::to_string(stored_out_) + " values");
     if (residual_) expect_same(in_desc(g, n, n.inputs.size() - 1), y);
     rows_ = static_cast<uint32_t>(x.rows());
   }
@@ -133,9 +142,13 @@ class LinearOp : public engine::OpKernel {
     sh.N = out_;
     sh.K = in_;
     sh.b_is_kn = true;
-    gemm_.record(s, sh, MatrixView{in[0].binding, 0, round_up4(in_)}, MatrixView{in[1].binding, 0, round_up4(out_)},
-                 MatrixView{out[0].binding, 0, round_up4(out_)}, has_bias_ ? &in[2].binding : nullptr,
-                 residual_ ? &in.back().binding : nullptr, e_);
+    // The transposed weight is [in, round_up4(stored rows)]: a row slice is a column offset.
+    const engine::Binding bias =
+        has_bias_ ? engine::Binding{in[2].binding.buffer, in[2].binding.offset + row_start_ * 4ull, out_ * 4ull}
+                  : engine::Binding{};
+    gemm_.record(s, sh, MatrixView{in[0].binding, 0, round_up4(in_)},
+                 MatrixView{in[1].binding, row_start_, round_up4(stored_out_)}, MatrixView{out[0].binding, 0, round_up4(out_)},
+                 has_bias_ ? &bias : nullptr, residual_ ? &in.back().binding : nullptr, e_);
   }
   double flops() const override { return 2.0 * rows_ * in_ * out_; }
   engine::WeightLayout weight_layout(size_t i) const override {
@@ -145,33 +158,59 @@ class LinearOp : public engine::OpKernel {
  private:
   Gemm gemm_;
   Epilogue e_;
-  uint32_t rows_ = 0, in_ = 0, out_ = 0;
+  uint32_t rows_ = 0, in_ = 0, out_ = 0, stored_out_ = 0, row_start_ = 0;
   bool has_bias_ = false, residual_ = false;
 };
 
+// layernorm: attr mode
+//   affine (default): (x, gamma [C], beta [C] [, residual])
+//   plain / rms:      (x [, residual])         rms = normalize_2nd_moment (eps 1e-8 in StyleGAN)
+//   adain:            (x [B, T, C], mod [B, 2C] [, residual]): x_hat (1 + mod[:, :C]) + mod[:, C:]
+// and attrs eps, residual.
 class LayerNormOp : public engine::OpKernel {
  public:
   LayerNormOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
     residual_ = n.attrs.number("residual", 0) != 0;
-    expect_arity(n, residual_ ? 4 : 3, residual_ ? 4 : 3, 1);
+    const std::string mode = n.attrs.string("mode", "affine");
+    if (mode == "affine") args_.mode = NormMode::affine;
+    else if (mode == "plain") args_.mode = NormMode::plain;
+    else if (mode == "rms") args_.mode = NormMode::rms;
+    else if (mode == "adain") args_.mode = NormMode::adain;
+    else VMP_FAIL("unknown layernorm mode '" + mode + "'");
+    params_ = args_.mode == NormMode::affine ? 2 : args_.mode == NormMode::adain ? 1 : 0;
+    const size_t want = 1 + params_ + (residual_ ? 1 : 0);
+    expect_arity(n, want, want, 1);
     const TensorDesc& x = in_desc(g, n, 0);
     expect_same(x, out_desc(g, n, 0));
-    if (in_desc(g, n, 1).elements() != x.last() || in_desc(g, n, 2).elements() != x.last())
+    if (x.last() % 4) VMP_FAIL("layernorm needs a channel count that is a multiple of 4");
+    if (args_.mode == NormMode::affine &&
+        (in_desc(g, n, 1).elements() != x.last() || in_desc(g, n, 2).elements() != x.last()))
       VMP_FAIL("gamma and beta must hold " + std::to_string(x.last()) + " values");
-    if (residual_) expect_same(in_desc(g, n, 3), x);
+    if (args_.mode == NormMode::adain) {
+      const TensorDesc& m = in_desc(g, n, 1);
+      if (x.shape.size() != 3 || m.rows() != x.shape[0] || m.last() != 2 * x.last())
+        VMP_FAIL("adain needs x [B, T, C] and a modulation [B, 2C]");
+      args_.rows_per_sample = x.shape[1];
+      args_.gamma_off = 0;
+      args_.beta_off = x.last();
+      args_.mod_ld = m.row_stride();
+    }
+    if (residual_) expect_same(in_desc(g, n, want - 1), x);
     args_.rows = static_cast<uint32_t>(x.rows());
     args_.C = x.last();
-    args_.eps = static_cast<float>(n.attrs.number("eps", 1e-5));
-    args_.mode = NormMode::affine;
-    if (x.last() % 4) VMP_FAIL("layernorm needs a channel count that is a multiple of 4");
+    args_.eps = static_cast<float>(n.attrs.number("eps", args_.mode == NormMode::rms ? 1e-8 : 1e-5));
   }
   void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
     LayerNormArgs a = args_;
     a.x = in[0].binding;
     a.out = out[0].binding;
-    a.residual = residual_ ? &in[3].binding : nullptr;
-    a.gamma = &in[1].binding;
-    a.beta = &in[2].binding;
+    a.residual = residual_ ? &in.back().binding : nullptr;
+    if (params_ == 2) {
+      a.gamma = &in[1].binding;
+      a.beta = &in[2].binding;
+    } else if (params_ == 1) {
+      a.gamma = a.beta = &in[1].binding;
+    }
     op_.record(s, a);
   }
   double bytes() const override { return LayerNorm::bytes(args_); }
@@ -179,6 +218,7 @@ class LayerNormOp : public engine::OpKernel {
  private:
   LayerNorm op_;
   LayerNormArgs args_;
+  size_t params_ = 0;
   bool residual_ = false;
 };
 
@@ -436,6 +476,68 @@ class AddPositionalOp : public engine::OpKernel {
   std::unique_ptr<engine::Buffer> table_;
 };
 
+// cross_attention (q [B, Tq, C], kv [B, Tk, 2C] (k | v)) -> [B, Tq, C]; attr heads.
+class CrossAttentionOp : public engine::OpKernel {
+ public:
+  CrossAttentionOp(engine::Device& d, const Graph& g, const Node& n) : gemm_(d), attention_(d, gemm_) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &q = in_desc(g, n, 0), &kv = in_desc(g, n, 1), &out = out_desc(g, n, 0);
+    if (q.shape.size() != 3 || kv.shape.size() != 3 || kv.shape[0] != q.shape[0] || kv.last() != 2 * q.last())
+      VMP_FAIL("q must be [B, Tq, C] and kv [B, Tk, 2C]");
+    expect_same(q, out);
+    const uint32_t C = q.last(), heads = static_cast<uint32_t>(n.attrs.number("heads", 1));
+    if (heads == 0 || C % heads || (C / heads) % 4) VMP_FAIL("channels must split into heads of a multiple of 4");
+    a_.batch = q.shape[0];
+    a_.heads = heads;
+    a_.q_len = q.shape[1];
+    a_.kv_len = kv.shape[1];
+    a_.head_dim = C / heads;
+    C_ = C;
+  }
+  uint64_t scratch_bytes() const override { return Attention::scores_floats(a_) * 4; }
+  void set_scratch(const engine::Binding& b) override { a_.scores = b; }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    AttentionArgs a = a_;
+    a.q = {in[0].binding, 0, C_};
+    a.k = {in[1].binding, 0, 2 * C_};
+    a.v = {in[1].binding, C_, 2 * C_};
+    a.out = {out[0].binding, 0, C_};
+    attention_.record(s, a);
+  }
+  double flops() const override { return Attention::flops(a_); }
+
+ private:
+  Gemm gemm_;
+  Attention attention_;
+  AttentionArgs a_;
+  uint32_t C_ = 0;
+};
+
+// positional_queries () -> [B, T, C]: pe[t] for every sample (the generator's time queries,
+// zeros + positions).
+class PositionalQueriesOp : public engine::OpKernel {
+ public:
+  PositionalQueriesOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 0, 0, 1);
+    const TensorDesc& y = out_desc(g, n, 0);
+    if (y.shape.size() != 3 || y.last() % 4) VMP_FAIL("output must be [B, T, C] with C a multiple of 4");
+    B_ = y.shape[0];
+    T_ = y.shape[1];
+    C_ = y.shape[2];
+    const auto pe = positional_encoding_table(T_, C_);
+    table_ = std::make_unique<engine::Buffer>(d, pe.size() * 4, engine::MemoryKind::device, "time queries");
+    d.upload(*table_, 0, pe.data(), pe.size() * 4);
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>&, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, table_->all(), out[0].binding, CopyRowsPush{B_, T_, C_, 0, 0, C_, 0, T_ * C_, C_});
+  }
+
+ private:
+  CopyRows op_;
+  uint32_t B_, T_, C_;
+  std::unique_ptr<engine::Buffer> table_;
+};
+
 template <class Op>
 engine::OpFactory factory() {
   return [](engine::Device& d, const Graph& g, const Node& n) -> std::unique_ptr<engine::OpKernel> {
@@ -479,6 +581,8 @@ void register_ops(engine::OpRegistry& r) {
   r.add("prepend", factory<PrependOp>());
   r.add("rows", factory<RowsOp>());
   r.add("add_positional", factory<AddPositionalOp>());
+  r.add("cross_attention", factory<CrossAttentionOp>());
+  r.add("positional_queries", factory<PositionalQueriesOp>());
 }
 
 }  // namespace kernels

@@ -4,8 +4,10 @@
 //   copy        (x) -> out
 //   activation  (x) -> out                    attrs act (gelu|relu|leaky), slope, gain
 //   linear      (x [.., in], W [out, in] [, b [out]] [, residual]) -> y [.., out]
-//               attrs act, slope, gain, residual (1: the last input is added after the activation)
-//   layernorm   (x [.., C], gamma [C], beta [C] [, residual]) -> out  attrs eps, residual
+//               attrs act, slope, gain, alpha, residual (1: the last input is added after the
+//               activation), row_start / rows (use a row slice of W and b)
+//   layernorm   (x [.., C], ...) -> out   attr mode affine (gamma, beta) | plain | rms | adain (mod [B, 2C]),
+//               attrs eps, residual
 //   softmax     (x [.., L]) -> out            attr scale
 //   attention   (qkv [B, T, 3C] [, key_padding_mask [B, T]]) -> out [B, T, C]   attr heads
 //   conv2d      (x [N, H, W, Cin], W [Cout, Cin, KH, KW] [, b] [, bn gamma, beta, mean, var] [, residual])
@@ -15,6 +17,8 @@
 //   prepend     (prefix [P, C], x [B, T, C]) -> [B, P + T, C]   learned tokens before each sequence
 //   rows        (x [B, T, C]) -> [B, count, C]                  attr start
 //   add_positional (x [B, T, C]) -> x + pe[offset:offset+T]     attr offset (ACTOR's sinusoids)
+//   cross_attention (q [B, Tq, C], kv [B, Tk, 2C]) -> [B, Tq, C]  attr heads
+//   positional_queries () -> [B, T, C] = pe[t]
 #pragma once
 #include "engine/op.h"
 #include "kernels/conv2d.h"

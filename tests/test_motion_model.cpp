@@ -61,6 +61,42 @@ TEST_F(MotionModelTest, TinyMotionEncoderMatchesTheReference) {
 
 TEST_F(MotionModelTest, BaseMotionEncoderMatchesTheReferenceOnOneClip) { check_encoder(dev(), "base", 7); }
 
+void check_generator(engine::Device& dev, const std::string& config, unsigned seed) {
+  VMP_TORCH_GOLDEN(path, "motion_generator", config + " " + std::to_string(seed));
+  engine::SafetensorsFile golden(path);
+  const std::string meta = golden.metadata().at("config");
+  const vmp::MotionConfig cfg = vmp::MotionConfig::from_json(meta);
+  const auto kp_info = golden.info("key_padding");
+  const uint32_t B = uint32_t(kp_info.shape[0]), T = uint32_t(kp_info.shape[1]);
+  engine::Graph g;
+  engine::TensorId z = g.input("z", {B, cfg.d_model});
+  engine::TensorId kp = g.input("key_padding", {B, T});
+  const vmp::MotionGeneratorOutputs out = vmp::add_motion_generator(g, z, kp, cfg);
+  g.mark_output(out.w);
+  g.mark_output(out.raw);
+  engine::Executor ex(dev, g, ops(), engine::safetensors_weights(golden));
+  ex.set_input("z", golden.read_f32("z"));
+  ex.set_input("key_padding", golden.read_f32("key_padding"));
+  ex.run();
+  vmp_test::Tol tol;
+  tol.nmse = 1e-8;  // normalized RMS error 1e-4
+  tol.abs = tol.rel = 1e-3;
+  const std::string tag = config + " seed " + std::to_string(seed) + " (" + meta + ")";
+  EXPECT_TRUE(vmp_test::compare(ex.output(g.desc(out.w).name), golden.read_f32("w"), tol, "w " + tag));
+  const auto raw = ex.output("raw_motion");
+  EXPECT_TRUE(vmp_test::compare(raw, golden.read_f32("raw"), tol, "raw motion " + tag));
+  const auto motion = vmp::finish_motion(raw, golden.read_f32("valid"), B, T, cfg.features);
+  EXPECT_TRUE(vmp_test::compare(motion, golden.read_f32("motion"), tol, "motion " + tag));
+  std::remove(path.c_str());
+}
+
+TEST_F(MotionModelTest, TinyGeneratorMatchesTheReference) {
+  const unsigned seed = unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000);
+  check_generator(dev(), "tiny", seed);
+}
+
+TEST_F(MotionModelTest, BaseGeneratorMatchesTheReferenceOnOneClip) { check_generator(dev(), "base", 8); }
+
 TEST_F(MotionModelTest, WeightsOfAnotherConfigAreAClearError) {
   VMP_TORCH_GOLDEN(path, "motion_encoder", "tiny 3");
   engine::SafetensorsFile golden(path);

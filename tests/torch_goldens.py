@@ -126,9 +126,38 @@ def motion_encoder(out, config="tiny", seed="1"):
                  {"x": x, "key_padding": key_padding, "mu": mu, "logvar": logvar})
 
 
+def motion_generator(out, config="tiny", seed="1"):
+    """The generator with fresh random weights (AdaIN affines randomised too) and latents."""
+    import model
+
+    cfg = dict(model.TINY if config == "tiny" else model.BASE)
+    if config == "tiny":
+        cfg["mapping_layers"] = 3
+    seed = int(seed)
+    torch.manual_seed(seed)
+    gen = model.MotionGenerator(cfg).eval()
+    model.randomize(gen, seed)
+    with torch.no_grad():  # StyleGAN's own init for the mapping: W ~ N(0, 1) / lr, stored
+        g = torch.Generator().manual_seed(seed + 1)
+        for i in range(cfg.get("mapping_layers", 8)):
+            fc = getattr(gen.mapping, f"fc{i}")
+            fc.weight.copy_(torch.randn(fc.weight.shape, generator=g) / 0.01)
+            fc.bias.copy_(torch.randn(fc.bias.shape, generator=g) * 10.0)  # used as bias * lr
+    B, T = (3, 9) if config == "tiny" else (1, 16)
+    z = torch.randn(B, cfg["d_model"])
+    lengths = torch.tensor([T, max(1, T - 3), 1][:B])
+    valid = torch.arange(T)[None, :] < lengths[:, None]
+    with torch.no_grad():
+        w, raw = gen.raw(z, valid)
+        motion = model.finish_motion(raw, valid)
+    model.export(gen, out, {**cfg, "batch": B, "frames": T, "seed": seed},
+                 {"z": z, "valid": valid.float(), "key_padding": (~valid).float(), "w": w, "raw": raw,
+                  "motion": motion})
+
+
 if __name__ == "__main__":
     cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
-             "motion_encoder": motion_encoder}
+             "motion_encoder": motion_encoder, "motion_generator": motion_generator}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
     cases[sys.argv[1]](*sys.argv[2:])

@@ -75,3 +75,100 @@ def export(module, path, config, extra=None):
     tensors = {k: v for k, v in module.state_dict().items() if not k.endswith("num_batches_tracked")}
     tensors.update(extra or {})
     safetensors_io.save(path, tensors, {"config": json.dumps(config)})
+
+
+class FullyConnected(nn.Module):
+    """StyleGAN2-ADA's FullyConnectedLayer with lrelu: W ~ N(0,1)/lr stored, used as W*lr/sqrt(in)."""
+
+    def __init__(self, i, o, lr=0.01):
+        super().__init__()
+        self.weight = nn.Parameter(torch.randn(o, i) / lr)
+        self.bias = nn.Parameter(torch.zeros(o))
+        self.weight_gain, self.bias_gain = lr / math.sqrt(i), lr
+
+    def forward(self, x):
+        y = x @ (self.weight * self.weight_gain).t() + self.bias * self.bias_gain
+        return torch.nn.functional.leaky_relu(y, 0.2) * math.sqrt(2)
+
+
+class Mapping(nn.Module):
+    def __init__(self, d, layers=8, lr=0.01):
+        super().__init__()
+        for i in range(layers):
+            setattr(self, f"fc{i}", FullyConnected(d, d, lr))
+        self.layers = layers
+
+    def forward(self, z):
+        x = z * (z.square().mean(dim=1, keepdim=True) + 1e-8).rsqrt()  # normalize_2nd_moment
+        for i in range(self.layers):
+            x = getattr(self, f"fc{i}")(x)
+        return x
+
+
+class AdaLN(nn.Module):
+    """Affine-free LayerNorm per token, modulated by w: x_hat (1 + gamma(w)) + beta(w) (D6)."""
+
+    def __init__(self, d, eps=1e-5):
+        super().__init__()
+        self.affine = nn.Linear(d, 2 * d)
+        nn.init.zeros_(self.affine.weight)  # identity at init, as D6 says (tests randomise it)
+        nn.init.zeros_(self.affine.bias)
+        self.d, self.eps = d, eps
+
+    def forward(self, x, w):
+        gamma, beta = self.affine(w).chunk(2, dim=-1)
+        return torch.nn.functional.layer_norm(x, (self.d,), eps=self.eps) * (1 + gamma[None]) + beta[None]
+
+
+class GeneratorLayer(nn.Module):
+    """ACTOR's post-norm decoder layer with its three norms AdaIN-modulated by w (§4.3)."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        d = cfg["d_model"]
+        self.self_attn = nn.MultiheadAttention(d, cfg["heads"], dropout=cfg["dropout"])
+        self.multihead_attn = nn.MultiheadAttention(d, cfg["heads"], dropout=cfg["dropout"])
+        self.linear1 = nn.Linear(d, cfg["ff"])
+        self.linear2 = nn.Linear(cfg["ff"], d)
+        self.norm1, self.norm2, self.norm3 = AdaLN(d), AdaLN(d), AdaLN(d)
+
+    def forward(self, x, memory, w, padded):
+        x = self.norm1(x + self.self_attn(x, x, x, key_padding_mask=padded, need_weights=False)[0], w)
+        x = self.norm2(x + self.multihead_attn(x, memory, memory, need_weights=False)[0], w)
+        ff = self.linear2(torch.nn.functional.gelu(self.linear1(x)))
+        return self.norm3(x + ff, w)
+
+
+class MotionGenerator(nn.Module):
+    """The VMP generator: mapping z -> w, T time queries (zeros + positions) through AdaIN decoder
+    layers cross-attending to w as one memory token, Linear(d -> features); padded frames are zero and
+    betas (the last 10 features) are averaged over each clip's valid frames (D2)."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        d = cfg["d_model"]
+        self.cfg = cfg
+        self.mapping = Mapping(d, cfg.get("mapping_layers", 8))
+        self.layers = nn.ModuleList(GeneratorLayer(cfg) for _ in range(cfg["layers"]))
+        self.final = nn.Linear(d, cfg["features"])
+
+    def raw(self, z, valid):
+        """Everything but the masking and beta averaging: (w [B, d], output [B, T, features])."""
+        B, T = valid.shape
+        w = self.mapping(z)
+        x = positional_table(T, self.cfg["d_model"])[:, None].expand(T, B, -1)
+        for layer in self.layers:
+            x = layer(x, w[None], w, ~valid)
+        return w, self.final(x).transpose(0, 1)
+
+    def forward(self, z, valid):
+        w, out = self.raw(z, valid)
+        return finish_motion(out, valid), w
+
+
+def finish_motion(out, valid, betas=10):
+    """Zero the padded frames; every valid frame gets the clip's mean betas (the last features)."""
+    m = valid[..., None].to(out.dtype)
+    out = out * m
+    mean_betas = (out[..., -betas:] * m).sum(1, keepdim=True) / m.sum(1, keepdim=True).clamp(min=1)
+    return torch.cat([out[..., :-betas], mean_betas.expand_as(out[..., -betas:]) * m], -1)
