@@ -72,5 +72,6 @@ void bench_transformer(Session& s);
 void bench_conv(Session& s);
 void bench_hrnet(Session& s);
 void bench_smpl(Session& s);
+void bench_motion(Session& s);
 
 }  // namespace bench

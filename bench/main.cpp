@@ -113,6 +113,7 @@ int main(int argc, char** argv) {
     if (mode == "stages" || mode == "all") {
       bench::bench_hrnet(session);
       bench::bench_smpl(session);
+      bench::bench_motion(session);
     }
     if (mode == "pipeline" || mode == "all")
       std::printf("\npipeline: no entries yet (the capture pipeline is not built yet)\n");

@@ -19,6 +19,7 @@ import torch
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "vmp", "reference"))
 import hrnet  # noqa: E402
+import model  # noqa: E402
 
 
 def timed(fn, repeat):
@@ -96,6 +97,17 @@ def main():
     for batch in (1, 4):
         images = torch.randn(batch, 3, size, size)
         entries[f"{tag} batch {batch}"] = timed(lambda: net(images), max(3, args.repeat // 3))
+
+    # The motion VAE, batch 1, as vmp_bench names it.
+    cfg = dict(model.TINY, mapping_layers=3) if args.config == "tiny" else model.BASE
+    tag = args.config
+    enc, gen = model.MotionEncoder(cfg).eval(), model.MotionGenerator(cfg).eval()
+    for T in (16, 128):
+        x = torch.randn(1, T, cfg["features"])
+        valid = torch.ones(1, T, dtype=torch.bool)
+        z = torch.randn(1, cfg["d_model"])
+        entries[f"motion encoder {tag} T={T}"] = timed(lambda: enc(x, valid), args.repeat)
+        entries[f"motion generator {tag} T={T}"] = timed(lambda: gen.raw(z, valid), args.repeat)
 
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))
