@@ -140,14 +140,7 @@ void bench_hrnet(Session& session) {
     eo.profile = session.profile();
     engine::Executor ex(dev, b->graph, ops, weights, eo);
     ex.set_input("images", random_floats(size_t(batch) * cfg.height * cfg.width_px * 3, 10));
-    ex.run();  // warm-up
-    std::vector<double> ms;
-    for (int i = 0; i < session.repeat(); ++i) {
-      auto t0 = std::chrono::steady_clock::now();
-      ex.run();
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    r.timing.wall_ms = Stats::of(ms);
+    r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
     const double fps = batch * 1000.0 / r.timing.wall_ms.median;
     const uint64_t peak = ex.plan().peak, total = ex.plan().total;
     const size_t nodes = b->graph.nodes().size();

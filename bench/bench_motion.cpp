@@ -27,18 +27,6 @@ std::vector<float> weight_for(const engine::TensorDesc& d) {
   return v;
 }
 
-double time_runs(engine::Executor& ex, int repeat, Stats& stats) {
-  ex.run();  // warm-up
-  std::vector<double> ms;
-  for (int i = 0; i < repeat; ++i) {
-    auto t0 = std::chrono::steady_clock::now();
-    ex.run();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  stats = Stats::of(ms);
-  return stats.median;
-}
-
 double graph_flops(const engine::Graph& g) {
   double f = 0;
   for (const auto& n : g.nodes()) {
@@ -89,7 +77,7 @@ void bench_motion(Session& session) {
         ex.set_input("x", random_floats(size_t(T) * cfg.features, 3));
         ex.set_input("key_padding", std::vector<float>(T + 2, 0.f));
         Row r{name, "stages", {}, graph_flops(g), false};
-        time_runs(ex, session.repeat(), r.timing.wall_ms);
+        r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
         const bool finite = std::isfinite(ex.output("mu")[0]);
         if (!finite) r.ok = false, r.note = "non-finite output";
         const double cps = 1000.0 / r.timing.wall_ms.median;
@@ -109,7 +97,7 @@ void bench_motion(Session& session) {
         ex.set_input("z", random_floats(cfg.d_model, 4));
         ex.set_input("key_padding", std::vector<float>(T, 0.f));
         Row r{name, "stages", {}, graph_flops(g), false};
-        time_runs(ex, session.repeat(), r.timing.wall_ms);
+        r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
         const bool finite = std::isfinite(ex.output("raw_motion")[0]);
         if (!finite) r.ok = false, r.note = "non-finite output";
         const double cps = 1000.0 / r.timing.wall_ms.median;

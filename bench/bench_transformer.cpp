@@ -193,15 +193,7 @@ void bench_transformer(Session& session) {
   Row gr{graph_name, "kernels", {}, layer_flops, false};
   ex.run();
   session.verify(gr, ex.output(g.desc(gy).name), direct, 1e-5f);
-  if (gr.ok) {
-    std::vector<double> ms;
-    for (int i = 0; i < repeat; ++i) {
-      auto t0 = std::chrono::steady_clock::now();
-      ex.run();
-      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    gr.timing.wall_ms = Stats::of(ms);
-  }
+  if (gr.ok) gr.timing.wall_ms = time_calls(repeat, [&] { ex.run(); });
   session.emit(std::move(gr));
   std::printf("  %-48s   activations: peak %.2f MiB planned vs %.2f MiB unplanned; %u barriers for %zu nodes\n", "",
               ex.plan().peak / 1048576.0, ex.plan().total / 1048576.0, ex.barriers(), g.nodes().size());

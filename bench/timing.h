@@ -2,6 +2,8 @@
 // Timing for vmp_bench: a recorded stream is run once untimed (warm-up), then `repeat` times, each
 // measured both by GPU timestamps around the work and by the wall clock around submit+wait.
 #pragma once
+#include <algorithm>
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -41,5 +43,19 @@ Timing time_work(engine::Device& device, int repeat, Record&& record) {
 }
 
 std::string format_ms(const Stats& s);
+
+// Wall time of `run` (one warm-up, then `repeat` timed calls): for graph entries, whose executor
+// owns its command buffer.
+template <class Run>
+Stats time_calls(int repeat, Run&& run) {
+  run();
+  std::vector<double> ms;
+  for (int i = 0; i < std::max(1, repeat); ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return Stats::of(ms);
+}
 
 }  // namespace bench

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "tests/kernel_check.h"
 
+#include "kernels/ops.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -16,6 +18,15 @@ engine::Device& device() {
     return std::make_unique<engine::Device>();
   }();
   return *d;
+}
+
+const engine::OpRegistry& ops() {
+  static const engine::OpRegistry r = [] {
+    engine::OpRegistry x;
+    kernels::register_ops(x);
+    return x;
+  }();
+  return r;
 }
 
 void DeviceTest::SetUp() { messages_at_start_ = device().validation_messages(); }

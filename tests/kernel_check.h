@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "engine/device.h"
+#include "engine/op.h"
 #include "engine/stream.h"
 
 namespace vmp_test {
@@ -18,6 +19,9 @@ namespace vmp_test {
 // One device for the whole test binary, opened with the validation layer on (VMP_VALIDATE=sync
 // unless the environment says otherwise).
 engine::Device& device();
+
+// Every kernel registered as a graph op (kernels::register_ops), made once.
+const engine::OpRegistry& ops();
 
 // Base fixture for every test that touches the device: fails the test if the validation layer
 // reported anything while it ran.

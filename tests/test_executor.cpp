@@ -142,15 +142,6 @@ std::map<std::string, std::vector<float>> evaluate(const RandomDag& d, const std
   return v;
 }
 
-engine::OpRegistry& registry() {
-  static engine::OpRegistry r = [] {
-    engine::OpRegistry x;
-    kernels::register_ops(x);
-    return x;
-  }();
-  return r;
-}
-
 engine::WeightSource from_map(const std::map<std::string, std::vector<float>>& w) {
   return [&w](const engine::TensorDesc& d) {
     auto it = w.find(d.name);
@@ -167,10 +158,10 @@ TEST_F(ExecutorTest, RandomDagsMatchFullBarriersAndTheCpu) {
     RandomDag d = make_dag(seed, 3 + seed % 12);
     std::map<std::string, std::vector<float>> in;
     for (const auto& name : d.inputs) in[name] = vmp_test::random_uniform(size_t(d.R) * d.C, seed * 7 + in.size());
-    engine::Executor tracked(dev(), d.graph, registry(), from_map(d.weights));
+    engine::Executor tracked(dev(), d.graph, vmp_test::ops(), from_map(d.weights));
     engine::ExecutorOptions full;
     full.full_barriers = true;
-    engine::Executor reference(dev(), d.graph, registry(), from_map(d.weights), full);
+    engine::Executor reference(dev(), d.graph, vmp_test::ops(), from_map(d.weights), full);
     for (auto* ex : {&tracked, &reference}) {
       for (const auto& kv : in) ex->set_input(kv.first, kv.second);
       ex->run();
@@ -194,7 +185,7 @@ TEST_F(ExecutorTest, RandomDagsMatchFullBarriersAndTheCpu) {
 
 TEST_F(ExecutorTest, RunsRepeatAndInputsCanChange) {
   RandomDag d = make_dag(77, 10);
-  engine::Executor ex(dev(), d.graph, registry(), from_map(d.weights));
+  engine::Executor ex(dev(), d.graph, vmp_test::ops(), from_map(d.weights));
   std::map<std::string, std::vector<float>> in;
   for (const auto& name : d.inputs) in[name] = vmp_test::random_uniform(size_t(d.R) * d.C, 5 + in.size());
   for (const auto& kv : in) ex.set_input(kv.first, kv.second);
@@ -230,7 +221,7 @@ TEST_F(ExecutorTest, MissingOrMisshapedWeightsFailAtCompile) {
   engine::SafetensorsFile file(path);
   auto error_of = [&](const Graph& g) {
     try {
-      engine::Executor ex(dev(), g, registry(), engine::safetensors_weights(file));
+      engine::Executor ex(dev(), g, vmp_test::ops(), engine::safetensors_weights(file));
     } catch (const engine::Error& e) {
       return std::string(e.what());
     }
@@ -256,7 +247,7 @@ TEST_F(ExecutorTest, BadShapesAndUnknownOpsFailAtCompileNamingTheNode) {
   g.add("scaled_add", {x, x}, {y}, {}, "mix");
   g.mark_output(y);
   try {
-    engine::Executor ex(dev(), g, registry(), from_map({}));
+    engine::Executor ex(dev(), g, vmp_test::ops(), from_map({}));
     ADD_FAILURE();
   } catch (const engine::Error& e) {
     EXPECT_NE(std::string(e.what()).find("node mix (scaled_add)"), std::string::npos) << e.what();
@@ -266,7 +257,7 @@ TEST_F(ExecutorTest, BadShapesAndUnknownOpsFailAtCompileNamingTheNode) {
   TensorId b = u.tensor("b", {4});
   u.add("conv3d", {a}, {b});
   u.mark_output(b);
-  EXPECT_THROW(engine::Executor(dev(), u, registry(), from_map({})), engine::Error);
+  EXPECT_THROW(engine::Executor(dev(), u, vmp_test::ops(), from_map({})), engine::Error);
   EXPECT_THROW(u.add("copy", {b}, {a}), engine::Error);  // writing an input
 }
 
@@ -274,7 +265,7 @@ TEST_F(ExecutorTest, ProfileTableListsEveryNode) {
   RandomDag d = make_dag(5, 6);
   engine::ExecutorOptions o;
   o.profile = true;
-  engine::Executor ex(dev(), d.graph, registry(), from_map(d.weights), o);
+  engine::Executor ex(dev(), d.graph, vmp_test::ops(), from_map(d.weights), o);
   for (const auto& name : d.inputs) ex.set_input(name, vmp_test::random_uniform(size_t(d.R) * d.C, 3));
   ex.run();
   const std::string table = ex.profile_table();
@@ -285,7 +276,7 @@ TEST_F(ExecutorTest, ProfileTableListsEveryNode) {
 TEST_F(ExecutorTest, InputsAreChecked) {
   Graph g = linear_graph(5, 8);
   std::map<std::string, std::vector<float>> w = {{"fc.weight", std::vector<float>(40, 0.f)}, {"fc.bias", std::vector<float>(8, 0.f)}};
-  engine::Executor ex(dev(), g, registry(), from_map(w));
+  engine::Executor ex(dev(), g, vmp_test::ops(), from_map(w));
   EXPECT_THROW(ex.set_input("x", std::vector<float>(14)), engine::Error);      // wrong count
   EXPECT_THROW(ex.set_input("y", std::vector<float>(24)), engine::Error);      // not an input
   std::vector<float> nan(15, 0.f);

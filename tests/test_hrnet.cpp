@@ -28,9 +28,7 @@ TEST_F(HrnetTest, SmallHrnetMatchesPyTorch) {
   engine::TensorId images = g.input("images", {cfg.batch, cfg.height, cfg.width_px, 3});
   vmp::HrnetFeatures f = vmp::add_hrnet(g, images, cfg);
   for (engine::TensorId t : {f.f8, f.f16, f.f32}) g.mark_output(t);
-  engine::OpRegistry ops;
-  kernels::register_ops(ops);
-  engine::Executor ex(dev(), g, ops, engine::safetensors_weights(golden));
+  engine::Executor ex(dev(), g, vmp_test::ops(), engine::safetensors_weights(golden));
   ex.set_input("images", golden.read_f32("images"));
   ex.run();
   vmp_test::Tol tol;

@@ -19,15 +19,6 @@ namespace {
 
 class MotionModelTest : public vmp_test::DeviceTest {};
 
-engine::OpRegistry& ops() {
-  static engine::OpRegistry r = [] {
-    engine::OpRegistry x;
-    kernels::register_ops(x);
-    return x;
-  }();
-  return r;
-}
-
 void check_encoder(engine::Device& dev, const std::string& config, unsigned seed) {
   VMP_TORCH_GOLDEN(path, "motion_encoder", config + " " + std::to_string(seed));
   engine::SafetensorsFile golden(path);
@@ -41,7 +32,7 @@ void check_encoder(engine::Device& dev, const std::string& config, unsigned seed
   const vmp::MotionEncoderOutputs out = vmp::add_motion_encoder(g, x, kp, cfg);
   g.mark_output(out.mu);
   g.mark_output(out.logvar);
-  engine::Executor ex(dev, g, ops(), engine::safetensors_weights(golden));
+  engine::Executor ex(dev, g, vmp_test::ops(), engine::safetensors_weights(golden));
   ex.set_input("x", golden.read_f32("x"));
   ex.set_input("key_padding", golden.read_f32("key_padding"));
   ex.run();
@@ -74,7 +65,7 @@ void check_generator(engine::Device& dev, const std::string& config, unsigned se
   const vmp::MotionGeneratorOutputs out = vmp::add_motion_generator(g, z, kp, cfg);
   g.mark_output(out.w);
   g.mark_output(out.raw);
-  engine::Executor ex(dev, g, ops(), engine::safetensors_weights(golden));
+  engine::Executor ex(dev, g, vmp_test::ops(), engine::safetensors_weights(golden));
   ex.set_input("z", golden.read_f32("z"));
   ex.set_input("key_padding", golden.read_f32("key_padding"));
   ex.run();
@@ -108,7 +99,7 @@ TEST_F(MotionModelTest, WeightsOfAnotherConfigAreAClearError) {
   g.mark_output(out.mu);
   g.mark_output(out.logvar);
   try {
-    engine::Executor ex(dev(), g, ops(), engine::safetensors_weights(golden));
+    engine::Executor ex(dev(), g, vmp_test::ops(), engine::safetensors_weights(golden));
     ADD_FAILURE() << "a config/weights mismatch compiled";
   } catch (const engine::Error& e) {
     EXPECT_NE(std::string(e.what()).find("'skel_embedding.weight' has shape [32, 157], expected [256, 157]"),

@@ -31,9 +31,7 @@ TEST_F(TransformerGraphTest, EncoderLayerMatchesPyTorch) {
   engine::TensorId mask = g.input("key_padding_mask", {cfg.batch, cfg.tokens});
   engine::TensorId y = vmp::add_encoder_layer(g, x, "layer", cfg, &mask);
   g.mark_output(y);
-  engine::OpRegistry ops;
-  kernels::register_ops(ops);
-  engine::Executor ex(dev(), g, ops, engine::safetensors_weights(golden));
+  engine::Executor ex(dev(), g, vmp_test::ops(), engine::safetensors_weights(golden));
   ex.set_input("x", golden.read_f32("x"));
   ex.set_input("key_padding_mask", golden.read_f32("key_padding_mask"));
   ex.run();

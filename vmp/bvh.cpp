@@ -6,18 +6,13 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "vmp/geometry.h"
 
 namespace vmp {
 namespace {
 
-using Mat = std::array<double, 9>;
-Mat mul(const Mat& a, const Mat& b) {
-  Mat r{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) r[3 * i + j] += a[3 * i + k] * b[3 * k + j];
-  return r;
-}
+using geo::Mat;
+using geo::mul;
 Mat axis_rotation(char axis, double degrees) {
   const double t = degrees * M_PI / 180, c = std::cos(t), s = std::sin(t);
   if (axis == 'X') return {1, 0, 0, 0, c, -s, 0, s, c};
