@@ -22,18 +22,21 @@ void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
   qk.M = a.q_len;
   qk.N = a.kv_len;
   qk.K = a.head_dim;
+  if (a.inner == 0) VMP_FAIL("attention: inner must be at least 1");
   qk.batch[0] = a.batch;
-  qk.batch[1] = a.heads;
-  MatrixView qv{a.q.binding, a.q.offset, a.q.ld, {stride(a.q, a.q_len), a.head_dim, 0}};
-  MatrixView kv{a.k.binding, a.k.offset, a.k.ld, {stride(a.k, a.kv_len), a.head_dim, 0}};
-  MatrixView sv{a.scores, 0, lds, {a.heads * a.q_len * lds, a.q_len * lds, 0}};
+  qk.batch[1] = a.inner;
+  qk.batch[2] = a.heads;
+  const uint32_t per_inner = a.heads * a.q_len * lds;
+  MatrixView qv{a.q.binding, a.q.offset, a.q.ld, {stride(a.q, a.q_len), a.q.inner_stride, a.head_dim}};
+  MatrixView kv{a.k.binding, a.k.offset, a.k.ld, {stride(a.k, a.kv_len), a.k.inner_stride, a.head_dim}};
+  MatrixView sv{a.scores, 0, lds, {a.inner * per_inner, per_inner, a.q_len * lds}};
   Epilogue ep;
   ep.alpha = scale;
   gemm_.record(s, qk, qv, kv, sv, nullptr, nullptr, ep);
   s.barrier();
 
-  softmax_.record(s, a.scores, a.scores, a.batch * a.heads * a.q_len, a.kv_len, lds, 1.f, a.key_padding_mask,
-                  a.heads * a.q_len, a.mask_ld);
+  softmax_.record(s, a.scores, a.scores, a.batch * a.inner * a.heads * a.q_len, a.kv_len, lds, 1.f,
+                  a.key_padding_mask, a.inner * a.heads * a.q_len, a.mask_ld);
   s.barrier();
 
   // out[b, i, h*dh + d] = sum_j p[b, h, i, j] v[b, j, h*dh + d]
@@ -42,10 +45,11 @@ void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
   pv.N = a.head_dim;
   pv.K = a.kv_len;
   pv.batch[0] = a.batch;
-  pv.batch[1] = a.heads;
+  pv.batch[1] = a.inner;
+  pv.batch[2] = a.heads;
   pv.b_is_kn = true;
-  MatrixView vv{a.v.binding, a.v.offset, a.v.ld, {stride(a.v, a.kv_len), a.head_dim, 0}};
-  MatrixView ov{a.out.binding, a.out.offset, a.out.ld, {stride(a.out, a.q_len), a.head_dim, 0}};
+  MatrixView vv{a.v.binding, a.v.offset, a.v.ld, {stride(a.v, a.kv_len), a.v.inner_stride, a.head_dim}};
+  MatrixView ov{a.out.binding, a.out.offset, a.out.ld, {stride(a.out, a.q_len), a.out.inner_stride, a.head_dim}};
   gemm_.record(s, pv, sv, vv, ov);
 }
 

@@ -17,10 +17,14 @@ struct SequenceView {
   uint32_t offset = 0;
   uint32_t ld = 0;
   uint32_t batch_stride = 0;  // 0: length * ld
+  uint32_t inner_stride = 0;  // between the `inner` sequences of one batch entry (AttentionArgs::inner)
 };
 
 struct AttentionArgs {
   uint32_t batch = 1, heads = 1, q_len = 1, kv_len = 1, head_dim = 1;
+  // Independent sequences per batch entry, `inner_stride` floats apart: MAED's temporal attention
+  // runs over the frames of every token n of a clip (rows N*3C apart, sequences 3C apart).
+  uint32_t inner = 1;
   SequenceView q, k, v, out;
   const engine::Binding* key_padding_mask = nullptr;  // [batch, mask_ld]; > 0.5 = ignore that key
   uint32_t mask_ld = 0;
@@ -34,10 +38,10 @@ class Attention {
   // Records the three stages with the barriers between them; the caller orders the output's uses.
   void record(engine::Stream& s, const AttentionArgs& a) const;
   static uint64_t scores_floats(const AttentionArgs& a) {
-    return uint64_t(a.batch) * a.heads * a.q_len * round_up4(a.kv_len);
+    return uint64_t(a.batch) * a.inner * a.heads * a.q_len * round_up4(a.kv_len);
   }
   static double flops(const AttentionArgs& a) {
-    return 4.0 * a.batch * a.heads * a.q_len * a.kv_len * a.head_dim;
+    return 4.0 * a.batch * a.inner * a.heads * a.q_len * a.kv_len * a.head_dim;
   }
 
  private:
@@ -45,7 +49,7 @@ class Attention {
   Softmax softmax_;
 };
 
-// Reference in double, same layouts.
+// Reference in double, same layouts (inner = 1).
 struct HostSequence {
   const float* data;
   uint32_t offset, ld, batch_stride;

@@ -538,6 +538,124 @@ class PositionalQueriesOp : public engine::OpKernel {
   std::unique_ptr<engine::Buffer> table_;
 };
 
+// temporal_attention (qkv [B*T, N, 3C] [, key_padding [B, T]]) -> [B*T, N, C]: for every clip b and
+// token n, attention over the clip's T frames (MAED's forward_temporal); attrs heads, frames (T).
+class TemporalAttentionOp : public engine::OpKernel {
+ public:
+  TemporalAttentionOp(engine::Device& d, const Graph& g, const Node& n) : gemm_(d), attention_(d, gemm_) {
+    expect_arity(n, 1, 2, 1);
+    const TensorDesc &qkv = in_desc(g, n, 0), &out = out_desc(g, n, 0);
+    const uint32_t T = static_cast<uint32_t>(n.attrs.number("frames", 0));
+    if (qkv.shape.size() != 3 || qkv.last() % 3 || T == 0 || qkv.shape[0] % T)
+      VMP_FAIL("input must be [B*T, N, 3C] with attr frames = T dividing its first axis");
+    const uint32_t C = qkv.last() / 3, N = qkv.shape[1], heads = static_cast<uint32_t>(n.attrs.number("heads", 1));
+    if (heads == 0 || C % heads || (C / heads) % 4) VMP_FAIL("channels must split into heads of a multiple of 4");
+    if (out.shape != std::vector<uint32_t>{qkv.shape[0], N, C}) VMP_FAIL("output must be [B*T, N, C]");
+    has_mask_ = n.inputs.size() == 2;
+    if (has_mask_ && in_desc(g, n, 1).shape != std::vector<uint32_t>{qkv.shape[0] / T, T})
+      VMP_FAIL("key-padding mask must be [B, T]");
+    a_.batch = qkv.shape[0] / T;
+    a_.inner = N;
+    a_.heads = heads;
+    a_.q_len = a_.kv_len = T;
+    a_.head_dim = C / heads;
+    C_ = C;
+    N_ = N;
+    mask_ld_ = has_mask_ ? in_desc(g, n, 1).row_stride() : 0;
+  }
+  uint64_t scratch_bytes() const override { return Attention::scores_floats(a_) * 4; }
+  void set_scratch(const engine::Binding& b) override { a_.scores = b; }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    AttentionArgs a = a_;
+    const uint32_t row = N_ * 3 * C_, clip = a.q_len * row;  // frame t of token n: row (b*T + t)*N + n
+    a.q = {in[0].binding, 0, row, clip, 3 * C_};
+    a.k = {in[0].binding, C_, row, clip, 3 * C_};
+    a.v = {in[0].binding, 2 * C_, row, clip, 3 * C_};
+    a.out = {out[0].binding, 0, N_ * C_, a.q_len * N_ * C_, C_};
+    a.key_padding_mask = has_mask_ ? &in[1].binding : nullptr;
+    a.mask_ld = mask_ld_;
+    attention_.record(s, a);
+  }
+  double flops() const override { return Attention::flops(a_); }
+
+ private:
+  Gemm gemm_;
+  Attention attention_;
+  AttentionArgs a_;
+  uint32_t C_ = 0, N_ = 0, mask_ld_ = 0;
+  bool has_mask_ = false;
+};
+
+// token_mean (x [B, L, C]) -> [B, C]: the mean over the tokens.
+class TokenMeanOp : public engine::OpKernel {
+ public:
+  TokenMeanOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 1, 1, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &y = out_desc(g, n, 0);
+    if (x.shape.size() != 3 || x.last() % 4 || y.rows() != x.shape[0] || y.last() != x.last())
+      VMP_FAIL("x must be [B, L, C] (C a multiple of 4) and the output [B, C]");
+    p_ = MaskedMeanPush{x.shape[0], x.shape[1], x.last(), x.shape[1] * x.last(), x.last()};
+    const std::vector<float> ones(size_t(p_.B) * p_.T, 1.f);
+    ones_ = std::make_unique<engine::Buffer>(d, ones.size() * 4, engine::MemoryKind::device, "token mean weights");
+    d.upload(*ones_, 0, ones.data(), ones.size() * 4);
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, ones_->all(), out[0].binding, p_);
+  }
+
+ private:
+  MaskedMean op_;
+  MaskedMeanPush p_{};
+  std::unique_ptr<engine::Buffer> ones_;
+};
+
+// concat_last (a [.., C1], b [.., C2]) -> [.., C1 + C2] (C1, C2 multiples of 4).
+class ConcatLastOp : public engine::OpKernel {
+ public:
+  ConcatLastOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &a = in_desc(g, n, 0), &b = in_desc(g, n, 1), &y = out_desc(g, n, 0);
+    if (a.rows() != b.rows() || y.rows() != a.rows() || y.last() != a.last() + b.last() || a.last() % 4 || b.last() % 4)
+      VMP_FAIL("inputs must have the same rows and widths that are multiples of 4, the output their sum");
+    rows_ = static_cast<uint32_t>(a.rows());
+    c1_ = a.last();
+    c2_ = b.last();
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    const uint32_t w = c1_ + c2_;
+    op_.record(s, in[0].binding, out[0].binding, CopyRowsPush{1, rows_, c1_, 0, 0, c1_, 0, 0, w});
+    op_.record(s, in[1].binding, out[0].binding, CopyRowsPush{1, rows_, c2_, 0, 0, c2_, c1_, 0, w});
+  }
+
+ private:
+  CopyRows op_;
+  uint32_t rows_, c1_, c2_;
+};
+
+// gate_mix (xs [F, N, C], xt [F, N, C], gate [F, 2C]) -> [F, N, C].
+class GateMixOp : public engine::OpKernel {
+ public:
+  GateMixOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 3, 3, 1);
+    const TensorDesc &xs = in_desc(g, n, 0), &xt = in_desc(g, n, 1), &gt = in_desc(g, n, 2);
+    expect_same(xs, xt);
+    expect_same(xs, out_desc(g, n, 0));
+    if (xs.shape.size() != 3 || gt.rows() != xs.shape[0] || gt.last() != 2 * xs.last())
+      VMP_FAIL("xs and xt must be [F, N, C] and the gate [F, 2C]");
+    F_ = xs.shape[0];
+    N_ = xs.shape[1];
+    C_ = xs.last();
+    ldg_ = gt.row_stride();
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, in[1].binding, in[2].binding, out[0].binding, F_, N_, C_, ldg_);
+  }
+
+ private:
+  GateMix op_;
+  uint32_t F_, N_, C_, ldg_;
+};
+
 template <class Op>
 engine::OpFactory factory() {
   return [](engine::Device& d, const Graph& g, const Node& n) -> std::unique_ptr<engine::OpKernel> {
@@ -583,6 +701,10 @@ void register_ops(engine::OpRegistry& r) {
   r.add("add_positional", factory<AddPositionalOp>());
   r.add("cross_attention", factory<CrossAttentionOp>());
   r.add("positional_queries", factory<PositionalQueriesOp>());
+  r.add("temporal_attention", factory<TemporalAttentionOp>());
+  r.add("token_mean", factory<TokenMeanOp>());
+  r.add("concat_last", factory<ConcatLastOp>());
+  r.add("gate_mix", factory<GateMixOp>());
 }
 
 }  // namespace kernels

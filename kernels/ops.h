@@ -19,6 +19,10 @@
 //   add_positional (x [B, T, C]) -> x + pe[offset:offset+T]     attr offset (ACTOR's sinusoids)
 //   cross_attention (q [B, Tq, C], kv [B, Tk, 2C]) -> [B, Tq, C]  attr heads
 //   positional_queries () -> [B, T, C] = pe[t]
+//   temporal_attention (qkv [B*T, N, 3C] [, key_padding [B, T]]) -> [B*T, N, C]  attrs heads, frames
+//   token_mean  (x [B, L, C]) -> [B, C]
+//   concat_last (a [.., C1], b [.., C2]) -> [.., C1 + C2]
+//   gate_mix    (xs, xt [F, N, C], gate [F, 2C]) -> [F, N, C]   MAED's parallel spatial/temporal mix
 #pragma once
 #include "engine/op.h"
 #include "kernels/conv2d.h"

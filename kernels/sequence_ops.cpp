@@ -80,4 +80,20 @@ void CopyRows::record(engine::Stream& s, const engine::Binding& src, const engin
   s.dispatch(pipeline_, {src, dst}, p, engine::grid_1d(device_, uint64_t(p.B) * p.T * p.C / 4, kLocalSize));
 }
 
+GateMix::GateMix(engine::Device& d)
+    : device_(d),
+      pipeline_(elementwise_pipeline(d, shaders::gate_mix, {kTex, kTex, kTex, BindingKind::storage}, sizeof(GateMixPush))) {}
+
+void GateMix::record(engine::Stream& s, const engine::Binding& xs, const engine::Binding& xt, const engine::Binding& g,
+                     const engine::Binding& out, uint32_t frames, uint32_t tokens, uint32_t C, uint32_t ldg) const {
+  require_quads("gate_mix", {C, ldg});
+  if (!frames || !tokens || !C || ldg < 2 * C) VMP_FAIL("gate_mix: empty shape or gate rows shorter than 2C");
+  const uint64_t n = uint64_t(frames) * tokens * C;
+  require_floats("gate_mix", "xs", xs, n);
+  require_floats("gate_mix", "xt", xt, n);
+  require_floats("gate_mix", "out", out, n);
+  require_floats("gate_mix", "gate", g, uint64_t(frames - 1) * ldg + 2 * C);
+  s.dispatch(pipeline_, {xs, xt, g, out}, GateMixPush{frames, tokens, C / 4, ldg / 4}, engine::grid_1d(device_, n / 4, kLocalSize));
+}
+
 }  // namespace kernels

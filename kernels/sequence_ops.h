@@ -80,4 +80,22 @@ class CopyRows {
 };
 void copy_rows_ref(const float* src, float* dst, const CopyRowsPush& p);
 
+struct GateMixPush {
+  uint32_t frames, tokens, cq, ldg_quads;
+};
+// MAED's parallel spatial/temporal mix: out = xs * a0 + xt * a1 with (a0, a1) the softmax of the
+// interleaved gate logits g[f, 2c], g[f, 2c + 1]. xs, xt, out [F, N, C]; g rows of stride ldg >= 2C.
+class GateMix {
+ public:
+  explicit GateMix(engine::Device& device);
+  void record(engine::Stream& s, const engine::Binding& xs, const engine::Binding& xt, const engine::Binding& g,
+              const engine::Binding& out, uint32_t frames, uint32_t tokens, uint32_t C, uint32_t ldg) const;
+
+ private:
+  engine::Device& device_;
+  const engine::Pipeline& pipeline_;
+};
+void gate_mix_ref(const float* xs, const float* xt, const float* g, float* out, uint32_t frames, uint32_t tokens,
+                  uint32_t C, uint32_t ldg);
+
 }  // namespace kernels

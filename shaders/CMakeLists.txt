@@ -45,5 +45,6 @@ vmp_shader(NAME rotation SOURCE rotation.comp)
 vmp_shader(NAME smpl_fk SOURCE smpl_fk.comp)
 vmp_shader(NAME smpl_skin SOURCE smpl_skin.comp)
 vmp_shader(NAME smpl_regress SOURCE smpl_regress.comp)
+vmp_shader(NAME gate_mix SOURCE gate_mix.comp)
 
 vmp_shader_library(vmp_shaders)

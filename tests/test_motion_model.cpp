@@ -14,6 +14,7 @@
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
 #include "vmp/motion.h"
+#include "vmp/video.h"
 
 namespace {
 
@@ -87,6 +88,33 @@ TEST_F(MotionModelTest, TinyGeneratorMatchesTheReference) {
 }
 
 TEST_F(MotionModelTest, BaseGeneratorMatchesTheReferenceOnOneClip) { check_generator(dev(), "base", 8); }
+
+TEST_F(MotionModelTest, SteBlockMatchesTheReference) {
+  const unsigned seed = unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000);
+  VMP_TORCH_GOLDEN(path, "ste_block", std::to_string(seed));
+  engine::SafetensorsFile golden(path);
+  const auto x_info = golden.info("x");
+  const uint32_t F = uint32_t(x_info.shape[0]), N = uint32_t(x_info.shape[1]), C = uint32_t(x_info.shape[2]);
+  vmp::SteBlockConfig cfg;
+  cfg.frames = uint32_t(golden.info("key_padding").shape.at(1));
+  cfg.heads = std::stoi(golden.metadata().at("config").substr(golden.metadata().at("config").find("\"heads\": ") + 9));
+  const uint32_t B = F / cfg.frames;
+  engine::Graph g;
+  engine::TensorId x = g.input("x", {F, N, C});
+  engine::TensorId kp = g.input("key_padding", {B, cfg.frames});
+  engine::TensorId y = vmp::add_ste_block(g, x, "", cfg, &kp);
+  g.mark_output(y);
+  engine::Executor ex(dev(), g, vmp_test::ops(), engine::safetensors_weights(golden));
+  ex.set_input("x", golden.read_f32("x"));
+  ex.set_input("key_padding", golden.read_f32("key_padding"));
+  ex.run();
+  vmp_test::Tol tol;
+  tol.nmse = 1e-8;
+  tol.abs = tol.rel = 1e-3;
+  EXPECT_TRUE(vmp_test::compare(ex.output(g.desc(y).name), golden.read_f32("y"), tol,
+                                "STE block seed " + std::to_string(seed)));
+  std::remove(path.c_str());
+}
 
 TEST_F(MotionModelTest, WeightsOfAnotherConfigAreAClearError) {
   VMP_TORCH_GOLDEN(path, "motion_encoder", "tiny 3");

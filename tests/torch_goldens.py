@@ -155,9 +155,29 @@ def motion_generator(out, config="tiny", seed="1"):
                   "motion": motion})
 
 
+def ste_block(out, seed="1"):
+    """One STE block (parallel mode) with random weights on a batch of 2 clips, the second padded."""
+    import model
+
+    seed = int(seed)
+    torch.manual_seed(seed)
+    B, T, N, C, H = 2, 5, 7, 32, 4
+    block = model.STEBlock(C, H).eval()
+    model.randomize(block, seed)
+    with torch.no_grad():
+        for norm in (block.norm1, block.norm2):
+            norm.weight.uniform_(0.5, 1.5)
+    x = torch.randn(B * T, N, C)
+    valid = torch.arange(T)[None, :] < torch.tensor([T, 3])[:, None]
+    with torch.no_grad():
+        y = block(x, T, valid)
+    model.export(block, out, {"batch": B, "frames": T, "tokens": N, "d_model": C, "heads": H, "seed": seed},
+                 {"x": x, "key_padding": (~valid).float(), "y": y})
+
+
 if __name__ == "__main__":
     cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
-             "motion_encoder": motion_encoder, "motion_generator": motion_generator}
+             "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
     cases[sys.argv[1]](*sys.argv[2:])

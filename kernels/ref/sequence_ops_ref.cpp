@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: MIT
+#include <algorithm>
 #include <cmath>
 
 #include "kernels/sequence_ops.h"
@@ -35,6 +36,19 @@ void copy_rows_ref(const float* src, float* dst, const CopyRowsPush& p) {
     for (uint32_t t = 0; t < p.T; ++t)
       for (uint32_t c = 0; c < p.C; ++c)
         dst[p.dst_off + size_t(b) * p.dsb + size_t(t) * p.dst + c] = src[p.src_off + size_t(b) * p.ssb + size_t(t) * p.sst + c];
+}
+
+void gate_mix_ref(const float* xs, const float* xt, const float* g, float* out, uint32_t frames, uint32_t tokens,
+                  uint32_t C, uint32_t ldg) {
+  for (uint32_t f = 0; f < frames; ++f)
+    for (uint32_t c = 0; c < C; ++c) {
+      const double s = g[size_t(f) * ldg + 2 * c], t = g[size_t(f) * ldg + 2 * c + 1], m = std::max(s, t);
+      const double es = std::exp(s - m), et = std::exp(t - m), a0 = es / (es + et), a1 = et / (es + et);
+      for (uint32_t n = 0; n < tokens; ++n) {
+        const size_t i = (size_t(f) * tokens + n) * C + c;
+        out[i] = static_cast<float>(xs[i] * a0 + xt[i] * a1);
+      }
+    }
 }
 
 }  // namespace kernels

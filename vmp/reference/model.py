@@ -172,3 +172,50 @@ def finish_motion(out, valid, betas=10):
     out = out * m
     mean_betas = (out[..., -betas:] * m).sum(1, keepdim=True) / m.sum(1, keepdim=True).clamp(min=1)
     return torch.cat([out[..., :-betas], mean_betas.expand_as(out[..., -betas:]) * m], -1)
+
+
+class STEAttention(nn.Module):
+    """MAED's spatial-temporal attention in "parallel" mode (spec/MODEL.md §5): one shared qkv; spatial
+    attention over the N tokens of each frame, temporal attention over the T frames of each token;
+    a learned per-frame, per-channel gate (ts_attn, interleaved outputs 2c+k, k = 0 spatial, 1 temporal)
+    mixes them; then proj. x is [B*T, N, C] with the frames of a clip contiguous. `valid` [B, T] (True =
+    a real frame) masks padded frames as temporal keys (MAED itself has no padding)."""
+
+    def __init__(self, d, heads):
+        super().__init__()
+        self.qkv = nn.Linear(d, 3 * d)
+        self.ts_attn = nn.Linear(2 * d, 2 * d)
+        self.proj = nn.Linear(d, d)
+        self.heads, self.scale = heads, (d // heads) ** -0.5
+
+    def forward(self, x, T, valid=None):
+        BT, N, C = x.shape
+        H, dh = self.heads, C // self.heads
+        q, k, v = self.qkv(x).reshape(BT, N, 3, H, dh).permute(2, 0, 3, 1, 4)  # each [BT, H, N, dh]
+        a = ((q @ k.transpose(-2, -1)) * self.scale).softmax(-1)
+        xs = (a @ v).transpose(1, 2).reshape(BT, N, C)
+        qt, kt, vt = (t.reshape(-1, T, H, N, dh).permute(0, 2, 3, 1, 4) for t in (q, k, v))  # [B, H, N, T, dh]
+        at = (qt @ kt.transpose(-2, -1)) * self.scale
+        if valid is not None:
+            at = at.masked_fill(~valid[:, None, None, None, :], float("-inf"))
+        xt = (at.softmax(-1) @ vt).permute(0, 3, 2, 1, 4).reshape(BT, N, C)  # back to [B, T, N, H, dh]
+        alpha = self.ts_attn(torch.cat([xs, xt], -1).mean(1)).reshape(BT, C, 2).softmax(-1)
+        return self.proj(xt * alpha[:, None, :, 1] + xs * alpha[:, None, :, 0])
+
+
+class STEBlock(nn.Module):
+    """Pre-norm block (LayerNorm eps 1e-6): x + attn(norm1(x)); x + mlp(norm2(x)), MLP 4x with GELU."""
+
+    def __init__(self, d, heads, mlp_ratio=4):
+        super().__init__()
+        self.norm1 = nn.LayerNorm(d, eps=1e-6)
+        self.attn = STEAttention(d, heads)
+        self.norm2 = nn.LayerNorm(d, eps=1e-6)
+        self.mlp = nn.Sequential()
+        self.mlp.fc1 = nn.Linear(d, d * mlp_ratio)
+        self.mlp.act = nn.GELU()
+        self.mlp.fc2 = nn.Linear(d * mlp_ratio, d)
+
+    def forward(self, x, T, valid=None):
+        x = x + self.attn(self.norm1(x), T, valid)
+        return x + self.mlp(self.norm2(x))
