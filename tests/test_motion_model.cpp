@@ -97,7 +97,7 @@ TEST_F(MotionModelTest, SteBlockMatchesTheReference) {
   const uint32_t F = uint32_t(x_info.shape[0]), N = uint32_t(x_info.shape[1]), C = uint32_t(x_info.shape[2]);
   vmp::SteBlockConfig cfg;
   cfg.frames = uint32_t(golden.info("key_padding").shape.at(1));
-  cfg.heads = std::stoi(golden.metadata().at("config").substr(golden.metadata().at("config").find("\"heads\": ") + 9));
+  cfg.heads = vmp::MotionConfig::from_json(golden.metadata().at("config")).heads;  // the same "heads" key
   const uint32_t B = F / cfg.frames;
   engine::Graph g;
   engine::TensorId x = g.input("x", {F, N, C});
