@@ -656,6 +656,142 @@ class GateMixOp : public engine::OpKernel {
   uint32_t F_, N_, C_, ldg_;
 };
 
+// concat_tokens (parts...) -> [B, sum L_i, C]: each part [B, L, C], [B, H, W, C] (H*W tokens) or a
+// weight [C] / [P, C] broadcast to every sample; concatenated along the token axis in order.
+class ConcatTokensOp : public engine::OpKernel {
+ public:
+  ConcatTokensOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    if (n.inputs.empty() || n.outputs.size() != 1) VMP_FAIL("takes at least one input and one output");
+    const TensorDesc& y = out_desc(g, n, 0);
+    if (y.shape.size() != 3 || y.last() % 4) VMP_FAIL("output must be [B, L, C] with C a multiple of 4");
+    B_ = y.shape[0];
+    C_ = y.last();
+    uint32_t at = 0;
+    for (size_t i = 0; i < n.inputs.size(); ++i) {
+      const TensorDesc& x = in_desc(g, n, i);
+      if (x.last() != C_) VMP_FAIL("input '" + x.name + "' has another channel count");
+      Part p;
+      p.broadcast = x.role == engine::Role::weight;
+      if (p.broadcast) {
+        p.tokens = x.shape.size() == 2 ? x.shape[0] : 1;
+      } else {
+        if (x.shape.empty() || x.shape[0] != B_) VMP_FAIL("input '" + x.name + "' has another batch");
+        p.tokens = static_cast<uint32_t>(x.rows() / B_);
+      }
+      p.first = at;
+      at += p.tokens;
+      parts_.push_back(p);
+    }
+    if (at != y.shape[1]) VMP_FAIL("the parts hold " + std::to_string(at) + " tokens, the output " + std::to_string(y.shape[1]));
+    L_ = at;
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    for (size_t i = 0; i < parts_.size(); ++i) {
+      const Part& p = parts_[i];
+      op_.record(s, in[i].binding, out[0].binding,
+                 CopyRowsPush{B_, p.tokens, C_, 0, p.broadcast ? 0 : p.tokens * C_, C_, p.first * C_, L_ * C_, C_});
+    }
+  }
+
+ private:
+  struct Part {
+    uint32_t tokens = 0, first = 0;
+    bool broadcast = false;
+  };
+  CopyRows op_;
+  std::vector<Part> parts_;
+  uint32_t B_ = 0, C_ = 0, L_ = 0;
+};
+
+// add_table (x [B, L, C], table weight [L, C]) -> x + table for every sample.
+class AddTableOp : public engine::OpKernel {
+ public:
+  AddTableOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &t = in_desc(g, n, 1);
+    expect_same(x, out_desc(g, n, 0));
+    if (x.last() % 4 || t.elements() == 0 || x.elements() % t.elements() || t.last() != x.last())
+      VMP_FAIL("the table must be [L, C] with x [B, L, C]");
+    n_ = static_cast<uint32_t>(x.elements());
+    period_ = static_cast<uint32_t>(t.elements());
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, in[1].binding, out[0].binding, n_, period_, 0);
+  }
+  int in_place_input() const override { return 0; }
+
+ private:
+  AddBroadcast op_;
+  uint32_t n_, period_;
+};
+
+// masked_mean (x [B*T, .., C] with attr frames = T, valid [B, T] (1 = real)) -> [B, C].
+class MaskedMeanOp : public engine::OpKernel {
+ public:
+  MaskedMeanOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &m = in_desc(g, n, 1), &y = out_desc(g, n, 0);
+    const uint32_t T = static_cast<uint32_t>(n.attrs.number("frames", 0));
+    if (T == 0 || x.rows() % T || x.last() % 4) VMP_FAIL("x must hold B*T rows of C (a multiple of 4), attr frames = T");
+    const uint32_t B = static_cast<uint32_t>(x.rows() / T);
+    if (m.shape != std::vector<uint32_t>{B, T} || m.row_stride() != T) VMP_FAIL("valid must be [B, T] with T a multiple of 4");
+    if (y.rows() != B || y.last() != x.last()) VMP_FAIL("output must be [B, C]");
+    p_ = MaskedMeanPush{B, T, x.last(), T * x.last(), x.last()};
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, in[1].binding, out[0].binding, p_);
+  }
+
+ private:
+  MaskedMean op_;
+  MaskedMeanPush p_{};
+};
+
+// add_video_embeddings (x [B*T, 1 + levels*P, C], level [levels, C], pos [P, C], temp [Tmax, C])
+// -> x + embeddings: token 0 (cls) gets temp[t]; token 1 + l*P + p gets level[l] + pos[p] + temp[t]
+// (the video encoder's learned level, position and time embeddings); attr frames = T <= Tmax. The
+// [T, L, C] sum is built once at compile time.
+class AddVideoEmbeddingsOp : public engine::OpKernel {
+ public:
+  AddVideoEmbeddingsOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 4, 4, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &lv = in_desc(g, n, 1), &ps = in_desc(g, n, 2), &tm = in_desc(g, n, 3);
+    expect_same(x, out_desc(g, n, 0));
+    T_ = static_cast<uint32_t>(n.attrs.number("frames", 0));
+    C_ = x.last();
+    levels_ = lv.shape.at(0);
+    P_ = ps.shape.at(0);
+    if (x.shape.size() != 3 || T_ == 0 || x.shape[0] % T_ || x.shape[1] != 1 + levels_ * P_ || C_ % 4 ||
+        lv.last() != C_ || ps.last() != C_ || tm.last() != C_ || tm.shape.at(0) < T_)
+      VMP_FAIL("x must be [B*T, 1 + levels*P, C] and the tables [levels, C], [P, C], [Tmax >= T, C]");
+    n_ = static_cast<uint32_t>(x.elements());
+  }
+  bool owns_weights() const override { return true; }
+  void load_weights(engine::Device& d, const std::function<std::vector<float>(size_t)>& fetch) override {
+    const auto lv = fetch(1), ps = fetch(2), tm = fetch(3);
+    const uint32_t L = 1 + levels_ * P_;
+    std::vector<float> table(size_t(T_) * L * C_);
+    for (uint32_t t = 0; t < T_; ++t)
+      for (uint32_t k = 0; k < L; ++k)
+        for (uint32_t c = 0; c < C_; ++c) {
+          float v = tm[size_t(t) * C_ + c];
+          if (k > 0) v += lv[size_t((k - 1) / P_) * C_ + c] + ps[size_t((k - 1) % P_) * C_ + c];
+          table[(size_t(t) * L + k) * C_ + c] = v;
+        }
+    table_ = std::make_unique<engine::Buffer>(d, table.size() * 4, engine::MemoryKind::device, "video embeddings");
+    d.upload(*table_, 0, table.data(), table.size() * 4);
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, table_->all(), out[0].binding, n_, static_cast<uint32_t>(table_->size() / 4), 0);
+  }
+  int in_place_input() const override { return 0; }
+
+ private:
+  AddBroadcast op_;
+  uint32_t T_ = 0, C_ = 0, levels_ = 0, P_ = 0, n_ = 0;
+  std::unique_ptr<engine::Buffer> table_;
+};
+
 template <class Op>
 engine::OpFactory factory() {
   return [](engine::Device& d, const Graph& g, const Node& n) -> std::unique_ptr<engine::OpKernel> {
@@ -705,6 +841,10 @@ void register_ops(engine::OpRegistry& r) {
   r.add("token_mean", factory<TokenMeanOp>());
   r.add("concat_last", factory<ConcatLastOp>());
   r.add("gate_mix", factory<GateMixOp>());
+  r.add("concat_tokens", factory<ConcatTokensOp>());
+  r.add("add_table", factory<AddTableOp>());
+  r.add("masked_mean", factory<MaskedMeanOp>());
+  r.add("add_video_embeddings", factory<AddVideoEmbeddingsOp>());
 }
 
 }  // namespace kernels

@@ -6,6 +6,7 @@ weights (PyTorch state_dict names), the inputs and PyTorch's outputs.
   encoder_layer OUT.safetensors   nn.TransformerEncoderLayer (post-norm, GELU, dropout 0), seq-first as
                                   ACTOR uses it; vmp's batch-major input is x.transpose(0, 1).
 """
+import json
 import os
 import sys
 
@@ -175,9 +176,39 @@ def ste_block(out, seed="1"):
                  {"x": x, "key_padding": (~valid).float(), "y": y})
 
 
+def video_encoder(out, seed="1"):
+    """The tiny video encoder (every op of the base one) with random weights and BN statistics, two
+    clips of 4 frames, the second with 2 valid frames."""
+    import hrnet
+    import model
+
+    seed = int(seed)
+    torch.manual_seed(seed)
+    cfg = model.VIDEO_TINY
+    enc = model.VideoEncoder(cfg).eval()
+    backbone = {k: v.clone() for k, v in enc.backbone.state_dict().items()}
+    model.randomize(enc, seed)  # everything but the backbone, which keeps PyTorch's conv init
+    enc.backbone.load_state_dict(backbone)
+    hrnet.randomize_batchnorm(enc.backbone, seed + 1)
+    with torch.no_grad():
+        for m in enc.modules():
+            if isinstance(m, torch.nn.LayerNorm):
+                m.weight.uniform_(0.5, 1.5)
+    B, T, S = 2, 4, cfg["image"]
+    images = torch.randn(B, T, 3, S, S)
+    valid = torch.arange(T)[None, :] < torch.tensor([T, 2])[:, None]
+    with torch.no_grad():
+        mu, logvar, cam, e = enc(images, valid)
+    tensors = {k: v for k, v in enc.state_dict().items() if not k.endswith("num_batches_tracked")}
+    tensors.update({"images": images.flatten(0, 1).permute(0, 2, 3, 1).contiguous(), "valid": valid.float(),
+                    "key_padding": (~valid).float(), "mu": mu, "logvar": logvar, "cam": cam, "e": e})
+    safetensors_io.save(out, tensors, {"config": json.dumps({**cfg, "batch": B, "frames": T, "seed": seed})})
+
+
 if __name__ == "__main__":
     cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
-             "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block}
+             "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block,
+             "video_encoder": video_encoder}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
     cases[sys.argv[1]](*sys.argv[2:])

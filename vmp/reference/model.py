@@ -219,3 +219,56 @@ class STEBlock(nn.Module):
     def forward(self, x, T, valid=None):
         x = x + self.attn(self.norm1(x), T, valid)
         return x + self.mlp(self.norm2(x))
+
+
+VIDEO_BASE = {"width": 32, "head": [32, 64, 128, 256], "d_model": 256, "heads": 8, "blocks": 4, "max_frames": 16,
+              "image": 224}
+VIDEO_TINY = {"width": 8, "head": [8, 16, 32, 64], "d_model": 32, "heads": 4, "blocks": 2, "max_frames": 8, "image": 64}
+
+
+class VideoEncoder(nn.Module):
+    """Frames -> (mu, logvar) of the clip and a per-frame camera (spec/MODEL.md §6.5, D7-D8).
+
+    HRNet's head features at 1/8, 1/16, 1/32 are each pooled to 7x7 (adaptive average) and projected
+    by a 1x1 convolution (with bias) to d; with a learned cls token in front that makes 148 tokens a
+    frame. Learned embeddings are added: cls gets temp_embed[t]; token 1 + 49 l + p gets
+    level_embed[l] + pos_embed[p] + temp_embed[t]. STE blocks (parallel mode) follow; the per-frame
+    embedding is e_t = LayerNorm(cls_t) (eps 1e-6); mu and logvar come from e averaged over the clip's
+    valid frames; cam_t = Linear(d, 3)(e_t) (the fixed mean camera of D8 lives in its bias).
+    Images are [B, T, 3, H, W], normalised RGB; valid [B, T] bool.
+    """
+
+    def __init__(self, cfg):
+        super().__init__()
+        import hrnet
+
+        d = cfg["d_model"]
+        self.cfg = cfg
+        self.backbone = hrnet.HRNet(width=cfg["width"], head=tuple(cfg["head"]))
+        self.proj = nn.ModuleList(nn.Conv2d(cfg["head"][i + 1] * 4, d, 1) for i in range(3))
+        self.cls_token = nn.Parameter(torch.randn(d))
+        self.level_embed = nn.Parameter(torch.randn(3, d) * 0.02)
+        self.pos_embed = nn.Parameter(torch.randn(49, d) * 0.02)
+        self.temp_embed = nn.Parameter(torch.randn(cfg["max_frames"], d) * 0.02)
+        self.blocks = nn.ModuleList(STEBlock(d, cfg["heads"]) for _ in range(cfg["blocks"]))
+        self.norm = nn.LayerNorm(d, eps=1e-6)
+        self.mu = nn.Linear(d, d)
+        self.logvar = nn.Linear(d, d)
+        self.cam = nn.Linear(d, 3)
+
+    def forward(self, images, valid):
+        B, T = valid.shape
+        d = self.cfg["d_model"]
+        feats = self.backbone(images.flatten(0, 1))
+        tokens = [self.cls_token.expand(B * T, 1, d)]
+        for proj, f in zip(self.proj, feats):
+            tokens.append(proj(torch.nn.functional.adaptive_avg_pool2d(f, 7)).flatten(2).transpose(1, 2))
+        x = torch.cat(tokens, 1)
+        emb = torch.cat([torch.zeros(1, d), (self.level_embed[:, None] + self.pos_embed[None]).reshape(147, d)])
+        x = x + emb[None] + self.temp_embed[:T].repeat(B, 1)[:, None]
+        for block in self.blocks:
+            x = block(x, T, valid)
+        e = self.norm(x[:, 0])
+        m = valid.reshape(B, T, 1).to(e.dtype)
+        e_mean = (e.reshape(B, T, d) * m).sum(1) / m.sum(1)
+        return self.mu(e_mean), self.logvar(e_mean), self.cam(e), e
