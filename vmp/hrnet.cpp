@@ -13,6 +13,7 @@ struct Builder {
   uint32_t N;
   double flops = 0;
   int serial = 0;
+  std::string prefix;  // "" or "<name>." before every parameter name
 
   const engine::TensorDesc& d(engine::TensorId t) const { return g.desc(t); }
 
@@ -20,6 +21,11 @@ struct Builder {
   engine::TensorId conv(engine::TensorId x, const std::string& name, const std::string& bn, uint32_t cout, uint32_t k,
                         uint32_t stride, bool relu, const engine::TensorId* residual = nullptr,
                         bool relu_after_residual = true, bool bias = false) {
+    return conv_named(x, prefix + name, prefix + bn, cout, k, stride, relu, residual, relu_after_residual, bias);
+  }
+  engine::TensorId conv_named(engine::TensorId x, const std::string& name, const std::string& bn, uint32_t cout,
+                              uint32_t k, uint32_t stride, bool relu, const engine::TensorId* residual,
+                              bool relu_after_residual, bool bias) {
     const auto& xd = d(x);
     const uint32_t H = xd.shape[1], W = xd.shape[2], cin = xd.shape[3], pad = k / 2;
     const uint32_t Ho = (H + 2 * pad - k) / stride + 1, Wo = (W + 2 * pad - k) / stride + 1;
@@ -134,6 +140,7 @@ HrnetFeatures build(engine::Graph& g, engine::TensorId images, const HrnetConfig
     VMP_FAIL("hrnet: images must be [batch, height, width, 3]");
   if (c.height % 32 || c.width_px % 32) VMP_FAIL("hrnet: height and width must be multiples of 32");
   Builder b{g, c.batch};
+  b.prefix = c.prefix.empty() ? "" : c.prefix + ".";
   const std::vector<uint32_t> w = {c.width, 2 * c.width, 4 * c.width, 8 * c.width};
   engine::TensorId x = b.conv(images, "conv1", "bn1", 64, 3, 2, true);
   x = b.conv(x, "conv2", "bn2", 64, 3, 2, true);

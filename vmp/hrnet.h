@@ -16,6 +16,7 @@ struct HrnetConfig {
   uint32_t width = 32;                          // branch widths W, 2W, 4W, 8W
   std::array<uint32_t, 4> head{32, 64, 128, 256};  // incre_modules planes (outputs are 4x)
   std::array<uint32_t, 3> modules{1, 4, 3};     // modules in stages 2, 3, 4
+  std::string prefix;                           // parameter names' prefix ("backbone" in the video encoder)
   // Multiply-accumulates x 2 of every convolution, for throughput figures.
   double flops() const;
 };

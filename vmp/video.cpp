@@ -3,6 +3,8 @@
 
 #include "engine/error.h"
 
+#include <vector>
+
 namespace vmp {
 
 engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::string& prefix, const SteBlockConfig& c,
@@ -53,6 +55,78 @@ engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::
   const engine::TensorId out = t("out", C);
   g.add("linear", {f1, w_("mlp.fc2.weight", {C, hidden}), w_("mlp.fc2.bias", {C}), x1}, {out}, residual, p + "mlp.fc2");
   return out;
+}
+
+VideoEncoderConfig VideoEncoderConfig::tiny() {
+  VideoEncoderConfig c;
+  c.image = 64;
+  c.width = 8;
+  c.head = {8, 16, 32, 64};
+  c.d_model = 32;
+  c.heads = 4;
+  c.blocks = 2;
+  c.max_frames = 8;
+  c.frames = 8;
+  return c;
+}
+
+HrnetConfig VideoEncoderConfig::backbone() const {
+  HrnetConfig h;
+  h.batch = clips * frames;
+  h.height = h.width_px = image;
+  h.width = width;
+  h.head = head;
+  h.prefix = "backbone";
+  return h;
+}
+
+VideoEncoderOutputs add_video_encoder(engine::Graph& g, engine::TensorId images, engine::TensorId valid,
+                                      engine::TensorId key_padding, const VideoEncoderConfig& c) {
+  if (c.frames == 0 || c.frames > c.max_frames) VMP_FAIL("video encoder: frames must be 1..max_frames");
+  if (c.frames % 4) VMP_FAIL("video encoder: frames must be a multiple of 4 (pad the clip and mark the padding invalid)");
+  const uint32_t F = c.clips * c.frames, d = c.d_model, P = 49;
+  const HrnetFeatures f = add_hrnet(g, images, c.backbone());
+  const engine::TensorId levels[3] = {f.f8, f.f16, f.f32};
+  std::vector<engine::TensorId> parts = {g.weight("cls_token", {d})};
+  for (int i = 0; i < 3; ++i) {
+    const std::string p = "proj." + std::to_string(i);
+    const uint32_t cl = c.head[i + 1] * 4;
+    const engine::TensorId pooled = g.tensor(p + ".pooled", {F, 7, 7, cl});
+    g.add("avgpool", {levels[i]}, {pooled}, {}, p + ".pool");
+    engine::Attributes a;
+    a.numbers = {{"stride", 1}, {"pad", 0}, {"bias", 1}};
+    const engine::TensorId tokens = g.tensor(p + ".tokens", {F, 7, 7, d});
+    g.add("conv2d", {pooled, g.weight(p + ".weight", {d, cl, 1, 1}), g.weight(p + ".bias", {d})}, {tokens}, a, p);
+    parts.push_back(tokens);
+  }
+  const engine::TensorId x0 = g.tensor("video.tokens", {F, 1 + 3 * P, d});
+  g.add("concat_tokens", parts, {x0}, {}, "video.tokens");
+  engine::Attributes frames;
+  frames.numbers["frames"] = c.frames;
+  engine::TensorId x = g.tensor("video.embedded", {F, 1 + 3 * P, d});
+  g.add("add_video_embeddings",
+        {x0, g.weight("level_embed", {3, d}), g.weight("pos_embed", {P, d}), g.weight("temp_embed", {c.max_frames, d})},
+        {x}, frames, "video.embeddings");
+  SteBlockConfig sc;
+  sc.frames = c.frames;
+  sc.heads = c.heads;
+  for (uint32_t b = 0; b < c.blocks; ++b) x = add_ste_block(g, x, "blocks." + std::to_string(b), sc, &key_padding);
+  const engine::TensorId cls = g.tensor("video.cls", {F, 1, d});
+  g.add("rows", {x}, {cls}, {}, "video.cls");
+  engine::Attributes ln;
+  ln.numbers["eps"] = 1e-6;
+  VideoEncoderOutputs o;
+  o.embedding = g.tensor("video.e", {F, 1, d});
+  g.add("layernorm", {cls, g.weight("norm.weight", {d}), g.weight("norm.bias", {d})}, {o.embedding}, ln, "norm");
+  const engine::TensorId mean = g.tensor("video.e_mean", {c.clips, d});
+  g.add("masked_mean", {o.embedding, valid}, {mean}, frames, "video.e_mean");
+  o.mu = g.tensor("mu", {c.clips, d});
+  o.logvar = g.tensor("logvar", {c.clips, d});
+  o.cam = g.tensor("cam", {F, 3});
+  g.add("linear", {mean, g.weight("mu.weight", {d, d}), g.weight("mu.bias", {d})}, {o.mu}, {}, "mu");
+  g.add("linear", {mean, g.weight("logvar.weight", {d, d}), g.weight("logvar.bias", {d})}, {o.logvar}, {}, "logvar");
+  g.add("linear", {o.embedding, g.weight("cam.weight", {3, d}), g.weight("cam.bias", {3})}, {o.cam}, {}, "cam");
+  return o;
 }
 
 }  // namespace vmp
