@@ -11,6 +11,7 @@
 #include <string>
 
 #include "bench/entries.h"
+#include "bench/model_weights.h"
 #include "engine/executor.h"
 #include "kernels/conv2d.h"
 #include "kernels/image_ops.h"
@@ -19,25 +20,6 @@
 
 namespace bench {
 namespace {
-
-// Deterministic weights of the right scale: He-style conv weights, BN close to identity.
-std::vector<float> make_weight(const engine::TensorDesc& d) {
-  std::mt19937 rng(static_cast<uint32_t>(std::hash<std::string>()(d.name)));
-  std::vector<float> v(d.elements());
-  auto ends = [&](const char* s) { return d.name.size() >= std::strlen(s) && d.name.compare(d.name.size() - std::strlen(s), std::string::npos, s) == 0; };
-  std::uniform_real_distribution<float> u(-1.f, 1.f);
-  if (d.shape.size() == 4) {
-    const float scale = std::sqrt(3.f / float(d.shape[1] * d.shape[2] * d.shape[3]));
-    for (float& x : v) x = u(rng) * scale;
-  } else if (ends("running_var")) {
-    for (float& x : v) x = 0.75f + 0.5f * std::fabs(u(rng));
-  } else if (ends(".weight")) {  // BN gamma
-    for (float& x : v) x = 0.8f + 0.2f * u(rng);
-  } else {
-    for (float& x : v) x = 0.05f * u(rng);
-  }
-  return v;
-}
 
 // CPU evaluation of a graph made of conv2d and upsample_add nodes, from the kernels' references.
 std::map<std::string, std::vector<float>> evaluate_cpu(const engine::Graph& g, const std::vector<float>& images) {
@@ -50,14 +32,14 @@ std::map<std::string, std::vector<float>> evaluate_cpu(const engine::Graph& g, c
     if (n.op == "conv2d") {
       const engine::TensorDesc& x = g.desc(n.inputs[0]);
       const kernels::Conv2dShape s = kernels::conv2d_node_shape(g, n);
-      std::vector<float> w = make_weight(g.desc(n.inputs[1])), b;
+      std::vector<float> w = random_model_weight(g.desc(n.inputs[1])), b;
       size_t next = 2;
-      if (n.attrs.number("bias", 0) != 0) b = make_weight(g.desc(n.inputs[next++]));
+      if (n.attrs.number("bias", 0) != 0) b = random_model_weight(g.desc(n.inputs[next++]));
       kernels::BatchNorm bn;
-      bn.gamma = make_weight(g.desc(n.inputs[next]));
-      bn.beta = make_weight(g.desc(n.inputs[next + 1]));
-      bn.mean = make_weight(g.desc(n.inputs[next + 2]));
-      bn.var = make_weight(g.desc(n.inputs[next + 3]));
+      bn.gamma = random_model_weight(g.desc(n.inputs[next]));
+      bn.beta = random_model_weight(g.desc(n.inputs[next + 1]));
+      bn.mean = random_model_weight(g.desc(n.inputs[next + 2]));
+      bn.var = random_model_weight(g.desc(n.inputs[next + 3]));
       kernels::fold_batchnorm(w, b, bn, s.Cout);
       kernels::Epilogue e;
       if (n.attrs.string("act", "none") == "relu") e.act = kernels::Activation::relu;
@@ -104,7 +86,7 @@ void bench_hrnet(Session& session) {
   session.section("stages: image backbone through the graph executor (ratio to the arithmetic ceiling)");
   engine::OpRegistry ops;
   kernels::register_ops(ops);
-  const engine::WeightSource weights = [](const engine::TensorDesc& d) { return make_weight(d); };
+  const engine::WeightSource weights = [](const engine::TensorDesc& d) { return random_model_weight(d); };
 
   // Verify the graph and weights at 32x32 (the CPU interpreter is too slow for 224x224).
   std::string verify_failure;

@@ -5,41 +5,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <string>
 
 #include "bench/entries.h"
+#include "bench/model_weights.h"
 #include "engine/executor.h"
 #include "kernels/ops.h"
 #include "vmp/motion.h"
 
 namespace bench {
-namespace {
-
-std::vector<float> weight_for(const engine::TensorDesc& d) {
-  std::mt19937 rng(static_cast<uint32_t>(std::hash<std::string>()(d.name)));
-  std::uniform_real_distribution<float> u(-1.f, 1.f);
-  std::vector<float> v(d.elements());
-  const float scale = d.shape.size() == 2 ? std::sqrt(3.f / float(d.shape[1])) : 0.1f;
-  for (float& x : v) x = u(rng) * scale;
-  if (d.name.find("norm") != std::string::npos && d.name.find("weight") != std::string::npos)
-    for (float& x : v) x = 1.f + 0.1f * x;
-  return v;
-}
-
-double graph_flops(const engine::Graph& g) {
-  double f = 0;
-  for (const auto& n : g.nodes()) {
-    if (n.op == "linear") {
-      const auto& x = g.desc(n.inputs[0]);
-      const auto& y = g.desc(n.outputs[0]);
-      f += 2.0 * x.rows() * x.last() * y.last();
-    }
-  }
-  return f;
-}
-
-}  // namespace
 
 void bench_motion(Session& session) {
   engine::Device& dev = session.device();
@@ -73,7 +47,7 @@ void bench_motion(Session& session) {
         const auto out = vmp::add_motion_encoder(g, x, kp, cfg);
         g.mark_output(out.mu);
         g.mark_output(out.logvar);
-        engine::Executor ex(dev, g, ops, weight_for);
+        engine::Executor ex(dev, g, ops, random_model_weight);
         ex.set_input("x", random_floats(size_t(T) * cfg.features, 3));
         ex.set_input("key_padding", std::vector<float>(T + 2, 0.f));
         Row r{name, "stages", {}, graph_flops(g), false};
@@ -93,7 +67,7 @@ void bench_motion(Session& session) {
         const auto kp = g.input("key_padding", {1, T});
         const auto out = vmp::add_motion_generator(g, z, kp, cfg);
         g.mark_output(out.raw);
-        engine::Executor ex(dev, g, ops, weight_for);
+        engine::Executor ex(dev, g, ops, random_model_weight);
         ex.set_input("z", random_floats(cfg.d_model, 4));
         ex.set_input("key_padding", std::vector<float>(T, 0.f));
         Row r{name, "stages", {}, graph_flops(g), false};

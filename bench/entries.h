@@ -73,5 +73,6 @@ void bench_conv(Session& s);
 void bench_hrnet(Session& s);
 void bench_smpl(Session& s);
 void bench_motion(Session& s);
+void bench_video(Session& s);
 
 }  // namespace bench

@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
       bench::bench_hrnet(session);
       bench::bench_smpl(session);
       bench::bench_motion(session);
+      bench::bench_video(session);
     }
     if (mode == "pipeline" || mode == "all")
       std::printf("\npipeline: no entries yet (the capture pipeline is not built yet)\n");

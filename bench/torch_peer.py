@@ -109,6 +109,14 @@ def main():
         entries[f"motion encoder {tag} T={T}"] = timed(lambda: enc(x, valid), args.repeat)
         entries[f"motion generator {tag} T={T}"] = timed(lambda: gen.raw(z, valid), args.repeat)
 
+    # The video encoder on one clip, images [1, T, 3, S, S], every frame valid.
+    vcfg = model.VIDEO_TINY if args.config == "tiny" else model.VIDEO_BASE
+    T = 8 if args.config == "tiny" else 16
+    venc = model.VideoEncoder(vcfg).eval()
+    clip = torch.randn(1, T, 3, vcfg["image"], vcfg["image"])
+    valid = torch.ones(1, T, dtype=torch.bool)
+    entries[f"video encoder {tag} T={T}"] = timed(lambda: venc(clip, valid), max(3, args.repeat // 3))
+
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))
 
