@@ -33,6 +33,9 @@ struct VideoEncoderConfig {
   static VideoEncoderConfig base() { return {}; }
   // vmp/reference/model.py VIDEO_TINY: every op of the base model, small enough for tests.
   static VideoEncoderConfig tiny();
+  // From the JSON in a safetensors file's __metadata__["config"] (keys as model.py's VIDEO_* dicts;
+  // missing keys keep the base values). clips and frames are left as they are.
+  static VideoEncoderConfig from_json(const std::string& json);
   HrnetConfig backbone() const;
 };
 
