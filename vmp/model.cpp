@@ -40,33 +40,54 @@ std::string config_of(const engine::SafetensorsFile& f, const std::string& path)
 }  // namespace
 
 Model::Model(engine::Device& device, const ModelFiles& files)
-    : device_(device), files_(files), ops_(std::make_unique<engine::OpRegistry>()) {
+    : device_(device), ops_(std::make_unique<engine::OpRegistry>()) {
   kernels::register_ops(*ops_);
-  auto open = [&](const std::string& role, const std::string& path) {
-    if (!path.empty()) blobs_[role] = std::make_unique<engine::SafetensorsFile>(path);
-  };
-  open("motion_encoder", files.motion_encoder);
-  open("motion_generator", files.motion_generator);
-  open("video_encoder", files.video_encoder);
-  std::string motion_json;
-  for (const char* role : {"motion_encoder", "motion_generator"}) {
-    const auto it = blobs_.find(role);
-    if (it == blobs_.end()) continue;
-    const std::string path = role == std::string("motion_encoder") ? files.motion_encoder : files.motion_generator;
-    const std::string json = config_of(*it->second, path);
-    const MotionConfig c = MotionConfig::from_json(json);
-    if (!motion_json.empty() && (c.d_model != motion_cfg_.d_model || c.features != motion_cfg_.features))
-      VMP_FAIL("'" + files.motion_encoder + "' and '" + files.motion_generator + "' hold different motion configs");
-    motion_cfg_ = c;
-    motion_json = json;
+  const std::pair<const char*, std::string> roles[] = {
+      {"motion_encoder", files.motion_encoder}, {"motion_generator", files.motion_generator}, {"video_encoder", files.video_encoder}};
+  std::string motion_from;
+  for (const auto& [role, path] : roles) {
+    if (path.empty()) continue;
+    auto blob = std::make_unique<engine::SafetensorsFile>(path);
+    const std::string json = config_of(*blob, path);
+    if (role == std::string("video_encoder")) {
+      video_cfg_ = VideoEncoderConfig::from_json(json);
+    } else {
+      const MotionConfig c = MotionConfig::from_json(json);
+      if (!motion_from.empty() && (c.d_model != motion_cfg_.d_model || c.features != motion_cfg_.features))
+        VMP_FAIL("'" + motion_from + "' and '" + path + "' hold different motion configs");
+      motion_cfg_ = c;
+      motion_from = path;
+    }
+    sources_[role] = engine::safetensors_weights(*blob);
+    blobs_[role] = std::move(blob);
   }
-  if (auto it = blobs_.find("video_encoder"); it != blobs_.end()) {
-    video_cfg_ = VideoEncoderConfig::from_json(config_of(*it->second, files.video_encoder));
-    if (blobs_.count("motion_generator") && video_cfg_.d_model != motion_cfg_.d_model)
-      VMP_FAIL("the video encoder's latent has " + std::to_string(video_cfg_.d_model) + " dimensions, the generator takes " +
-               std::to_string(motion_cfg_.d_model));
-  }
-  if (!files.body.empty()) body_ = std::make_unique<BodyModel>(load_body_model(files.body));
+  if (sources_.count("video_encoder") && sources_.count("motion_generator") && video_cfg_.d_model != motion_cfg_.d_model)
+    VMP_FAIL("the video encoder's latent has " + std::to_string(video_cfg_.d_model) + " dimensions, the generator takes " +
+             std::to_string(motion_cfg_.d_model));
+  if (!files.body.empty()) body_ = std::make_shared<BodyModel>(load_body_model(files.body));
+}
+
+Model::Model(engine::Device& device, ModelSources s)
+    : device_(device), motion_cfg_(s.motion), video_cfg_(s.video), ops_(std::make_unique<engine::OpRegistry>()),
+      body_(std::move(s.body)) {
+  kernels::register_ops(*ops_);
+  if (s.motion_encoder) sources_["motion_encoder"] = std::move(s.motion_encoder);
+  if (s.motion_generator) sources_["motion_generator"] = std::move(s.motion_generator);
+  if (s.video_encoder) sources_["video_encoder"] = std::move(s.video_encoder);
+  if (sources_.count("video_encoder") && sources_.count("motion_generator") && video_cfg_.d_model != motion_cfg_.d_model)
+    VMP_FAIL("the video encoder's latent has " + std::to_string(video_cfg_.d_model) + " dimensions, the generator takes " +
+             std::to_string(motion_cfg_.d_model));
+}
+
+const engine::WeightSource* Model::source(const std::string& kind) const {
+  const auto it = sources_.find(kind);
+  return it == sources_.end() ? nullptr : &it->second;
+}
+
+uint64_t Model::activation_bytes() const {
+  uint64_t sum = 0;
+  for (const auto& [key, stage] : stages_) sum += stage->executor->plan().peak;
+  return sum;
 }
 
 Model::~Model() = default;
@@ -87,8 +108,8 @@ Model::Stage& Model::stage(const std::string& kind, const Clips& c) {
   const auto key = std::make_tuple(kind, c.count, c.frames);
   auto& slot = stages_[key];
   if (slot) return *slot;
-  const auto blob = blobs_.find(kind);
-  if (blob == blobs_.end()) VMP_FAIL(kind + ": no weights were given for it (vmp::ModelFiles::" + kind + ")");
+  const engine::WeightSource* weights = source(kind);
+  if (!weights) VMP_FAIL(kind + ": no weights were given for it (vmp::ModelFiles::" + kind + ")");
   auto s = std::make_unique<Stage>();
   engine::Graph& g = s->graph;
   const uint32_t B = c.count, T = c.frames;
@@ -107,7 +128,7 @@ Model::Stage& Model::stage(const std::string& kind, const Clips& c) {
                                        g.input("key_padding", {B, T}), vc);
     for (engine::TensorId t : {out.mu, out.logvar, out.cam}) g.mark_output(t);
   }
-  s->executor = std::make_unique<engine::Executor>(device_, g, *ops_, engine::safetensors_weights(*blob->second));
+  s->executor = std::make_unique<engine::Executor>(device_, g, *ops_, *weights);
   slot = std::move(s);
   return *slot;
 }
@@ -140,7 +161,7 @@ std::vector<float> Model::decode(const std::vector<float>& z, const Clips& c) {
 }
 
 VideoCode Model::encode_video(const std::vector<float>& images, const Clips& c) {
-  if (!blobs_.count("video_encoder")) VMP_FAIL("video_encoder: no weights were given for it (vmp::ModelFiles::video_encoder)");
+  if (!source("video_encoder")) VMP_FAIL("video_encoder: no weights were given for it (vmp::ModelFiles::video_encoder)");
   const uint32_t S = video_cfg_.image, T = c.frames;
   if (images.size() != size_t(c.count) * T * S * S * 3)
     VMP_FAIL("encode_video: images must be clips x frames x " + std::to_string(S) + " x " + std::to_string(S) + " x 3 floats");

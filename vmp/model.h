@@ -15,14 +15,10 @@
 #include <vector>
 
 #include "engine/device.h"
+#include "engine/executor.h"
 #include "vmp/body_model.h"
 #include "vmp/motion.h"
 #include "vmp/video.h"
-
-namespace engine {
-class OpRegistry;
-class SafetensorsFile;
-}  // namespace engine
 
 namespace vmp {
 
@@ -30,6 +26,14 @@ namespace vmp {
 // a body model (vmp/body_model.h). Any may be empty: the calls that need a missing one say so.
 struct ModelFiles {
   std::string motion_encoder, motion_generator, video_encoder, body;
+};
+
+// Weights already in memory (or made up, as vmp_bench does): a source per stage with its config.
+struct ModelSources {
+  engine::WeightSource motion_encoder, motion_generator, video_encoder;  // empty: not loaded
+  MotionConfig motion;
+  VideoEncoderConfig video;
+  std::shared_ptr<const BodyModel> body;  // null: no body model
 };
 
 // A batch of clips of `frames` frames each; lengths[b] <= frames is clip b's real length (the rest is
@@ -58,6 +62,7 @@ struct Capture {
 class Model {
  public:
   Model(engine::Device& device, const ModelFiles& files);
+  Model(engine::Device& device, ModelSources sources);
   ~Model();
   Model(const Model&) = delete;
   Model& operator=(const Model&) = delete;
@@ -76,19 +81,24 @@ class Model {
   // Joints [frames, 24, 3] and vertices [frames, V, 3] for motion [frames, 157].
   void pose(const std::vector<float>& motion, uint32_t frames, std::vector<float>& joints, std::vector<float>& vertices);
 
+  // Device memory the compiled stages' activations take (each stage's planned peak, summed).
+  uint64_t activation_bytes() const;
+
  private:
   struct Stage;
   Stage& stage(const std::string& kind, const Clips& clips);
   std::vector<float> valid_of(const Clips& clips, uint32_t frames) const;
 
+  const engine::WeightSource* source(const std::string& kind) const;
+
   engine::Device& device_;
-  ModelFiles files_;
   MotionConfig motion_cfg_;
   VideoEncoderConfig video_cfg_;
   std::unique_ptr<engine::OpRegistry> ops_;
-  std::map<std::string, std::unique_ptr<engine::SafetensorsFile>> blobs_;
+  std::map<std::string, std::unique_ptr<engine::SafetensorsFile>> blobs_;  // what file sources read
+  std::map<std::string, engine::WeightSource> sources_;
   std::map<std::tuple<std::string, uint32_t, uint32_t>, std::unique_ptr<Stage>> stages_;
-  std::unique_ptr<BodyModel> body_;
+  std::shared_ptr<const BodyModel> body_;
   struct Body;
   std::unique_ptr<Body> posing_;
 };
