@@ -116,8 +116,7 @@ int main(int argc, char** argv) {
       bench::bench_motion(session);
       bench::bench_video(session);
     }
-    if (mode == "pipeline" || mode == "all")
-      std::printf("\npipeline: no entries yet (the capture pipeline is not built yet)\n");
+    if (mode == "pipeline" || mode == "all") bench::bench_pipeline(session);
     bench::TorchPeer peer;
     if (torch && !bench::Session::interrupted()) {
       std::printf("\nrunning the PyTorch CPU peer...\n");

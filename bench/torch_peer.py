@@ -117,6 +117,26 @@ def main():
     valid = torch.ones(1, T, dtype=torch.bool)
     entries[f"video encoder {tag} T={T}"] = timed(lambda: venc(clip, valid), max(3, args.repeat // 3))
 
+    # The capture path: video encoder -> mu -> generator -> finished motion -> SMPL, with a random body
+    # of SMPL's sizes (vmp_bench uses its synthetic body; the timing does not depend on the values).
+    import smpl  # noqa: E402
+    mcfg = dict(model.TINY, mapping_layers=3) if args.config == "tiny" else model.BASE
+    gen = model.MotionGenerator(mcfg).eval()
+    V = 6890
+    body = {"v_template": torch.randn(V, 3), "shapedirs": torch.randn(V, 3, 10) * 0.01,
+            "posedirs": torch.randn(V, 3, 207) * 0.01, "J_regressor": torch.softmax(torch.randn(24, V), 1),
+            "weights": torch.softmax(torch.randn(V, 24), 1),
+            "parents": torch.tensor([-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21])}
+
+    def capture():
+        mu, _, cam, _ = venc(clip, valid)
+        motion, _ = gen(mu, valid)
+        m = motion.flatten(0, 1)
+        rot = smpl.rot6d_to_matrix(m[:, 3:147].reshape(-1, 24, 6))
+        return smpl.smpl_forward(body, rot, m[:, 147:157], m[:, :3]), cam
+
+    entries[f"capture {tag} T={T}"] = timed(capture, max(3, args.repeat // 3))
+
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))
 
