@@ -118,12 +118,11 @@ TEST_F(MotionModelTest, SteBlockMatchesTheReference) {
   std::remove(path.c_str());
 }
 
-TEST_F(MotionModelTest, VideoEncoderMatchesTheReference) {
-  const unsigned seed = unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000);
-  VMP_TORCH_GOLDEN(path, "video_encoder", std::to_string(seed));
+void check_video_encoder(engine::Device& dev, const std::string& config, unsigned seed) {
+  VMP_TORCH_GOLDEN(path, "video_encoder", std::to_string(seed) + " " + config);
   engine::SafetensorsFile golden(path);
   const auto meta = nlohmann::json::parse(golden.metadata().at("config"));
-  vmp::VideoEncoderConfig cfg = vmp::VideoEncoderConfig::tiny();
+  vmp::VideoEncoderConfig cfg = vmp::VideoEncoderConfig::from_json(golden.metadata().at("config"));
   cfg.clips = meta.at("batch");
   cfg.frames = meta.at("frames");
   ASSERT_EQ(cfg.image, uint32_t(meta.at("image")));
@@ -134,19 +133,25 @@ TEST_F(MotionModelTest, VideoEncoderMatchesTheReference) {
   engine::TensorId kp = g.input("key_padding", {cfg.clips, cfg.frames});
   const vmp::VideoEncoderOutputs out = vmp::add_video_encoder(g, images, valid, kp, cfg);
   for (engine::TensorId t : {out.mu, out.logvar, out.cam, out.embedding}) g.mark_output(t);
-  engine::Executor ex(dev(), g, vmp_test::ops(), engine::safetensors_weights(golden));
+  engine::Executor ex(dev, g, vmp_test::ops(), engine::safetensors_weights(golden));
   for (const char* name : {"images", "valid", "key_padding"}) ex.set_input(name, golden.read_f32(name));
   ex.run();
   vmp_test::Tol tol;
   tol.nmse = 1e-8;
   tol.abs = tol.rel = 1e-3;
-  const std::string what = "video encoder seed " + std::to_string(seed);
+  const std::string what = "video encoder " + config + " seed " + std::to_string(seed);
   EXPECT_TRUE(vmp_test::compare(ex.output("video.e"), golden.read_f32("e"), tol, what + " e"));
   EXPECT_TRUE(vmp_test::compare(ex.output("mu"), golden.read_f32("mu"), tol, what + " mu"));
   EXPECT_TRUE(vmp_test::compare(ex.output("logvar"), golden.read_f32("logvar"), tol, what + " logvar"));
   EXPECT_TRUE(vmp_test::compare(ex.output("cam"), golden.read_f32("cam"), tol, what + " cam"));
   std::remove(path.c_str());
 }
+
+TEST_F(MotionModelTest, TinyVideoEncoderMatchesTheReference) {
+  check_video_encoder(dev(), "tiny", unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000));
+}
+
+TEST_F(MotionModelTest, BaseVideoEncoderMatchesTheReferenceOnOneClip) { check_video_encoder(dev(), "base", 11); }
 
 TEST_F(MotionModelTest, WeightsOfAnotherConfigAreAClearError) {
   VMP_TORCH_GOLDEN(path, "motion_encoder", "tiny 3");

@@ -176,15 +176,15 @@ def ste_block(out, seed="1"):
                  {"x": x, "key_padding": (~valid).float(), "y": y})
 
 
-def video_encoder(out, seed="1"):
-    """The tiny video encoder (every op of the base one) with random weights and BN statistics, two
-    clips of 4 frames, the second with 2 valid frames."""
+def video_encoder(out, seed="1", config="tiny"):
+    """The video encoder with random weights and BN statistics: tiny (every op of the base one), two
+    clips of 4 frames, the second with 2 valid frames; or base, one full clip of 4 frames."""
     import hrnet
     import model
 
     seed = int(seed)
     torch.manual_seed(seed)
-    cfg = model.VIDEO_TINY
+    cfg = model.VIDEO_TINY if config == "tiny" else model.VIDEO_BASE
     enc = model.VideoEncoder(cfg).eval()
     backbone = {k: v.clone() for k, v in enc.backbone.state_dict().items()}
     model.randomize(enc, seed)  # everything but the backbone, which keeps PyTorch's conv init
@@ -194,9 +194,9 @@ def video_encoder(out, seed="1"):
         for m in enc.modules():
             if isinstance(m, torch.nn.LayerNorm):
                 m.weight.uniform_(0.5, 1.5)
-    B, T, S = 2, 4, cfg["image"]
+    B, T, S = (2, 4, cfg["image"]) if config == "tiny" else (1, 4, cfg["image"])
     images = torch.randn(B, T, 3, S, S)
-    valid = torch.arange(T)[None, :] < torch.tensor([T, 2])[:, None]
+    valid = torch.arange(T)[None, :] < torch.tensor([T, 2][:B])[:, None]
     with torch.no_grad():
         mu, logvar, cam, e = enc(images, valid)
     tensors = {k: v for k, v in enc.state_dict().items() if not k.endswith("num_batches_tracked")}
