@@ -56,7 +56,8 @@ void bench_motion(Session& session) {
         if (!finite) r.ok = false, r.note = "non-finite output";
         const double cps = 1000.0 / r.timing.wall_ms.median;
         session.emit(std::move(r));
-        std::printf("  %-48s   %.1f clips/s | activations %.2f MiB\n", "", cps, ex.plan().peak / 1048576.0);
+        std::printf("  %-48s   %.1f clips/s | activations %.2f MiB | weights %.1f MiB\n", "", cps,
+                    ex.plan().peak / 1048576.0, ex.weight_bytes() / 1048576.0);
       }
     }
     {
@@ -76,7 +77,8 @@ void bench_motion(Session& session) {
         if (!finite) r.ok = false, r.note = "non-finite output";
         const double cps = 1000.0 / r.timing.wall_ms.median;
         session.emit(std::move(r));
-        std::printf("  %-48s   %.1f clips/s | activations %.2f MiB\n", "", cps, ex.plan().peak / 1048576.0);
+        std::printf("  %-48s   %.1f clips/s | activations %.2f MiB | weights %.1f MiB\n", "", cps,
+                    ex.plan().peak / 1048576.0, ex.weight_bytes() / 1048576.0);
       }
     }
   }

@@ -22,9 +22,9 @@ import hrnet  # noqa: E402
 import model  # noqa: E402
 
 
-def timed(fn, repeat):
+def timed(fn, repeat, warmups=3):
     with torch.no_grad():
-        for _ in range(3):
+        for _ in range(warmups):
             fn()
         times = []
         for _ in range(repeat):
@@ -116,6 +116,8 @@ def main():
     clip = torch.randn(1, T, 3, vcfg["image"], vcfg["image"])
     valid = torch.ones(1, T, dtype=torch.bool)
     entries[f"video encoder {tag} T={T}"] = timed(lambda: venc(clip, valid), max(3, args.repeat // 3))
+    clips4, valid4 = torch.randn(4, T, 3, vcfg["image"], vcfg["image"]), torch.ones(4, T, dtype=torch.bool)
+    entries[f"video encoder {tag} 4 clips T={T}"] = timed(lambda: venc(clips4, valid4), max(2, args.repeat // 3), 1)
 
     # The capture path: video encoder -> mu -> generator -> finished motion -> SMPL, with a random body
     # of SMPL's sizes (vmp_bench uses its synthetic body; the timing does not depend on the values).

@@ -13,7 +13,7 @@ set(expected
   "HRNet-W8 64x64 batch 1" "HRNet-W8 64x64 batch 4"
   "smpl 6D->vertices batch 1" "smpl 6D->vertices batch 16"
   "motion encoder tiny T=16" "motion generator tiny T=16" "motion encoder tiny T=128" "motion generator tiny T=128"
-  "video encoder tiny T=8" "capture tiny T=8")
+  "video encoder tiny T=8" "video encoder tiny 4 clips T=8" "capture tiny T=8")
 
 file(REMOVE "${OUT}/bench.json")
 execute_process(COMMAND "${BENCH}" all --config tiny --repeat 1 --json "${OUT}/bench.json"

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <functional>
 
 #include "engine/error.h"
 #include "engine/safetensors.h"
@@ -119,6 +120,33 @@ TEST_F(ModelApiTest, MissingWeightsAndBadSizesAreClearErrors) {
   std::vector<float> j, v;
   EXPECT_NE(message([&] { model.pose(std::vector<float>(157), 1, j, v); }).find("no body model"), std::string::npos);
   std::remove(gen_path.c_str());
+}
+
+std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const engine::Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(ModelConfig, BadConfigsAreClearErrors) {
+  using vmp::MotionConfig;
+  using vmp::VideoEncoderConfig;
+  EXPECT_NE(config_error([] { MotionConfig::from_json("{not json"); }).find("model config is not valid JSON"), std::string::npos);
+  EXPECT_NE(config_error([] { MotionConfig::from_json("[1]"); }).find("must be a JSON object"), std::string::npos);
+  EXPECT_NE(config_error([] { MotionConfig::from_json(R"({"heads": -4})"); }).find("'heads' must be a non-negative integer"),
+            std::string::npos);
+  EXPECT_NE(config_error([] { MotionConfig::from_json(R"({"heads": 0})"); }).find("split into heads"), std::string::npos);
+  EXPECT_NE(config_error([] { VideoEncoderConfig::from_json(R"({"head": [8, 16]})"); }).find("head must list 4 widths"),
+            std::string::npos);
+  EXPECT_NE(config_error([] { VideoEncoderConfig::from_json(R"({"image": 100})"); }).find("multiple of 32"), std::string::npos);
+  const VideoEncoderConfig tiny = VideoEncoderConfig::from_json(
+      R"({"width": 8, "head": [8, 16, 32, 64], "d_model": 32, "heads": 4, "blocks": 2, "max_frames": 8, "image": 64})");
+  EXPECT_EQ(tiny.head[3], 64u);
+  EXPECT_EQ(tiny.d_model, 32u);
+  EXPECT_EQ(tiny.image, 64u);
 }
 
 }  // namespace

@@ -79,6 +79,12 @@ Model::Model(engine::Device& device, ModelSources s)
              std::to_string(motion_cfg_.d_model));
 }
 
+uint64_t Model::weight_bytes() const {
+  uint64_t sum = 0;
+  for (const auto& [key, stage] : stages_) sum += stage->executor->weight_bytes();
+  return sum;
+}
+
 const engine::WeightSource* Model::source(const std::string& kind) const {
   const auto it = sources_.find(kind);
   return it == sources_.end() ? nullptr : &it->second;

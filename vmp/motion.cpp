@@ -1,34 +1,25 @@
 // SPDX-License-Identifier: MIT
 #include "vmp/motion.h"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 
 #include "engine/error.h"
+#include "vmp/config_json.h"
 #include "vmp/transformer.h"
 
 namespace vmp {
 
 MotionConfig MotionConfig::from_json(const std::string& text) {
   MotionConfig c;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    VMP_FAIL(std::string("model config is not valid JSON: ") + e.what());
-  }
-  auto get = [&](const char* key, uint32_t& v) {
-    if (j.contains(key)) v = j[key].get<uint32_t>();
-  };
-  get("features", c.features);
-  get("d_model", c.d_model);
-  get("heads", c.heads);
-  get("ff", c.ff);
-  get("layers", c.layers);
-  get("mapping_layers", c.mapping_layers);
-  if (c.d_model % c.heads || (c.d_model / c.heads) % 4) VMP_FAIL("model config: d_model must split into heads of a multiple of 4");
+  const ConfigJson j(text, "model config");
+  j.get("features", c.features);
+  j.get("d_model", c.d_model);
+  j.get("heads", c.heads);
+  j.get("ff", c.ff);
+  j.get("layers", c.layers);
+  j.get("mapping_layers", c.mapping_layers);
+  if (c.heads == 0 || c.d_model % c.heads || (c.d_model / c.heads) % 4) VMP_FAIL("model config: d_model must split into heads of a multiple of 4");
   return c;
 }
 

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "vmp/video.h"
 
-#include <nlohmann/json.hpp>
-
 #include "engine/error.h"
+#include "vmp/config_json.h"
 
+#include <algorithm>
 #include <vector>
 
 namespace vmp {
@@ -74,28 +74,19 @@ VideoEncoderConfig VideoEncoderConfig::tiny() {
 
 VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
   VideoEncoderConfig c;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    VMP_FAIL(std::string("video encoder config is not valid JSON: ") + e.what());
-  }
-  auto get = [&](const char* key, uint32_t& v) {
-    if (j.contains(key)) v = j[key].get<uint32_t>();
-  };
-  get("image", c.image);
-  get("width", c.width);
-  get("d_model", c.d_model);
-  get("heads", c.heads);
-  get("blocks", c.blocks);
-  get("max_frames", c.max_frames);
-  if (j.contains("head")) {
-    const auto h = j["head"].get<std::vector<uint32_t>>();
-    if (h.size() != 4) VMP_FAIL("video encoder config: head must list 4 widths");
-    for (int i = 0; i < 4; ++i) c.head[i] = h[i];
-  }
+  const ConfigJson j(text, "video encoder config");
+  j.get("image", c.image);
+  j.get("width", c.width);
+  j.get("d_model", c.d_model);
+  j.get("heads", c.heads);
+  j.get("blocks", c.blocks);
+  j.get("max_frames", c.max_frames);
+  std::vector<uint32_t> head(c.head.begin(), c.head.end());
+  j.get("head", head);
+  if (head.size() != 4) VMP_FAIL("video encoder config: head must list 4 widths");
+  std::copy(head.begin(), head.end(), c.head.begin());
   if (c.image % 32) VMP_FAIL("video encoder config: image must be a multiple of 32");
-  if (c.d_model % c.heads || (c.d_model / c.heads) % 4)
+  if (c.heads == 0 || c.d_model % c.heads || (c.d_model / c.heads) % 4)
     VMP_FAIL("video encoder config: d_model must split into heads of a multiple of 4");
   c.frames = c.max_frames;
   return c;
