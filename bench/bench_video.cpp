@@ -9,9 +9,7 @@
 
 #include "bench/entries.h"
 #include "bench/model_weights.h"
-#include "engine/executor.h"
-#include "kernels/ops.h"
-#include "vmp/video.h"
+#include "vmp/model.h"
 
 namespace bench {
 
@@ -28,26 +26,24 @@ void bench_video(Session& session) {
     if (!announced)
       session.section("stages: video encoder through the graph executor (linear + conv FLOPs; correctness: test_motion_model)");
     announced = true;
-    engine::OpRegistry ops;
-    kernels::register_ops(ops);
-    engine::Graph g;
+    // Through vmp::Model, as a program would run it: it splits a batch whose tensors would not fit in
+    // one storage-buffer binding (4 base clips on lavapipe run as 2 x 2).
+    vmp::ModelSources src;
+    src.video = cfg;
+    src.video_encoder = random_model_weight;
+    vmp::Model model(session.device(), src);
     const uint32_t F = cfg.clips * cfg.frames;
-    const auto images = g.input("images", {F, cfg.image, cfg.image, 3});
-    const auto valid = g.input("valid", {cfg.clips, cfg.frames});
-    const auto kp = g.input("key_padding", {cfg.clips, cfg.frames});
-    const auto out = vmp::add_video_encoder(g, images, valid, kp, cfg);
-    for (engine::TensorId t : {out.mu, out.logvar, out.cam}) g.mark_output(t);
-    engine::ExecutorOptions eo;
-    eo.profile = session.profile();
-    engine::Executor ex(session.device(), g, ops, random_model_weight, eo);
-    ex.set_input("images", random_floats(size_t(F) * cfg.image * cfg.image * 3, 11));
-    ex.set_input("valid", std::vector<float>(F, 1.f));
-    ex.set_input("key_padding", std::vector<float>(F, 0.f));
+    const std::vector<float> images = random_floats(size_t(F) * cfg.image * cfg.image * 3, 11);
+    const vmp::Clips batch{cfg.clips, cfg.frames, {}};
+    engine::Graph g;  // the same graph, for its FLOPs
+    vmp::add_video_encoder(g, g.input("images", {F, cfg.image, cfg.image, 3}), g.input("valid", {cfg.clips, cfg.frames}),
+                           g.input("key_padding", {cfg.clips, cfg.frames}), cfg);
     Row r{name, "stages", {}, graph_flops(g), false};
     // Four base clips take half a minute a run: fewer runs, so that `all` stays within minutes.
     const int repeat = clips == 1 ? session.repeat() : std::max(2, session.repeat() / 2);
-    r.timing.wall_ms = time_calls(repeat, [&] { ex.run(); });
-    for (float v : ex.output("mu"))
+    vmp::VideoCode code;
+    r.timing.wall_ms = time_calls(repeat, [&] { code = model.encode_video(images, batch); });
+    for (float v : code.z.mu)
       if (!std::isfinite(v)) {
         r.ok = false;
         r.note = "non-finite output";
@@ -56,8 +52,7 @@ void bench_video(Session& session) {
     const double cps = cfg.clips * 1000.0 / r.timing.wall_ms.median;
     session.emit(std::move(r));
     std::printf("  %-48s   %.2f clips/s = %.2f frames/s | %zu nodes | activations %.1f MiB | weights %.1f MiB\n", "", cps,
-                cps * cfg.frames, g.nodes().size(), ex.plan().peak / 1048576.0, ex.weight_bytes() / 1048576.0);
-    if (session.profile()) std::printf("%s", ex.profile_table().c_str());
+                cps * cfg.frames, g.nodes().size(), model.activation_bytes() / 1048576.0, model.weight_bytes() / 1048576.0);
   }
 }
 

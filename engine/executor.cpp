@@ -106,7 +106,9 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
         kernels_[i]->load_weights(device, [&](size_t j) {
           const uint32_t t = nodes[i].inputs.at(j).index;
           if (tensors[t].role != Role::weight) VMP_FAIL("input " + std::to_string(j) + " is not a weight");
-          return checked_weight(t);
+          std::vector<float> v = checked_weight(t);
+          weight_bytes_ += v.size() * 4;  // what the op repacks it into is about as large
+          return v;
         });
       } catch (const Error& e) {
         throw Error("node " + nodes[i].name + " (" + nodes[i].op + "): " + e.what(), e.where(), e.result());

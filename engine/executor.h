@@ -58,6 +58,7 @@ class Executor {
 
   const MemoryPlan& plan() const { return plan_; }
   uint32_t barriers() const { return barriers_; }
+  // Weight bytes uploaded (for ops that repack their own weights: the bytes they were given).
   uint64_t weight_bytes() const { return weight_bytes_; }
   // Per-node GPU times of the last run (profiling on), slowest first.
   std::vector<NodeProfile> profile() const;

@@ -176,25 +176,34 @@ VideoCode Model::encode_video(const std::vector<float>& images, const Clips& c) 
   if (T4 > video_cfg_.max_frames)
     VMP_FAIL("encode_video: clips of " + std::to_string(T) + " frames; the encoder takes at most " + std::to_string(video_cfg_.max_frames));
   const std::vector<float> valid = valid_of(c, T4);
-  std::vector<float> kp(valid.size()), padded;
-  for (size_t i = 0; i < kp.size(); ++i) kp[i] = 1.f - valid[i];
+  // The largest tensors (the stem's and layer1's outputs) take T4 * S * S * 64 bytes a clip; a binding
+  // may not exceed maxStorageBufferRange (128 MiB on lavapipe), so run as many clips at once as fit.
+  const uint64_t per_clip = uint64_t(T4) * S * S * 64;
+  const uint32_t fit = uint32_t(std::max<uint64_t>(1, std::min<uint64_t>(c.count, device_.caps().max_storage_buffer_range / per_clip)));
   const size_t frame = size_t(S) * S * 3;
-  const std::vector<float>* in = &images;
-  if (T4 != T) {
-    padded.assign(size_t(c.count) * T4 * frame, 0.f);
-    for (uint32_t b = 0; b < c.count; ++b)
-      std::copy_n(images.begin() + size_t(b) * T * frame, size_t(T) * frame, padded.begin() + size_t(b) * T4 * frame);
-    in = &padded;
+  VideoCode out;
+  for (uint32_t first = 0; first < c.count; first += fit) {
+    const uint32_t n = std::min(fit, c.count - first);
+    std::vector<float> in(size_t(n) * T4 * frame, 0.f), v(valid.begin() + size_t(first) * T4, valid.begin() + size_t(first + n) * T4),
+        kp(v.size());
+    for (size_t i = 0; i < kp.size(); ++i) kp[i] = 1.f - v[i];
+    // Each clip's frames, then blank (invalid) frames up to T4.
+    for (uint32_t b = 0; b < n; ++b)
+      std::copy_n(images.begin() + size_t(first + b) * T * frame, size_t(T) * frame, in.begin() + size_t(b) * T4 * frame);
+    engine::Executor& ex = *stage("video_encoder", Clips{n, T4, {}}).executor;
+    ex.set_input("images", in);
+    ex.set_input("valid", v);
+    ex.set_input("key_padding", kp);
+    ex.run();
+    for (const char* name : {"mu", "logvar"}) {
+      const std::vector<float> part = ex.output(name);
+      auto& dst = name == std::string("mu") ? out.z.mu : out.z.logvar;
+      dst.insert(dst.end(), part.begin(), part.end());
+    }
+    const std::vector<float> cam = ex.output("cam");
+    for (uint32_t b = 0; b < n; ++b)
+      out.cam.insert(out.cam.end(), cam.begin() + size_t(b) * T4 * 3, cam.begin() + (size_t(b) * T4 + T) * 3);
   }
-  engine::Executor& ex = *stage("video_encoder", Clips{c.count, T4, {}}).executor;
-  ex.set_input("images", *in);
-  ex.set_input("valid", valid);
-  ex.set_input("key_padding", kp);
-  ex.run();
-  VideoCode out{{ex.output("mu"), ex.output("logvar")}, {}};
-  const std::vector<float> cam = ex.output("cam");
-  for (uint32_t b = 0; b < c.count; ++b)
-    out.cam.insert(out.cam.end(), cam.begin() + size_t(b) * T4 * 3, cam.begin() + (size_t(b) * T4 + T) * 3);
   return out;
 }
 

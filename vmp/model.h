@@ -83,7 +83,7 @@ class Model {
 
   // Device memory the compiled stages' activations take (each stage's planned peak, summed).
   uint64_t activation_bytes() const;
-  // Device memory the compiled stages' weights take (as laid out for the kernels).
+  // Device memory the compiled stages' weights take (each stage holds its own copy).
   uint64_t weight_bytes() const;
 
  private:
