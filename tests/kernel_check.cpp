@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "tests/kernel_check.h"
 
+#include "engine/error.h"
+
 #include "kernels/ops.h"
 
 #include <cmath>
@@ -137,6 +139,15 @@ std::vector<float> GuardedOutput::download() const {
     if (!g) return g << " (" << c.name << ")";
   }
   return ::testing::AssertionSuccess();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const engine::Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace vmp_test

@@ -46,6 +46,9 @@ struct Tol {
 
 std::vector<float> random_uniform(size_t n, uint32_t seed, float lo = -1.f, float hi = 1.f);
 
+// The message of the engine::Error that f throws, "" if it throws none.
+std::string error_of(const std::function<void()>& f);
+
 // An input tensor uploaded to the device.
 class DeviceTensor {
  public:

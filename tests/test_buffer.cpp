@@ -16,14 +16,7 @@ namespace {
 
 class BufferTest : public vmp_test::DeviceTest {};
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const engine::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using vmp_test::error_of;
 
 TEST_F(BufferTest, UploadDownloadRoundTripOddSizes) {
   for (size_t bytes : {size_t(1), size_t(3), size_t(7), size_t(4097), size_t(1000003), (size_t(65) << 20) + 5}) {

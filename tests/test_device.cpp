@@ -21,14 +21,7 @@ DeviceInfo fake(uint32_t index, const std::string& name, DeviceType type) {
   return d;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const engine::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using vmp_test::error_of;
 
 TEST(DeviceChoice, DefaultOrderPrefersDiscreteThenIntegratedThenVirtualThenCpu) {
   std::vector<DeviceInfo> all = {fake(0, "llvmpipe", DeviceType::cpu), fake(1, "Intel UHD", DeviceType::integrated),

@@ -102,14 +102,7 @@ TEST_F(ModelApiTest, EncodeVideoDecodeAndCaptureFromFiles) {
 TEST_F(ModelApiTest, MissingWeightsAndBadSizesAreClearErrors) {
   VMP_TORCH_GOLDEN(gen_path, "motion_generator", "tiny 5");
   vmp::Model model(dev(), {"", gen_path, "", ""});
-  auto message = [](const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const engine::Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = vmp_test::error_of;
   EXPECT_NE(message([&] { model.encode_motion(std::vector<float>(157 * 4), {1, 4, {}}); }).find("motion_encoder: no weights"),
             std::string::npos);
   EXPECT_NE(message([&] { model.encode_video({}, {1, 4, {}}); }).find("video_encoder: no weights"), std::string::npos);
@@ -122,26 +115,17 @@ TEST_F(ModelApiTest, MissingWeightsAndBadSizesAreClearErrors) {
   std::remove(gen_path.c_str());
 }
 
-std::string config_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const engine::Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
-
 TEST(ModelConfig, BadConfigsAreClearErrors) {
   using vmp::MotionConfig;
   using vmp::VideoEncoderConfig;
-  EXPECT_NE(config_error([] { MotionConfig::from_json("{not json"); }).find("model config is not valid JSON"), std::string::npos);
-  EXPECT_NE(config_error([] { MotionConfig::from_json("[1]"); }).find("must be a JSON object"), std::string::npos);
-  EXPECT_NE(config_error([] { MotionConfig::from_json(R"({"heads": -4})"); }).find("'heads' must be a non-negative integer"),
+  EXPECT_NE(vmp_test::error_of([] { MotionConfig::from_json("{not json"); }).find("model config is not valid JSON"), std::string::npos);
+  EXPECT_NE(vmp_test::error_of([] { MotionConfig::from_json("[1]"); }).find("must be a JSON object"), std::string::npos);
+  EXPECT_NE(vmp_test::error_of([] { MotionConfig::from_json(R"({"heads": -4})"); }).find("'heads' must be a non-negative integer"),
             std::string::npos);
-  EXPECT_NE(config_error([] { MotionConfig::from_json(R"({"heads": 0})"); }).find("split into heads"), std::string::npos);
-  EXPECT_NE(config_error([] { VideoEncoderConfig::from_json(R"({"head": [8, 16]})"); }).find("head must list 4 widths"),
+  EXPECT_NE(vmp_test::error_of([] { MotionConfig::from_json(R"({"heads": 0})"); }).find("split into heads"), std::string::npos);
+  EXPECT_NE(vmp_test::error_of([] { VideoEncoderConfig::from_json(R"({"head": [8, 16]})"); }).find("head must list 4 widths"),
             std::string::npos);
-  EXPECT_NE(config_error([] { VideoEncoderConfig::from_json(R"({"image": 100})"); }).find("multiple of 32"), std::string::npos);
+  EXPECT_NE(vmp_test::error_of([] { VideoEncoderConfig::from_json(R"({"image": 100})"); }).find("multiple of 32"), std::string::npos);
   const VideoEncoderConfig tiny = VideoEncoderConfig::from_json(
       R"({"width": 8, "head": [8, 16, 32, 64], "d_model": 32, "heads": 4, "blocks": 2, "max_frames": 8, "image": 64})");
   EXPECT_EQ(tiny.head[3], 64u);
