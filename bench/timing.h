@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -45,15 +46,22 @@ Timing time_work(engine::Device& device, int repeat, Record&& record) {
 std::string format_ms(const Stats& s);
 
 // Wall time of `run` (one warm-up, then `repeat` timed calls): for graph entries, whose executor
-// owns its command buffer.
+// owns its command buffer. Runs longer than a second report progress on stderr, so that a
+// minutes-long entry is not silent (stdout keeps the table).
 template <class Run>
 Stats time_calls(int repeat, Run&& run) {
-  run();
-  std::vector<double> ms;
-  for (int i = 0; i < std::max(1, repeat); ++i) {
+  const int n = std::max(1, repeat);
+  auto timed = [&] {
     const auto t0 = std::chrono::steady_clock::now();
     run();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const double warm = timed();
+  if (warm > 1000) std::fprintf(stderr, "    warm-up %.1f s; %d timed runs follow\n", warm / 1000, n);
+  std::vector<double> ms;
+  for (int i = 0; i < n; ++i) {
+    ms.push_back(timed());
+    if (ms.back() > 1000) std::fprintf(stderr, "    run %d/%d: %.1f s\n", i + 1, n, ms.back() / 1000);
   }
   return Stats::of(ms);
 }
