@@ -22,13 +22,6 @@ namespace {
 
 class ModelApiTest : public vmp_test::DeviceTest {};
 
-vmp_test::Tol model_tol() {
-  vmp_test::Tol tol;
-  tol.nmse = 1e-8;  // normalized RMS error 1e-4
-  tol.abs = tol.rel = 1e-3;
-  return tol;
-}
-
 std::vector<uint32_t> lengths_of(const std::vector<float>& valid, uint32_t B, uint32_t T) {
   std::vector<uint32_t> l(B, 0);
   for (uint32_t b = 0; b < B; ++b)
@@ -52,9 +45,9 @@ TEST_F(ModelApiTest, EncodeVideoDecodeAndCaptureFromFiles) {
   const vmp::Clips clips{B, T, lengths_of(video.read_f32("valid"), B, T)};
   const auto images = video.read_f32("images");
   const vmp::VideoCode code = model.encode_video(images, clips);
-  EXPECT_TRUE(vmp_test::compare(code.z.mu, video.read_f32("mu"), model_tol(), "mu" + tag));
-  EXPECT_TRUE(vmp_test::compare(code.z.logvar, video.read_f32("logvar"), model_tol(), "logvar" + tag));
-  EXPECT_TRUE(vmp_test::compare(code.cam, video.read_f32("cam"), model_tol(), "cam" + tag));
+  EXPECT_TRUE(vmp_test::compare(code.z.mu, video.read_f32("mu"), vmp_test::model_tolerance(), "mu" + tag));
+  EXPECT_TRUE(vmp_test::compare(code.z.logvar, video.read_f32("logvar"), vmp_test::model_tolerance(), "logvar" + tag));
+  EXPECT_TRUE(vmp_test::compare(code.cam, video.read_f32("cam"), vmp_test::model_tolerance(), "cam" + tag));
 
   // The short clip alone, 2 frames (padded to 4 inside): the same code as in the batch.
   const size_t frame = images.size() / (B * T);
@@ -63,14 +56,14 @@ TEST_F(ModelApiTest, EncodeVideoDecodeAndCaptureFromFiles) {
   const vmp::VideoCode alone = model.encode_video(short_clip, {1, short_len, {}});
   const auto mu_all = video.read_f32("mu");
   const size_t d = mu_all.size() / B;
-  EXPECT_TRUE(vmp_test::compare(alone.z.mu, std::vector<float>(mu_all.begin() + d, mu_all.end()), model_tol(),
+  EXPECT_TRUE(vmp_test::compare(alone.z.mu, std::vector<float>(mu_all.begin() + d, mu_all.end()), vmp_test::model_tolerance(),
                                 "mu of the short clip alone" + tag));
   EXPECT_EQ(alone.cam.size(), size_t(short_len) * 3);
 
   // decode: the generator golden's clips of lengths 9, 6, 1.
   const uint32_t GB = uint32_t(gen.info("z").shape[0]), GT = uint32_t(gen.info("valid").shape[1]);
   const vmp::Clips gclips{GB, GT, lengths_of(gen.read_f32("valid"), GB, GT)};
-  EXPECT_TRUE(vmp_test::compare(model.decode(gen.read_f32("z"), gclips), gen.read_f32("motion"), model_tol(), "motion" + tag));
+  EXPECT_TRUE(vmp_test::compare(model.decode(gen.read_f32("z"), gclips), gen.read_f32("motion"), vmp_test::model_tolerance(), "motion" + tag));
 
   // capture = decode(encode_video(images).mu), then the body posed by every frame's motion.
   const vmp::Capture cap = model.capture(images, clips);

@@ -39,9 +39,7 @@ void check_encoder(engine::Device& dev, const std::string& config, unsigned seed
   ex.set_input("x", golden.read_f32("x"));
   ex.set_input("key_padding", golden.read_f32("key_padding"));
   ex.run();
-  vmp_test::Tol tol;
-  tol.nmse = 1e-8;  // normalized RMS error 1e-4
-  tol.abs = tol.rel = 1e-3;
+  const vmp_test::Tol tol = vmp_test::model_tolerance();
   const std::string tag = config + " seed " + std::to_string(seed) + " (" + meta + ")";
   EXPECT_TRUE(vmp_test::compare(ex.output("mu"), golden.read_f32("mu"), tol, "mu " + tag));
   EXPECT_TRUE(vmp_test::compare(ex.output("logvar"), golden.read_f32("logvar"), tol, "logvar " + tag));
@@ -72,9 +70,7 @@ void check_generator(engine::Device& dev, const std::string& config, unsigned se
   ex.set_input("z", golden.read_f32("z"));
   ex.set_input("key_padding", golden.read_f32("key_padding"));
   ex.run();
-  vmp_test::Tol tol;
-  tol.nmse = 1e-8;  // normalized RMS error 1e-4
-  tol.abs = tol.rel = 1e-3;
+  const vmp_test::Tol tol = vmp_test::model_tolerance();
   const std::string tag = config + " seed " + std::to_string(seed) + " (" + meta + ")";
   EXPECT_TRUE(vmp_test::compare(ex.output(g.desc(out.w).name), golden.read_f32("w"), tol, "w " + tag));
   const auto raw = ex.output("raw_motion");
@@ -110,9 +106,7 @@ TEST_F(MotionModelTest, SteBlockMatchesTheReference) {
   ex.set_input("x", golden.read_f32("x"));
   ex.set_input("key_padding", golden.read_f32("key_padding"));
   ex.run();
-  vmp_test::Tol tol;
-  tol.nmse = 1e-8;
-  tol.abs = tol.rel = 1e-3;
+  const vmp_test::Tol tol = vmp_test::model_tolerance();
   EXPECT_TRUE(vmp_test::compare(ex.output(g.desc(y).name), golden.read_f32("y"), tol,
                                 "STE block seed " + std::to_string(seed)));
   std::remove(path.c_str());
@@ -136,9 +130,7 @@ void check_video_encoder(engine::Device& dev, const std::string& config, unsigne
   engine::Executor ex(dev, g, vmp_test::ops(), engine::safetensors_weights(golden));
   for (const char* name : {"images", "valid", "key_padding"}) ex.set_input(name, golden.read_f32(name));
   ex.run();
-  vmp_test::Tol tol;
-  tol.nmse = 1e-8;
-  tol.abs = tol.rel = 1e-3;
+  const vmp_test::Tol tol = vmp_test::model_tolerance();
   const std::string what = "video encoder " + config + " seed " + std::to_string(seed);
   EXPECT_TRUE(vmp_test::compare(ex.output("video.e"), golden.read_f32("e"), tol, what + " e"));
   EXPECT_TRUE(vmp_test::compare(ex.output("mu"), golden.read_f32("mu"), tol, what + " mu"));

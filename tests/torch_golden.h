@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "tests/kernel_check.h"
+
 namespace vmp_test {
 
 // Path of a fresh golden file for `case_name`, or "" with `why` set when no python3 imports torch.
@@ -12,6 +14,15 @@ namespace vmp_test {
 // `extra` is appended to the script's command line (an input file, for some cases).
 std::string torch_golden(std::string& why, const std::string& case_name, const std::string& extra = "");
 bool torch_required();
+
+// The model stages' agreement with PyTorch (issue 7): normalized RMS error 1e-4, per element
+// |d| <= 1e-3 (1 + |want|).
+inline Tol model_tolerance() {
+  Tol tol;
+  tol.nmse = 1e-8;
+  tol.abs = tol.rel = 1e-3;
+  return tol;
+}
 
 }  // namespace vmp_test
 
