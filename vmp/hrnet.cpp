@@ -17,15 +17,12 @@ struct Builder {
 
   const engine::TensorDesc& d(engine::TensorId t) const { return g.desc(t); }
 
-  // conv (+ folded BN) (+ residual) (+ ReLU). `name` is the conv's parameter prefix, `bn` the BN's.
-  engine::TensorId conv(engine::TensorId x, const std::string& name, const std::string& bn, uint32_t cout, uint32_t k,
-                        uint32_t stride, bool relu, const engine::TensorId* residual = nullptr,
+  // conv (+ folded BN) (+ residual) (+ ReLU). `conv_name` is the conv's parameter prefix, `bn_name`
+  // the BN's, both below the config's prefix.
+  engine::TensorId conv(engine::TensorId x, const std::string& conv_name, const std::string& bn_name, uint32_t cout,
+                        uint32_t k, uint32_t stride, bool relu, const engine::TensorId* residual = nullptr,
                         bool relu_after_residual = true, bool bias = false) {
-    return conv_named(x, prefix + name, prefix + bn, cout, k, stride, relu, residual, relu_after_residual, bias);
-  }
-  engine::TensorId conv_named(engine::TensorId x, const std::string& name, const std::string& bn, uint32_t cout,
-                              uint32_t k, uint32_t stride, bool relu, const engine::TensorId* residual,
-                              bool relu_after_residual, bool bias) {
+    const std::string name = prefix + conv_name, bn = prefix + bn_name;
     const auto& xd = d(x);
     const uint32_t H = xd.shape[1], W = xd.shape[2], cin = xd.shape[3], pad = k / 2;
     const uint32_t Ho = (H + 2 * pad - k) / stride + 1, Wo = (W + 2 * pad - k) / stride + 1;

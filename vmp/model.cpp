@@ -61,9 +61,7 @@ Model::Model(engine::Device& device, const ModelFiles& files)
     sources_[role] = engine::safetensors_weights(*blob);
     blobs_[role] = std::move(blob);
   }
-  if (sources_.count("video_encoder") && sources_.count("motion_generator") && video_cfg_.d_model != motion_cfg_.d_model)
-    VMP_FAIL("the video encoder's latent has " + std::to_string(video_cfg_.d_model) + " dimensions, the generator takes " +
-             std::to_string(motion_cfg_.d_model));
+  check_latent_sizes();
   if (!files.body.empty()) body_ = std::make_shared<BodyModel>(load_body_model(files.body));
 }
 
@@ -74,15 +72,19 @@ Model::Model(engine::Device& device, ModelSources s)
   if (s.motion_encoder) sources_["motion_encoder"] = std::move(s.motion_encoder);
   if (s.motion_generator) sources_["motion_generator"] = std::move(s.motion_generator);
   if (s.video_encoder) sources_["video_encoder"] = std::move(s.video_encoder);
-  if (sources_.count("video_encoder") && sources_.count("motion_generator") && video_cfg_.d_model != motion_cfg_.d_model)
-    VMP_FAIL("the video encoder's latent has " + std::to_string(video_cfg_.d_model) + " dimensions, the generator takes " +
-             std::to_string(motion_cfg_.d_model));
+  check_latent_sizes();
 }
 
 uint64_t Model::weight_bytes() const {
   uint64_t sum = 0;
   for (const auto& [key, stage] : stages_) sum += stage->executor->weight_bytes();
   return sum;
+}
+
+void Model::check_latent_sizes() const {
+  if (source("video_encoder") && source("motion_generator") && video_cfg_.d_model != motion_cfg_.d_model)
+    VMP_FAIL("the video encoder's latent has " + std::to_string(video_cfg_.d_model) + " dimensions, the generator takes " +
+             std::to_string(motion_cfg_.d_model));
 }
 
 const engine::WeightSource* Model::source(const std::string& kind) const {

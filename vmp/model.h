@@ -92,6 +92,7 @@ class Model {
   std::vector<float> valid_of(const Clips& clips, uint32_t frames) const;
 
   const engine::WeightSource* source(const std::string& kind) const;
+  void check_latent_sizes() const;  // capture feeds the video encoder's mu to the generator
 
   engine::Device& device_;
   MotionConfig motion_cfg_;

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "vmp/video.h"
 
-#include "engine/error.h"
-#include "vmp/config_json.h"
-
 #include <algorithm>
 #include <vector>
+
+#include "engine/error.h"
+#include "vmp/config_json.h"
 
 namespace vmp {
 
