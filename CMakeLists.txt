@@ -24,7 +24,7 @@ find_package(Vulkan REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio objdetect)
 # glslc (shaderc, built on glslang) compiles shaders/ to SPIR-V at build time; nothing compiles GLSL at run time.
 find_program(GLSLC_EXECUTABLE glslc REQUIRED)
 

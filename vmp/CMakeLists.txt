@@ -1,7 +1,26 @@
 # SPDX-License-Identifier: MIT
 # The model: graph builders over the engine's builder API (no Vulkan types here).
 find_package(ZLIB REQUIRED)
-add_library(vmp_model STATIC body_model.cpp bvh.cpp hrnet.cpp motion.cpp npz.cpp render.cpp retarget.cpp
-            synthetic_body.cpp transformer.cpp video.cpp model.cpp)
+add_library(vmp_model STATIC atomic_file.cpp body_model.cpp bvh.cpp capture_video.cpp frame_source.cpp hrnet.cpp
+            model.cpp model_folder.cpp motion.cpp motion_file.cpp motion_tools.cpp npz.cpp person_track.cpp
+            random_weights.cpp render.cpp retarget.cpp smpl_bvh.cpp synthetic_body.cpp transformer.cpp video.cpp
+            windows.cpp)
 target_link_libraries(vmp_model PUBLIC vmp_engine vmp_kernels PRIVATE ${OpenCV_LIBS} ZLIB::ZLIB nlohmann_json::nlohmann_json vmp_warnings)
-target_include_directories(vmp_model SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(vmp_model SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/vmp/version.h @ONLY)
+target_include_directories(vmp_model PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+
+# The `vmp` command.
+add_executable(vmp cli/main.cpp cli/common.cpp cli/cmd_capture.cpp cli/cmd_motion.cpp cli/cmd_render.cpp)
+target_link_libraries(vmp PRIVATE vmp_model ${OpenCV_LIBS} CLI11::CLI11 nlohmann_json::nlohmann_json vmp_warnings)
+
+# The quick start's default input: the bundled walk drawn on the synthetic body (needs a Vulkan
+# device at build time, lavapipe will do).
+set(VMP_DEMO_CLIP ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4)
+add_custom_command(OUTPUT ${VMP_DEMO_CLIP}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/share/vmp
+                   COMMAND vmp render ${CMAKE_CURRENT_SOURCE_DIR}/data/walk_131_01.npz -o ${VMP_DEMO_CLIP} --quiet
+                   DEPENDS vmp ${CMAKE_CURRENT_SOURCE_DIR}/data/walk_131_01.npz
+                   COMMENT "Rendering the bundled walk clip (share/vmp/walk.mp4)" VERBATIM)
+add_custom_target(vmp_demo_clip ALL DEPENDS ${VMP_DEMO_CLIP})

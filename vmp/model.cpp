@@ -39,6 +39,29 @@ std::string config_of(const engine::SafetensorsFile& f, const std::string& path)
 
 }  // namespace
 
+engine::Graph stage_graph(const std::string& kind, uint32_t B, uint32_t T, const MotionConfig& mc,
+                          const VideoEncoderConfig& video) {
+  engine::Graph g;
+  if (kind == "motion_encoder") {
+    const auto out = add_motion_encoder(g, g.input("x", {B, T, mc.features}), g.input("key_padding", {B, T + 2}), mc);
+    g.mark_output(out.mu);
+    g.mark_output(out.logvar);
+  } else if (kind == "motion_generator") {
+    const auto out = add_motion_generator(g, g.input("z", {B, mc.d_model}), g.input("key_padding", {B, T}), mc);
+    g.mark_output(out.raw);
+  } else if (kind == "video_encoder") {
+    VideoEncoderConfig vc = video;
+    vc.clips = B;
+    vc.frames = T;
+    const auto out = add_video_encoder(g, g.input("images", {B * T, vc.image, vc.image, 3}), g.input("valid", {B, T}),
+                                       g.input("key_padding", {B, T}), vc);
+    for (engine::TensorId t : {out.mu, out.logvar, out.cam}) g.mark_output(t);
+  } else {
+    VMP_FAIL("unknown model stage '" + kind + "'");
+  }
+  return g;
+}
+
 Model::Model(engine::Device& device, const ModelFiles& files)
     : device_(device), ops_(std::make_unique<engine::OpRegistry>()) {
   kernels::register_ops(*ops_);
@@ -73,6 +96,11 @@ Model::Model(engine::Device& device, ModelSources s)
   if (s.motion_generator) sources_["motion_generator"] = std::move(s.motion_generator);
   if (s.video_encoder) sources_["video_encoder"] = std::move(s.video_encoder);
   check_latent_sizes();
+}
+
+void Model::set_body(std::shared_ptr<const BodyModel> body) {
+  body_ = std::move(body);
+  posing_.reset();  // the body layer holds the old body's arrays
 }
 
 uint64_t Model::weight_bytes() const {
@@ -119,24 +147,8 @@ Model::Stage& Model::stage(const std::string& kind, const Clips& c) {
   const engine::WeightSource* weights = source(kind);
   if (!weights) VMP_FAIL(kind + ": no weights were given for it (vmp::ModelFiles::" + kind + ")");
   auto s = std::make_unique<Stage>();
-  engine::Graph& g = s->graph;
-  const uint32_t B = c.count, T = c.frames;
-  if (kind == "motion_encoder") {
-    const auto out = add_motion_encoder(g, g.input("x", {B, T, motion_cfg_.features}), g.input("key_padding", {B, T + 2}), motion_cfg_);
-    g.mark_output(out.mu);
-    g.mark_output(out.logvar);
-  } else if (kind == "motion_generator") {
-    const auto out = add_motion_generator(g, g.input("z", {B, motion_cfg_.d_model}), g.input("key_padding", {B, T}), motion_cfg_);
-    g.mark_output(out.raw);
-  } else {
-    VideoEncoderConfig vc = video_cfg_;
-    vc.clips = B;
-    vc.frames = T;
-    const auto out = add_video_encoder(g, g.input("images", {B * T, vc.image, vc.image, 3}), g.input("valid", {B, T}),
-                                       g.input("key_padding", {B, T}), vc);
-    for (engine::TensorId t : {out.mu, out.logvar, out.cam}) g.mark_output(t);
-  }
-  s->executor = std::make_unique<engine::Executor>(device_, g, *ops_, *weights);
+  s->graph = stage_graph(kind, c.count, c.frames, motion_cfg_, video_cfg_);
+  s->executor = std::make_unique<engine::Executor>(device_, s->graph, *ops_, *weights);
   slot = std::move(s);
   return *slot;
 }

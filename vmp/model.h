@@ -59,6 +59,11 @@ struct Capture {
   std::vector<float> vertices;  // [clips * frames, V, 3] (empty without a body model)
 };
 
+// The graph of one stage ("motion_encoder", "motion_generator" or "video_encoder") for `clips` clips
+// of `frames` frames (for the video encoder a multiple of 4), with its inputs and outputs marked.
+engine::Graph stage_graph(const std::string& kind, uint32_t clips, uint32_t frames, const MotionConfig& motion,
+                          const VideoEncoderConfig& video);
+
 class Model {
  public:
   Model(engine::Device& device, const ModelFiles& files);
@@ -68,6 +73,11 @@ class Model {
   Model& operator=(const Model&) = delete;
 
   const MotionConfig& motion_config() const { return motion_cfg_; }
+  // The body model pose() and capture() use (null: none); set_body replaces it.
+  const BodyModel* body() const { return body_.get(); }
+  void set_body(std::shared_ptr<const BodyModel> body);
+  // Whether weights were given for a stage ("motion_encoder", "motion_generator", "video_encoder").
+  bool has_stage(const std::string& kind) const { return source(kind) != nullptr; }
   const VideoEncoderConfig& video_config() const { return video_cfg_; }
 
   // motion [clips, frames, 157] -> the clips' latent distribution.

@@ -14,9 +14,13 @@ struct MotionConfig {
   uint32_t features = 157, d_model = 256, heads = 4, ff = 1024, layers = 8, mapping_layers = 8;
   double mapping_lr = 0.01;
   double eps = 1e-5;
+  uint32_t frames = 16;  // the clip length the prior was trained on: the tools' default window
   // From the JSON a safetensors file carries in __metadata__["config"] (keys as in model.py);
   // missing keys keep these defaults (the base config), unknown ones are ignored.
   static MotionConfig from_json(const std::string& json);
+  std::string to_json() const;  // what from_json reads back
+  static MotionConfig base() { return {}; }
+  static MotionConfig tiny();  // vmp/reference/model.py TINY
 };
 
 struct MotionEncoderOutputs {

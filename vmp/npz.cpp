@@ -3,6 +3,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +11,7 @@
 #include <iterator>
 
 #include "engine/error.h"
+#include "vmp/atomic_file.h"
 
 namespace vmp {
 namespace {
@@ -83,6 +85,22 @@ NpyArray parse_npy(const uint8_t* d, size_t size, const std::string& what) {
   const uint8_t* p = d + start + header_len;
   if (n * width > size - start - header_len)
     VMP_FAIL(what + ": shape needs " + std::to_string(n * width) + " bytes, the file holds fewer");
+  if (kind == 'U' || kind == 'S') {  // fixed-width strings: UTF-32 code units or bytes, NUL-padded
+    const size_t unit = kind == 'U' ? 4 : 1;
+    if (n * width * unit > size - start - header_len)
+      VMP_FAIL(what + ": shape needs " + std::to_string(n * width * unit) + " bytes, the file holds fewer");
+    for (uint64_t i = 0; i < n; ++i) {
+      std::string s;
+      for (size_t c = 0; c < width; ++c, p += unit) {
+        uint32_t code = 0;
+        std::memcpy(&code, p, unit);
+        if (code == 0) continue;
+        s += code < 128 ? char(code) : '?';  // the names vmp reads (gender) are ASCII
+      }
+      a.text.push_back(s);
+    }
+    return a;
+  }
   a.values.resize(n);
   for (uint64_t i = 0; i < n; ++i, p += width) {
     if (kind == 'f' && width == 4) {
@@ -167,25 +185,35 @@ std::vector<std::string> NpzFile::names() const {
   return n;
 }
 
-void write_npz(const std::string& path,
-               const std::map<std::string, std::pair<std::vector<uint64_t>, std::vector<double>>>& arrays) {
+void write_npz(const std::string& path, const std::map<std::string, NpzArray>& arrays) {
   std::vector<uint8_t> out, central;
   auto put16 = [](std::vector<uint8_t>& v, uint16_t x) { v.push_back(uint8_t(x)), v.push_back(uint8_t(x >> 8)); };
   auto put32 = [&](std::vector<uint8_t>& v, uint32_t x) { put16(v, uint16_t(x)), put16(v, uint16_t(x >> 16)); };
   uint16_t count = 0;
   for (const auto& kv : arrays) {
+    const NpzArray& arr = kv.second;
     std::string shape = "(";
-    for (uint64_t d : kv.second.first) shape += std::to_string(d) + ",";
-    if (kv.second.first.size() > 1) shape.pop_back();
+    for (uint64_t d : arr.shape) shape += std::to_string(d) + ",";
+    if (arr.shape.size() > 1) shape.pop_back();
     shape += ")";
-    std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': " + shape + ", }";
+    const size_t chars = std::max<size_t>(1, arr.text.size());
+    const std::string descr = arr.is_text ? "<U" + std::to_string(chars) : "<f8";
+    std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + (arr.is_text ? "()" : shape) + ", }";
     while ((10 + header.size() + 1) % 64) header += ' ';
     header += '\n';
     std::vector<uint8_t> npy = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0};
     put16(npy, uint16_t(header.size()));
     npy.insert(npy.end(), header.begin(), header.end());
-    const auto* b = reinterpret_cast<const uint8_t*>(kv.second.second.data());
-    npy.insert(npy.end(), b, b + kv.second.second.size() * 8);
+    if (arr.is_text) {
+      for (size_t c = 0; c < chars; ++c) put32(npy, c < arr.text.size() ? uint8_t(arr.text[c]) : 0);
+    } else {
+      uint64_t n = 1;
+      for (uint64_t d : arr.shape) n *= d;
+      if (n != arr.values.size()) VMP_FAIL("write_npz: array '" + kv.first + "' has " + std::to_string(arr.values.size()) +
+                                           " values for a shape of " + std::to_string(n));
+      const auto* b = reinterpret_cast<const uint8_t*>(arr.values.data());
+      npy.insert(npy.end(), b, b + arr.values.size() * 8);
+    }
     const std::string name = kv.first + ".npy";
     const uint32_t crc = uint32_t(crc32(0, npy.data(), uInt(npy.size()))), offset = uint32_t(out.size());
     put32(out, 0x04034b50), put16(out, 20), put16(out, 0), put16(out, 0), put32(out, 0), put32(out, crc);
@@ -203,13 +231,7 @@ void write_npz(const std::string& path,
   out.insert(out.end(), central.begin(), central.end());
   put32(out, 0x06054b50), put16(out, 0), put16(out, 0), put16(out, count), put16(out, count);
   put32(out, cd_size), put32(out, cd_offset), put16(out, 0);
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(out.data()), std::streamsize(out.size()));
-    if (!f) VMP_FAIL("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) VMP_FAIL("cannot rename " + tmp + " to " + path);
+  write_file_atomically(path, out.data(), out.size());
 }
 
 }  // namespace vmp

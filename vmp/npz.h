@@ -13,7 +13,8 @@ namespace vmp {
 struct NpyArray {
   std::vector<uint64_t> shape;
   std::string dtype;             // numpy's descr, e.g. "<f8", "<i4", "|u1"
-  std::vector<double> values;    // every element, converted; row-major (C order)
+  std::vector<double> values;    // every element of a numeric array, converted; row-major (C order)
+  std::vector<std::string> text; // every element of a string array ('<U' or '|S'), e.g. AMASS's gender
   uint64_t elements() const;
 };
 
@@ -34,7 +35,16 @@ class NpzFile {
 // Parses one .npy image; `what` names it in errors.
 NpyArray parse_npy(const uint8_t* data, size_t size, const std::string& what);
 
+// One array to write: float64 values of the given shape, or (when text is set) a 0-d unicode string.
+struct NpzArray {
+  std::vector<uint64_t> shape;
+  std::vector<double> values;
+  std::string text;
+  bool is_text = false;
+  static NpzArray string(std::string s) { return {{}, {}, std::move(s), true}; }
+};
+
 // Writes a stored (uncompressed) .npz, as np.savez does, through a temporary file and a rename.
-void write_npz(const std::string& path, const std::map<std::string, std::pair<std::vector<uint64_t>, std::vector<double>>>& arrays);
+void write_npz(const std::string& path, const std::map<std::string, NpzArray>& arrays);
 
 }  // namespace vmp

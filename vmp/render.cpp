@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "engine/error.h"
+#include "vmp/atomic_file.h"
 
 namespace vmp {
 
@@ -48,9 +49,9 @@ std::vector<uint8_t> render_mesh(const float* v, size_t n, const std::vector<uin
 void write_png(const std::string& path, const std::vector<uint8_t>& bgr, int width, int height) {
   if (bgr.size() != size_t(width) * height * 3) VMP_FAIL("write_png: pixel buffer does not match the size");
   const cv::Mat img(height, width, CV_8UC3, const_cast<uint8_t*>(bgr.data()));
-  const std::string tmp = path + ".partial.png";
-  if (!cv::imwrite(tmp, img)) VMP_FAIL("cannot write " + tmp);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) VMP_FAIL("cannot rename " + tmp + " to " + path);
+  PendingFile out(path);
+  if (!cv::imwrite(out.temp(), img)) VMP_FAIL("cannot write " + out.temp());
+  out.commit();
 }
 
 }  // namespace vmp

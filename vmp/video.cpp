@@ -92,6 +92,12 @@ VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
   return c;
 }
 
+std::string VideoEncoderConfig::to_json() const {
+  return nlohmann::json{{"image", image},   {"width", width},   {"head", head},
+                        {"d_model", d_model}, {"heads", heads}, {"blocks", blocks}, {"max_frames", max_frames}}
+      .dump();
+}
+
 HrnetConfig VideoEncoderConfig::backbone() const {
   HrnetConfig h;
   h.batch = clips * frames;

@@ -36,6 +36,7 @@ struct VideoEncoderConfig {
   // From the JSON in a safetensors file's __metadata__["config"] (keys as model.py's VIDEO_* dicts;
   // missing keys keep the base values). clips and frames are left as they are.
   static VideoEncoderConfig from_json(const std::string& json);
+  std::string to_json() const;  // what from_json reads back
   HrnetConfig backbone() const;
 };
 

@@ -1,0 +1,252 @@
+// SPDX-License-Identifier: MIT
+// The `vmp` command end to end on lavapipe with a random-init tiny model: capture on a rendered video
+// writes every output, they parse back and match the library call; rectify keeps frame count and rate;
+// sample and interpolate; and bad inputs give clear errors and leave no output behind.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tests/kernel_check.h"
+#include "vmp/bvh.h"
+#include "vmp/capture_video.h"
+#include "vmp/frame_source.h"
+#include "vmp/model_folder.h"
+#include "vmp/npz.h"
+#include "vmp/smpl_bvh.h"
+#include "vmp/synthetic_body.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kWalk = std::string(VMP_SOURCE_DIR) + "/vmp/data/walk_131_01.npz";
+
+struct ToolRun {
+  int rc = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+class VmpTool : public vmp_test::DeviceTest {
+ protected:
+  static std::string dir() { return testing::TempDir() + "/vmp_tool"; }
+  static std::string model() { return dir() + "/model"; }
+  static std::string video() { return dir() + "/walk.avi"; }
+
+  static ToolRun vmp(const std::string& args) {
+    const std::string o = dir() + "/stdout.txt", e = dir() + "/stderr.txt";
+    ToolRun r;
+    const int status = std::system((std::string(VMP_TOOL) + " " + args + " > " + o + " 2> " + e).c_str());
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(o), r.err = slurp(e);
+    return r;
+  }
+
+  static void SetUpTestSuite() {
+    fs::remove_all(dir());
+    fs::create_directories(dir());
+    vmp::write_random_model(model(), "tiny");
+    // 1.2 s of the bundled walk at 25 fps: 30 frames, 4 windows of the tiny encoder's 8.
+    const ToolRun r = vmp("render " + kWalk + " -o " + video() + " --seconds 1.2 --width 320 --height 240 -q");
+    ASSERT_EQ(r.rc, 0) << r.err;
+  }
+
+  static bool has_partial_files(const std::string& folder) {
+    std::error_code ec;
+    for (const auto& e : fs::recursive_directory_iterator(folder, ec))
+      if (e.path().filename().string().find(".partial-") != std::string::npos) return true;
+    return false;
+  }
+};
+
+TEST_F(VmpTool, CaptureWritesOutputsThatParseBackAndMatchTheLibrary) {
+  const std::string out = dir() + "/capture";
+  const ToolRun r = vmp("capture " + video() + " -o " + out + " --model " + model() + " --overlay " + out + "/overlay.mp4 -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("captured 30 frames (320x240, 25.00 fps) in 5 windows of 8 frames"), std::string::npos) << r.out;
+
+  const vmp::NpzFile npz(out + "/motion.npz");
+  EXPECT_EQ(npz.get("poses").shape, (std::vector<uint64_t>{30, 72}));
+  EXPECT_EQ(npz.get("trans").shape, (std::vector<uint64_t>{30, 3}));
+  EXPECT_EQ(npz.get("betas").shape, (std::vector<uint64_t>{10}));
+  EXPECT_EQ(npz.get("mocap_framerate").values, (std::vector<double>{25}));
+  EXPECT_EQ(npz.get("gender").text, (std::vector<std::string>{"neutral"}));
+
+  const nlohmann::json j = nlohmann::json::parse(slurp(out + "/motion.json"));
+  EXPECT_EQ(j["format"], "vmp capture 1");
+  EXPECT_EQ(j["frames"], 30);
+  EXPECT_EQ(j["fps"], 25.0);
+  EXPECT_EQ(j["joint_names"].size(), 24u);
+  ASSERT_EQ(j["per_frame"].size(), 30u);
+  for (const auto& f : j["per_frame"]) {
+    ASSERT_EQ(f["joints_3d"].size(), 24u);
+    ASSERT_EQ(f["joints_3d"][0].size(), 3u);
+    ASSERT_EQ(f["joints_2d"].size(), 24u);
+    ASSERT_EQ(f["camera"].size(), 3u);
+    ASSERT_EQ(f["box"].size(), 4u);
+    ASSERT_TRUE(f["person_detected"].is_boolean());
+  }
+
+  // The BVH, re-read by our reader: its forward kinematics gives the JSON's joints.
+  const vmp::BvhMotion bvh = vmp::load_bvh(out + "/motion.bvh");
+  ASSERT_EQ(bvh.frames.size(), 30u);
+  EXPECT_NEAR(bvh.frame_time, 0.04, 1e-7);
+  for (size_t t = 0; t < 30; t += 7) {
+    const auto world = bvh.world_positions(t);
+    for (int k = 0; k < 24; ++k)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(world[bvh.find(vmp::smpl_joint_names()[k])][c], j["per_frame"][t]["joints_3d"][k][c].get<double>(), 2e-3)
+            << "frame " << t << " joint " << k;
+  }
+
+  // The overlay is a video of the input's frames.
+  vmp::FrameSource overlay(out + "/overlay.mp4");
+  EXPECT_EQ(overlay.width(), 320);
+  cv::Mat frame;
+  size_t frames = 0;
+  while (overlay.read(frame)) ++frames;
+  EXPECT_EQ(frames, 30u);
+  EXPECT_FALSE(has_partial_files(out));
+
+  // The library call gives what the files hold.
+  vmp::Model m(dev(), vmp::model_folder(model()));
+  const vmp::VideoMotion lib = vmp::capture_video(m, video(), vmp::CaptureOptions{});
+  ASSERT_EQ(lib.motion.frames, 30u);
+  const std::vector<float> poses = npz.floats("poses"), trans = npz.floats("trans");
+  for (size_t i = 0; i < poses.size(); ++i) ASSERT_NEAR(poses[i], lib.motion.poses[i], 1e-5) << i;
+  for (size_t i = 0; i < trans.size(); ++i) ASSERT_NEAR(trans[i], lib.motion.trans[i], 1e-6) << i;
+  for (size_t t = 0; t < 30; ++t)
+    for (int k = 0; k < 24; ++k) {
+      EXPECT_NEAR(j["per_frame"][t]["joints_3d"][k][1].get<double>(), lib.joints[t * 72 + 3 * k + 1], 1e-5);
+      EXPECT_NEAR(j["per_frame"][t]["joints_2d"][k][0].get<double>(), lib.joints_2d[t * 48 + 2 * k], 1e-3);
+    }
+  // Frames where the detector missed the person are the ones the JSON marks.
+  std::vector<size_t> missing;
+  for (size_t t = 0; t < 30; ++t)
+    if (!lib.track.found[t]) missing.push_back(t);
+  EXPECT_EQ(j["frames_without_person"].get<std::vector<size_t>>(), missing);
+}
+
+TEST_F(VmpTool, OneWindowIsExactlyTheModelsCapture) {
+  // A clip shorter than the window: capture_video must be Model::capture on the same crops.
+  const std::string shorter = dir() + "/short.avi";
+  ASSERT_EQ(vmp("render " + kWalk + " -o " + shorter + " --seconds 0.24 --width 320 --height 240 -q").rc, 0);
+  vmp::Model m(dev(), vmp::model_folder(model()));
+  const vmp::VideoMotion got = vmp::capture_video(m, shorter, vmp::CaptureOptions{});
+  ASSERT_EQ(got.motion.frames, 6u);
+  ASSERT_EQ(got.windows, 1u);
+  vmp::FrameSource src(shorter);
+  std::vector<float> images;
+  cv::Mat frame;
+  for (size_t t = 0; src.read(frame); ++t) vmp::append_crop(frame, got.crops[t], int(m.video_config().image), images);
+  const uint32_t W = m.video_config().max_frames;
+  images.resize(size_t(W) * m.video_config().image * m.video_config().image * 3, 0.f);
+  const vmp::Capture want = m.capture(images, vmp::Clips{1, W, {6}});
+  for (size_t i = 0; i < got.features.size(); ++i) ASSERT_NEAR(got.features[i], want.motion[i], 1e-5) << i;
+  for (size_t i = 0; i < got.cam.size(); ++i) ASSERT_NEAR(got.cam[i], want.cam[i], 1e-6) << i;
+  for (size_t i = 0; i < got.joints.size(); ++i) ASSERT_NEAR(got.joints[i], want.joints[i], 1e-5) << i;
+}
+
+TEST_F(VmpTool, BoxFileGapsAreReportedAndInterpolated) {
+  nlohmann::json boxes = nlohmann::json::array();
+  for (int t = 0; t < 30; ++t) boxes.push_back(t == 3 || t == 4 || t == 20 ? nlohmann::json(nullptr) : nlohmann::json{100 + t, 20, 90, 200});
+  std::ofstream(dir() + "/boxes.json") << boxes.dump();
+  const std::string out = dir() + "/boxed";
+  const ToolRun r = vmp("capture " + video() + " -o " + out + " --model " + model() + " --boxes " + dir() + "/boxes.json -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("no person detected in 3 of 30 frames (3-4, 20)"), std::string::npos) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out + "/motion.json"));
+  EXPECT_EQ(j["frames_without_person"], (nlohmann::json{3, 4, 20}));
+  EXPECT_EQ(j["per_frame"][3]["person_detected"], false);
+  // Interpolated between frames 2 and 5, then smoothed over 5 frames: x = 100 + t on a straight line.
+  EXPECT_NEAR(j["per_frame"][10]["box"][0].get<double>(), 110, 1e-4);
+}
+
+TEST_F(VmpTool, RectifyKeepsFrameCountAndRate) {
+  std::string clip = std::string(VMP_SOURCE_DIR) + "/../shared/data/cmu/131_02_walk.bvh";
+  if (!std::ifstream(clip).good()) clip = kWalk;  // the in-repo clip without ../shared
+  const vmp::MotionClip in = vmp::load_motion(clip, vmp::make_synthetic_body().model);
+  const uint32_t frames = in.frames;
+  const double fps = in.fps;
+  EXPECT_EQ(frames, clip == kWalk ? 75u : 1248u);
+  const std::string out = dir() + "/rectified.npz";
+  const ToolRun r = vmp("rectify " + clip + " -o " + out + " --model " + model() + " -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const vmp::NpzFile f(out);
+  EXPECT_EQ(f.get("poses").shape, (std::vector<uint64_t>{frames, 72}));
+  EXPECT_EQ(f.get("trans").shape, (std::vector<uint64_t>{frames, 3}));
+  EXPECT_EQ(f.get("mocap_framerate").values[0], fps);
+  for (double v : f.get("poses").values) ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST_F(VmpTool, SampleIsSeededAndInterpolationEndsOnItsInputs) {
+  for (const char* name : {"s1", "s2"})
+    ASSERT_EQ(vmp(std::string("sample --n 3 --frames 10 --seed 7 -o ") + dir() + "/" + name + " --model " + model() + " -q").rc, 0);
+  const vmp::NpzFile a(dir() + "/s1/sample_002.npz"), b(dir() + "/s2/sample_002.npz"), c(dir() + "/s1/sample_000.npz");
+  EXPECT_EQ(a.get("poses").shape, (std::vector<uint64_t>{10, 72}));
+  EXPECT_EQ(a.floats("poses"), b.floats("poses"));
+  EXPECT_NE(a.floats("poses"), c.floats("poses"));
+  // From a clip to itself every step decodes the same latent.
+  const ToolRun r = vmp("interpolate " + kWalk + " " + kWalk + " --steps 3 --frames 12 -o " + dir() + "/interp --model " + model() + " -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const vmp::NpzFile s0(dir() + "/interp/step_000.npz"), s2(dir() + "/interp/step_002.npz");
+  EXPECT_EQ(s0.get("poses").shape, (std::vector<uint64_t>{12, 72}));
+  const auto p0 = s0.floats("poses"), p2 = s2.floats("poses");
+  for (size_t i = 0; i < p0.size(); ++i) ASSERT_NEAR(p0[i], p2[i], 1e-5);
+}
+
+TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
+  const std::string d = dir() + "/bad";
+  fs::create_directories(d);
+  std::ofstream(d + "/text.mp4") << "this is not a video\n";
+  {  // a video with a header and no frames
+    cv::VideoWriter w(d + "/empty.avi", cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25, cv::Size(64, 48));
+  }
+  fs::create_directories(d + "/truncated");
+  for (const char* f : {"motion_encoder.safetensors", "video_encoder.safetensors", "body.safetensors"})
+    fs::copy_file(model() + "/" + f, d + "/truncated/" + f, fs::copy_options::overwrite_existing);
+  const std::string gen = slurp(model() + "/motion_generator.safetensors");
+  std::ofstream(d + "/truncated/motion_generator.safetensors", std::ios::binary) << gen.substr(0, gen.size() / 2);
+  fs::create_directories(d + "/no_frames");
+
+  const std::string m = " --model " + model() + " -q";
+  const struct {
+    std::string args, message, output;
+  } cases[] = {
+      {"capture " + d + "/missing.mp4 -o " + d + "/o1" + m, "does not exist", d + "/o1"},
+      {"capture " + d + "/empty.avi -o " + d + "/o2" + m, "has no frames", d + "/o2"},
+      {"capture " + d + "/text.mp4 -o " + d + "/o3" + m, "is not a video OpenCV/FFmpeg can decode", d + "/o3"},
+      {"capture " + d + "/no_frames -o " + d + "/o4" + m, "is a folder with no .png, .jpg or .bmp frames", d + "/o4"},
+      {"capture " + video() + " -o " + d + "/o5 --model " + d + "/truncated -q", "motion_generator.safetensors", d + "/o5"},
+      {"capture " + video() + " -o " + d + "/o6 --model " + d + "/nowhere -q", "model folder '" + d + "/nowhere' does not exist", d + "/o6"},
+      {"rectify " + d + "/text.mp4 -o " + d + "/r.npz" + m, "not a motion file vmp reads", d + "/r.npz"},
+      {"rectify " + kWalk + " -o " + d + "/r.json" + m, "must end in .npz", d + "/r.json"},
+      {"capture " + video() + " -o " + d + "/o7 --boxes " + d + "/text.mp4" + m, "is not valid JSON", d + "/o7"},
+  };
+  for (const auto& c : cases) {
+    const ToolRun r = vmp(c.args);
+    EXPECT_EQ(r.rc, 1) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find("vmp: error: "), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(c.output)) << c.args;
+  }
+  EXPECT_FALSE(has_partial_files(d));
+  // A wrong option is a usage error (2) with a hint.
+  const ToolRun usage = vmp("capture");
+  EXPECT_NE(usage.rc, 0);
+  EXPECT_NE(usage.err.find("input is required"), std::string::npos) << usage.err;
+}
+
+}  // namespace

@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: MIT
+// The motion prior's commands: rectify, sample, interpolate; and convert (motion files to SMPL .npz).
+#include <cstdio>
+
+#include "engine/error.h"
+#include "vmp/cli/commands.h"
+#include "vmp/cli/common.h"
+#include "vmp/motion_tools.h"
+#include "vmp/smpl_bvh.h"
+
+namespace vmp::cli {
+
+namespace {
+
+bool ends_with(const std::string& s, const char* e) {
+  const std::string x(e);
+  return s.size() >= x.size() && s.compare(s.size() - x.size(), x.size(), x) == 0;
+}
+
+void check_npz_output(const std::string& path) {
+  if (!ends_with(path, ".npz")) VMP_FAIL("the output '" + path + "' must end in .npz");
+}
+
+void require_prior(const Model& m, const std::string& folder, bool encoder) {
+  if ((encoder && !m.has_stage("motion_encoder")) || !m.has_stage("motion_generator"))
+    VMP_FAIL("this command needs the motion " + std::string(encoder ? "encoder and generator" : "generator") +
+             "; the model folder '" + folder + "' lacks it");
+}
+
+void write_motions(const std::vector<MotionClip>& clips, const std::string& dir, const char* stem) {
+  make_folder(dir);
+  for (size_t i = 0; i < clips.size(); ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "%s_%03zu.npz", stem, i);
+    save_motion_npz(join(dir, name), clips[i]);
+  }
+  std::printf("wrote %zu motions of %u frames at %.0f fps: %s/%s_000.npz ... %s_%03zu.npz\n", clips.size(), clips[0].frames,
+              clips[0].fps, dir.c_str(), stem, stem, clips.size() - 1);
+}
+
+struct RectifyArgs {
+  CommonOptions common;
+  std::string input, out;
+  WindowOptions window;
+};
+
+int run_rectify(RectifyArgs& a) {
+  check_npz_output(a.out);
+  auto device = open_device(a.common);
+  auto model = open_model(*device, a.common, nullptr);
+  require_prior(*model, a.common.model, true);
+  const MotionClip in = load_motion(a.input, *model->body());
+  const MotionClip out = rectify_motion(*model, in, a.window);
+  save_motion_npz(a.out, out);
+  check_validation(*device);
+  std::printf("rectified %u frames at %.2f fps -> %s\n", out.frames, out.fps, a.out.c_str());
+  return 0;
+}
+
+struct SampleArgs {
+  CommonOptions common;
+  uint32_t n = 4, frames = 0;
+  uint64_t seed = 0;
+  std::string out = "samples";
+};
+
+int run_sample(SampleArgs& a) {
+  check_output_folder(a.out);
+  auto device = open_device(a.common);
+  auto model = open_model(*device, a.common, nullptr);
+  require_prior(*model, a.common.model, false);
+  const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;
+  const auto clips = sample_motions(*model, a.n, frames, a.seed);
+  check_validation(*device);
+  write_motions(clips, a.out, "sample");
+  return 0;
+}
+
+struct InterpolateArgs {
+  CommonOptions common;
+  std::string a, b, out = "interpolation";
+  uint32_t steps = 5, frames = 0;
+};
+
+int run_interpolate(InterpolateArgs& a) {
+  check_output_folder(a.out);
+  auto device = open_device(a.common);
+  auto model = open_model(*device, a.common, nullptr);
+  require_prior(*model, a.common.model, true);
+  const MotionClip ma = load_motion(a.a, *model->body()), mb = load_motion(a.b, *model->body());
+  const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;
+  const auto clips = interpolate_motions(*model, ma, mb, a.steps, frames);
+  check_validation(*device);
+  write_motions(clips, a.out, "step");
+  return 0;
+}
+
+struct ConvertArgs {
+  std::string input, out, bvh, body;
+  double fps = 0;
+};
+
+int run_convert(ConvertArgs& a) {
+  check_npz_output(a.out);
+  CommonOptions c;
+  c.body = a.body;
+  const auto body = open_body(c);
+  MotionClip m = load_motion(a.input, *body);
+  if (a.fps > 0) m = resample(m, a.fps);
+  save_motion_npz(a.out, m);
+  std::printf("converted %u frames at %.2f fps -> %s\n", m.frames, m.fps, a.out.c_str());
+  if (!a.bvh.empty()) {
+    write_smpl_bvh(a.bvh, m, rest_joints_of(*body, m.betas), body->arrays.parents);
+    std::printf("  and %s\n", a.bvh.c_str());
+  }
+  return 0;
+}
+
+void add_window_options(CLI::App& app, WindowOptions& w) {
+  app.add_option("--window", w.window, "frames per window at the model's rate (default: the model config's frames)");
+  app.add_option("--overlap", w.overlap, "frames shared by neighbouring windows (default: a quarter of the window)");
+}
+
+}  // namespace
+
+Command add_rectify(CLI::App& app) {
+  auto a = std::make_shared<RectifyArgs>();
+  app.add_option("input", a->input, "the motion: AMASS-style .npz (SMPL poses) or a CMU-skeleton .bvh")->required();
+  app.add_option("-o,--out", a->out, "the rectified motion (.npz), same frame count and frame rate")->required();
+  add_window_options(app, a->window);
+  add_common_options(app, a->common, true);
+  return [a] { return run_rectify(*a); };
+}
+
+Command add_sample(CLI::App& app) {
+  auto a = std::make_shared<SampleArgs>();
+  app.add_option("-n,--n", a->n, "how many motions")->capture_default_str()->check(CLI::Range(1u, 4096u));
+  app.add_option("--frames", a->frames, "frames per motion at 25 fps (default: the model config's frames)");
+  app.add_option("--seed", a->seed, "random seed (the same seed gives the same motions)")->capture_default_str();
+  app.add_option("-o,--out", a->out, "output folder: sample_000.npz, ...")->capture_default_str();
+  add_common_options(app, a->common, true);
+  return [a] { return run_sample(*a); };
+}
+
+Command add_interpolate(CLI::App& app) {
+  auto a = std::make_shared<InterpolateArgs>();
+  app.add_option("a", a->a, "first motion (.npz or .bvh)")->required();
+  app.add_option("b", a->b, "second motion (.npz or .bvh)")->required();
+  app.add_option("--steps", a->steps, "motions along the path, both ends included")->capture_default_str()->check(CLI::Range(2u, 1000u));
+  app.add_option("--frames", a->frames, "frames encoded from each end and decoded per step, at 25 fps (default: the config's)");
+  app.add_option("-o,--out", a->out, "output folder: step_000.npz, ...")->capture_default_str();
+  add_common_options(app, a->common, true);
+  return [a] { return run_interpolate(*a); };
+}
+
+Command add_convert(CLI::App& app) {
+  auto a = std::make_shared<ConvertArgs>();
+  app.add_option("input", a->input, "a CMU-skeleton .bvh (retargeted onto the body) or an AMASS-style .npz")->required();
+  app.add_option("-o,--out", a->out, "the SMPL motion (.npz)")->required();
+  app.add_option("--bvh", a->bvh, "also write it as a BVH of the SMPL skeleton");
+  app.add_option("--fps", a->fps, "resample to this frame rate (default: keep the input's)");
+  app.add_option("--body", a->body, "SMPL-format body model (default: the synthetic stand-in body)");
+  return [a] { return run_convert(*a); };
+}
+
+}  // namespace vmp::cli

@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: MIT
+// vmp render MOTION -o out.mp4|frames/ ; vmp init-model -o DIR
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/core.hpp>
+
+#include "engine/error.h"
+#include "vmp/cli/commands.h"
+#include "vmp/cli/common.h"
+#include "vmp/frame_source.h"
+#include "vmp/model_folder.h"
+#include "vmp/motion_file.h"
+#include "vmp/render.h"
+
+namespace vmp::cli {
+
+namespace {
+
+struct RenderArgs {
+  CommonOptions common;
+  std::string input, out;
+  int width = 640, height = 480;
+  std::string yaw = "auto";
+  double start = 0, seconds = 0;
+};
+
+bool is_video_path(const std::string& p) {
+  for (const char* e : {".mp4", ".avi", ".m4v", ".mov"}) {
+    const std::string x(e);
+    if (p.size() >= x.size() && p.compare(p.size() - x.size(), x.size(), x) == 0) return true;
+  }
+  return false;
+}
+
+// Degrees about the vertical axis that show the walk mostly across the image, slightly towards the
+// camera; a motion that stays in place is shown three-quarters from the front.
+double auto_yaw(const MotionClip& m) {
+  const float dx = m.trans[3 * (m.frames - 1)] - m.trans[0], dz = m.trans[3 * (m.frames - 1) + 2] - m.trans[2];
+  if (std::hypot(dx, dz) < 0.5) return 20;
+  return std::atan2(dz, dx) * 180 / M_PI - 30;
+}
+
+int run_render(RenderArgs& a) {
+  if (a.width < 16 || a.height < 16 || a.width > 8192 || a.height > 8192) VMP_FAIL("--size must be between 16 and 8192 pixels");
+  auto device = open_device(a.common);
+  Model model(*device, ModelSources{});
+  model.set_body(open_body(a.common));
+  MotionClip m = load_motion(a.input, *model.body());
+  // The requested stretch of time.
+  const uint32_t first = uint32_t(std::max(0.0, std::floor(a.start * m.fps)));
+  if (first >= m.frames) VMP_FAIL("--start is past the end of the motion (" + std::to_string((m.frames - 1) / m.fps) + " s)");
+  const uint32_t count = a.seconds > 0 ? std::min<uint32_t>(m.frames - first, uint32_t(std::ceil(a.seconds * m.fps))) : m.frames - first;
+  std::vector<float> features = motion_features(m, first, count);
+  for (uint32_t t = 0; t < count; ++t)
+    for (int k = 0; k < 3; ++k) features[size_t(t) * kMotionFeatures + k] += m.trans[size_t(first) * 3 + k];
+  std::vector<float> joints, verts;
+  model.pose(features, count, joints, verts);
+  const uint32_t V = model.body()->arrays.V;
+
+  // One fixed camera for the whole clip, framing every frame's body.
+  MotionClip part = m;
+  part.frames = count;
+  part.trans.assign(m.trans.begin() + size_t(first) * 3, m.trans.begin() + size_t(first + count) * 3);
+  const double yaw = a.yaw == "auto" ? auto_yaw(part) : std::stod(a.yaw);
+  const double c = std::cos(yaw * M_PI / 180), s = std::sin(yaw * M_PI / 180);
+  float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
+  for (size_t v = 0; v < size_t(count) * V; ++v) {
+    const float x = float(c * verts[3 * v] + s * verts[3 * v + 2]), y = verts[3 * v + 1];
+    lo[0] = std::min(lo[0], x), hi[0] = std::max(hi[0], x), lo[1] = std::min(lo[1], y), hi[1] = std::max(hi[1], y);
+  }
+  RenderOptions o;
+  o.width = a.width, o.height = a.height, o.yaw_deg = 0;
+  o.view_height_m = 1.15f * std::max(hi[1] - lo[1], (hi[0] - lo[0]) * float(a.height) / float(a.width));
+  o.center_x = (lo[0] + hi[0]) / 2, o.center_y = (lo[1] + hi[1]) / 2;
+
+  std::unique_ptr<VideoSink> sink;
+  if (is_video_path(a.out)) {
+    sink = std::make_unique<VideoSink>(a.out, m.fps, a.width, a.height);
+  } else {
+    check_output_folder(a.out);
+    make_folder(a.out);
+  }
+  ProgressLine progress(a.common.quiet);
+  std::vector<float> turned(size_t(V) * 3);
+  for (uint32_t t = 0; t < count; ++t) {
+    const float* p = &verts[size_t(t) * V * 3];
+    for (uint32_t v = 0; v < V; ++v) {
+      turned[3 * v] = float(c * p[3 * v] + s * p[3 * v + 2]);
+      turned[3 * v + 1] = p[3 * v + 1];
+      turned[3 * v + 2] = float(-s * p[3 * v] + c * p[3 * v + 2]);
+    }
+    std::vector<uint8_t> img = render_mesh(turned.data(), V, model.body()->faces, o);
+    if (sink) {
+      sink->write(cv::Mat(a.height, a.width, CV_8UC3, img.data()));
+    } else {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05u.png", t);
+      write_png(join(a.out, name), img, a.width, a.height);
+    }
+    progress.update("render", t + 1, count);
+  }
+  progress.done();
+  if (sink) sink->finish();
+  check_validation(*device);
+  std::printf("rendered %u frames (%.2f s at %.2f fps, %dx%d) -> %s\n", count, count / m.fps, m.fps, a.width, a.height, a.out.c_str());
+  return 0;
+}
+
+struct InitArgs {
+  std::string out, config = "tiny";
+};
+
+}  // namespace
+
+Command add_render(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  app.add_option("input", a->input, "the motion (.npz with SMPL poses, or a CMU-skeleton .bvh)")->required();
+  app.add_option("-o,--out", a->out, "a video (.mp4 / .avi) or a folder for frame_00000.png, ...")->required();
+  app.add_option("--width", a->width, "image width")->capture_default_str();
+  app.add_option("--height", a->height, "image height")->capture_default_str();
+  app.add_option("--yaw", a->yaw, "camera turn about the vertical axis in degrees, or auto (the walk seen mostly from the side)")
+      ->capture_default_str();
+  app.add_option("--start", a->start, "first second of the motion to draw")->capture_default_str();
+  app.add_option("--seconds", a->seconds, "how many seconds to draw (default: to the end)");
+  add_common_options(app, a->common, false);
+  app.add_option("--body", a->common.body, "SMPL-format body model (default: the synthetic stand-in body)");
+  return [a] { return run_render(*a); };
+}
+
+Command add_init_model(CLI::App& app) {
+  auto a = std::make_shared<InitArgs>();
+  app.add_option("-o,--out", a->out, "the model folder to write")->required();
+  app.add_option("--config", a->config, "base (the paper's sizes, ~210 MB) or tiny (every op, small)")
+      ->check(CLI::IsMember({"base", "tiny"}))
+      ->capture_default_str();
+  return [a] {
+    write_random_model(a->out, a->config);
+    std::printf("wrote a random-init '%s' model (NOT trained) to %s\n", a->config.c_str(), a->out.c_str());
+    return 0;
+  };
+}
+
+}  // namespace vmp::cli

@@ -1,0 +1,21 @@
+// SPDX-License-Identifier: MIT
+// The `vmp` subcommands: each adds itself to the app and returns the function that runs it once the
+// command line is parsed (exit status; errors are thrown as engine::Error and reported by main).
+#pragma once
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace vmp::cli {
+
+using Command = std::function<int()>;
+
+Command add_capture(CLI::App& app);
+Command add_rectify(CLI::App& app);
+Command add_sample(CLI::App& app);
+Command add_interpolate(CLI::App& app);
+Command add_convert(CLI::App& app);
+Command add_render(CLI::App& app);
+Command add_init_model(CLI::App& app);
+
+}  // namespace vmp::cli

@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: MIT
+#include "vmp/cli/common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "engine/error.h"
+#include "vmp/body_model.h"
+#include "vmp/model_folder.h"
+#include "vmp/synthetic_body.h"
+
+namespace vmp::cli {
+
+void add_common_options(CLI::App& sub, CommonOptions& o, bool with_model) {
+  sub.add_option("--device", o.device, "Vulkan device: index or name substring (default: VMP_DEVICE, else the best GPU)");
+  sub.add_flag("--validate", o.validate, "turn on the Vulkan validation layer; any message it prints fails the run");
+  sub.add_flag("-q,--quiet", o.quiet, "no progress line");
+  if (!with_model) return;
+  sub.add_option("--model", o.model,
+                 "model folder (motion_encoder / motion_generator / video_encoder .safetensors, optional body.safetensors); "
+                 "default: built-in random-init weights (NOT trained)");
+  sub.add_option("--config", o.config, "config of the built-in random-init weights when no --model is given")
+      ->check(CLI::IsMember({"base", "tiny"}))
+      ->capture_default_str();
+  sub.add_option("--body", o.body, "SMPL-format body model (.safetensors or .npz; see vmp/reference/convert_smpl.py); "
+                                   "default: the model folder's body.safetensors, else the synthetic stand-in body");
+}
+
+std::unique_ptr<engine::Device> open_device(const CommonOptions& o) {
+  engine::DeviceOptions d;
+  d.selector = o.device;
+  if (o.validate) d.validation = 1;
+  d.log_choice = !o.quiet;
+  return std::make_unique<engine::Device>(d);
+}
+
+std::shared_ptr<const BodyModel> open_body(const CommonOptions& o) {
+  if (!o.body.empty()) return std::make_shared<BodyModel>(load_body_model(o.body));
+  if (!o.model.empty()) {
+    const ModelFiles f = model_folder(o.model);
+    if (!f.body.empty()) return std::make_shared<BodyModel>(load_body_model(f.body));
+  }
+  return std::make_shared<BodyModel>(make_synthetic_body().model);
+}
+
+std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& o, std::string* describe) {
+  std::unique_ptr<Model> m;
+  if (o.model.empty()) {
+    std::fprintf(stderr,
+                 "vmp: NOTE: no --model given, running the built-in random-init '%s' weights: the model is NOT trained, "
+                 "so its motions are not meaningful (they exercise the whole pipeline). Pass --model DIR for real weights.\n",
+                 o.config.c_str());
+    m = std::make_unique<Model>(device, random_model(o.config));
+    if (describe) *describe = "built-in random-init '" + o.config + "' weights (not trained)";
+  } else {
+    ModelFiles f = model_folder(o.model);
+    f.body.clear();  // open_body decides
+    m = std::make_unique<Model>(device, f);
+    if (describe) *describe = "model folder " + o.model;
+  }
+  m->set_body(open_body(o));
+  return m;
+}
+
+void check_validation(const engine::Device& device) {
+  if (device.validation_enabled() && device.validation_messages() > 0)
+    VMP_FAIL("the validation layer reported " + std::to_string(device.validation_messages()) +
+             " message(s); the last: " + device.last_validation_message());
+}
+
+void make_folder(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir, ec)) VMP_FAIL("cannot create the output folder '" + dir + "'");
+}
+
+void check_output_folder(const std::string& dir) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    VMP_FAIL("the output '" + dir + "' exists and is not a folder");
+}
+
+std::string join(const std::string& dir, const std::string& name) { return (std::filesystem::path(dir) / name).string(); }
+
+ProgressLine::ProgressLine(bool quiet)
+    : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+ProgressLine::~ProgressLine() {
+  if (open_ && tty_) std::fputc('\n', stderr);
+}
+
+void ProgressLine::update(const char* stage, size_t done_units, size_t total, const char* unit) {
+  if (quiet_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (stage_ != stage) {
+    if (open_ && tty_) std::fputc('\n', stderr);
+    open_ = false;  // a new stage's first update always shows
+    stage_ = stage;
+    start_ = last_ = now;
+  }
+  const bool finished = total && done_units >= total;
+  const double since_last = std::chrono::duration<double>(now - last_).count();
+  if (!finished && since_last < (tty_ ? 0.2 : 5.0) && open_) return;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? done_units / elapsed : 0;
+  char buf[200];
+  if (total)
+    std::snprintf(buf, sizeof buf, "%s: %zu/%zu %s (%.0f%%), %.2f %s/s", stage, done_units, total, unit,
+                  100.0 * done_units / total, rate, unit);
+  else
+    std::snprintf(buf, sizeof buf, "%s: %zu %s, %.2f %s/s", stage, done_units, unit, rate, unit);
+  std::fprintf(stderr, tty_ ? "\r%-78s" : "%s\n", buf);
+  std::fflush(stderr);
+  open_ = true;
+  last_ = now;
+}
+
+void ProgressLine::done() {
+  if (open_ && tty_ && !quiet_) std::fputc('\n', stderr);
+  open_ = false;
+}
+
+}  // namespace vmp::cli

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+// What every `vmp` subcommand shares: the device and model options, opening them with the notes a
+// user must see (random weights said plainly), the progress line, and the output folder.
+#pragma once
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "engine/device.h"
+#include "vmp/model.h"
+
+namespace vmp::cli {
+
+struct CommonOptions {
+  std::string device;  // index or name substring; empty: VMP_DEVICE, else the best device
+  bool validate = false;
+  std::string model;   // a model folder; empty: the built-in random-init weights
+  std::string config = "base";  // the built-in weights' config
+  std::string body;    // an SMPL-format body file; empty: the model folder's, else the synthetic body
+  bool quiet = false;
+};
+
+// --device, --validate, --quiet, and (with_model) --model, --config, --body.
+void add_common_options(CLI::App& sub, CommonOptions& o, bool with_model);
+
+std::unique_ptr<engine::Device> open_device(const CommonOptions& o);
+// The model folder, or the random-init weights with a note on stderr; the body from --body, the
+// folder, or the synthetic stand-in. `describe` receives a one-line description of where the weights
+// came from (for the outputs' metadata).
+std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& o, std::string* describe);
+std::shared_ptr<const BodyModel> open_body(const CommonOptions& o);
+
+// Fails (engine::Error) if validation is on and the layer reported anything.
+void check_validation(const engine::Device& device);
+
+// Creates the folder (and its parents) if needed; throws if it cannot.
+void make_folder(const std::string& dir);
+// Fails early (before long work) if `dir` exists and is not a folder.
+void check_output_folder(const std::string& dir);
+std::string join(const std::string& dir, const std::string& name);
+
+// One line on stderr, redrawn in place on a terminal, else printed every few seconds.
+class ProgressLine {
+ public:
+  explicit ProgressLine(bool quiet);
+  ~ProgressLine();
+  void update(const char* stage, size_t done, size_t total, const char* unit = "frames");
+  void done();
+
+ private:
+  bool quiet_, tty_, open_ = false;
+  std::string stage_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+}  // namespace vmp::cli

@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: MIT
+// Where a vmp::Model's weights come from on disk, and the random-init stand-in the tools run until
+// trained weights are given. A model folder holds
+//   motion_encoder.safetensors  motion_generator.safetensors  video_encoder.safetensors  [body.safetensors]
+// each written by vmp/reference/model.py's export() (or `vmp init-model`) with its config in the
+// metadata; body.safetensors is an SMPL-format body (vmp/body_model.h).
+#pragma once
+#include <string>
+
+#include "vmp/model.h"
+
+namespace vmp {
+
+// The files of a model folder; stages whose file is absent stay empty (the calls that need them say
+// so). Throws engine::Error if `dir` is not a folder or holds none of the stage files.
+ModelFiles model_folder(const std::string& dir);
+
+// Random-init weights (vmp/random_weights.h) of a named config, "base" (the paper's sizes) or "tiny"
+// (every op, small), with the synthetic body (vmp/synthetic_body.h).
+ModelSources random_model(const std::string& config);
+
+// Writes random_model(config) as a model folder (created if missing; each file written atomically).
+void write_random_model(const std::string& dir, const std::string& config);
+
+}  // namespace vmp

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+// Motions as the tools read and write them: SMPL parameters per frame (AMASS-style .npz: poses as
+// axis-angle, trans, betas, mocap_framerate, gender), read from .npz or from a CMU-skeleton BVH
+// (retargeted onto a body's rest skeleton), resampled in time, and converted to and from the model's
+// 157 features per frame ([translation | 24 x 6D rotation | 10 betas], spec/MODEL.md D2).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vmp/body_model.h"
+#include "vmp/bvh.h"
+
+namespace vmp {
+
+struct MotionClip {
+  uint32_t frames = 0;
+  double fps = 0;
+  std::vector<float> poses;  // [frames, 72]: axis-angle of SMPL's 24 joints, root first
+  std::vector<float> trans;  // [frames, 3]: root translation, metres
+  std::vector<float> betas;  // [10]
+  std::string gender = "neutral";
+};
+
+constexpr uint32_t kMotionFeatures = 157;
+
+// The body's rest joints for a shape, J_regressor . (v_template + shapedirs . betas): [24 * 3]
+// (betas may be shorter than the body's shape space, or empty: the mean shape).
+std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float>& betas = {});
+
+// By extension: .npz (AMASS-style; poses [T, 72], or SMPL-H / SMPL-X [T, 156 / 165] whose first 22
+// joints are SMPL's, the two hand joints then set to rest) or .bvh (CMU's 31-joint skeleton, mapped by
+// name onto SMPL's 24 joints as vmp/retarget.h documents, retargeted onto `body`). Throws engine::Error
+// naming the file: unreadable, an unknown extension, missing or mis-shaped arrays, no frames, NaN.
+MotionClip load_motion(const std::string& path, const BodyModel& body);
+MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const std::string& what);
+
+// Writes an AMASS-style .npz (atomically): poses [T, 72], trans [T, 3], betas [10], mocap_framerate,
+// gender.
+void save_motion_npz(const std::string& path, const MotionClip& m);
+
+// The motion at another frame rate, by linear interpolation of translations and 6D rotations
+// (re-orthonormalised). frames: how many to make (frames past the end repeat the last one); 0: as many
+// as fit in the clip's duration.
+MotionClip resample(const MotionClip& m, double fps, uint32_t frames = 0);
+
+// Features [count, 157] of frames [first, first + count), translation relative to frame `first`.
+std::vector<float> motion_features(const MotionClip& m, uint32_t first, uint32_t count);
+// Back from features [frames, 157] (translations taken as they are; betas: the frames' mean).
+MotionClip motion_from_features(const std::vector<float>& features, uint32_t frames, double fps);
+
+}  // namespace vmp
