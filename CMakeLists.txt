@@ -50,3 +50,30 @@ if(VMP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# cmake --install: the libraries, their headers, the tools, the bundled data and a CMake package
+# (find_package(vmp CONFIG) gives vmp::engine, vmp::kernels, vmp::model).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set_target_properties(vmp_engine PROPERTIES EXPORT_NAME engine)
+set_target_properties(vmp_shaders PROPERTIES EXPORT_NAME shaders)
+set_target_properties(vmp_kernels PROPERTIES EXPORT_NAME kernels)
+set_target_properties(vmp_model PROPERTIES EXPORT_NAME model)
+install(TARGETS vmp_engine vmp_shaders vmp_kernels vmp_model EXPORT vmpTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
+install(TARGETS vmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(VMP_BUILD_BENCH)
+  install(TARGETS vmp_bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(DIRECTORY engine kernels vmp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp
+        FILES_MATCHING PATTERN "*.h"
+        PATTERN "reference" EXCLUDE PATTERN "cli" EXCLUDE PATTERN "examples" EXCLUDE PATTERN "data" EXCLUDE)
+install(FILES ${PROJECT_BINARY_DIR}/vmp/generated/vmp/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp/vmp)
+install(FILES ${PROJECT_BINARY_DIR}/shaders/generated/vmp_shaders.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
+install(FILES vmp/data/walk_131_01.npz vmp/data/README.md ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4 DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
+install(EXPORT vmpTargets NAMESPACE vmp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmp)
+configure_package_config_file(cmake/vmpConfig.cmake.in ${PROJECT_BINARY_DIR}/vmpConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmp)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/vmpConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/vmpConfig.cmake ${PROJECT_BINARY_DIR}/vmpConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmp)

@@ -67,6 +67,6 @@ namespace shaders {
 ${decls}}  // namespace shaders
 ")
   add_library(${target} STATIC ${sources})
-  target_include_directories(${target} PUBLIC "${VMP_SHADER_GEN_DIR}")
+  target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${VMP_SHADER_GEN_DIR}>")
   target_link_libraries(${target} PUBLIC vmp_engine)
 endfunction()

@@ -10,5 +10,5 @@ add_library(vmp_engine STATIC
   planner.cpp
   safetensors.cpp
   stream.cpp)
-target_include_directories(vmp_engine PUBLIC "${PROJECT_SOURCE_DIR}")
-target_link_libraries(vmp_engine PUBLIC Vulkan::Vulkan Threads::Threads PRIVATE nlohmann_json::nlohmann_json vmp_warnings)
+target_include_directories(vmp_engine PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>" "$<INSTALL_INTERFACE:include/vmp>")
+target_link_libraries(vmp_engine PUBLIC Vulkan::Vulkan Threads::Threads PRIVATE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:vmp_warnings>)

@@ -26,4 +26,4 @@ add_library(vmp_kernels STATIC
   ops.cpp
   scaled_add.cpp
   ref/scaled_add_ref.cpp)
-target_link_libraries(vmp_kernels PUBLIC vmp_engine vmp_shaders PRIVATE vmp_warnings)
+target_link_libraries(vmp_kernels PUBLIC vmp_engine vmp_shaders PRIVATE $<BUILD_INTERFACE:vmp_warnings>)

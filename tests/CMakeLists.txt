@@ -74,3 +74,11 @@ vmp_test(test_vmp_tool test_vmp_tool.cpp)
 target_link_libraries(test_vmp_tool PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_compile_definitions(test_vmp_tool PRIVATE VMP_TOOL="$<TARGET_FILE:vmp>" VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_vmp_tool vmp)
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DGENERATOR=${CMAKE_GENERATOR}
+                 -DWITH_BENCH=${VMP_BUILD_BENCH}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600)
+vmp_test(test_session test_session.cpp)
+target_compile_definitions(test_session PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,9 +4,9 @@ find_package(ZLIB REQUIRED)
 add_library(vmp_model STATIC atomic_file.cpp body_model.cpp bvh.cpp capture_video.cpp frame_source.cpp hrnet.cpp
             model.cpp model_folder.cpp motion.cpp motion_file.cpp motion_tools.cpp npz.cpp person_track.cpp
             random_weights.cpp render.cpp retarget.cpp smpl_bvh.cpp synthetic_body.cpp transformer.cpp video.cpp
-            windows.cpp)
-target_link_libraries(vmp_model PUBLIC vmp_engine vmp_kernels PRIVATE ${OpenCV_LIBS} ZLIB::ZLIB nlohmann_json::nlohmann_json vmp_warnings)
-target_include_directories(vmp_model SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+            session.cpp windows.cpp)
+target_link_libraries(vmp_model PUBLIC vmp_engine vmp_kernels ${OpenCV_LIBS}
+                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json $<BUILD_INTERFACE:vmp_warnings>)
 
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/vmp/version.h @ONLY)
 target_include_directories(vmp_model PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)

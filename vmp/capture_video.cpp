@@ -31,6 +31,13 @@ void project_joints(const float* X, const float* cam, const CropWindow& c, float
 }
 
 VideoMotion capture_video(Model& model, const std::string& input, const CaptureOptions& o) {
+  FrameSource src(input, o.folder_fps);
+  return capture_video(model, src, o);
+}
+
+VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& o,
+                          const std::vector<std::optional<Box>>& given_boxes) {
+  const std::string& input = src.path();
   const VideoEncoderConfig& vc = model.video_config();
   const uint32_t W = o.window ? o.window : vc.max_frames;
   if (W > vc.max_frames)
@@ -38,7 +45,6 @@ VideoMotion capture_video(Model& model, const std::string& input, const CaptureO
   const uint32_t overlap = o.overlap ? o.overlap : W / 4;
   if (overlap >= W) VMP_FAIL("the overlap (" + std::to_string(overlap) + ") must be smaller than the window (" + std::to_string(W) + ")");
 
-  FrameSource src(input, o.folder_fps);
   VideoMotion r;
   r.width = src.width(), r.height = src.height();
 
@@ -47,7 +53,7 @@ VideoMotion capture_video(Model& model, const std::string& input, const CaptureO
   cv::Mat frame;
   {
     std::optional<PersonDetector> detector;
-    if (o.boxes.empty()) detector.emplace();
+    if (o.boxes.empty() && given_boxes.empty()) detector.emplace();
     std::optional<Box> previous;
     report(o, detector ? "detect" : "count", 0, src.frames_hint());
     while (src.read(frame)) {
@@ -61,7 +67,13 @@ VideoMotion capture_video(Model& model, const std::string& input, const CaptureO
   }
   const uint32_t T = uint32_t(raw.size());
   if (T == 0) VMP_FAIL("'" + input + "' has no frames");
-  if (!o.boxes.empty()) raw = load_boxes_json(o.boxes, T);
+  if (!given_boxes.empty()) {
+    if (given_boxes.size() != T)
+      VMP_FAIL(std::to_string(given_boxes.size()) + " person boxes were given for " + std::to_string(T) + " frames");
+    raw = given_boxes;
+  } else if (!o.boxes.empty()) {
+    raw = load_boxes_json(o.boxes, T);
+  }
   // Nobody anywhere: the centred square of the whole frame, so that the run still gives a result.
   const float side = float(std::min(r.width, r.height)) / o.context;
   const Box whole{(r.width - side) / 2, (r.height - side) / 2, side, side};

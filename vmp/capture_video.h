@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "vmp/frame_source.h"
 #include "vmp/model.h"
 #include "vmp/motion_file.h"
 #include "vmp/person_track.h"
@@ -41,6 +42,10 @@ struct VideoMotion {
 
 // Throws engine::Error naming the input for unreadable, empty or undecodable videos and bad box files.
 VideoMotion capture_video(Model& model, const std::string& input, const CaptureOptions& options);
+// The same on any frame source (e.g. frames in memory); `given_boxes`, when not empty, replaces the
+// detector and options.boxes (one entry per frame, none: no person).
+VideoMotion capture_video(Model& model, FrameSource& frames, const CaptureOptions& options,
+                          const std::vector<std::optional<Box>>& given_boxes = {});
 
 // The weak-perspective projection of spec/MODEL.md §6.5: x = s (X + cx), y = s (Y + cy) in crop
 // coordinates [-1, 1] (the joints without root translation), then into frame pixels.

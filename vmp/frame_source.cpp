@@ -51,6 +51,17 @@ FrameSource::FrameSource(const std::string& path, double folder_fps) : path_(pat
   if (width_ <= 0 || height_ <= 0) VMP_FAIL("'" + path + "' holds no video stream OpenCV can decode");
 }
 
+FrameSource::FrameSource(std::vector<cv::Mat> frames, double fps) : path_("(frames in memory)"), memory_(std::move(frames)), fps_(fps) {
+  if (memory_.empty()) VMP_FAIL("no frames were given");
+  if (!(fps > 0 && fps < 1000)) VMP_FAIL("the frame rate " + std::to_string(fps) + " is not usable");
+  width_ = memory_[0].cols, height_ = memory_[0].rows;
+  for (size_t i = 0; i < memory_.size(); ++i)
+    if (memory_[i].type() != CV_8UC3 || memory_[i].cols != width_ || memory_[i].rows != height_ || width_ <= 0 || height_ <= 0)
+      VMP_FAIL("frame " + std::to_string(i) + " is not 8-bit BGR of the first frame's size (" + std::to_string(width_) + "x" +
+               std::to_string(height_) + ")");
+  hint_ = memory_.size();
+}
+
 void FrameSource::open() {
   video_.release();
   if (!video_.open(path_, cv::CAP_FFMPEG))
@@ -58,6 +69,11 @@ void FrameSource::open() {
 }
 
 bool FrameSource::read(cv::Mat& bgr) {
+  if (!memory_.empty()) {
+    if (next_ >= memory_.size()) return false;
+    bgr = memory_[next_++];
+    return true;
+  }
   if (!images_.empty()) {
     if (next_ >= images_.size()) return false;
     bgr = cv::imread(images_[next_], cv::IMREAD_COLOR);
@@ -76,7 +92,7 @@ bool FrameSource::read(cv::Mat& bgr) {
 
 void FrameSource::rewind() {
   next_ = 0;
-  if (images_.empty()) open();
+  if (images_.empty() && memory_.empty()) open();
 }
 
 VideoSink::VideoSink(const std::string& path, double fps, int width, int height)

@@ -18,6 +18,8 @@ class FrameSource {
  public:
   // folder_fps: the frame rate given to a folder of images (a video carries its own).
   explicit FrameSource(const std::string& path, double folder_fps = 25);
+  // Frames already in memory (8-bit BGR, all of one size; the Mats are shared, not copied).
+  FrameSource(std::vector<cv::Mat> frames, double fps);
   // The next frame, BGR 8-bit; false at the end. Throws on a frame that cannot be read.
   bool read(cv::Mat& bgr);
   void rewind();
@@ -30,7 +32,8 @@ class FrameSource {
  private:
   void open();
   std::string path_;
-  std::vector<std::string> images_;  // a folder's files; empty for a video
+  std::vector<std::string> images_;  // a folder's files
+  std::vector<cv::Mat> memory_;      // or frames in memory; both empty for a video
   size_t next_ = 0;
   cv::VideoCapture video_;
   double fps_ = 25;

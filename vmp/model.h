@@ -6,6 +6,10 @@
 //   vmp::Model model(device, {"motion_encoder.safetensors", "motion_generator.safetensors",
 //                             "video_encoder.safetensors", "smpl.safetensors"});
 //   vmp::Capture c = model.capture(images, {1, 16});  // 16 frames -> motion, joints, vertices
+//
+// The lower level under vmp/vmp.h's Session. A Model holds a reference to its device (which must
+// outlive it), owns its weights (files are memory-mapped for its lifetime) and compiled stages, and
+// is used by one thread at a time; Models on one device are independent. Errors: engine::Error.
 #pragma once
 #include <cstdint>
 #include <map>

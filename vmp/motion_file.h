@@ -10,17 +10,9 @@
 
 #include "vmp/body_model.h"
 #include "vmp/bvh.h"
+#include "vmp/motion_clip.h"
 
 namespace vmp {
-
-struct MotionClip {
-  uint32_t frames = 0;
-  double fps = 0;
-  std::vector<float> poses;  // [frames, 72]: axis-angle of SMPL's 24 joints, root first
-  std::vector<float> trans;  // [frames, 3]: root translation, metres
-  std::vector<float> betas;  // [10]
-  std::string gender = "neutral";
-};
 
 constexpr uint32_t kMotionFeatures = 157;
 
