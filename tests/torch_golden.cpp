@@ -2,7 +2,9 @@
 #include "tests/torch_golden.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <cstring>
 
@@ -29,7 +31,11 @@ std::string torch_golden(std::string& why, const std::string& case_name, const s
     why = "no python3 that imports torch (Debian: apt-get install python3-torch)";
     return "";
   }
-  const std::string out = testing::TempDir() + "/vmp_golden_" + case_name + ".safetensors";
+  // One file per case, arguments and process: suites running at once (ctest -j) must not share one.
+  std::string tag = case_name + "_" + extra;
+  for (char& c : tag)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  const std::string out = testing::TempDir() + "/vmp_golden_" + tag.substr(0, 80) + "_" + std::to_string(getpid()) + ".safetensors";
   const std::string cmd = python + " " + VMP_SOURCE_DIR + "/tests/torch_goldens.py " + case_name + " " + out + " " + extra;
   if (std::system(cmd.c_str()) != 0) {
     why = "the golden script failed: " + cmd;
