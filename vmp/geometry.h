@@ -4,6 +4,7 @@
 #pragma once
 #include <array>
 #include <cmath>
+#include <vector>
 
 namespace vmp::geo {
 
@@ -32,5 +33,9 @@ inline Vec apply(const Mat& m, Vec v) {
           m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};
 }
 inline Mat identity() { return {1, 0, 0, 0, 1, 0, 0, 0, 1}; }
+
+// The proper rotation R minimising sum |R a_i - b_i|^2 (Horn's quaternion method: the eigenvector of
+// the largest eigenvalue of a symmetric 4x4 matrix, found by Jacobi rotations). Never a reflection.
+Mat best_rotation(const std::vector<Vec>& a, const std::vector<Vec>& b);
 
 }  // namespace vmp::geo

@@ -31,35 +31,6 @@ Mat min_rotation(Vec a, Vec b) {
   return R;
 }
 
-// The rotation R minimising sum |R a_i - b_i|^2 (Horn: the top eigenvector of a 4x4 matrix).
-Mat best_rotation(const std::vector<Vec>& a, const std::vector<Vec>& b) {
-  double S[3][3] = {};
-  for (size_t n = 0; n < a.size(); ++n)
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) S[i][j] += a[n][i] * b[n][j];
-  const double N[4][4] = {{S[0][0] + S[1][1] + S[2][2], S[1][2] - S[2][1], S[2][0] - S[0][2], S[0][1] - S[1][0]},
-                          {S[1][2] - S[2][1], S[0][0] - S[1][1] - S[2][2], S[0][1] + S[1][0], S[2][0] + S[0][2]},
-                          {S[2][0] - S[0][2], S[0][1] + S[1][0], -S[0][0] + S[1][1] - S[2][2], S[1][2] + S[2][1]},
-                          {S[0][1] - S[1][0], S[2][0] + S[0][2], S[1][2] + S[2][1], -S[0][0] - S[1][1] + S[2][2]}};
-  double shift = 0;
-  for (auto& row : N)
-    for (double x : row) shift += std::fabs(x);
-  double q[4] = {1, 0, 0, 0};
-  for (int it = 0; it < 200; ++it) {  // power iteration on N + shift I (positive definite)
-    double r[4];
-    for (int i = 0; i < 4; ++i) {
-      r[i] = shift * q[i];
-      for (int j = 0; j < 4; ++j) r[i] += N[i][j] * q[j];
-    }
-    const double n = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
-    for (int i = 0; i < 4; ++i) q[i] = r[i] / n;
-  }
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  return {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
-          2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-          2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
-}
-
 }  // namespace
 
 const std::array<const char*, 24>& cmu_to_smpl_joint_names() {
