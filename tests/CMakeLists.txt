@@ -82,3 +82,4 @@ add_test(NAME install_consumer
 set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600)
 vmp_test(test_session test_session.cpp)
 target_compile_definitions(test_session PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+vmp_test(test_metrics test_metrics.cpp)

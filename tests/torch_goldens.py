@@ -16,6 +16,38 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "vmp", "referen
 import safetensors_io  # noqa: E402
 
 
+
+def metrics(out):
+    """vmp/reference/metrics.py on seeded random joints, a pred that is an exact similarity transform of
+    gt (PA-MPJPE 0), and a mirrored one (the reflection fix must not undo the mirror)."""
+    import metrics as m
+
+    torch.manual_seed(11)
+    T, J = 9, 14
+    gt = torch.randn(T, J, 3, dtype=torch.float64)
+    pred = gt + 0.1 * torch.randn(T, J, 3, dtype=torch.float64)
+    a = torch.randn(3, 3, dtype=torch.float64)
+    q, _ = torch.linalg.qr(a)
+    if torch.det(q) < 0:
+        q[:, 0] = -q[:, 0]
+    similar = 1.7 * gt @ q.T + torch.tensor([0.3, -2.0, 5.0], dtype=torch.float64)
+    mirrored = gt * torch.tensor([-1.0, 1.0, 1.0], dtype=torch.float64)
+    samples = torch.randn(5, 4, J, 3, dtype=torch.float64)
+    f = lambda x: torch.tensor([float(x)])  # noqa: E731
+    tensors = {
+        "gt": gt.float(), "pred": pred.float(), "similar": similar.float(), "mirrored": mirrored.float(),
+        "samples": samples.float(),
+        "mpjpe": f(m.mpjpe(pred.float().double(), gt.float().double(), root=(2, 3))),
+        "pa_mpjpe": f(m.pa_mpjpe(pred.float().double(), gt.float().double())),
+        "pa_similar": f(m.pa_mpjpe(similar.float().double(), gt.float().double())),
+        "pa_mirrored": f(m.pa_mpjpe(mirrored.float().double(), gt.float().double())),
+        "accel_error": f(m.accel_error(pred.float().double(), gt.float().double())),
+        "accel": f(m.accel(pred.float().double())),
+        "apd": f(m.apd(samples.float().double())),
+    }
+    safetensors_io.save(out, tensors, {})
+
+
 def encoder_layer(out):
     torch.manual_seed(7)
     B, T, C, H, F = 3, 11, 32, 4, 48
@@ -206,7 +238,7 @@ def video_encoder(out, seed="1", config="tiny"):
 
 
 if __name__ == "__main__":
-    cases = {"encoder_layer": encoder_layer, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
+    cases = {"encoder_layer": encoder_layer, "metrics": metrics, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
              "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block,
              "video_encoder": video_encoder}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
