@@ -83,3 +83,8 @@ set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;
 vmp_test(test_session test_session.cpp)
 target_compile_definitions(test_session PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmp_test(test_metrics test_metrics.cpp)
+add_test(NAME training_smoke
+         COMMAND ${CMAKE_COMMAND} -DVMP=$<TARGET_FILE:vmp> -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/training_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/training_smoke.cmake)
+set_tests_properties(training_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600
+                     SKIP_REGULAR_EXPRESSION "SKIPPED:")

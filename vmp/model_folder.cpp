@@ -47,6 +47,19 @@ ModelFiles model_folder(const std::string& dir) {
   return f;
 }
 
+std::string shipped_prior_folder() {
+  std::error_code ec;
+  std::vector<fs::path> candidates;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) candidates.push_back(exe.parent_path() / ".." / "share" / "vmp" / "prior");
+#ifdef VMP_SOURCE_DATA_DIR
+  candidates.push_back(fs::path(VMP_SOURCE_DATA_DIR) / "prior");
+#endif
+  for (const fs::path& c : candidates)
+    if (fs::is_regular_file(c / "motion_generator.safetensors", ec)) return fs::weakly_canonical(c, ec).string();
+  return "";
+}
+
 ModelSources random_model(const std::string& config) {
   ModelSources s;
   configs_of(config, s.motion, s.video);

@@ -15,6 +15,11 @@ namespace vmp {
 // so). Throws engine::Error if `dir` is not a folder or holds none of the stage files.
 ModelFiles model_folder(const std::string& dir);
 
+// The motion prior that ships with vmp (vmp/data/prior: a motion encoder and generator trained by
+// vmp/reference/train_prior.py), as a model folder: beside the running program (../share/vmp/prior,
+// as installed) or in the source tree it was built from. Empty if neither is there.
+std::string shipped_prior_folder();
+
 // Random-init weights (vmp/random_weights.h) of a named config, "base" (the paper's sizes) or "tiny"
 // (every op, small), with the synthetic body (vmp/synthetic_body.h).
 ModelSources random_model(const std::string& config);

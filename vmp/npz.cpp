@@ -197,20 +197,24 @@ void write_npz(const std::string& path, const std::map<std::string, NpzArray>& a
     if (arr.shape.size() > 1) shape.pop_back();
     shape += ")";
     const size_t chars = std::max<size_t>(1, arr.text.size());
-    const std::string descr = arr.is_text ? "<U" + std::to_string(chars) : "<f8";
+    const std::string descr = arr.is_text ? "<U" + std::to_string(chars) : arr.is_bytes ? "|u1" : "<f8";
     std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + (arr.is_text ? "()" : shape) + ", }";
     while ((10 + header.size() + 1) % 64) header += ' ';
     header += '\n';
     std::vector<uint8_t> npy = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0};
     put16(npy, uint16_t(header.size()));
     npy.insert(npy.end(), header.begin(), header.end());
+    uint64_t elements = 1;
+    for (uint64_t d : arr.shape) elements *= d;
     if (arr.is_text) {
       for (size_t c = 0; c < chars; ++c) put32(npy, c < arr.text.size() ? uint8_t(arr.text[c]) : 0);
+    } else if (arr.is_bytes) {
+      if (elements != arr.bytes.size()) VMP_FAIL("write_npz: array '" + kv.first + "' has " + std::to_string(arr.bytes.size()) +
+                                              " bytes for a shape of " + std::to_string(elements));
+      npy.insert(npy.end(), arr.bytes.begin(), arr.bytes.end());
     } else {
-      uint64_t n = 1;
-      for (uint64_t d : arr.shape) n *= d;
-      if (n != arr.values.size()) VMP_FAIL("write_npz: array '" + kv.first + "' has " + std::to_string(arr.values.size()) +
-                                           " values for a shape of " + std::to_string(n));
+      if (elements != arr.values.size()) VMP_FAIL("write_npz: array '" + kv.first + "' has " + std::to_string(arr.values.size()) +
+                                               " values for a shape of " + std::to_string(elements));
       const auto* b = reinterpret_cast<const uint8_t*>(arr.values.data());
       npy.insert(npy.end(), b, b + arr.values.size() * 8);
     }

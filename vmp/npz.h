@@ -35,13 +35,17 @@ class NpzFile {
 // Parses one .npy image; `what` names it in errors.
 NpyArray parse_npy(const uint8_t* data, size_t size, const std::string& what);
 
-// One array to write: float64 values of the given shape, or (when text is set) a 0-d unicode string.
+// One array to write: float64 values of the given shape, or (when is_text) a 0-d unicode string,
+// or (when bytes is set) uint8 values of the given shape (images).
 struct NpzArray {
   std::vector<uint64_t> shape;
   std::vector<double> values;
   std::string text;
   bool is_text = false;
-  static NpzArray string(std::string s) { return {{}, {}, std::move(s), true}; }
+  std::vector<uint8_t> bytes;
+  bool is_bytes = false;
+  static NpzArray string(std::string s) { return {{}, {}, std::move(s), true, {}, false}; }
+  static NpzArray uint8(std::vector<uint64_t> shape, std::vector<uint8_t> b) { return {std::move(shape), {}, "", false, std::move(b), true}; }
 };
 
 // Writes a stored (uncompressed) .npz, as np.savez does, through a temporary file and a rename.

@@ -47,7 +47,7 @@ struct RectifyArgs {
 int run_rectify(RectifyArgs& a) {
   check_npz_output(a.out);
   auto device = open_device(a.common);
-  auto model = open_model(*device, a.common, nullptr);
+  auto model = open_model(*device, a.common, nullptr, true);
   require_prior(*model, a.common.model, true);
   const MotionClip in = load_motion(a.input, *model->body());
   const MotionClip out = rectify_motion(*model, in, a.window);
@@ -67,7 +67,7 @@ struct SampleArgs {
 int run_sample(SampleArgs& a) {
   check_output_folder(a.out);
   auto device = open_device(a.common);
-  auto model = open_model(*device, a.common, nullptr);
+  auto model = open_model(*device, a.common, nullptr, true);
   require_prior(*model, a.common.model, false);
   const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;
   const auto clips = sample_motions(*model, a.n, frames, a.seed);
@@ -85,7 +85,7 @@ struct InterpolateArgs {
 int run_interpolate(InterpolateArgs& a) {
   check_output_folder(a.out);
   auto device = open_device(a.common);
-  auto model = open_model(*device, a.common, nullptr);
+  auto model = open_model(*device, a.common, nullptr, true);
   require_prior(*model, a.common.model, true);
   const MotionClip ma = load_motion(a.a, *model->body()), mb = load_motion(a.b, *model->body());
   const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;

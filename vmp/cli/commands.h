@@ -18,5 +18,6 @@ Command add_convert(CLI::App& app);
 Command add_render(CLI::App& app);
 Command add_init_model(CLI::App& app);
 Command add_eval(CLI::App& app);
+Command add_synth(CLI::App& app);
 
 }  // namespace vmp::cli

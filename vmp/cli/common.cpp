@@ -20,7 +20,8 @@ void add_common_options(CLI::App& sub, CommonOptions& o, bool with_model) {
   if (!with_model) return;
   sub.add_option("--model", o.model,
                  "model folder (motion_encoder / motion_generator / video_encoder .safetensors, optional body.safetensors); "
-                 "default: built-in random-init weights (NOT trained)");
+                 "default: the shipped motion prior (vmp/data/prior) for rectify, sample and interpolate; "
+                 "otherwise built-in random-init weights (NOT trained)");
   sub.add_option("--config", o.config, "config of the built-in random-init weights when no --model is given")
       ->check(CLI::IsMember({"base", "tiny"}))
       ->capture_default_str();
@@ -45,7 +46,13 @@ std::shared_ptr<const BodyModel> open_body(const CommonOptions& o) {
   return std::make_shared<BodyModel>(make_synthetic_body().model);
 }
 
-std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& o, std::string* describe) {
+std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& given, std::string* describe,
+                                  bool prior_default) {
+  CommonOptions o = given;
+  if (o.model.empty() && prior_default) {
+    o.model = shipped_prior_folder();
+    if (!o.model.empty() && !o.quiet) std::fprintf(stderr, "vmp: using the shipped motion prior %s\n", o.model.c_str());
+  }
   std::unique_ptr<Model> m;
   if (o.model.empty()) {
     std::fprintf(stderr,

@@ -29,7 +29,9 @@ std::unique_ptr<engine::Device> open_device(const CommonOptions& o);
 // The model folder, or the random-init weights with a note on stderr; the body from --body, the
 // folder, or the synthetic stand-in. `describe` receives a one-line description of where the weights
 // came from (for the outputs' metadata).
-std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& o, std::string* describe);
+// prior_default: without --model, use the shipped motion prior (rectify, sample, interpolate).
+std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& o, std::string* describe,
+                                  bool prior_default = false);
 std::shared_ptr<const BodyModel> open_body(const CommonOptions& o);
 
 // Fails (engine::Error) if validation is on and the layer reported anything.

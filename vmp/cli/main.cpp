@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add(vmp::cli::add_convert, "convert", "a CMU-skeleton .bvh or an AMASS .npz to an SMPL .npz (and .bvh)");
   add(vmp::cli::add_render, "render", "draw a motion's body mesh into a video or a folder of frames");
   add(vmp::cli::add_eval, "eval", "MPJPE, PA-MPJPE, MPVPE and acceleration error between motions (files or folders)");
+  add(vmp::cli::add_synth, "synth", "labelled synthetic views of the body (crops, 2-D keypoints, SMPL in the camera frame) for training");
   add(vmp::cli::add_init_model, "init-model", "write a random-init model folder (base or tiny), for tests and as a template");
   CLI11_PARSE(app, argc, argv);
   vmp::remove_pending_files_on_signal();

@@ -1,0 +1,58 @@
+# SPDX-License-Identifier: MIT
+# Both training stages run from their documented commands, briefly, and what they export loads in vmp:
+# stage I on the bundled walk, stage II on views `vmp synth` renders, then `vmp rectify` and
+# `vmp capture` with the result. Skips (prints SKIPPED) without a python3 that imports torch, unless
+# VMP_REQUIRE_TORCH=1.
+#   cmake -DVMP=<vmp> -DSOURCE=<source dir> -DOUT=<scratch> -P training_smoke.cmake
+set(python "")
+foreach(candidate /usr/bin/python3 python3)
+  execute_process(COMMAND ${candidate} -c "import torch" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+  if(rc EQUAL 0)
+    set(python ${candidate})
+    break()
+  endif()
+endforeach()
+if(NOT python)
+  if("$ENV{VMP_REQUIRE_TORCH}" STREQUAL "1")
+    message(FATAL_ERROR "no python3 that imports torch (Debian: apt-get install python3-torch)")
+  endif()
+  message("SKIPPED: no python3 that imports torch")
+  return()
+endif()
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    string(REPLACE ";" " " cmd "${ARGN}")
+    message(FATAL_ERROR "${cmd} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(last_out "${out}${err}" PARENT_SCOPE)
+endfunction()
+set(walk ${SOURCE}/vmp/data/walk_131_01.npz)
+run(${VMP} init-model --config tiny -o ${OUT}/random)
+run(${python} ${SOURCE}/vmp/reference/train_prior.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --out ${OUT}/prior
+    --d-model 32 --layers 2 --ff 48 --steps 30 --batch 4 --save-every 20 ${walk})
+run(${python} ${SOURCE}/vmp/reference/train_prior.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --out ${OUT}/prior
+    --d-model 32 --layers 2 --ff 48 --steps 40 --batch 4 --resume ${walk})
+string(FIND "${last_out}" "resumed at step 30" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "train_prior.py --resume did not continue from the checkpoint:\n${last_out}")
+endif()
+run(${VMP} rectify ${walk} -o ${OUT}/rectified.npz --model ${OUT}/prior -q)
+run(${VMP} synth ${walk} -o ${OUT}/views --views 6 -q)
+run(${VMP} synth ${walk} -o ${OUT}/held --views 2 --seed 9 -q)
+run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
+    --out ${OUT}/capture --holdout ${OUT}/held --steps 4 --finetune 2 --batch 2)
+string(FIND "${last_out}" "held-out after training: MPJPE" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "train_video.py reported no held-out error:\n${last_out}")
+endif()
+run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
+run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured --model ${OUT}/capture -q)
+foreach(f prior/motion_encoder.safetensors prior/motion_generator.safetensors capture/video_encoder.safetensors
+          capture/motion_generator.safetensors captured/motion.npz rectified.npz)
+  if(NOT EXISTS ${OUT}/${f})
+    message(FATAL_ERROR "${f} was not written")
+  endif()
+endforeach()

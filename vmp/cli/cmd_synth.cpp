@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: MIT
+// vmp synth MOTION... -o DIR: labelled synthetic views for the video encoder (vmp/synthetic_views.h).
+#include <cstdio>
+#include <random>
+
+#include "engine/error.h"
+#include "vmp/cli/commands.h"
+#include "vmp/cli/common.h"
+#include "vmp/motion_file.h"
+#include "vmp/npz.h"
+#include "vmp/synthetic_views.h"
+
+namespace vmp::cli {
+
+namespace {
+
+struct SynthArgs {
+  CommonOptions common;
+  std::vector<std::string> inputs;
+  std::string out;
+  uint32_t views = 100, frames = 8, size = 64;
+  uint64_t seed = 0;
+};
+
+std::vector<double> as_double(const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); }
+
+int run_synth(SynthArgs& a) {
+  check_output_folder(a.out);
+  auto device = open_device(a.common);
+  Model model(*device, ModelSources{});
+  model.set_body(open_body(a.common));
+  std::vector<MotionClip> clips;
+  for (const std::string& p : a.inputs) {
+    clips.push_back(resample(load_motion(p, *model.body()), 25));
+    if (clips.back().frames < a.frames) VMP_FAIL("'" + p + "' is shorter than --frames at 25 fps");
+  }
+  make_folder(a.out);
+  std::mt19937_64 rng(a.seed);
+  ProgressLine progress(a.common.quiet);
+  for (uint32_t v = 0; v < a.views; ++v) {
+    const MotionClip& m = clips[rng() % clips.size()];
+    const uint32_t first = uint32_t(rng() % (m.frames - a.frames + 1));
+    MotionClip part;
+    part.frames = a.frames, part.fps = 25, part.betas = m.betas;
+    part.poses.assign(m.poses.begin() + size_t(first) * 72, m.poses.begin() + size_t(first + a.frames) * 72);
+    part.trans.assign(m.trans.begin() + size_t(first) * 3, m.trans.begin() + size_t(first + a.frames) * 3);
+    ViewOptions o;
+    o.size = a.size;
+    o.yaw_deg = std::uniform_real_distribution<float>(0.f, 360.f)(rng);
+    o.view_height_m = std::uniform_real_distribution<float>(2.0f, 2.6f)(rng);
+    const SyntheticView s = render_view(model, part, o);
+    const uint64_t T = a.frames, S = a.size;
+    char name[32];
+    std::snprintf(name, sizeof name, "view_%05u.npz", v);
+    write_npz(join(a.out, name), {{"images", NpzArray::uint8({T, S, S, 3}, s.images)},
+                                  {"joints_2d", {{T, 24, 2}, as_double(s.joints_2d)}},
+                                  {"cam", {{T, 3}, as_double(s.cam)}},
+                                  {"poses", {{T, 72}, as_double(s.motion.poses)}},
+                                  {"trans", {{T, 3}, as_double(s.motion.trans)}},
+                                  {"betas", {{10}, as_double(s.motion.betas)}},
+                                  {"mocap_framerate", {{}, {25.0}}},
+                                  {"yaw_deg", {{}, {o.yaw_deg}}}});
+    progress.update("synth", v + 1, a.views, "views");
+  }
+  progress.done();
+  check_validation(*device);
+  std::printf("wrote %u views of %u frames (%ux%u crops) to %s\n", a.views, a.frames, a.size, a.size, a.out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command add_synth(CLI::App& app) {
+  auto a = std::make_shared<SynthArgs>();
+  app.add_option("inputs", a->inputs, "motions to draw (.npz / .bvh)")->required();
+  app.add_option("-o,--out", a->out, "output folder: view_00000.npz, ... (images uint8 [T, S, S, 3] BGR, joints_2d, cam, "
+                                     "poses and trans in the camera frame, betas)")->required();
+  app.add_option("--views", a->views, "how many views")->capture_default_str();
+  app.add_option("--frames", a->frames, "frames per view at 25 fps")->capture_default_str();
+  app.add_option("--size", a->size, "crop side in pixels (the video encoder's image size)")->capture_default_str();
+  app.add_option("--seed", a->seed, "random seed (motion, start, viewpoint, zoom)")->capture_default_str();
+  add_common_options(app, a->common, false);
+  app.add_option("--body", a->common.body, "SMPL-format body model (default: the synthetic stand-in body)");
+  return [a] { return run_synth(*a); };
+}
+
+}  // namespace vmp::cli

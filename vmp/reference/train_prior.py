@@ -1,0 +1,224 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""Stage I: trains the motion prior (motion encoder + generator, spec/MODEL.md §3-4) on motion clips.
+
+    /usr/bin/python3 vmp/reference/train_prior.py --vmp build/vmp/vmp --body BODY.safetensors \\
+        --out models/prior ../shared/data/cmu/131_02_walk.bvh [more .bvh / .npz ...]
+
+Data: every file is converted to an SMPL motion at 25 fps by `vmp convert` (AMASS-style .npz, and
+CMU-skeleton .bvh retargeted onto the body: one implementation, the C++ one). Clips of --frames frames
+are drawn at random, with augmentation: speed changes (x0.8 .. x1.25, by interpolation), mirroring
+(left/right swapped, the reflection conjugating every rotation) and a random turn about the vertical.
+Gaussian noise is added to the encoder's input only (the rectifier learns to remove it).
+
+Loss (the seed paper's Sec. 4.3): L = L_3D + 100 L_limb + L_vertices + 1e-5 L_KL, where
+  L_3D       mean squared error of the 24 SMPL joints (metres, translation relative to the clip start),
+  L_limb     mean squared error of the 23 limb vectors (joint minus parent joint)  [CHOICE: the paper
+             names the term only; limb vectors carry bone direction and length],
+  L_vertices mean squared error of every 10th mesh vertex (of the body given with --body),
+  L_KL       ACTOR's -0.5 sum(1 + logvar - mu^2 - exp(logvar)), summed over batch and dimensions.
+Adam at --lr (1e-4 as the paper). Checkpoints every --save-every steps to OUT/checkpoint.pt
+(--resume continues from it); the result is exported to OUT/motion_encoder.safetensors and
+OUT/motion_generator.safetensors with the config (and the training settings) in the metadata.
+"""
+import argparse
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import safetensors_io  # noqa: E402
+from model import MotionEncoder, MotionGenerator, export  # noqa: E402
+from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
+
+PARENTS = [-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21]
+MIRROR = [0, 2, 1, 3, 5, 4, 6, 8, 7, 9, 11, 10, 12, 14, 13, 15, 17, 16, 19, 18, 21, 20, 23, 22]
+FEATURES = 157
+
+
+def load_clip(vmp, path, tmp):
+    """(poses [T, 72] axis-angle, trans [T, 3]) at 25 fps, through `vmp convert`."""
+    out = os.path.join(tmp, f"clip{abs(hash(path))}.npz")
+    subprocess.run([vmp, "convert", path, "-o", out, "--fps", "25"], check=True, stdout=subprocess.DEVNULL)
+    d = np.load(out)
+    return torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)
+
+
+def rot6d(R):
+    return R[..., :2, :].reshape(*R.shape[:-2], 6)  # the first two rows (pytorch3d / ACTOR)
+
+
+class Body:
+    """The parts of SMPL the losses need, precomputed: rest joints and their shape directions, and a
+    vertex subset with its template, shape and pose directions and skinning weights."""
+
+    def __init__(self, path, every=10):
+        t, _ = safetensors_io.load(path)
+        f = lambda k: torch.tensor(np.array(t[k]), dtype=torch.float32)  # noqa: E731
+        v, sd, pd, jr, w = f("v_template"), f("shapedirs"), f("posedirs"), f("J_regressor"), f("weights")
+        self.J = jr @ v                                      # [24, 3]
+        self.J_dirs = torch.einsum("jv,vks->jks", jr, sd)    # [24, 3, S]
+        idx = torch.arange(0, v.shape[0], every)
+        self.v, self.v_dirs, self.pd, self.w = v[idx], sd[idx], pd[idx], w[idx]
+        self.S = sd.shape[2]
+
+    def forward(self, rotmats, betas, trans):
+        """rotmats [N, 24, 3, 3], betas [N, S], trans [N, 3] -> joints [N, 24, 3], vertex subset [N, n, 3]."""
+        N = rotmats.shape[0]
+        J = self.J[None] + torch.einsum("jks,ns->njk", self.J_dirs, betas)
+        v = self.v[None] + torch.einsum("vks,ns->nvk", self.v_dirs, betas)
+        eye = torch.eye(3)
+        v = v + torch.einsum("np,vkp->nvk", (rotmats[:, 1:] - eye).reshape(N, 207), self.pd)
+        G_R, G_t = [rotmats[:, 0]], [J[:, 0]]
+        for i in range(1, 24):
+            p = PARENTS[i]
+            G_R.append(G_R[p] @ rotmats[:, i])
+            G_t.append((G_R[p] @ (J[:, i] - J[:, p])[..., None])[..., 0] + G_t[p])
+        G_R, G_t = torch.stack(G_R, 1), torch.stack(G_t, 1)
+        A_t = G_t - (G_R @ J[..., None])[..., 0]
+        T_R = torch.einsum("vj,njrc->nvrc", self.w, G_R)
+        T_t = torch.einsum("vj,njr->nvr", self.w, A_t)
+        verts = (T_R @ v[..., None])[..., 0] + T_t + trans[:, None]
+        return G_t + trans[:, None], verts
+
+
+def augmented_window(clips, T, rng):
+    """One training clip [T, 157] (translation relative to its first frame, betas 0)."""
+    poses, trans = clips[rng.randrange(len(clips))]
+    speed = math.exp(rng.uniform(math.log(0.8), math.log(1.25)))
+    span = (T - 1) * speed
+    if poses.shape[0] - 1 < span:
+        speed = (poses.shape[0] - 1) / (T - 1)
+        span = T - 1
+    start = rng.uniform(0, poses.shape[0] - 1 - span)
+    times = torch.tensor([start + speed * k for k in range(T)], dtype=torch.float32)
+    a = times.floor().long().clamp(max=poses.shape[0] - 1)
+    b = (a + 1).clamp(max=poses.shape[0] - 1)
+    w = (times - a.float())[:, None]
+    R = axis_angle_to_matrix(poses.reshape(-1, 24, 3))
+    d6 = rot6d(R)                                            # [T_clip, 24, 6]
+    d6 = (1 - w[..., None]) * d6[a] + w[..., None] * d6[b]
+    tr = (1 - w) * trans[a] + w * trans[b]
+    R = rot6d_to_matrix(d6)                                  # back to proper rotations
+    tr = tr - tr[0]
+    if rng.random() < 0.5:  # mirror: x -> -x, left <-> right
+        M = torch.diag(torch.tensor([-1.0, 1.0, 1.0]))
+        R = (M @ R @ M)[:, MIRROR]
+        tr = tr @ M
+    yaw = rng.uniform(0, 2 * math.pi)
+    c, s = math.cos(yaw), math.sin(yaw)
+    Ry = torch.tensor([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    R = R.clone()
+    R[:, 0] = Ry @ R[:, 0]
+    tr = tr @ Ry.T
+    return torch.cat([tr, rot6d(R).reshape(T, 144), torch.zeros(T, 10)], dim=1)
+
+
+def losses(body, pred, target, mu, logvar):
+    B, T, _ = pred.shape
+    def pose(x):
+        R = rot6d_to_matrix(x[..., 3:147].reshape(B * T, 24, 6))
+        return body.forward(R, x[..., 147:147 + body.S].reshape(B * T, -1)[:, :body.S], x[..., :3].reshape(B * T, 3))
+    jp, vp = pose(pred)
+    jt, vt = pose(target)
+    limb = lambda j: j[:, 1:] - j[:, PARENTS[1:]]  # noqa: E731
+    l3d = ((jp - jt) ** 2).sum(-1).mean()
+    llimb = ((limb(jp) - limb(jt)) ** 2).sum(-1).mean()
+    lvert = ((vp - vt) ** 2).sum(-1).mean()
+    kl = -0.5 * torch.sum(1 + logvar - mu ** 2 - logvar.exp())
+    return l3d, llimb, lvert, kl
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("clips", nargs="+", help="training motions: .bvh (CMU skeleton) or AMASS-style .npz")
+    ap.add_argument("--out", required=True, help="output model folder")
+    ap.add_argument("--vmp", default="build/vmp/vmp", help="the vmp tool (converts the clips)")
+    ap.add_argument("--body", required=True, help="SMPL-format body (.safetensors), e.g. from `vmp init-model`")
+    ap.add_argument("--d-model", type=int, default=64)
+    ap.add_argument("--layers", type=int, default=4)
+    ap.add_argument("--ff", type=int, default=128)
+    ap.add_argument("--heads", type=int, default=4)
+    ap.add_argument("--frames", type=int, default=16, help="clip length at 25 fps")
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--steps", type=int, default=4000)
+    ap.add_argument("--lr", type=float, default=1e-4)
+    ap.add_argument("--noise", type=float, default=0.05, help="std of the noise on the input's 6D rotations")
+    ap.add_argument("--noise-trans", type=float, default=0.02, help="std of the noise on its translation, metres")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--save-every", type=int, default=500)
+    ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    ap.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
+    args = ap.parse_args()
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    rng = random.Random(args.seed)
+    os.makedirs(args.out, exist_ok=True)
+    cfg = {"features": FEATURES, "d_model": args.d_model, "heads": args.heads, "ff": args.ff, "layers": args.layers,
+           "mapping_layers": 8, "dropout": 0.1, "frames": args.frames}
+    with tempfile.TemporaryDirectory() as tmp:
+        clips = [load_clip(args.vmp, c, tmp) for c in args.clips]
+    print(f"train_prior: {len(clips)} clips, {sum(p.shape[0] for p, _ in clips)} frames at 25 fps; config {json.dumps(cfg)}",
+          flush=True)
+    body = Body(args.body)
+    enc, gen = MotionEncoder(cfg), MotionGenerator(cfg)
+    params = list(enc.parameters()) + list(gen.parameters())
+    opt = torch.optim.Adam(params, lr=args.lr)
+    step, ckpt = 0, os.path.join(args.out, "checkpoint.pt")
+    if args.resume and os.path.exists(ckpt):
+        state = torch.load(ckpt)
+        enc.load_state_dict(state["encoder"])
+        gen.load_state_dict(state["generator"])
+        opt.load_state_dict(state["optimizer"])
+        step, rng = state["step"], random.Random(state["seed"] + state["step"])
+        print(f"train_prior: resumed at step {step}", flush=True)
+    enc.train(), gen.train()
+    T, start, running = args.frames, time.time(), None
+    valid = torch.ones(args.batch, T, dtype=torch.bool)
+    tty = sys.stderr.isatty()
+    while step < args.steps:
+        target = torch.stack([augmented_window(clips, T, rng) for _ in range(args.batch)])
+        noisy = target.clone()
+        noisy[..., 3:147] += args.noise * torch.randn_like(noisy[..., 3:147])
+        noisy[..., :3] += args.noise_trans * torch.randn_like(noisy[..., :3])
+        mu, logvar = enc(noisy, valid)
+        z = mu + torch.exp(0.5 * logvar) * torch.randn_like(mu)
+        pred, _ = gen(z, valid)
+        l3d, llimb, lvert, kl = losses(body, pred, target, mu, logvar)
+        loss = l3d + 100 * llimb + lvert + 1e-5 * kl
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        step += 1
+        running = loss.item() if running is None else 0.98 * running + 0.02 * loss.item()
+        if step % 20 == 0 or step == args.steps:
+            rate = step / max(1e-9, time.time() - start) if not args.resume else 0
+            line = (f"step {step}/{args.steps} loss {running:.5f} (3D {l3d.item():.5f} limb {llimb.item():.6f} "
+                    f"verts {lvert.item():.5f} KL {kl.item():.1f})" + (f" {rate:.1f} steps/s" if rate else ""))
+            print(("\r" + line) if tty else line, end="" if tty else "\n", file=sys.stderr, flush=True)
+        if step % args.save_every == 0 or step == args.steps:
+            torch.save({"encoder": enc.state_dict(), "generator": gen.state_dict(), "optimizer": opt.state_dict(),
+                        "step": step, "seed": args.seed}, ckpt + ".partial")
+            os.replace(ckpt + ".partial", ckpt)
+    if tty:
+        print(file=sys.stderr)
+    meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips],
+                              "steps": step, "batch": args.batch, "lr": args.lr, "noise": args.noise,
+                              "noise_trans": args.noise_trans, "final_loss": round(running or 0, 6)})
+    enc.eval(), gen.eval()
+    export(enc, os.path.join(args.out, "motion_encoder.safetensors"), meta)
+    export(gen, os.path.join(args.out, "motion_generator.safetensors"), meta)
+    print(f"train_prior: wrote {args.out}/motion_encoder.safetensors and motion_generator.safetensors", flush=True)
+
+
+if __name__ == "__main__":
+    main()

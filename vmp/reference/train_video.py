@@ -1,0 +1,202 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""Stage II: trains the video encoder (spec/MODEL.md §6.5) against a trained motion prior.
+
+    /usr/bin/python3 vmp/reference/train_video.py --prior vmp/data/prior --body BODY.safetensors \\
+        --out models/capture --holdout VIEWS_HELD_OUT/ VIEWS/
+
+Dataset: a folder of clips, one .npz each, as `vmp synth` writes them (and as a 3DPW / Human3.6M
+converter should: crop each frame around the person's box with `vmp`'s crop rule, then store)
+  images     uint8 [T, S, S, 3]  BGR crops, S = the encoder's image size
+  joints_2d  [T, 24, 2]          SMPL joints in crop coordinates [-1, 1] (x right, y down)
+  conf       [T, 24] (optional)  keypoint confidence; only keypoints with conf > 0.5 count (default 1)
+  poses      [T, 72]             SMPL axis-angle in the camera frame (x right, y down, z forward)
+  trans      [T, 3]              root translation in the camera frame, metres
+  betas      [10]
+Loss (the seed paper's Sec. 4.3): L = L_vmp + 100 L_2D, where L_vmp is stage I's loss on the generated
+motion (3D joints + 100 limbs + vertices + 1e-5 KL, train_prior.losses) and L_2D the confidence-masked
+mean squared error of the joints projected by the predicted weak-perspective camera,
+x = s (X + [cx, cy]) (X: the joints posed without translation). The generator is frozen except for the
+last --finetune steps, at lr 1e-5. Checkpoints in OUT/checkpoint_video.pt (--resume); the result is a
+whole model folder: OUT/video_encoder.safetensors and the (possibly fine-tuned) prior beside it.
+"""
+import argparse
+import glob
+import json
+import os
+import random
+import shutil
+import sys
+import time
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import safetensors_io  # noqa: E402
+from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export  # noqa: E402
+from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
+from train_prior import Body, losses, rot6d  # noqa: E402
+
+MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
+STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
+
+
+def load_views(folder):
+    files = sorted(glob.glob(os.path.join(folder, "*.npz")))
+    if not files:
+        sys.exit(f"train_video: no .npz clips in {folder}")
+    views = []
+    for f in files:
+        d = np.load(f)
+        T = d["poses"].shape[0]
+        img = torch.tensor(d["images"][..., ::-1].copy()).permute(0, 3, 1, 2).float() / 255  # BGR -> RGB
+        R = axis_angle_to_matrix(torch.tensor(d["poses"], dtype=torch.float32).reshape(T, 24, 3))
+        tr = torch.tensor(d["trans"], dtype=torch.float32)
+        betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
+        target = torch.cat([tr - tr[0], rot6d(R).reshape(T, 144), betas.expand(T, 10)], 1)
+        conf = torch.tensor(d["conf"], dtype=torch.float32) if "conf" in d.files else torch.ones(T, 24)
+        views.append(((img - MEAN) / STD, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf))
+    return views
+
+
+def load_module(module, path):
+    tensors, meta = safetensors_io.load(path)
+    module.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()}, strict=True)
+    return json.loads(meta["config"])
+
+
+def project(body, motion, cam):
+    """Joints of the motion posed without translation, projected: [B, T, 24, 2]."""
+    B, T, _ = motion.shape
+    R = rot6d_to_matrix(motion[..., 3:147].reshape(B * T, 24, 6))
+    joints, _ = body.forward(R, motion[..., 147:147 + body.S].reshape(B * T, -1), torch.zeros(B * T, 3))
+    j = joints.reshape(B, T, 24, 3)
+    return cam[..., None, :1] * (j[..., :2] + cam[..., None, 1:]), j
+
+
+def evaluate(enc, gen, body, views):
+    """Mean per-joint errors on held-out clips with z = mu: 3-D pelvis-aligned (mm), PA (mm), 2-D (crop px)."""
+    enc.eval(), gen.eval()
+    e3, e2, n = 0.0, 0.0, 0
+    with torch.no_grad():
+        for img, target, j2d, conf in views:
+            T = img.shape[0]
+            valid = torch.ones(1, T, dtype=torch.bool)
+            mu, _, cam, _ = enc(img[None], valid)
+            motion, _ = gen(mu, valid)
+            x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            _, jt = project(body, target[None], cam.reshape(1, T, 3))
+            rel = lambda x: x - x[..., :1, :]  # noqa: E731
+            e3 += (rel(j) - rel(jt)).norm(dim=-1).mean().item() * 1000
+            size = img.shape[-1]
+            e2 += ((x2d[0] - j2d).norm(dim=-1) * size / 2).mean().item()
+            n += 1
+    enc.train()
+    return e3 / n, e2 / n
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("views", help="folder of training clips (see above)")
+    ap.add_argument("--prior", required=True, help="model folder with the trained motion_generator.safetensors")
+    ap.add_argument("--body", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--holdout", help="folder of held-out clips to report the errors on")
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--finetune", type=int, default=100, help="last steps that also train the generator (lr 1e-5)")
+    ap.add_argument("--batch", type=int, default=4)
+    ap.add_argument("--lr", type=float, default=1e-4)
+    ap.add_argument("--width", type=int, default=VIDEO_TINY["width"], help="HRNet width (32: HRNet-W32)")
+    ap.add_argument("--blocks", type=int, default=VIDEO_TINY["blocks"])
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--save-every", type=int, default=200)
+    ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--threads", type=int, default=0)
+    args = ap.parse_args()
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    rng = random.Random(args.seed)
+    views = load_views(args.views)
+    held = load_views(args.holdout) if args.holdout else []
+    T, S = views[0][0].shape[0], views[0][0].shape[-1]
+    gcfg_path = os.path.join(args.prior, "motion_generator.safetensors")
+    _, gmeta = safetensors_io.load(gcfg_path)
+    gcfg = json.loads(gmeta["config"])
+    gen = MotionGenerator(gcfg)
+    load_module(gen, gcfg_path)
+    w = args.width
+    vcfg = dict(VIDEO_TINY, width=w, head=[w, 2 * w, 4 * w, 8 * w], d_model=gcfg["d_model"], blocks=args.blocks,
+                max_frames=max(T, 8), image=S)
+    enc = VideoEncoder(vcfg)
+    with torch.no_grad():  # start at the mean camera of D8: s = 0.9, centred
+        enc.cam.bias.copy_(torch.tensor([0.9, 0.0, 0.0]))
+    body = Body(args.body)
+    print(f"train_video: {len(views)} clips of {T} frames ({S}x{S}), {len(held)} held out; video config {json.dumps(vcfg)}",
+          flush=True)
+    for p in gen.parameters():
+        p.requires_grad_(False)
+    opt = torch.optim.Adam(enc.parameters(), lr=args.lr)
+    step, ckpt = 0, os.path.join(args.out, "checkpoint_video.pt")
+    os.makedirs(args.out, exist_ok=True)
+    if args.resume and os.path.exists(ckpt):
+        state = torch.load(ckpt)
+        enc.load_state_dict(state["encoder"]), gen.load_state_dict(state["generator"])
+        step = state["step"]
+        rng = random.Random(args.seed + step)
+        print(f"train_video: resumed at step {step}", flush=True)
+    if held:
+        print("train_video: held-out before training: MPJPE %.1f mm, 2-D %.2f px" % evaluate(enc, gen, body, held), flush=True)
+    enc.train(), gen.eval()
+    tuning, start, running = False, time.time(), None
+    valid = torch.ones(args.batch, T, dtype=torch.bool)
+    while step < args.steps:
+        if not tuning and step >= args.steps - args.finetune:
+            tuning = True
+            for p in gen.parameters():
+                p.requires_grad_(True)
+            opt.add_param_group({"params": list(gen.parameters()), "lr": 1e-5})
+        batch = [views[rng.randrange(len(views))] for _ in range(args.batch)]
+        img = torch.stack([b[0] for b in batch])
+        target = torch.stack([b[1] for b in batch])
+        j2d = torch.stack([b[2] for b in batch])
+        conf = torch.stack([b[3] for b in batch])
+        mu, logvar, cam, _ = enc(img, valid)
+        z = mu + torch.exp(0.5 * logvar) * torch.randn_like(mu)
+        motion, _ = gen(z, valid)
+        l3d, llimb, lvert, kl = losses(body, motion, target, mu, logvar)
+        x2d, _ = project(body, motion, cam.reshape(args.batch, T, 3))
+        mask = (conf > 0.5).float()[..., None]
+        l2d = (((x2d - j2d) ** 2) * mask).sum() / mask.sum().clamp(min=1) / 2
+        loss = l3d + 100 * llimb + lvert + 1e-5 * kl + 100 * l2d
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        step += 1
+        running = loss.item() if running is None else 0.95 * running + 0.05 * loss.item()
+        if step % 10 == 0 or step == args.steps:
+            rate = step / max(1e-9, time.time() - start)
+            print(f"step {step}/{args.steps} loss {running:.4f} (3D {l3d.item():.4f} 2D {l2d.item():.5f}) {rate:.2f} steps/s"
+                  + (" [generator tuning]" if tuning else ""), file=sys.stderr, flush=True)
+        if step % args.save_every == 0 or step == args.steps:
+            torch.save({"encoder": enc.state_dict(), "generator": gen.state_dict(), "step": step}, ckpt + ".partial")
+            os.replace(ckpt + ".partial", ckpt)
+    result = {}
+    if held:
+        mpjpe, px = evaluate(enc, gen, body, held)
+        result = {"heldout_mpjpe_mm": round(mpjpe, 1), "heldout_2d_px": round(px, 2)}
+        print("train_video: held-out after training: MPJPE %.1f mm, 2-D %.2f px" % (mpjpe, px), flush=True)
+    enc.eval(), gen.eval()
+    meta = dict(vcfg, trained={"stage": "II (video encoder)", "views": len(views), "steps": step, "batch": args.batch,
+                               "lr": args.lr, "finetune": args.finetune, **result})
+    export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta)
+    export(gen, os.path.join(args.out, "motion_generator.safetensors"), dict(gcfg, stage_ii_finetuned=args.finetune))
+    enc_src = os.path.join(args.prior, "motion_encoder.safetensors")
+    if os.path.exists(enc_src) and os.path.abspath(args.prior) != os.path.abspath(args.out):
+        shutil.copyfile(enc_src, os.path.join(args.out, "motion_encoder.safetensors"))
+    print(f"train_video: wrote the model folder {args.out}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: MIT
+#include "vmp/synthetic_views.h"
+
+#include <cmath>
+
+#include "engine/error.h"
+#include "kernels/rotation.h"
+#include "vmp/geometry.h"
+#include "vmp/motion_file.h"
+#include "vmp/render.h"
+
+namespace vmp {
+
+SyntheticView render_view(Model& model, const MotionClip& m, const ViewOptions& o) {
+  if (!model.body() || model.body()->faces.empty()) VMP_FAIL("render_view: the body model has no faces to draw");
+  if (m.frames == 0) VMP_FAIL("render_view: the motion has no frames");
+  const uint32_t T = m.frames, V = model.body()->arrays.V, S = o.size;
+  // Posed without translation: the crop follows the pelvis, so the translation only matters as a label.
+  std::vector<float> f = motion_features(m, 0, T), joints, verts;
+  for (uint32_t t = 0; t < T; ++t)
+    for (int k = 0; k < 3; ++k) f[size_t(t) * kMotionFeatures + k] = 0.f;
+  model.pose(f, T, joints, verts);
+
+  const double yaw = o.yaw_deg * M_PI / 180, c = std::cos(yaw), s = std::sin(yaw);
+  const geo::Mat Ry{c, 0, s, 0, 1, 0, -s, 0, c}, Rx180{1, 0, 0, 0, -1, 0, 0, 0, -1};
+  const geo::Mat C = geo::mul(Rx180, Ry);  // world (y up) -> camera (y down)
+  SyntheticView out;
+  out.frames = T, out.size = S;
+  out.images.resize(size_t(T) * S * S * 3);
+  out.joints_2d.resize(size_t(T) * 48);
+  out.cam.resize(size_t(T) * 3);
+  out.motion = m;
+  const float scale = 2.f / o.view_height_m;
+  const std::vector<float> J0 = rest_joints_of(*model.body(), m.betas);
+  std::vector<float> turned(size_t(V) * 3);
+  for (uint32_t t = 0; t < T; ++t) {
+    // The image: the mesh turned by Ry, drawn y-up (the renderer flips y), centred on the pelvis.
+    const float* p = &verts[size_t(t) * V * 3];
+    for (uint32_t v = 0; v < V; ++v) {
+      const geo::Vec w = geo::apply(Ry, {p[3 * v], p[3 * v + 1], p[3 * v + 2]});
+      for (int k = 0; k < 3; ++k) turned[3 * v + k] = float(w[k]);
+    }
+    const geo::Vec pelvis = geo::apply(Ry, {joints[size_t(t) * 72], joints[size_t(t) * 72 + 1], joints[size_t(t) * 72 + 2]});
+    RenderOptions r;
+    r.width = r.height = int(S);
+    r.view_height_m = o.view_height_m;
+    r.center_x = float(pelvis[0]), r.center_y = float(pelvis[1]), r.yaw_deg = 0;
+    const std::vector<uint8_t> img = render_mesh(turned.data(), V, model.body()->faces, r);
+    std::copy(img.begin(), img.end(), out.images.begin() + size_t(t) * S * S * 3);
+    // The labels, in the camera frame.
+    const geo::Vec pc = geo::apply(C, {joints[size_t(t) * 72], joints[size_t(t) * 72 + 1], joints[size_t(t) * 72 + 2]});
+    // Posed from the camera-frame label without translation the pelvis sits at the rest pelvis J0
+    // (the root turns about it), so the camera that centres it is [s, -J0x, -J0y].
+    out.cam[3 * t] = scale, out.cam[3 * t + 1] = -J0[0], out.cam[3 * t + 2] = -J0[1];
+    for (int j = 0; j < 24; ++j) {
+      const float* q = &joints[size_t(t) * 72 + 3 * j];
+      const geo::Vec x = geo::apply(C, {q[0], q[1], q[2]});
+      out.joints_2d[size_t(t) * 48 + 2 * j] = float(scale * (x[0] - pc[0]));
+      out.joints_2d[size_t(t) * 48 + 2 * j + 1] = float(scale * (x[1] - pc[1]));
+    }
+    float R[9];
+    kernels::axis_angle_to_matrix(&m.poses[size_t(t) * 72], R);
+    geo::Mat R0;
+    for (int k = 0; k < 9; ++k) R0[k] = R[k];
+    const geo::Mat Rc = geo::mul(C, R0);
+    for (int k = 0; k < 9; ++k) R[k] = float(Rc[k]);
+    kernels::matrix_to_axis_angle(R, &out.motion.poses[size_t(t) * 72]);
+    const geo::Vec tc = geo::apply(C, {m.trans[3 * t], m.trans[3 * t + 1], m.trans[3 * t + 2]});
+    for (int k = 0; k < 3; ++k) out.motion.trans[3 * t + k] = float(tc[k]);
+  }
+  return out;
+}
+
+}  // namespace vmp
