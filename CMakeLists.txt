@@ -14,6 +14,13 @@ option(VMP_WERROR "Treat compiler warnings as errors" OFF)
 option(VMP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(VMP_BUILD_BENCH "Build vmp_bench" ON)
 option(VMP_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(VMP_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+if(VMP_SANITIZE)
+  # Every target, tests included; lavapipe itself is not instrumented (see tests/sanitizer.supp).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +18,7 @@
 #include "vmp/capture_video.h"
 #include "vmp/frame_source.h"
 #include "vmp/model_folder.h"
+#include "vmp/motion_eval.h"
 #include "vmp/npz.h"
 #include "vmp/smpl_bvh.h"
 #include "vmp/synthetic_body.h"
@@ -189,6 +191,31 @@ TEST_F(VmpTool, RectifyKeepsFrameCountAndRate) {
   EXPECT_EQ(f.get("trans").shape, (std::vector<uint64_t>{frames, 3}));
   EXPECT_EQ(f.get("mocap_framerate").values[0], fps);
   for (double v : f.get("poses").values) ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST_F(VmpTool, TheShippedPriorCleansANoisyHeldOutWalk) {
+  // The bundled clip is CMU 131_01, which the shipped prior never saw (it was trained on 131_02).
+  const std::string prior = vmp::shipped_prior_folder();
+  ASSERT_FALSE(prior.empty()) << "vmp/data/prior is missing";
+  const vmp::BodyModel body = vmp::make_synthetic_body().model;
+  const vmp::MotionClip clean = vmp::load_motion(kWalk, body);
+  vmp::MotionClip noisy = clean;
+  std::mt19937 rng(1);
+  std::normal_distribution<float> rot(0.f, 0.1f), move(0.f, 0.02f);
+  for (float& x : noisy.poses) x += rot(rng);
+  for (float& x : noisy.trans) x += move(rng);
+  vmp::save_motion_npz(dir() + "/noisy.npz", noisy);
+  const ToolRun r = vmp("rectify " + dir() + "/noisy.npz -o " + dir() + "/cleaned.npz");  // the default model
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("using the shipped motion prior"), std::string::npos) << r.err;
+  vmp::Model m(dev(), vmp::ModelSources{});
+  m.set_body(std::make_shared<vmp::BodyModel>(body));
+  const vmp::MotionErrors before = vmp::compare_motions(m, noisy, clean);
+  const vmp::MotionErrors after = vmp::compare_motions(m, vmp::load_motion(dir() + "/cleaned.npz", body), clean);
+  std::printf("noisy: MPJPE %.1f mm, accel error %.1f mm/frame^2; rectified: %.1f mm, %.1f\n", before.mpjpe,
+              before.accel_error, after.mpjpe, after.accel_error);
+  EXPECT_LT(after.mpjpe, before.mpjpe);
+  EXPECT_LT(after.accel_error, before.accel_error);
 }
 
 TEST_F(VmpTool, SampleIsSeededAndInterpolationEndsOnItsInputs) {

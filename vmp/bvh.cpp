@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <istream>
 #include <sstream>
 
 #include "engine/error.h"
@@ -59,6 +60,10 @@ std::vector<std::array<double, 3>> BvhMotion::world_positions(size_t frame) cons
 BvhMotion load_bvh(const std::string& path) {
   std::ifstream in(path);
   if (!in) VMP_FAIL(path + ": cannot open");
+  return parse_bvh(in, path);
+}
+
+BvhMotion parse_bvh(std::istream& in, const std::string& path) {
   BvhMotion m;
   std::vector<int> stack;
   std::string line;
@@ -81,8 +86,8 @@ BvhMotion load_bvh(const std::string& path) {
         BvhJoint j;
         j.end_site = word == "End";
         s >> j.name;
-        if (j.end_site) j.name = m.joints.at(stack.back()).name + "_end";
         if (word != "ROOT" && stack.empty()) fail(word + " outside a joint");
+        if (j.end_site) j.name = m.joints.at(stack.back()).name + "_end";
         j.parent = stack.empty() ? -1 : stack.back();
         pending = int(m.joints.size());
         m.joints.push_back(j);
@@ -92,8 +97,8 @@ BvhMotion load_bvh(const std::string& path) {
         if (!(s >> o[0] >> o[1] >> o[2])) fail("OFFSET needs three numbers");
       } else if (word == "CHANNELS") {
         if (stack.empty()) fail("CHANNELS outside a joint");
-        int n = 0;
-        s >> n;
+        int n = -1;
+        if (!(s >> n) || n < 0 || n > 6) fail("CHANNELS needs a count from 0 to 6");
         BvhJoint& j = m.joints[stack.back()];
         j.first_channel = int(m.channels_per_frame);
         for (int i = 0; i < n; ++i) {
@@ -124,9 +129,12 @@ BvhMotion load_bvh(const std::string& path) {
     }
     std::vector<double> f;
     f.reserve(m.channels_per_frame);
-    f.push_back(std::stod(word));
+    std::istringstream first(word);
     double v;
+    if (!(first >> v) || !first.eof()) fail("expected a number, found '" + word + "'");
+    f.push_back(v);
     while (s >> v) f.push_back(v);
+    if (!s.eof()) fail("a frame value is not a number");
     if (f.size() != m.channels_per_frame)
       fail("frame has " + std::to_string(f.size()) + " values, the hierarchy has " + std::to_string(m.channels_per_frame) + " channels");
     m.frames.push_back(std::move(f));

@@ -3,6 +3,7 @@
 // channels, the frames, and forward kinematics to world joint positions.
 #pragma once
 #include <array>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -30,5 +31,7 @@ struct BvhMotion {
 
 // Throws engine::Error naming the file and the line on malformed input.
 BvhMotion load_bvh(const std::string& path);
+// The same from a stream; `what` names it in errors.
+BvhMotion parse_bvh(std::istream& in, const std::string& what);
 
 }  // namespace vmp

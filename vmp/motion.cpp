@@ -5,39 +5,9 @@
 #include <cmath>
 
 #include "engine/error.h"
-#include "vmp/config_json.h"
 #include "vmp/transformer.h"
 
 namespace vmp {
-
-MotionConfig MotionConfig::from_json(const std::string& text) {
-  MotionConfig c;
-  const ConfigJson j(text, "model config");
-  j.get("features", c.features);
-  j.get("d_model", c.d_model);
-  j.get("heads", c.heads);
-  j.get("ff", c.ff);
-  j.get("layers", c.layers);
-  j.get("mapping_layers", c.mapping_layers);
-  j.get("frames", c.frames);
-  if (c.frames == 0) VMP_FAIL("model config: frames must be at least 1");
-  if (c.heads == 0 || c.d_model % c.heads || (c.d_model / c.heads) % 4) VMP_FAIL("model config: d_model must split into heads of a multiple of 4");
-  return c;
-}
-
-MotionConfig MotionConfig::tiny() {
-  MotionConfig c;
-  c.d_model = 32;
-  c.ff = 48;
-  c.layers = 2;
-  return c;
-}
-
-std::string MotionConfig::to_json() const {
-  return nlohmann::json{{"features", features}, {"d_model", d_model}, {"heads", heads}, {"ff", ff},
-                        {"layers", layers}, {"mapping_layers", mapping_layers}, {"frames", frames}}
-      .dump();
-}
 
 MotionEncoderOutputs add_motion_encoder(engine::Graph& g, engine::TensorId x, engine::TensorId key_padding,
                                         const MotionConfig& c) {

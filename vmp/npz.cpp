@@ -20,6 +20,8 @@ uint32_t le32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | 
 uint16_t le16(const uint8_t* p) { return uint16_t(p[0] | p[1] << 8); }
 
 std::vector<uint8_t> inflate_raw(const uint8_t* src, size_t n, size_t out_size, const std::string& what) {
+  // Deflate expands at most 1032:1; a header claiming more is corrupt (and must not size a buffer).
+  if (out_size / 1032 > n + 1024) VMP_FAIL(what + ": corrupt zip entry (claims " + std::to_string(out_size) + " bytes from " + std::to_string(n) + ")");
   std::vector<uint8_t> out(out_size);
   z_stream z{};
   if (inflateInit2(&z, -MAX_WBITS) != Z_OK) VMP_FAIL(what + ": cannot start inflating");
@@ -74,17 +76,27 @@ NpyArray parse_npy(const uint8_t* d, size_t size, const std::string& what) {
     size_t q = p;
     while (q < shape.size() && std::isdigit(static_cast<unsigned char>(shape[q]))) ++q;
     if (q == p) VMP_FAIL(what + ": bad shape in .npy header");
+    if (q - p > 12) VMP_FAIL(what + ": a shape entry is too large");
     a.shape.push_back(std::stoull(shape.substr(p, q - p)));
     p = q;
   }
   if (a.dtype.size() < 3 || (a.dtype[0] != '<' && a.dtype[0] != '|' && a.dtype[0] != '='))
     VMP_FAIL(what + ": dtype " + a.dtype + " is not little-endian");
   const char kind = a.dtype[1];
-  const size_t width = std::stoul(a.dtype.substr(2));
-  const uint64_t n = a.elements();
+  const std::string digits = a.dtype.substr(2);
+  if (digits.empty() || digits.size() > 4 || digits.find_first_not_of("0123456789") != std::string::npos)
+    VMP_FAIL(what + ": unsupported dtype " + a.dtype);
+  const size_t width = std::stoul(digits);
+  if (width == 0) VMP_FAIL(what + ": unsupported dtype " + a.dtype);
+  const uint64_t available = size - start - header_len;
+  uint64_t n = 1;  // elements, checked against the bytes there are before anything is sized by it
+  for (uint64_t dim : a.shape) {
+    if (dim != 0 && n > available / dim) n = available + 1;
+    else n *= dim;
+  }
   const uint8_t* p = d + start + header_len;
-  if (n * width > size - start - header_len)
-    VMP_FAIL(what + ": shape needs " + std::to_string(n * width) + " bytes, the file holds fewer");
+  if (n > available / width || n * width > available)
+    VMP_FAIL(what + ": the shape needs more bytes than the file holds");
   if (kind == 'U' || kind == 'S') {  // fixed-width strings: UTF-32 code units or bytes, NUL-padded
     const size_t unit = kind == 'U' ? 4 : 1;
     if (n * width * unit > size - start - header_len)
@@ -101,6 +113,9 @@ NpyArray parse_npy(const uint8_t* d, size_t size, const std::string& what) {
     }
     return a;
   }
+  const bool integer = (kind == 'i' || kind == 'u') && (width == 1 || width == 2 || width == 4 || width == 8);
+  if (!integer && !(kind == 'b' && width == 1) && !(kind == 'f' && (width == 4 || width == 8)))
+    VMP_FAIL(what + ": unsupported dtype " + a.dtype);
   a.values.resize(n);
   for (uint64_t i = 0; i < n; ++i, p += width) {
     if (kind == 'f' && width == 4) {
@@ -124,7 +139,18 @@ NpyArray parse_npy(const uint8_t* d, size_t size, const std::string& what) {
 NpzFile::NpzFile(const std::string& path) : path_(path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) VMP_FAIL(path + ": cannot open");
-  const std::vector<uint8_t> z((std::istreambuf_iterator<char>(f)), {});
+  parse(std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), {}));
+}
+
+NpzFile NpzFile::from_bytes(const std::vector<uint8_t>& bytes, const std::string& what) {
+  NpzFile f;
+  f.path_ = what;
+  f.parse(bytes);
+  return f;
+}
+
+void NpzFile::parse(const std::vector<uint8_t>& z) {
+  const std::string& path = path_;
   // Walk the local file headers (np.savez writes them back to back, sizes known up front).
   size_t at = 0;
   while (at + 30 <= z.size() && le32(&z[at]) == 0x04034b50) {
@@ -136,6 +162,7 @@ NpzFile::NpzFile(const std::string& path) : path_(path) {
     // Zip64 sizes (numpy writes them for large arrays) live in the extra field.
     for (size_t e = at + 30 + name_len; e + 4 <= at + 30 + name_len + extra_len;) {
       const uint16_t id = le16(&z[e]), len = le16(&z[e + 2]);
+      if (e + 4 + len > at + 30 + name_len + extra_len) VMP_FAIL(path + ": " + name + ": corrupt zip extra field");
       if (id == 0x0001 && len >= 16) {
         std::memcpy(&usize, &z[e + 4], 8);
         std::memcpy(&csize, &z[e + 12], 8);
@@ -144,7 +171,7 @@ NpzFile::NpzFile(const std::string& path) : path_(path) {
     }
     if (flags & 0x08) VMP_FAIL(path + ": " + name + ": streamed zip entries are not supported");
     const size_t data = at + 30 + name_len + extra_len;
-    if (data + csize > z.size()) VMP_FAIL(path + ": " + name + ": truncated");
+    if (csize > z.size() - data) VMP_FAIL(path + ": " + name + ": truncated");
     const std::string what = path + ": array '" + (name.size() > 4 ? name.substr(0, name.size() - 4) : name) + "'";
     std::vector<uint8_t> raw;
     if (method == 0) {

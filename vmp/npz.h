@@ -21,6 +21,8 @@ struct NpyArray {
 class NpzFile {
  public:
   explicit NpzFile(const std::string& path);
+  // An archive already in memory; `what` names it in errors.
+  static NpzFile from_bytes(const std::vector<uint8_t>& bytes, const std::string& what);
   bool has(const std::string& name) const { return arrays_.count(name) != 0; }
   const NpyArray& get(const std::string& name) const;  // throws naming the file and the array
   std::vector<float> floats(const std::string& name) const;
@@ -28,6 +30,8 @@ class NpzFile {
   std::vector<std::string> names() const;
 
  private:
+  NpzFile() = default;
+  void parse(const std::vector<uint8_t>& z);
   std::string path_;
   std::map<std::string, NpyArray> arrays_;
 };

@@ -11,11 +11,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/objdetect.hpp>
 
-namespace vmp {
+#include "vmp/box_file.h"
 
-struct Box {
-  float x = 0, y = 0, w = 0, h = 0;  // pixels, top-left corner and size
-};
+namespace vmp {
 
 class PersonDetector {
  public:
@@ -27,10 +25,6 @@ class PersonDetector {
  private:
   cv::HOGDescriptor hog_;
 };
-
-// A box file: a JSON list with one entry per frame, [x, y, w, h] in pixels or null where there is no
-// person; or {"boxes": that list}. Throws engine::Error naming the file and the entry.
-std::vector<std::optional<Box>> load_boxes_json(const std::string& path, size_t frames);
 
 struct PersonTrack {
   std::vector<Box> boxes;   // one per frame, filled and smoothed

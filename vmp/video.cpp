@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "engine/error.h"
-#include "vmp/config_json.h"
 
 namespace vmp {
 
@@ -57,45 +56,6 @@ engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::
   const engine::TensorId out = t("out", C);
   g.add("linear", {f1, w_("mlp.fc2.weight", {C, hidden}), w_("mlp.fc2.bias", {C}), x1}, {out}, residual, p + "mlp.fc2");
   return out;
-}
-
-VideoEncoderConfig VideoEncoderConfig::tiny() {
-  VideoEncoderConfig c;
-  c.image = 64;
-  c.width = 8;
-  c.head = {8, 16, 32, 64};
-  c.d_model = 32;
-  c.heads = 4;
-  c.blocks = 2;
-  c.max_frames = 8;
-  c.frames = 8;
-  return c;
-}
-
-VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
-  VideoEncoderConfig c;
-  const ConfigJson j(text, "video encoder config");
-  j.get("image", c.image);
-  j.get("width", c.width);
-  j.get("d_model", c.d_model);
-  j.get("heads", c.heads);
-  j.get("blocks", c.blocks);
-  j.get("max_frames", c.max_frames);
-  std::vector<uint32_t> head(c.head.begin(), c.head.end());
-  j.get("head", head);
-  if (head.size() != 4) VMP_FAIL("video encoder config: head must list 4 widths");
-  std::copy(head.begin(), head.end(), c.head.begin());
-  if (c.image % 32) VMP_FAIL("video encoder config: image must be a multiple of 32");
-  if (c.heads == 0 || c.d_model % c.heads || (c.d_model / c.heads) % 4)
-    VMP_FAIL("video encoder config: d_model must split into heads of a multiple of 4");
-  c.frames = c.max_frames;
-  return c;
-}
-
-std::string VideoEncoderConfig::to_json() const {
-  return nlohmann::json{{"image", image},   {"width", width},   {"head", head},
-                        {"d_model", d_model}, {"heads", heads}, {"blocks", blocks}, {"max_frames", max_frames}}
-      .dump();
 }
 
 HrnetConfig VideoEncoderConfig::backbone() const {

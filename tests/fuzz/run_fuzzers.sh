@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Builds the libFuzzer targets with clang (build-fuzz/) and runs each for SECONDS (default 20) from
+# the committed seed corpus (tests/fuzz/corpus/<target>; new inputs go to a scratch copy), printing
+# the executions per target. A crash stops with its input under build-fuzz/crashes/: fix the parser,
+# then add the input to tests/fuzz/regressions/<target>/ (test_motion_files replays them).
+#   bash tests/fuzz/run_fuzzers.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+seconds="${1:-20}"
+targets=(safetensors npz bvh boxes config)
+cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DVMP_FUZZ=ON \
+  -DVMP_BUILD_BENCH=OFF > build-fuzz.log
+cmake --build build-fuzz --target "${targets[@]/#/fuzz_}" >> build-fuzz.log
+mkdir -p build-fuzz/crashes
+status=0
+for t in "${targets[@]}"; do
+  scratch="build-fuzz/corpus/$t"
+  mkdir -p "$scratch"
+  log="build-fuzz/fuzz_$t.log"
+  if build-fuzz/tests/fuzz_"$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+       -artifact_prefix="build-fuzz/crashes/$t-" "$scratch" "tests/fuzz/corpus/$t" > "$log" 2>&1; then
+    echo "fuzz_$t: $(grep -o 'Done [0-9]* runs in [0-9]* second(s)' "$log"), no finding"
+  else
+    echo "fuzz_$t: FOUND A CRASH (see $log and build-fuzz/crashes/)"
+    grep -E "ERROR|SUMMARY" "$log" | head -3
+    status=1
+  fi
+done
+exit $status
