@@ -36,6 +36,8 @@ Buffer::Buffer(Device& device, VkDeviceSize bytes, MemoryKind kind, std::string 
   mai.allocationSize = req.size;
   try {
     mai.memoryTypeIndex = device.memory_type(req.memoryTypeBits, want);
+    device.reserve_memory(req.size, label_);
+    reserved_ = req.size;
     VkResult r = vkAllocateMemory(device.vk(), &mai, nullptr, &memory_);
     if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
       throw Error("out of device memory allocating " + std::to_string(req.size) + " bytes for buffer '" + label_ +
@@ -62,6 +64,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
   memory_ = o.memory_;
   size_ = o.size_;
   capacity_ = o.capacity_;
+  reserved_ = o.reserved_;
   kind_ = o.kind_;
   label_ = std::move(o.label_);
   mapped_ = o.mapped_;
@@ -73,7 +76,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
   o.buffer_ = VK_NULL_HANDLE;
   o.memory_ = VK_NULL_HANDLE;
   o.mapped_ = nullptr;
-  o.size_ = o.capacity_ = 0;
+  o.size_ = o.capacity_ = o.reserved_ = 0;
   return *this;
 }
 
@@ -84,6 +87,8 @@ void Buffer::release() {
   views_.clear();
   if (buffer_) vkDestroyBuffer(dev, buffer_, nullptr);
   if (memory_) vkFreeMemory(dev, memory_, nullptr);
+  if (reserved_) device_->release_memory(reserved_);
+  reserved_ = 0;
   buffer_ = VK_NULL_HANDLE;
   memory_ = VK_NULL_HANDLE;
   mapped_ = nullptr;

@@ -68,7 +68,7 @@ class Buffer {
   Device* device_ = nullptr;
   VkBuffer buffer_ = VK_NULL_HANDLE;
   VkDeviceMemory memory_ = VK_NULL_HANDLE;
-  VkDeviceSize size_ = 0, capacity_ = 0;
+  VkDeviceSize size_ = 0, capacity_ = 0, reserved_ = 0;
   MemoryKind kind_ = MemoryKind::device;
   std::string label_;
   void* mapped_ = nullptr;

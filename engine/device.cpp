@@ -345,6 +345,10 @@ Device::Device(const DeviceOptions& options) {
     physical_ = found[index_].physical;
     caps_ = devices[index_].caps;
     vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+    FaultInjection faults;
+    if (const char* v = std::getenv("VMP_FAULT_MEMORY_LIMIT")) faults.memory_limit = std::strtoull(v, nullptr, 10);
+    if (const char* v = std::getenv("VMP_FAULT_SUBMIT_AFTER")) faults.fail_submit_after = std::strtoll(v, nullptr, 10);
+    set_faults(faults);
 
     uint32_t nq = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(physical_, &nq, nullptr);
@@ -463,7 +467,25 @@ void Device::end_once_and_wait() {
   submit_and_wait(once_cmd_, once_fence_);
 }
 
+void Device::set_faults(const FaultInjection& f) {
+  memory_limit_ = f.memory_limit;
+  submits_left_ = f.fail_submit_after;
+}
+
+void Device::reserve_memory(uint64_t bytes, const std::string& label) {
+  const uint64_t limit = memory_limit_.load();
+  if (limit && allocated_.load() + bytes > limit)
+    throw Error("out of device memory allocating " + std::to_string(bytes) + " bytes for buffer '" + label +
+                    "' (an injected limit of " + std::to_string(limit) + " bytes)",
+                "device.cpp", VK_ERROR_OUT_OF_DEVICE_MEMORY);
+  allocated_ += bytes;
+}
+
 void Device::submit_and_wait(VkCommandBuffer cmd, VkFence fence) {
+  if (submits_left_.load() >= 0 && submits_left_-- == 0) {
+    submits_left_ = 0;  // every later submit fails too, until set_faults() clears it
+    throw Error("vkQueueSubmit failed: VK_ERROR_OUT_OF_HOST_MEMORY (injected)", "device.cpp", VK_ERROR_OUT_OF_HOST_MEMORY);
+  }
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cmd;

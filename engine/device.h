@@ -83,6 +83,13 @@ struct DeviceInfo {
 // engine::Error naming the selector and listing the devices when nothing matches.
 uint32_t choose_device(const std::vector<DeviceInfo>& devices, const std::string& selector);
 
+// Faults on purpose, for testing the error paths (also from the environment when a Device opens:
+// VMP_FAULT_MEMORY_LIMIT=bytes, VMP_FAULT_SUBMIT_AFTER=n).
+struct FaultInjection {
+  uint64_t memory_limit = 0;     // allocations past this many bytes in use fail as out-of-memory; 0: none
+  int64_t fail_submit_after = -1;  // submits that succeed before every later one fails; -1: none
+};
+
 struct DeviceOptions {
   std::string selector;  // empty: VMP_DEVICE, else the default order
   // -1: from VMP_VALIDATE (unset/0 off, 1 core checks, "sync" adds synchronization validation)
@@ -117,6 +124,13 @@ class Device {
 
   // Created once per distinct description, then cached; the first call also warms it (see pipeline.h).
   const Pipeline& pipeline(const PipelineDesc& desc);
+
+  // Bytes of Vulkan memory vmp's buffers hold now (device-local and staging).
+  uint64_t allocated_bytes() const { return allocated_.load(); }
+  void set_faults(const FaultInjection& f);
+  // Buffer's bookkeeping: reserve() throws the out-of-memory error past an injected limit.
+  void reserve_memory(uint64_t bytes, const std::string& label);
+  void release_memory(uint64_t bytes) { allocated_ -= bytes; }
 
   // Validation-layer messages (warnings and errors) seen since the device was opened.
   uint64_t validation_messages() const { return validation_messages_.load(); }
@@ -171,6 +185,9 @@ class Device {
   std::map<std::string, std::unique_ptr<Pipeline>> pipelines_;
 
   std::atomic<uint64_t> validation_messages_{0};
+  std::atomic<uint64_t> allocated_{0};
+  std::atomic<uint64_t> memory_limit_{0};
+  std::atomic<int64_t> submits_left_{-1};
   mutable std::mutex validation_mutex_;
   std::string last_validation_message_;
 };

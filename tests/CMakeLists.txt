@@ -98,3 +98,4 @@ add_test(NAME training_smoke
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/training_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/training_smoke.cmake)
 set_tests_properties(training_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600
                      SKIP_REGULAR_EXPRESSION "SKIPPED:")
+vmp_test(test_reliability test_reliability.cpp)

@@ -4,7 +4,13 @@
 // sample and interpolate; and bad inputs give clear errors and leave no output behind.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -232,6 +238,34 @@ TEST_F(VmpTool, SampleIsSeededAndInterpolationEndsOnItsInputs) {
   EXPECT_EQ(s0.get("poses").shape, (std::vector<uint64_t>{12, 72}));
   const auto p0 = s0.floats("poses"), p2 = s2.floats("poses");
   for (size_t i = 0; i < p0.size(); ++i) ASSERT_NEAR(p0[i], p2[i], 1e-5);
+}
+
+TEST_F(VmpTool, InterruptingCaptureLeavesNoPartialFile) {
+  const std::string out = dir() + "/interrupted";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {  // the child: a capture whose overlay is written slowly
+    setenv("VMP_FAULT_SLOW_WRITES_MS", "200", 1);
+    const std::string m = model(), v = video(), o = out, overlay = out + "/overlay.mp4";
+    execl(VMP_TOOL, VMP_TOOL, "capture", v.c_str(), "-o", o.c_str(), "--model", m.c_str(), "--overlay", overlay.c_str(),
+          "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  bool partial = false;
+  for (int i = 0; i < 600 && !partial; ++i) {  // up to a minute for the model to run
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    partial = has_partial_files(out);
+  }
+  ASSERT_TRUE(partial) << "the overlay's temporary file never appeared";
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGINT) << status;
+  EXPECT_FALSE(has_partial_files(out));
+  EXPECT_FALSE(fs::exists(out + "/overlay.mp4"));
+  EXPECT_TRUE(fs::exists(out + "/motion.npz"));  // finished before the overlay began: complete, and kept
 }
 
 TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {

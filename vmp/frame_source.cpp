@@ -2,6 +2,9 @@
 #include "vmp/frame_source.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <thread>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +115,12 @@ VideoSink::VideoSink(const std::string& path, double fps, int width, int height)
 
 void VideoSink::write(const cv::Mat& bgr) {
   if (bgr.cols != width_ || bgr.rows != height_) VMP_FAIL("VideoSink: a frame of the wrong size");
+  // Fault injection for the interruption tests: a slow disk, so that a signal lands mid-file.
+  static const long slow_ms = [] {
+    const char* v = std::getenv("VMP_FAULT_SLOW_WRITES_MS");
+    return v ? std::strtol(v, nullptr, 10) : 0L;
+  }();
+  if (slow_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(slow_ms));
   writer_.write(bgr);
   ++written_;
 }
