@@ -13,6 +13,8 @@
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
 #include "vmp/bvh.h"
+#include "vmp/motion_file.h"
+#include "vmp/smpl_bvh.h"
 #include "vmp/render.h"
 #include "vmp/retarget.h"
 #include "vmp/synthetic_body.h"
@@ -54,6 +56,36 @@ TEST(Bvh, MalformedFilesAreClearErrors) {
     EXPECT_NE(std::string(e.what()).find("vmp_bad.bvh:5: unknown channel Qrotation"), std::string::npos) << e.what();
   }
   std::remove(path.c_str());
+}
+
+// Whole clips retargeted stay as smooth as the capture: no joint flips between frames (CMU's collars
+// have zero length, which once left the upper spine's turn about the neck undetermined).
+TEST(Bvh, RetargetedClipsHaveNoFlips) {
+  const vmp::SyntheticBody body = vmp::make_synthetic_body();
+  for (const char* name : {"131_01_walk.bvh", "131_02_walk.bvh"}) {
+    const std::string path = clip(name);
+    if (path.empty()) GTEST_SKIP() << "../shared/data/cmu is not beside the checkout";
+    const vmp::MotionClip m = vmp::resample(vmp::load_motion(path, body.model), 25);
+    // Forward kinematics through the SMPL BVH writer and our reader (CPU only).
+    const std::string bvh = testing::TempDir() + "/vmp_retarget_flips.bvh";
+    vmp::write_smpl_bvh(bvh, m, body.rest_joints, body.model.arrays.parents);
+    const vmp::BvhMotion b = vmp::load_bvh(bvh);
+    std::remove(bvh.c_str());
+    double worst = 0;
+    for (size_t t = 1; t + 1 < b.frames.size(); ++t) {
+      const auto p0 = b.world_positions(t - 1), p1 = b.world_positions(t), p2 = b.world_positions(t + 1);
+      for (const char* joint : {"left_collar", "right_collar", "head", "left_wrist", "right_wrist"}) {
+        const int j = b.find(joint), r = b.find("pelvis");
+        double a2 = 0;
+        for (int k = 0; k < 3; ++k) {
+          const double a = (p0[j][k] - p0[r][k]) - 2 * (p1[j][k] - p1[r][k]) + (p2[j][k] - p2[r][k]);
+          a2 += a * a;
+        }
+        worst = std::max(worst, std::sqrt(a2));
+      }
+    }
+    EXPECT_LT(worst, 0.15) << name << ": a joint jumps " << worst << " m/frame^2 at 25 fps";
+  }
 }
 
 class CmuRetargetTest : public vmp_test::DeviceTest {};

@@ -73,10 +73,22 @@ SmplPose retarget_to_smpl(const std::vector<std::array<double, 3>>& P, const std
     } else {
       std::vector<Vec> a, b;
       for (int c : children[j]) {
-        a.push_back(unit(sub(J(c), J(j))));
-        b.push_back(unit(sub(P[c], P[j])));
+        // A bone the other skeleton lacks (CMU's collars start where its chest ends) gives no
+        // direction: aim at the next joint down that is apart from this one instead.
+        int t = c;
+        while (dot(sub(P[t], P[j]), sub(P[t], P[j])) < 1e-4 && children[t].size() == 1) t = children[t][0];
+        const Vec posed = sub(P[t], P[j]);
+        if (dot(posed, posed) < 1e-12) continue;
+        a.push_back(unit(sub(J(t), J(j))));
+        b.push_back(unit(posed));
       }
-      G[j] = best_rotation(a, b);
+      if (a.empty()) {
+        G[j] = parent;
+      } else if (a.size() == 1) {  // one direction fixes no turn about itself: the smallest turn, as above
+        G[j] = mul(min_rotation(apply(parent, a[0]), b[0]), parent);
+      } else {
+        G[j] = best_rotation(a, b);
+      }
     }
   }
   SmplPose pose;

@@ -151,6 +151,8 @@ def main():
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--steps", type=int, default=4000)
     ap.add_argument("--lr", type=float, default=1e-4)
+    ap.add_argument("--mapping-speed", type=float, default=1.0,
+                    help="multiplies the mapping network's learning rate (StyleGAN: 1, i.e. 100x slower than the rest)")
     ap.add_argument("--noise", type=float, default=0.05, help="std of the noise on the input's 6D rotations")
     ap.add_argument("--noise-trans", type=float, default=0.02, help="std of the noise on its translation, metres")
     ap.add_argument("--seed", type=int, default=0)
@@ -171,8 +173,11 @@ def main():
           flush=True)
     body = Body(args.body)
     enc, gen = MotionEncoder(cfg), MotionGenerator(cfg)
-    params = list(enc.parameters()) + list(gen.parameters())
-    opt = torch.optim.Adam(params, lr=args.lr)
+    # The mapping network stores its weights divided by lr_mult (StyleGAN's equalized learning rate),
+    # so Adam moves it lr_mult times slower than the rest; --mapping-speed undoes that by that factor.
+    mapping = list(gen.mapping.parameters())
+    others = [p for p in list(enc.parameters()) + list(gen.parameters()) if all(p is not q for q in mapping)]
+    opt = torch.optim.Adam([{"params": others, "lr": args.lr}, {"params": mapping, "lr": args.lr * args.mapping_speed}])
     step, ckpt = 0, os.path.join(args.out, "checkpoint.pt")
     if args.resume and os.path.exists(ckpt):
         state = torch.load(ckpt)
@@ -212,7 +217,8 @@ def main():
     if tty:
         print(file=sys.stderr)
     meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips],
-                              "steps": step, "batch": args.batch, "lr": args.lr, "noise": args.noise,
+                              "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
+                              "noise": args.noise,
                               "noise_trans": args.noise_trans, "final_loss": round(running or 0, 6)})
     enc.eval(), gen.eval()
     export(enc, os.path.join(args.out, "motion_encoder.safetensors"), meta)
