@@ -145,6 +145,22 @@ TEST(MotionFile, FeaturesRoundTripWithRelativeTranslation) {
   for (int k = 0; k < 10; ++k) EXPECT_NEAR(back.betas[k], m.betas[k], 1e-6);
 }
 
+TEST(MotionFile, CanonicalHeadingTurnsTheClipToFacePlusZAndBack) {
+  vmp::MotionClip m = random_motion(3, 25, 6);
+  const float yaw = 1.1f;
+  for (uint32_t t = 0; t < 3; ++t) m.poses[t * 72] = 0, m.poses[t * 72 + 1] = yaw, m.poses[t * 72 + 2] = 0;  // root: a pure turn
+  std::vector<float> f = vmp::motion_features(m, 0, 3);
+  EXPECT_NEAR(vmp::canonical_heading(f), yaw, 1e-5);
+  const std::vector<float> original = f;
+  vmp::turn_features(f, 3, -yaw);
+  EXPECT_NEAR(vmp::canonical_heading(f), 0.0, 1e-5);
+  // The translation turned with it: its length and height are kept.
+  EXPECT_NEAR(std::hypot(f[157], f[159]), std::hypot(original[157], original[159]), 1e-5);
+  EXPECT_NEAR(f[158], original[158], 1e-6);
+  vmp::turn_features(f, 3, yaw);
+  for (size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(f[i], original[i], 1e-5) << i;
+}
+
 TEST(MotionFile, ResampleKeepsDurationAndHitsSharedInstants) {
   vmp::MotionClip m = random_motion(121, 120, 3);  // exactly one second
   for (uint32_t t = 0; t < m.frames; ++t) m.trans[3 * t] = float(t) / 120.f;  // x moves 1 m/s

@@ -132,6 +132,29 @@ std::vector<float> motion_features(const MotionClip& m, uint32_t first, uint32_t
   return f;
 }
 
+double canonical_heading(const std::vector<float>& f) {
+  if (f.size() < kMotionFeatures) VMP_FAIL("canonical_heading: no frames");
+  float R[9];
+  kernels::rot6d_to_matrix(&f[3], R);
+  return std::atan2(double(R[2]), double(R[8]));  // forward = R (0, 0, 1): its x and z
+}
+
+void turn_features(std::vector<float>& f, uint32_t frames, double yaw) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double Ry[9] = {c, 0, s, 0, 1, 0, -s, 0, c};
+  for (uint32_t t = 0; t < frames; ++t) {
+    float* row = &f[size_t(t) * kMotionFeatures];
+    float R[9], out[9];
+    kernels::rot6d_to_matrix(row + 3, R);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        out[3 * i + j] = float(Ry[3 * i] * R[j] + Ry[3 * i + 1] * R[3 + j] + Ry[3 * i + 2] * R[6 + j]);
+    kernels::matrix_to_rot6d(out, row + 3);
+    const double x = row[0], y = row[1], z = row[2];
+    row[0] = float(c * x + s * z), row[1] = float(y), row[2] = float(-s * x + c * z);
+  }
+}
+
 MotionClip motion_from_features(const std::vector<float>& f, uint32_t frames, double fps) {
   if (f.size() != size_t(frames) * kMotionFeatures) VMP_FAIL("motion_from_features: frames x 157 floats expected");
   MotionClip m;

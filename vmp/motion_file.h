@@ -38,6 +38,12 @@ MotionClip resample(const MotionClip& m, double fps, uint32_t frames = 0);
 
 // Features [count, 157] of frames [first, first + count), translation relative to frame `first`.
 std::vector<float> motion_features(const MotionClip& m, uint32_t first, uint32_t count);
+// The heading of features' first frame: the turn about the vertical (radians) of the body's forward
+// axis (+z at rest) from +z. turn_features turns every frame's root rotation and translation by
+// `yaw` about the vertical (through the origin); clips go through the prior at canonical heading,
+// turn_features(f, -canonical_heading(f)), as vmp/reference/train_prior.py trains it.
+double canonical_heading(const std::vector<float>& features);
+void turn_features(std::vector<float>& features, uint32_t frames, double yaw);
 // Back from features [frames, 157] (translations taken as they are; betas: the frames' mean).
 MotionClip motion_from_features(const std::vector<float>& features, uint32_t frames, double fps);
 

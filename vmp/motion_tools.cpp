@@ -35,9 +35,13 @@ MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOption
   WindowBlender blend(slow.frames, kMotionFeatures, 0);
   for (const Window& w : plan_windows(slow.frames, W, overlap)) {
     const Clips clip{1, W, {w.length}};
-    const Latent z = model.encode_motion(padded_features(slow, w.first, w.length, W), clip);
+    std::vector<float> in_window = padded_features(slow, w.first, w.length, W);
+    const double heading = canonical_heading(in_window);
+    turn_features(in_window, w.length, -heading);  // the prior sees every window facing +z
+    const Latent z = model.encode_motion(in_window, clip);
     std::vector<float> rows = model.decode(z.mu, clip);
     rows.resize(size_t(w.length) * kMotionFeatures);
+    turn_features(rows, w.length, heading);
     for (uint32_t t = 0; t < w.length; ++t)
       for (int k = 0; k < 3; ++k) rows[size_t(t) * kMotionFeatures + k] += slow.trans[size_t(w.first) * 3 + k];
     blend.add(w, std::move(rows), overlap, false);
@@ -72,7 +76,9 @@ std::vector<MotionClip> interpolate_motions(Model& model, const MotionClip& a, c
     const MotionClip slow = resample(*m, fps, 0);
     const uint32_t len = std::min(frames, slow.frames);
     const Clips clip{1, frames, {len}};
-    (m == &a ? za : zb) = model.encode_motion(padded_features(slow, 0, len, frames), clip).mu;
+    std::vector<float> f = padded_features(slow, 0, len, frames);
+    turn_features(f, len, -canonical_heading(f));
+    (m == &a ? za : zb) = model.encode_motion(f, clip).mu;
   }
   std::vector<MotionClip> out;
   for (uint32_t k = 0; k < steps; ++k) {

@@ -182,6 +182,7 @@ std::vector<float> Session::encode(const MotionClip& m) {
     const uint32_t len = std::min(W, slow.frames);
     std::vector<float> f = motion_features(slow, 0, len);
     f.resize(size_t(W) * kMotionFeatures, 0.f);
+    turn_features(f, len, -canonical_heading(f));
     return impl_->model->encode_motion(f, Clips{1, W, {len}}).mu;
   });
 }

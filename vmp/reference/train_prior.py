@@ -7,8 +7,9 @@
 
 Data: every file is converted to an SMPL motion at 25 fps by `vmp convert` (AMASS-style .npz, and
 CMU-skeleton .bvh retargeted onto the body: one implementation, the C++ one). Clips of --frames frames
-are drawn at random, with augmentation: speed changes (x0.8 .. x1.25, by interpolation), mirroring
-(left/right swapped, the reflection conjugating every rotation) and a random turn about the vertical.
+are drawn at random, with augmentation: speed changes (x0.8 .. x1.25, by interpolation) and mirroring
+(left/right swapped, the reflection conjugating every rotation); each clip is then turned about the
+vertical to face +z at its first frame (canonical heading; rectify does the same and turns back).
 Gaussian noise is added to the encoder's input only (the rectifier learns to remove it).
 
 Loss (the seed paper's Sec. 4.3): L = L_3D + 100 L_limb + L_vertices + 1e-5 L_KL, where
@@ -113,13 +114,21 @@ def augmented_window(clips, T, rng):
         M = torch.diag(torch.tensor([-1.0, 1.0, 1.0]))
         R = (M @ R @ M)[:, MIRROR]
         tr = tr @ M
-    yaw = rng.uniform(0, 2 * math.pi)
-    c, s = math.cos(yaw), math.sin(yaw)
+    R, tr = canonical(R, tr)
+    return torch.cat([tr, rot6d(R).reshape(T, 144), torch.zeros(T, 10)], dim=1)
+
+
+def canonical(R, tr):
+    """The clip turned about the vertical so that its first frame faces +z (vmp::canonical_heading
+    does the same on the C++ side before encoding and turns the decoded clip back): the prior never
+    has to encode which way the clip walks."""
+    f = R[0, 0] @ torch.tensor([0.0, 0.0, 1.0])
+    yaw = math.atan2(f[0].item(), f[2].item())
+    c, s = math.cos(-yaw), math.sin(-yaw)
     Ry = torch.tensor([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
     R = R.clone()
     R[:, 0] = Ry @ R[:, 0]
-    tr = tr @ Ry.T
-    return torch.cat([tr, rot6d(R).reshape(T, 144), torch.zeros(T, 10)], dim=1)
+    return R, tr @ Ry.T
 
 
 def losses(body, pred, target, mu, logvar):
@@ -153,6 +162,9 @@ def main():
     ap.add_argument("--lr", type=float, default=1e-4)
     ap.add_argument("--mapping-speed", type=float, default=1.0,
                     help="multiplies the mapping network's learning rate (StyleGAN: 1, i.e. 100x slower than the rest)")
+    ap.add_argument("--sample-scale", type=float, default=1.0,
+                    help="scales the posterior noise of the reparameterisation (1: the VAE; smaller favours "
+                         "reconstruction, i.e. rectify, over sampling from N(0, I))")
     ap.add_argument("--noise", type=float, default=0.05, help="std of the noise on the input's 6D rotations")
     ap.add_argument("--noise-trans", type=float, default=0.02, help="std of the noise on its translation, metres")
     ap.add_argument("--seed", type=int, default=0)
@@ -196,7 +208,7 @@ def main():
         noisy[..., 3:147] += args.noise * torch.randn_like(noisy[..., 3:147])
         noisy[..., :3] += args.noise_trans * torch.randn_like(noisy[..., :3])
         mu, logvar = enc(noisy, valid)
-        z = mu + torch.exp(0.5 * logvar) * torch.randn_like(mu)
+        z = mu + args.sample_scale * torch.exp(0.5 * logvar) * torch.randn_like(mu)
         pred, _ = gen(z, valid)
         l3d, llimb, lvert, kl = losses(body, pred, target, mu, logvar)
         loss = l3d + 100 * llimb + lvert + 1e-5 * kl
@@ -218,6 +230,7 @@ def main():
         print(file=sys.stderr)
     meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips],
                               "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
+                              "sample_scale": args.sample_scale,
                               "noise": args.noise,
                               "noise_trans": args.noise_trans, "final_loss": round(running or 0, 6)})
     enc.eval(), gen.eval()
