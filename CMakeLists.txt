@@ -78,6 +78,7 @@ install(DIRECTORY engine kernels vmp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp
 install(FILES ${PROJECT_BINARY_DIR}/vmp/generated/vmp/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp/vmp)
 install(FILES ${PROJECT_BINARY_DIR}/shaders/generated/vmp_shaders.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
 install(FILES vmp/data/walk_131_01.npz vmp/data/README.md ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4 DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
+install(DIRECTORY vmp/data/prior DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
 install(EXPORT vmpTargets NAMESPACE vmp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmp)
 configure_package_config_file(cmake/vmpConfig.cmake.in ${PROJECT_BINARY_DIR}/vmpConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmp)

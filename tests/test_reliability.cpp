@@ -21,6 +21,15 @@
 
 namespace {
 
+// Under AddressSanitizer every malloc (lavapipe's too) keeps its stack in the sanitizer's depot and
+// freed memory sits in quarantine, so the process grows for reasons that are not vmp's: the sanitizer
+// build runs a shorter soak and checks only the outputs and the device memory.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 uint64_t resident_bytes() {
   std::ifstream f("/proc/self/statm");
   uint64_t size = 0, resident = 0;
@@ -64,7 +73,7 @@ TEST_F(Reliability, TenThousandRunsGiveIdenticalOutputsAndNoMemoryGrowth) {
   for (int i = 0; i < 100; ++i) run_encoder(ex);  // warm: allocator pools, validation-layer state
   const uint64_t host0 = resident_bytes(), device0 = dev().allocated_bytes();
   const auto start = std::chrono::steady_clock::now();
-  const int runs = 10000;
+  const int runs = kSanitized ? 1000 : 10000;
   for (int i = 0; i < runs; ++i) {
     const std::vector<float> out = run_encoder(ex);
     if (i % 97 == 0) {
@@ -77,7 +86,9 @@ TEST_F(Reliability, TenThousandRunsGiveIdenticalOutputsAndNoMemoryGrowth) {
               "device memory %.2f -> %.2f MiB\n",
               runs, s, 1000 * s / runs, host0 / 1048576.0, host1 / 1048576.0, device0 / 1048576.0, device1 / 1048576.0);
   EXPECT_EQ(device1, device0);
-  EXPECT_LT(double(host1) - double(host0), 4.0 * 1048576) << "host memory grew";
+  if (!kSanitized) {
+    EXPECT_LT(double(host1) - double(host0), 4.0 * 1048576) << "host memory grew";
+  }
 }
 
 TEST_F(Reliability, TwoThreadsWithTheirOwnExecutorsOnOneDevice) {

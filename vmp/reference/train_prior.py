@@ -232,7 +232,9 @@ def main():
                               "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
                               "sample_scale": args.sample_scale,
                               "noise": args.noise,
-                              "noise_trans": args.noise_trans, "final_loss": round(running or 0, 6)})
+                              "noise_trans": args.noise_trans})
+    if running is not None:
+        meta["trained"]["final_loss"] = round(running, 6)
     enc.eval(), gen.eval()
     export(enc, os.path.join(args.out, "motion_encoder.safetensors"), meta)
     export(gen, os.path.join(args.out, "motion_generator.safetensors"), meta)
