@@ -12,7 +12,7 @@ if(WITH_BENCH)
   list(APPEND expected bin/vmp_bench)
 endif()
 foreach(f ${expected} include/vmp/vmp/vmp.h include/vmp/vmp/version.h lib/cmake/vmp/vmpConfig.cmake
-          share/vmp/walk_131_01.npz share/vmp/walk.mp4)
+          share/vmp/walk_131_01.npz share/vmp/walk.mp4 share/vmp/prior/motion_generator.safetensors)
   if(NOT EXISTS ${OUT}/prefix/${f})
     message(FATAL_ERROR "the install lacks ${f}")
   endif()
@@ -49,7 +49,7 @@ message("${out}${err}")
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the consumer failed (${rc})")
 endif()
-foreach(expect "rectify: 75 frames at 25 fps -> 75 frames at 25 fps" "capture: 8 frames"
+foreach(expect "/share/vmp/prior): 75 frames at 25 fps -> 75 frames at 25 fps" "capture: 8 frames"
                "decode with 3 values: vmp::Error invalid_argument")
   string(FIND "${out}" "${expect}" at)
   if(at EQUAL -1)

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// An example vmp user: rectify a motion file, and capture motion from frames the program made itself.
+// An example vmp user: rectify a motion file with the shipped prior, and capture motion from frames the
+// program made itself (with random-init video weights: no trained video encoder ships yet).
 //   vmp_consumer [--config tiny|base] [MOTION.npz]
 #include <vmp/vmp.h>
 
@@ -32,10 +33,14 @@ int main(int argc, char** argv) {
     vmp::Session session(options);
     std::printf("device: %s; weights: %s\n", session.device_name().c_str(), session.weights().c_str());
 
-    // Rectify: a motion file through the prior; same frame count and rate.
+    // Rectify: a motion file through the trained prior that ships with vmp; same frame count and rate.
+    vmp::SessionOptions prior_options;
+    prior_options.model = std::string(VMP_DATA_DIR) + "/prior";
+    vmp::Session prior(prior_options);
     const vmp::MotionClip motion = vmp::read_motion(motion_path);
-    const vmp::MotionClip clean = session.rectify(motion);
-    std::printf("rectify: %u frames at %.0f fps -> %u frames at %.0f fps\n", motion.frames, motion.fps, clean.frames, clean.fps);
+    const vmp::MotionClip clean = prior.rectify(motion);
+    std::printf("rectify (%s): %u frames at %.0f fps -> %u frames at %.0f fps\n", prior.weights().c_str(), motion.frames,
+                motion.fps, clean.frames, clean.fps);
 
     // Capture: eight frames of our own, the person's box given per frame (no detector needed).
     std::vector<vmp::Image> frames;
