@@ -11,11 +11,9 @@ namespace vmp {
 
 namespace {
 
-void posed(Model& model, const MotionClip& m, bool with_translation, std::vector<float>& joints, std::vector<float>& verts) {
-  std::vector<float> f = motion_features(m, 0, m.frames);
-  for (uint32_t t = 0; t < m.frames; ++t)
-    for (int k = 0; k < 3; ++k) f[size_t(t) * kMotionFeatures + k] = with_translation ? f[size_t(t) * kMotionFeatures + k] + m.trans[k] : 0.f;
-  model.pose(f, m.frames, joints, verts);
+// Posed without translation: the metrics compare root-aligned joints and translation-free meshes.
+void posed(Model& model, const MotionClip& m, std::vector<float>& joints, std::vector<float>& verts) {
+  model.pose(posing_features(m, 0, m.frames, false), m.frames, joints, verts);
 }
 
 }  // namespace
@@ -27,9 +25,9 @@ MotionErrors compare_motions(Model& model, const MotionClip& pred_in, const Moti
                               ? pred_in
                               : resample(pred_in, gt.fps, gt.frames);
   const size_t T = gt.frames, V = model.body()->arrays.V;
-  std::vector<float> jp, jg, vp, vg, unused;
-  posed(model, pred, false, jp, vp);
-  posed(model, gt, false, jg, vg);
+  std::vector<float> jp, jg, vp, vg;
+  posed(model, pred, jp, vp);
+  posed(model, gt, jg, vg);
   auto mm = [](std::vector<float> v) {
     for (float& x : v) x *= 1000.f;
     return v;

@@ -155,6 +155,13 @@ void turn_features(std::vector<float>& f, uint32_t frames, double yaw) {
   }
 }
 
+std::vector<float> posing_features(const MotionClip& m, uint32_t first, uint32_t count, bool with_translation) {
+  std::vector<float> f = motion_features(m, first, count);
+  for (uint32_t t = 0; t < count; ++t)
+    for (int k = 0; k < 3; ++k) f[size_t(t) * kMotionFeatures + k] = with_translation ? m.trans[size_t(first + t) * 3 + k] : 0.f;
+  return f;
+}
+
 MotionClip motion_from_features(const std::vector<float>& f, uint32_t frames, double fps) {
   if (f.size() != size_t(frames) * kMotionFeatures) VMP_FAIL("motion_from_features: frames x 157 floats expected");
   MotionClip m;
@@ -185,7 +192,7 @@ MotionClip resample(const MotionClip& m, double fps, uint32_t frames) {
     r.fps = fps;
     return r;
   }
-  const std::vector<float> f = motion_features(m, 0, m.frames);
+  const std::vector<float> f = posing_features(m, 0, m.frames, true);
   std::vector<float> out(size_t(n) * kMotionFeatures);
   for (uint32_t t = 0; t < n; ++t) {
     const double src = std::min<double>(t * m.fps / fps, m.frames - 1);
@@ -193,7 +200,6 @@ MotionClip resample(const MotionClip& m, double fps, uint32_t frames) {
     const float w = float(src - a);
     for (uint32_t k = 0; k < kMotionFeatures; ++k)
       out[size_t(t) * kMotionFeatures + k] = (1 - w) * f[size_t(a) * kMotionFeatures + k] + w * f[size_t(b) * kMotionFeatures + k];
-    for (int k = 0; k < 3; ++k) out[size_t(t) * kMotionFeatures + k] += m.trans[k];  // back to absolute
   }
   MotionClip r = motion_from_features(out, n, fps);
   r.betas = m.betas;

@@ -38,6 +38,8 @@ MotionClip resample(const MotionClip& m, double fps, uint32_t frames = 0);
 
 // Features [count, 157] of frames [first, first + count), translation relative to frame `first`.
 std::vector<float> motion_features(const MotionClip& m, uint32_t first, uint32_t count);
+// The same with the translation the body layer poses with: the motion's own (absolute), or zero.
+std::vector<float> posing_features(const MotionClip& m, uint32_t first, uint32_t count, bool with_translation);
 // The heading of features' first frame: the turn about the vertical (radians) of the body's forward
 // axis (+z at rest) from +z. turn_features turns every frame's root rotation and translation by
 // `yaw` about the vertical (through the origin); clips go through the prior at canonical heading,

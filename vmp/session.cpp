@@ -205,10 +205,7 @@ std::vector<MotionClip> Session::sample(uint32_t n, uint32_t frames, uint64_t se
 void Session::pose(const MotionClip& m, std::vector<float>& joints, std::vector<float>& vertices) {
   check_motion(m);
   guarded(Error::Kind::invalid_argument, [&] {
-    std::vector<float> f = motion_features(m, 0, m.frames);
-    for (uint32_t t = 0; t < m.frames; ++t)
-      for (int k = 0; k < 3; ++k) f[size_t(t) * kMotionFeatures + k] += m.trans[k];
-    impl_->model->pose(f, m.frames, joints, vertices);
+    impl_->model->pose(posing_features(m, 0, m.frames, true), m.frames, joints, vertices);
   });
 }
 

@@ -16,10 +16,8 @@ SyntheticView render_view(Model& model, const MotionClip& m, const ViewOptions& 
   if (m.frames == 0) VMP_FAIL("render_view: the motion has no frames");
   const uint32_t T = m.frames, V = model.body()->arrays.V, S = o.size;
   // Posed without translation: the crop follows the pelvis, so the translation only matters as a label.
-  std::vector<float> f = motion_features(m, 0, T), joints, verts;
-  for (uint32_t t = 0; t < T; ++t)
-    for (int k = 0; k < 3; ++k) f[size_t(t) * kMotionFeatures + k] = 0.f;
-  model.pose(f, T, joints, verts);
+  std::vector<float> joints, verts;
+  model.pose(posing_features(m, 0, T, false), T, joints, verts);
 
   const double yaw = o.yaw_deg * M_PI / 180, c = std::cos(yaw), s = std::sin(yaw);
   const geo::Mat Ry{c, 0, s, 0, 1, 0, -s, 0, c}, Rx180{1, 0, 0, 0, -1, 0, 0, 0, -1};

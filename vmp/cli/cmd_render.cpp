@@ -52,9 +52,7 @@ int run_render(RenderArgs& a) {
   const uint32_t first = uint32_t(std::max(0.0, std::floor(a.start * m.fps)));
   if (first >= m.frames) VMP_FAIL("--start is past the end of the motion (" + std::to_string((m.frames - 1) / m.fps) + " s)");
   const uint32_t count = a.seconds > 0 ? std::min<uint32_t>(m.frames - first, uint32_t(std::ceil(a.seconds * m.fps))) : m.frames - first;
-  std::vector<float> features = motion_features(m, first, count);
-  for (uint32_t t = 0; t < count; ++t)
-    for (int k = 0; k < 3; ++k) features[size_t(t) * kMotionFeatures + k] += m.trans[size_t(first) * 3 + k];
+  const std::vector<float> features = posing_features(m, first, count, true);
   std::vector<float> joints, verts;
   model.pose(features, count, joints, verts);
   const uint32_t V = model.body()->arrays.V;
