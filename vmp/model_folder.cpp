@@ -68,6 +68,33 @@ ModelSources random_model(const std::string& config) {
   return s;
 }
 
+std::shared_ptr<const BodyModel> open_body(const std::string& body, const std::string& folder) {
+  if (!body.empty()) return std::make_shared<BodyModel>(load_body_model(body));
+  if (!folder.empty()) {
+    const std::string in_folder = model_folder(folder).body;
+    if (!in_folder.empty()) return std::make_shared<BodyModel>(load_body_model(in_folder));
+  }
+  return std::make_shared<BodyModel>(make_synthetic_body().model);
+}
+
+std::unique_ptr<Model> open_model(engine::Device& device, const std::string& folder, const std::string& config,
+                                  const std::string& body, std::string* weights) {
+  std::unique_ptr<Model> m;
+  if (folder.empty()) {
+    ModelSources s = random_model(config);
+    if (!body.empty()) s.body = open_body(body, "");
+    m = std::make_unique<Model>(device, std::move(s));
+    if (weights) *weights = "built-in random-init '" + config + "' weights (not trained)";
+  } else {
+    ModelFiles f = model_folder(folder);
+    f.body.clear();  // open_body decides
+    m = std::make_unique<Model>(device, f);
+    m->set_body(open_body(body, folder));
+    if (weights) *weights = "model folder " + folder;
+  }
+  return m;
+}
+
 void write_random_model(const std::string& dir, const std::string& config) {
   MotionConfig motion;
   VideoEncoderConfig video;

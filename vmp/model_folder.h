@@ -24,6 +24,15 @@ std::string shipped_prior_folder();
 // (every op, small), with the synthetic body (vmp/synthetic_body.h).
 ModelSources random_model(const std::string& config);
 
+// The body the tools and the embedding API pose with: the file `body` if given, else the model folder's
+// body.safetensors, else the synthetic stand-in.
+std::shared_ptr<const BodyModel> open_body(const std::string& body, const std::string& folder);
+
+// A model as they open it: the folder's stages or, with `folder` empty, random_model(config); its
+// body by open_body. `weights` receives one line saying where the weights came from.
+std::unique_ptr<Model> open_model(engine::Device& device, const std::string& folder, const std::string& config,
+                                  const std::string& body, std::string* weights);
+
 // Writes random_model(config) as a model folder (created if missing; each file written atomically).
 void write_random_model(const std::string& dir, const std::string& config);
 

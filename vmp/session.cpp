@@ -92,22 +92,8 @@ Session::Session(const SessionOptions& o) : impl_(std::make_unique<Impl>()) {
     d.log_choice = o.log_device;
     impl_->device = std::make_unique<engine::Device>(d);
   });
-  guarded(Error::Kind::file, [&] {
-    if (o.model.empty()) {
-      impl_->model = std::make_unique<Model>(*impl_->device, random_model(o.config));
-      impl_->weights = "built-in random-init '" + o.config + "' weights (not trained)";
-    } else {
-      ModelFiles f = model_folder(o.model);
-      const std::string body = f.body;
-      f.body.clear();
-      impl_->model = std::make_unique<Model>(*impl_->device, f);
-      if (o.body.empty() && !body.empty()) impl_->model->set_body(std::make_shared<BodyModel>(load_body_model(body)));
-      impl_->weights = "model folder " + o.model;
-      impl_->trained = true;
-    }
-    if (!o.body.empty()) impl_->model->set_body(std::make_shared<BodyModel>(load_body_model(o.body)));
-    if (!impl_->model->body()) impl_->model->set_body(std::make_shared<BodyModel>(synthetic_body()));
-  });
+  guarded(Error::Kind::file, [&] { impl_->model = open_model(*impl_->device, o.model, o.config, o.body, &impl_->weights); });
+  impl_->trained = !o.model.empty();
 }
 
 Session::~Session() = default;

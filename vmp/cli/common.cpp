@@ -7,9 +7,7 @@
 #include <filesystem>
 
 #include "engine/error.h"
-#include "vmp/body_model.h"
 #include "vmp/model_folder.h"
-#include "vmp/synthetic_body.h"
 
 namespace vmp::cli {
 
@@ -37,14 +35,7 @@ std::unique_ptr<engine::Device> open_device(const CommonOptions& o) {
   return std::make_unique<engine::Device>(d);
 }
 
-std::shared_ptr<const BodyModel> open_body(const CommonOptions& o) {
-  if (!o.body.empty()) return std::make_shared<BodyModel>(load_body_model(o.body));
-  if (!o.model.empty()) {
-    const ModelFiles f = model_folder(o.model);
-    if (!f.body.empty()) return std::make_shared<BodyModel>(load_body_model(f.body));
-  }
-  return std::make_shared<BodyModel>(make_synthetic_body().model);
-}
+std::shared_ptr<const BodyModel> open_body(const CommonOptions& o) { return vmp::open_body(o.body, o.model); }
 
 std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& given, std::string* describe,
                                   bool prior_default) {
@@ -53,22 +44,12 @@ std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& g
     o.model = shipped_prior_folder();
     if (!o.model.empty() && !o.quiet) std::fprintf(stderr, "vmp: using the shipped motion prior %s\n", o.model.c_str());
   }
-  std::unique_ptr<Model> m;
-  if (o.model.empty()) {
+  if (o.model.empty())
     std::fprintf(stderr,
                  "vmp: NOTE: no --model given, running the built-in random-init '%s' weights: the model is NOT trained, "
                  "so its motions are not meaningful (they exercise the whole pipeline). Pass --model DIR for real weights.\n",
                  o.config.c_str());
-    m = std::make_unique<Model>(device, random_model(o.config));
-    if (describe) *describe = "built-in random-init '" + o.config + "' weights (not trained)";
-  } else {
-    ModelFiles f = model_folder(o.model);
-    f.body.clear();  // open_body decides
-    m = std::make_unique<Model>(device, f);
-    if (describe) *describe = "model folder " + o.model;
-  }
-  m->set_body(open_body(o));
-  return m;
+  return vmp::open_model(device, o.model, o.config, o.body, describe);
 }
 
 void check_validation(const engine::Device& device) {
