@@ -68,18 +68,18 @@ std::vector<MotionClip> sample_motions(Model& model, uint32_t n, uint32_t frames
   return out;
 }
 
+std::vector<float> encode_start(Model& model, const MotionClip& m, uint32_t frames, double fps) {
+  const MotionClip slow = resample(m, fps, 0);
+  const uint32_t len = std::min(frames, slow.frames);
+  std::vector<float> f = padded_features(slow, 0, len, frames);
+  turn_features(f, len, -canonical_heading(f));
+  return model.encode_motion(f, Clips{1, frames, {len}}).mu;
+}
+
 std::vector<MotionClip> interpolate_motions(Model& model, const MotionClip& a, const MotionClip& b, uint32_t steps,
                                             uint32_t frames, double fps) {
   if (steps < 2) VMP_FAIL("interpolate: at least 2 steps (the two ends)");
-  std::vector<float> za, zb;
-  for (const MotionClip* m : {&a, &b}) {
-    const MotionClip slow = resample(*m, fps, 0);
-    const uint32_t len = std::min(frames, slow.frames);
-    const Clips clip{1, frames, {len}};
-    std::vector<float> f = padded_features(slow, 0, len, frames);
-    turn_features(f, len, -canonical_heading(f));
-    (m == &a ? za : zb) = model.encode_motion(f, clip).mu;
-  }
+  const std::vector<float> za = encode_start(model, a, frames, fps), zb = encode_start(model, b, frames, fps);
   std::vector<MotionClip> out;
   for (uint32_t k = 0; k < steps; ++k) {
     const float t = float(k) / float(steps - 1);

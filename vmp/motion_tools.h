@@ -22,6 +22,10 @@ struct WindowOptions {
 // (the prior's translation is relative to it); betas and gender are the input's.
 MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOptions& options);
 
+// The latent mean of the motion's first `frames` frames at model_fps, at canonical heading (as the
+// prior was trained).
+std::vector<float> encode_start(Model& model, const MotionClip& m, uint32_t frames, double model_fps = 25);
+
 // n motions of `frames` frames at model_fps decoded from z ~ N(0, I) (seeded: the same seed, the same motions).
 std::vector<MotionClip> sample_motions(Model& model, uint32_t n, uint32_t frames, uint64_t seed, double model_fps = 25);
 

@@ -118,6 +118,12 @@ static CaptureResult to_result(VideoMotion&& r) {
   return c;
 }
 
+static std::vector<std::optional<Box>> boxes_of(const CaptureSettings& s) {
+  std::vector<std::optional<Box>> boxes;
+  for (const auto& b : s.boxes) boxes.push_back(b ? std::optional<Box>(Box{b->x, b->y, b->w, b->h}) : std::nullopt);
+  return boxes;
+}
+
 static CaptureOptions options_of(const CaptureSettings& s) {
   CaptureOptions o;
   o.window = s.window, o.overlap = s.overlap, o.context = s.context;
@@ -139,8 +145,7 @@ CaptureResult Session::capture(const std::vector<Image>& frames, double fps, con
       throw Error(Error::Kind::invalid_argument, "capture: frame " + std::to_string(i) + " is not the size of frame 0");
     mats.emplace_back(f.height, f.width, CV_8UC3, const_cast<uint8_t*>(f.bgr.data()));
   }
-  std::vector<std::optional<Box>> boxes;
-  for (const auto& b : s.boxes) boxes.push_back(b ? std::optional<Box>(Box{b->x, b->y, b->w, b->h}) : std::nullopt);
+  const std::vector<std::optional<Box>> boxes = boxes_of(s);
   return guarded(Error::Kind::invalid_argument, [&] {
     FrameSource src(std::move(mats), fps);
     return to_result(capture_video(*impl_->model, src, options_of(s), boxes));
@@ -148,8 +153,7 @@ CaptureResult Session::capture(const std::vector<Image>& frames, double fps, con
 }
 
 CaptureResult Session::capture_file(const std::string& path, const CaptureSettings& s) {
-  std::vector<std::optional<Box>> boxes;
-  for (const auto& b : s.boxes) boxes.push_back(b ? std::optional<Box>(Box{b->x, b->y, b->w, b->h}) : std::nullopt);
+  const std::vector<std::optional<Box>> boxes = boxes_of(s);
   std::unique_ptr<FrameSource> src;
   guarded(Error::Kind::file, [&] { src = std::make_unique<FrameSource>(path); });
   return guarded(Error::Kind::file, [&] { return to_result(capture_video(*impl_->model, *src, options_of(s), boxes)); });
@@ -162,15 +166,7 @@ MotionClip Session::rectify(const MotionClip& m) {
 
 std::vector<float> Session::encode(const MotionClip& m) {
   check_motion(m);
-  return guarded(Error::Kind::invalid_argument, [&] {
-    const uint32_t W = window();
-    const MotionClip slow = resample(m, 25);
-    const uint32_t len = std::min(W, slow.frames);
-    std::vector<float> f = motion_features(slow, 0, len);
-    f.resize(size_t(W) * kMotionFeatures, 0.f);
-    turn_features(f, len, -canonical_heading(f));
-    return impl_->model->encode_motion(f, Clips{1, W, {len}}).mu;
-  });
+  return guarded(Error::Kind::invalid_argument, [&] { return encode_start(*impl_->model, m, window()); });
 }
 
 MotionClip Session::decode(const std::vector<float>& z, uint32_t frames) {
