@@ -98,6 +98,11 @@ void FrameSource::rewind() {
   if (images_.empty() && memory_.empty()) open();
 }
 
+bool is_video_file_name(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  return ext == ".mp4" || ext == ".m4v" || ext == ".mov" || ext == ".avi";
+}
+
 VideoSink::VideoSink(const std::string& path, double fps, int width, int height)
     : file_(path), width_(width), height_(height) {
   const std::string ext = lower_extension(path);

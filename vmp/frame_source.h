@@ -41,6 +41,9 @@ class FrameSource {
   size_t hint_ = 0;
 };
 
+// Whether VideoSink writes this name: .mp4 / .m4v / .mov (MPEG-4 part 2) or .avi (Motion JPEG), any case.
+bool is_video_file_name(const std::string& path);
+
 // Writes BGR frames to a video (.mp4: MPEG-4 part 2, .avi: Motion JPEG) under a temporary name;
 // finish() closes and renames it, destruction without finish() removes it.
 class VideoSink {

@@ -26,14 +26,6 @@ struct RenderArgs {
   double start = 0, seconds = 0;
 };
 
-bool is_video_path(const std::string& p) {
-  for (const char* e : {".mp4", ".avi", ".m4v", ".mov"}) {
-    const std::string x(e);
-    if (p.size() >= x.size() && p.compare(p.size() - x.size(), x.size(), x) == 0) return true;
-  }
-  return false;
-}
-
 // Degrees about the vertical axis that show the walk mostly across the image, slightly towards the
 // camera; a motion that stays in place is shown three-quarters from the front.
 double auto_yaw(const MotionClip& m) {
@@ -74,7 +66,7 @@ int run_render(RenderArgs& a) {
   o.center_x = (lo[0] + hi[0]) / 2, o.center_y = (lo[1] + hi[1]) / 2;
 
   std::unique_ptr<VideoSink> sink;
-  if (is_video_path(a.out)) {
+  if (is_video_file_name(a.out)) {  // the sink's own rule, so the two never disagree
     sink = std::make_unique<VideoSink>(a.out, m.fps, a.width, a.height);
   } else {
     check_output_folder(a.out);
