@@ -9,6 +9,16 @@
 
 namespace vmp {
 
+namespace {
+
+// Attention kernels take heads of a multiple of 4 channels.
+void check_heads(uint32_t d_model, uint32_t heads, const char* what) {
+  if (heads == 0 || d_model % heads || (d_model / heads) % 4)
+    VMP_FAIL(std::string(what) + ": d_model must split into heads of a multiple of 4");
+}
+
+}  // namespace
+
 MotionConfig MotionConfig::from_json(const std::string& text) {
   MotionConfig c;
   const ConfigJson j(text, "model config");
@@ -20,7 +30,7 @@ MotionConfig MotionConfig::from_json(const std::string& text) {
   j.get("mapping_layers", c.mapping_layers);
   j.get("frames", c.frames);
   if (c.frames == 0) VMP_FAIL("model config: frames must be at least 1");
-  if (c.heads == 0 || c.d_model % c.heads || (c.d_model / c.heads) % 4) VMP_FAIL("model config: d_model must split into heads of a multiple of 4");
+  check_heads(c.d_model, c.heads, "model config");
   return c;
 }
 
@@ -65,8 +75,7 @@ VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
   if (head.size() != 4) VMP_FAIL("video encoder config: head must list 4 widths");
   std::copy(head.begin(), head.end(), c.head.begin());
   if (c.image % 32) VMP_FAIL("video encoder config: image must be a multiple of 32");
-  if (c.heads == 0 || c.d_model % c.heads || (c.d_model / c.heads) % 4)
-    VMP_FAIL("video encoder config: d_model must split into heads of a multiple of 4");
+  check_heads(c.d_model, c.heads, "video encoder config");
   c.frames = c.max_frames;
   return c;
 }
