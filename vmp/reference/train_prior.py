@@ -131,6 +131,12 @@ def canonical(R, tr):
     return R, tr @ Ry.T
 
 
+def save_checkpoint(path, state):
+    """torch.save through a temporary file and a rename: an interrupted run keeps the last whole one."""
+    torch.save(state, path + ".partial")
+    os.replace(path + ".partial", path)
+
+
 def losses(body, pred, target, mu, logvar):
     B, T, _ = pred.shape
     def pose(x):
@@ -223,9 +229,8 @@ def main():
                     f"verts {lvert.item():.5f} KL {kl.item():.1f})" + (f" {rate:.1f} steps/s" if rate else ""))
             print(("\r" + line) if tty else line, end="" if tty else "\n", file=sys.stderr, flush=True)
         if step % args.save_every == 0 or step == args.steps:
-            torch.save({"encoder": enc.state_dict(), "generator": gen.state_dict(), "optimizer": opt.state_dict(),
-                        "step": step, "seed": args.seed}, ckpt + ".partial")
-            os.replace(ckpt + ".partial", ckpt)
+            save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(),
+                                   "optimizer": opt.state_dict(), "step": step, "seed": args.seed})
     if tty:
         print(file=sys.stderr)
     meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips],

@@ -36,7 +36,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
 from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
-from train_prior import Body, losses, rot6d  # noqa: E402
+from train_prior import Body, losses, rot6d, save_checkpoint  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
 STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
@@ -180,8 +180,7 @@ def main():
             print(f"step {step}/{args.steps} loss {running:.4f} (3D {l3d.item():.4f} 2D {l2d.item():.5f}) {rate:.2f} steps/s"
                   + (" [generator tuning]" if tuning else ""), file=sys.stderr, flush=True)
         if step % args.save_every == 0 or step == args.steps:
-            torch.save({"encoder": enc.state_dict(), "generator": gen.state_dict(), "step": step}, ckpt + ".partial")
-            os.replace(ckpt + ".partial", ckpt)
+            save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(), "step": step})
     result = {}
     if held:
         mpjpe, px = evaluate(enc, gen, body, held)
