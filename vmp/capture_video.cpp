@@ -47,6 +47,7 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
 
   VideoMotion r;
   r.width = src.width(), r.height = src.height();
+  r.window = W, r.overlap = overlap;
 
   // Pass 1: count the frames and find the person in each.
   std::vector<std::optional<Box>> raw;

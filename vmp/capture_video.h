@@ -38,6 +38,7 @@ struct VideoMotion {
   std::vector<CropWindow> crops;
   int width = 0, height = 0;
   size_t windows = 0;
+  uint32_t window = 0, overlap = 0;  // the sizes used (CaptureOptions' defaults resolved)
 };
 
 // Throws engine::Error naming the input for unreadable, empty or undecodable videos and bad box files.

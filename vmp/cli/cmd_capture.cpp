@@ -24,8 +24,7 @@ struct CaptureArgs {
   CaptureOptions capture;
 };
 
-nlohmann::json capture_json(const CaptureArgs& a, const VideoMotion& r, const std::string& weights, uint32_t window,
-                            uint32_t overlap) {
+nlohmann::json capture_json(const CaptureArgs& a, const VideoMotion& r, const std::string& weights) {
   using nlohmann::json;
   json frames = json::array();
   const uint32_t T = r.motion.frames;
@@ -60,8 +59,8 @@ nlohmann::json capture_json(const CaptureArgs& a, const VideoMotion& r, const st
           {"frames", T},
           {"width", r.width},
           {"height", r.height},
-          {"window", window},
-          {"overlap", overlap},
+          {"window", r.window},
+          {"overlap", r.overlap},
           {"windows", r.windows},
           {"person_boxes", a.capture.boxes.empty() ? "OpenCV HOG people detector" : a.capture.boxes},
           {"frames_without_person", missing},
@@ -93,8 +92,6 @@ int run_capture(CaptureArgs& a) {
   const VideoMotion r = capture_video(*model, a.input, a.capture);
   progress.done();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const uint32_t window = a.capture.window ? a.capture.window : model->video_config().max_frames;
-  const uint32_t overlap = a.capture.overlap ? a.capture.overlap : window / 4;
   if (r.track.missing())
     std::fprintf(stderr, "vmp: no person detected in %zu of %u frames (%s): their boxes are interpolated and marked "
                          "person_detected = false in the JSON\n",
@@ -105,7 +102,7 @@ int run_capture(CaptureArgs& a) {
   make_folder(a.out);
   const std::string npz = join(a.out, "motion.npz"), json = join(a.out, "motion.json"), bvh = join(a.out, "motion.bvh");
   save_motion_npz(npz, r.motion);
-  write_file_atomically(json, capture_json(a, r, weights, window, overlap).dump(1) + "\n");
+  write_file_atomically(json, capture_json(a, r, weights).dump(1) + "\n");
   write_smpl_bvh(bvh, r.motion, rest_joints_of(*model->body(), r.motion.betas), model->body()->arrays.parents);
   if (!a.overlay.empty()) {
     write_overlay(a.input, r, model->body()->arrays.parents, a.overlay, a.capture);
@@ -113,7 +110,7 @@ int run_capture(CaptureArgs& a) {
   }
   check_validation(*device);
   std::printf("captured %u frames (%dx%d, %.2f fps) in %zu windows of %u frames: %.1f s, %.2f frames/s\n", r.motion.frames,
-              r.width, r.height, r.motion.fps, r.windows, window, seconds, r.motion.frames / seconds);
+              r.width, r.height, r.motion.fps, r.windows, r.window, seconds, r.motion.frames / seconds);
   std::printf("weights: %s\n", weights.c_str());
   for (const std::string& p : {npz, json, bvh})
     std::printf("  wrote %s (%s)\n", p.c_str(), size_of(p).c_str());
