@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "engine/error.h"
 #include "kernels/gemm.h"
@@ -56,6 +57,25 @@ TEST(Bvh, MalformedFilesAreClearErrors) {
     EXPECT_NE(std::string(e.what()).find("vmp_bad.bvh:5: unknown channel Qrotation"), std::string::npos) << e.what();
   }
   std::remove(path.c_str());
+}
+
+// Found by fuzzing: a second CHANNELS line for one joint once made forward kinematics read past the frame.
+TEST(Bvh, OneChannelsLinePerJoint) {
+  const auto error_of = [](const std::string& text) -> std::string {
+    std::istringstream in(text);
+    try {
+      vmp::parse_bvh(in, "x.bvh");
+    } catch (const engine::Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string head = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
+  EXPECT_NE(error_of(head + "CHANNELS 3 Xrotation Yrotation Zrotation\n}\nMOTION\n1 2 3 4 5 6\n")
+                .find("x.bvh:6: a second CHANNELS line for joint a"), std::string::npos);
+  EXPECT_NE(error_of(head + "End Site\n{\nOFFSET 0 1 0\nCHANNELS 1 Xrotation\n}\n}\nMOTION\n1 2 3 4\n")
+                .find("x.bvh:9: an End Site has no channels"), std::string::npos);
+  EXPECT_EQ(error_of(head + "}\nMOTION\nFrames: 1\nFrame Time: 0.04\n1 2 3\n"), "");
 }
 
 // Whole clips retargeted stay as smooth as the capture: no joint flips between frames (CMU's collars

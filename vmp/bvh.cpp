@@ -100,6 +100,10 @@ BvhMotion parse_bvh(std::istream& in, const std::string& path) {
         int n = -1;
         if (!(s >> n) || n < 0 || n > 6) fail("CHANNELS needs a count from 0 to 6");
         BvhJoint& j = m.joints[stack.back()];
+        // A second CHANNELS line would leave first_channel pointing past the joint's own values.
+        if (j.end_site) fail("an End Site has no channels");
+        if (j.channels_declared) fail("a second CHANNELS line for joint " + j.name);
+        j.channels_declared = true;
         j.first_channel = int(m.channels_per_frame);
         for (int i = 0; i < n; ++i) {
           std::string ch;

@@ -16,6 +16,7 @@ struct BvhJoint {
   std::vector<std::string> channels;  // e.g. Xposition, Zrotation (applied in the listed order)
   int first_channel = 0;              // index of its first value in a frame
   bool end_site = false;              // an "End Site": no channels, only an offset
+  bool channels_declared = false;     // parsing: its CHANNELS line was seen (one is allowed)
 };
 
 struct BvhMotion {
