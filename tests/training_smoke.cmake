@@ -40,6 +40,12 @@ if(at EQUAL -1)
   message(FATAL_ERROR "train_prior.py --resume did not continue from the checkpoint:\n${last_out}")
 endif()
 run(${VMP} rectify ${walk} -o ${OUT}/rectified.npz --model ${OUT}/prior -q)
+# Coverage: a motion against itself is covered exactly (median nearest-frame distance 0).
+run(${python} ${SOURCE}/vmp/reference/motion_coverage.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --test ${walk} ${walk})
+string(FIND "${last_out}" "median 0.0 /" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "motion_coverage.py: a motion does not cover itself:\n${last_out}")
+endif()
 run(${VMP} synth ${walk} -o ${OUT}/views --views 6 -q)
 run(${VMP} synth ${walk} -o ${OUT}/held --views 2 --seed 9 -q)
 run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
