@@ -71,6 +71,7 @@ install(TARGETS vmp_engine vmp_shaders vmp_kernels vmp_model EXPORT vmpTargets
 install(TARGETS vmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(VMP_BUILD_BENCH)
   install(TARGETS vmp_bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES bench/torch_peer.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp/bench)
 endif()
 install(DIRECTORY engine kernels vmp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp
         FILES_MATCHING PATTERN "*.h"
@@ -79,6 +80,9 @@ install(FILES ${PROJECT_BINARY_DIR}/vmp/generated/vmp/version.h DESTINATION ${CM
 install(FILES ${PROJECT_BINARY_DIR}/shaders/generated/vmp_shaders.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
 install(FILES vmp/data/walk_131_01.npz vmp/data/README.md ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4 DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
 install(DIRECTORY vmp/data/prior DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
+# The PyTorch reference (training scripts, metrics, the model of record) and vmp_bench's --torch peer.
+install(DIRECTORY vmp/reference/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp/reference FILES_MATCHING PATTERN "*.py"
+        PATTERN "__pycache__" EXCLUDE)
 install(EXPORT vmpTargets NAMESPACE vmp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmp)
 configure_package_config_file(cmake/vmpConfig.cmake.in ${PROJECT_BINARY_DIR}/vmpConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmp)

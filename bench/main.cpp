@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "bench/ceiling.h"
@@ -19,6 +20,18 @@
 #endif
 
 namespace {
+
+// An installed vmp_bench uses the peer script installed beside it (PREFIX/share/vmp/bench), so that it
+// keeps working when the source tree it was built from is gone; a build-tree one uses the source's.
+std::string default_torch_script() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path() / ".." / "share" / "vmp" / "bench" / "torch_peer.py";
+    if (std::filesystem::is_regular_file(installed, ec)) return std::filesystem::weakly_canonical(installed, ec).string();
+  }
+  return VMP_TORCH_PEER_SCRIPT;
+}
 
 int list_devices() {
   auto devices = engine::Device::list();
@@ -62,7 +75,7 @@ void print_torch(const bench::TorchPeer& peer, const std::vector<bench::Row>& ro
 
 int main(int argc, char** argv) {
   CLI::App app{"vmp_bench: vmp's kernels on a Vulkan device, each figure beside the device's own measured ceiling"};
-  std::string mode = "all", device_sel, json_path, torch_script = VMP_TORCH_PEER_SCRIPT;
+  std::string mode = "all", device_sel, json_path, torch_script = default_torch_script();
   std::vector<std::string> compare;
   bool list = false, ceiling_only = false, torch = false;
   bench::Options opt;
@@ -82,7 +95,7 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_flag("--profile", opt.profile, "print per-node GPU times for graph entries (also VMP_PROFILE=1)");
   app.add_flag("--torch", torch, "also time the same entries with PyTorch on the CPU and print the ratios");
-  app.add_option("--torch-script", torch_script, "path of bench/torch_peer.py")->group("");
+  app.add_option("--torch-script", torch_script, "path of bench/torch_peer.py (default: the installed one, else the source tree's)")->group("");
   app.add_option("--break", opt.break_pattern, "test-only: corrupt matching entries' output before verification")
       ->group("");
   CLI11_PARSE(app, argc, argv);

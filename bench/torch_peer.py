@@ -17,7 +17,12 @@ import sys
 
 import torch
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "vmp", "reference"))
+# The reference model: vmp/reference in the source tree, PREFIX/share/vmp/reference when installed.
+for _ref in (os.path.join("..", "vmp", "reference"), os.path.join("..", "reference")):
+    _ref = os.path.join(os.path.dirname(os.path.abspath(__file__)), _ref)
+    if os.path.isdir(_ref):
+        sys.path.insert(0, _ref)
+        break
 import hrnet  # noqa: E402
 import model  # noqa: E402
 
