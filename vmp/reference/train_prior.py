@@ -10,7 +10,8 @@ CMU-skeleton .bvh retargeted onto the body: one implementation, the C++ one). Cl
 are drawn at random, with augmentation: speed changes (x0.8 .. x1.25, by interpolation) and mirroring
 (left/right swapped, the reflection conjugating every rotation); each clip is then turned about the
 vertical to face +z at its first frame (canonical heading; rectify does the same and turns back).
-Gaussian noise is added to the encoder's input only (the rectifier learns to remove it).
+Gaussian noise is added to the encoder's input only (the rectifier learns to remove it): on the 6D
+components (--noise), or as a random rotation of every joint (--noise-rot, the noise of noisy_motion.py).
 
 Loss (the seed paper's Sec. 4.3): L = L_3D + 100 L_limb + L_vertices + 1e-5 L_KL, where
   L_3D       mean squared error of the 24 SMPL joints (metres, translation relative to the clip start),
@@ -18,9 +19,10 @@ Loss (the seed paper's Sec. 4.3): L = L_3D + 100 L_limb + L_vertices + 1e-5 L_KL
              names the term only; limb vectors carry bone direction and length],
   L_vertices mean squared error of every 10th mesh vertex (of the body given with --body),
   L_KL       ACTOR's -0.5 sum(1 + logvar - mu^2 - exp(logvar)), summed over batch and dimensions.
-Adam at --lr (1e-4 as the paper). Checkpoints every --save-every steps to OUT/checkpoint.pt
-(--resume continues from it); the result is exported to OUT/motion_encoder.safetensors and
-OUT/motion_generator.safetensors with the config (and the training settings) in the metadata.
+AdamW at --lr (1e-4 as the paper; --weight-decay 0, the default, is plain Adam; --cosine decays it).
+Checkpoints every --save-every steps to OUT/checkpoint.pt (--resume continues from it); the result is
+exported to OUT/motion_encoder.safetensors and OUT/motion_generator.safetensors with the config (and the
+training settings) in the metadata.
 """
 import argparse
 import json
@@ -131,6 +133,13 @@ def canonical(R, tr):
     return R, tr @ Ry.T
 
 
+def rotation_noise(d6, std):
+    """6D rotations [..., 144] each turned by a random rotation with axis-angle components ~ N(0, std)."""
+    R = rot6d_to_matrix(d6.reshape(-1, 24, 6))
+    E = axis_angle_to_matrix(std * torch.randn(R.shape[0] * 24, 3)).reshape(R.shape)
+    return rot6d(R @ E).reshape(d6.shape)
+
+
 def save_checkpoint(path, state):
     """torch.save through a temporary file and a rename: an interrupted run keeps the last whole one."""
     torch.save(state, path + ".partial")
@@ -172,6 +181,12 @@ def main():
                     help="scales the posterior noise of the reparameterisation (1: the VAE; smaller favours "
                          "reconstruction, i.e. rectify, over sampling from N(0, I))")
     ap.add_argument("--noise", type=float, default=0.05, help="std of the noise on the input's 6D rotations")
+    ap.add_argument("--noise-rot", type=float, default=0.0,
+                    help="instead of --noise: every joint of every input frame turned by a random rotation whose "
+                         "axis-angle components have this std (radians), the noise model of noisy_motion.py")
+    ap.add_argument("--dropout", type=float, default=0.1, help="dropout of the transformer layers")
+    ap.add_argument("--weight-decay", type=float, default=0.0, help="AdamW's decoupled weight decay")
+    ap.add_argument("--cosine", action="store_true", help="decay the learning rate to 0 over --steps (cosine)")
     ap.add_argument("--noise-trans", type=float, default=0.02, help="std of the noise on its translation, metres")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--save-every", type=int, default=500)
@@ -184,7 +199,7 @@ def main():
     rng = random.Random(args.seed)
     os.makedirs(args.out, exist_ok=True)
     cfg = {"features": FEATURES, "d_model": args.d_model, "heads": args.heads, "ff": args.ff, "layers": args.layers,
-           "mapping_layers": 8, "dropout": 0.1, "frames": args.frames}
+           "mapping_layers": 8, "dropout": args.dropout, "frames": args.frames}
     with tempfile.TemporaryDirectory() as tmp:
         clips = [load_clip(args.vmp, c, tmp) for c in args.clips]
     print(f"train_prior: {len(clips)} clips, {sum(p.shape[0] for p, _ in clips)} frames at 25 fps; config {json.dumps(cfg)}",
@@ -195,7 +210,10 @@ def main():
     # so Adam moves it lr_mult times slower than the rest; --mapping-speed undoes that by that factor.
     mapping = list(gen.mapping.parameters())
     others = [p for p in list(enc.parameters()) + list(gen.parameters()) if all(p is not q for q in mapping)]
-    opt = torch.optim.Adam([{"params": others, "lr": args.lr}, {"params": mapping, "lr": args.lr * args.mapping_speed}])
+    opt = torch.optim.AdamW([{"params": others, "lr": args.lr}, {"params": mapping, "lr": args.lr * args.mapping_speed}],
+                            weight_decay=args.weight_decay)
+    # LambdaLR reads the step from the optimizer's state on resume (last_epoch), so the schedule continues.
+    schedule = (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, args.steps) / args.steps))) if args.cosine else (lambda s: 1.0)
     step, ckpt = 0, os.path.join(args.out, "checkpoint.pt")
     if args.resume and os.path.exists(ckpt):
         state = torch.load(ckpt)
@@ -204,6 +222,9 @@ def main():
         opt.load_state_dict(state["optimizer"])
         step, rng = state["step"], random.Random(state["seed"] + state["step"])
         print(f"train_prior: resumed at step {step}", flush=True)
+    for g in opt.param_groups:
+        g.setdefault("initial_lr", g["lr"])
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, schedule, last_epoch=step - 1)
     enc.train(), gen.train()
     T, start, running = args.frames, time.time(), None
     valid = torch.ones(args.batch, T, dtype=torch.bool)
@@ -211,7 +232,10 @@ def main():
     while step < args.steps:
         target = torch.stack([augmented_window(clips, T, rng) for _ in range(args.batch)])
         noisy = target.clone()
-        noisy[..., 3:147] += args.noise * torch.randn_like(noisy[..., 3:147])
+        if args.noise_rot > 0:
+            noisy[..., 3:147] = rotation_noise(noisy[..., 3:147], args.noise_rot)
+        else:
+            noisy[..., 3:147] += args.noise * torch.randn_like(noisy[..., 3:147])
         noisy[..., :3] += args.noise_trans * torch.randn_like(noisy[..., :3])
         mu, logvar = enc(noisy, valid)
         z = mu + args.sample_scale * torch.exp(0.5 * logvar) * torch.randn_like(mu)
@@ -221,6 +245,7 @@ def main():
         opt.zero_grad()
         loss.backward()
         opt.step()
+        sched.step()
         step += 1
         running = loss.item() if running is None else 0.98 * running + 0.02 * loss.item()
         if step % 20 == 0 or step == args.steps:
@@ -236,7 +261,8 @@ def main():
     meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips],
                               "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
                               "sample_scale": args.sample_scale,
-                              "noise": args.noise,
+                              "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
+                              "weight_decay": args.weight_decay, "cosine": args.cosine,
                               "noise_trans": args.noise_trans})
     if running is not None:
         meta["trained"]["final_loss"] = round(running, 6)
