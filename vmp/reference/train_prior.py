@@ -212,7 +212,7 @@ def main():
     others = [p for p in list(enc.parameters()) + list(gen.parameters()) if all(p is not q for q in mapping)]
     opt = torch.optim.AdamW([{"params": others, "lr": args.lr}, {"params": mapping, "lr": args.lr * args.mapping_speed}],
                             weight_decay=args.weight_decay)
-    # LambdaLR reads the step from the optimizer's state on resume (last_epoch), so the schedule continues.
+    # On --resume the schedule restarts at the saved step (last_epoch below), not at 0.
     schedule = (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, args.steps) / args.steps))) if args.cosine else (lambda s: 1.0)
     step, ckpt = 0, os.path.join(args.out, "checkpoint.pt")
     if args.resume and os.path.exists(ckpt):
