@@ -36,6 +36,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
 from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
+from metrics import pa_mpjpe  # noqa: E402
 from train_prior import Body, losses, rot6d, save_checkpoint  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
@@ -76,9 +77,10 @@ def project(body, motion, cam):
 
 
 def evaluate(enc, gen, body, views):
-    """Mean per-joint errors on held-out clips with z = mu: 3-D pelvis-aligned (mm), PA (mm), 2-D (crop px)."""
+    """Mean per-joint errors on held-out clips with z = mu: 3-D pelvis-aligned (mm), PA (mm: per-frame
+    similarity transform, so a wrong global orientation does not count), 2-D (crop px)."""
     enc.eval(), gen.eval()
-    e3, e2, n = 0.0, 0.0, 0
+    e3, pa, e2, n = 0.0, 0.0, 0.0, 0
     with torch.no_grad():
         for img, target, j2d, conf in views:
             T = img.shape[0]
@@ -89,11 +91,12 @@ def evaluate(enc, gen, body, views):
             _, jt = project(body, target[None], cam.reshape(1, T, 3))
             rel = lambda x: x - x[..., :1, :]  # noqa: E731
             e3 += (rel(j) - rel(jt)).norm(dim=-1).mean().item() * 1000
+            pa += pa_mpjpe(j[0].double(), jt[0].double()).item() * 1000
             size = img.shape[-1]
             e2 += ((x2d[0] - j2d).norm(dim=-1) * size / 2).mean().item()
             n += 1
     enc.train()
-    return e3 / n, e2 / n
+    return e3 / n, pa / n, e2 / n
 
 
 def main():
@@ -147,7 +150,8 @@ def main():
         rng = random.Random(args.seed + step)
         print(f"train_video: resumed at step {step}", flush=True)
     if held:
-        print("train_video: held-out before training: MPJPE %.1f mm, 2-D %.2f px" % evaluate(enc, gen, body, held), flush=True)
+        print("train_video: held-out before training: MPJPE %.1f mm, PA-MPJPE %.1f mm, 2-D %.2f px"
+              % evaluate(enc, gen, body, held), flush=True)
     enc.train(), gen.eval()
     tuning, start, running = False, time.time(), None
     valid = torch.ones(args.batch, T, dtype=torch.bool)
@@ -183,9 +187,10 @@ def main():
             save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(), "step": step})
     result = {}
     if held:
-        mpjpe, px = evaluate(enc, gen, body, held)
-        result = {"heldout_mpjpe_mm": round(mpjpe, 1), "heldout_2d_px": round(px, 2)}
-        print("train_video: held-out after training: MPJPE %.1f mm, 2-D %.2f px" % (mpjpe, px), flush=True)
+        mpjpe, pa, px = evaluate(enc, gen, body, held)
+        result = {"heldout_mpjpe_mm": round(mpjpe, 1), "heldout_pa_mpjpe_mm": round(pa, 1), "heldout_2d_px": round(px, 2)}
+        print("train_video: held-out after training: MPJPE %.1f mm, PA-MPJPE %.1f mm, 2-D %.2f px" % (mpjpe, pa, px),
+              flush=True)
     enc.eval(), gen.eval()
     meta = dict(vcfg, trained={"stage": "II (video encoder)", "views": len(views), "steps": step, "batch": args.batch,
                                "lr": args.lr, "finetune": args.finetune, **result})
