@@ -14,6 +14,7 @@
 #include "bench/torch_peer.h"
 #include "engine/device.h"
 #include "engine/error.h"
+#include "vmp/model_folder.h"
 
 #ifndef VMP_TORCH_PEER_SCRIPT
 #define VMP_TORCH_PEER_SCRIPT "bench/torch_peer.py"
@@ -24,10 +25,10 @@ namespace {
 // An installed vmp_bench uses the peer script installed beside it (PREFIX/share/vmp/bench), so that it
 // keeps working when the source tree it was built from is gone; a build-tree one uses the source's.
 std::string default_torch_script() {
-  std::error_code ec;
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto installed = exe.parent_path() / ".." / "share" / "vmp" / "bench" / "torch_peer.py";
+  const std::string share = vmp::installed_share_dir();
+  if (!share.empty()) {
+    std::error_code ec;
+    const auto installed = std::filesystem::path(share) / "bench" / "torch_peer.py";
     if (std::filesystem::is_regular_file(installed, ec)) return std::filesystem::weakly_canonical(installed, ec).string();
   }
   return VMP_TORCH_PEER_SCRIPT;

@@ -47,11 +47,17 @@ ModelFiles model_folder(const std::string& dir) {
   return f;
 }
 
+std::string installed_share_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : (exe.parent_path() / ".." / "share" / "vmp").string();
+}
+
 std::string shipped_prior_folder() {
   std::error_code ec;
   std::vector<fs::path> candidates;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back(exe.parent_path() / ".." / "share" / "vmp" / "prior");
+  const std::string share = installed_share_dir();
+  if (!share.empty()) candidates.push_back(fs::path(share) / "prior");
 #ifdef VMP_SOURCE_DATA_DIR
   candidates.push_back(fs::path(VMP_SOURCE_DATA_DIR) / "prior");
 #endif

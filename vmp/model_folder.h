@@ -15,6 +15,11 @@ namespace vmp {
 // so). Throws engine::Error if `dir` is not a folder or holds none of the stage files.
 ModelFiles model_folder(const std::string& dir);
 
+// PREFIX/share/vmp for a program installed in PREFIX/bin: the folder beside the running executable
+// where `cmake --install` puts vmp's data. Empty if the executable's path cannot be read; the folder
+// need not exist (a program run from the build tree has none).
+std::string installed_share_dir();
+
 // The motion prior that ships with vmp (vmp/data/prior: a motion encoder and generator trained by
 // vmp/reference/train_prior.py), as a model folder: beside the running program (../share/vmp/prior,
 // as installed) or in the source tree it was built from. Empty if neither is there.
