@@ -20,18 +20,13 @@ foreach(f ${expected} include/vmp/vmp/vmp.h include/vmp/vmp/version.h lib/cmake/
 endforeach()
 # The installed --torch peer imports the installed reference (the source tree's lies elsewhere): its
 # imports run before argparse answers --help.
-if(WITH_BENCH)
-  foreach(candidate /usr/bin/python3 python3)
-    execute_process(COMMAND ${candidate} -c "import torch" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
-    if(rc EQUAL 0)
-      execute_process(COMMAND ${candidate} -B ${OUT}/prefix/share/vmp/bench/torch_peer.py --help
-                      RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-      if(NOT rc EQUAL 0)
-        message(FATAL_ERROR "the installed torch_peer.py does not start (${rc}):\n${err}")
-      endif()
-      break()
-    endif()
-  endforeach()
+include(${CMAKE_CURRENT_LIST_DIR}/torch_python.cmake)
+if(WITH_BENCH AND torch_python)
+  execute_process(COMMAND ${torch_python} -B ${OUT}/prefix/share/vmp/bench/torch_peer.py --help
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the installed torch_peer.py does not start (${rc}):\n${err}")
+  endif()
 endif()
 execute_process(COMMAND ${OUT}/prefix/bin/vmp --version OUTPUT_VARIABLE version RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0 OR NOT version MATCHES "^vmp [0-9]+\\.[0-9]+\\.[0-9]+")

@@ -4,14 +4,8 @@
 # `vmp capture` with the result. Skips (prints SKIPPED) without a python3 that imports torch, unless
 # VMP_REQUIRE_TORCH=1.
 #   cmake -DVMP=<vmp> -DSOURCE=<source dir> -DOUT=<scratch> -P training_smoke.cmake
-set(python "")
-foreach(candidate /usr/bin/python3 python3)
-  execute_process(COMMAND ${candidate} -c "import torch" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
-  if(rc EQUAL 0)
-    set(python ${candidate})
-    break()
-  endif()
-endforeach()
+include(${CMAKE_CURRENT_LIST_DIR}/torch_python.cmake)
+set(python ${torch_python})
 if(NOT python)
   if("$ENV{VMP_REQUIRE_TORCH}" STREQUAL "1")
     message(FATAL_ERROR "no python3 that imports torch (Debian: apt-get install python3-torch)")
