@@ -71,7 +71,7 @@ Command add_eval(CLI::App& app) {
   app.add_option("pred", a->pred, "the estimate: a motion file (.npz / .bvh), or a folder of them")->required();
   app.add_option("gt", a->gt, "the ground truth: a motion file, or a folder with files of the same names")->required();
   add_common_options(app, a->common, false);
-  app.add_option("--body", a->common.body, "SMPL-format body model (default: the synthetic stand-in body)");
+  add_body_option(app, a->common.body);
   return [a] { return run_eval(*a); };
 }
 

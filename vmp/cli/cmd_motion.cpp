@@ -159,7 +159,7 @@ Command add_convert(CLI::App& app) {
   app.add_option("-o,--out", a->out, "the SMPL motion (.npz)")->required();
   app.add_option("--bvh", a->bvh, "also write it as a BVH of the SMPL skeleton");
   app.add_option("--fps", a->fps, "resample to this frame rate (default: keep the input's)");
-  app.add_option("--body", a->body, "SMPL-format body model (default: the synthetic stand-in body)");
+  add_body_option(app, a->body);
   return [a] { return run_convert(*a); };
 }
 

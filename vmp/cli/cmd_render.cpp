@@ -115,7 +115,7 @@ Command add_render(CLI::App& app) {
   app.add_option("--start", a->start, "first second of the motion to draw")->capture_default_str();
   app.add_option("--seconds", a->seconds, "how many seconds to draw (default: to the end)");
   add_common_options(app, a->common, false);
-  app.add_option("--body", a->common.body, "SMPL-format body model (default: the synthetic stand-in body)");
+  add_body_option(app, a->common.body);
   return [a] { return run_render(*a); };
 }
 

@@ -80,7 +80,7 @@ Command add_synth(CLI::App& app) {
   app.add_option("--size", a->size, "crop side in pixels (the video encoder's image size)")->capture_default_str();
   app.add_option("--seed", a->seed, "random seed (motion, start, viewpoint, zoom)")->capture_default_str();
   add_common_options(app, a->common, false);
-  app.add_option("--body", a->common.body, "SMPL-format body model (default: the synthetic stand-in body)");
+  add_body_option(app, a->common.body);
   return [a] { return run_synth(*a); };
 }
 

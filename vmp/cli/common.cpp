@@ -27,6 +27,10 @@ void add_common_options(CLI::App& sub, CommonOptions& o, bool with_model) {
                                    "default: the model folder's body.safetensors, else the synthetic stand-in body");
 }
 
+void add_body_option(CLI::App& sub, std::string& body) {
+  sub.add_option("--body", body, "SMPL-format body model (default: the synthetic stand-in body)");
+}
+
 std::unique_ptr<engine::Device> open_device(const CommonOptions& o) {
   engine::DeviceOptions d;
   d.selector = o.device;

@@ -25,6 +25,10 @@ struct CommonOptions {
 // --device, --validate, --quiet, and (with_model) --model, --config, --body.
 void add_common_options(CLI::App& sub, CommonOptions& o, bool with_model);
 
+// --body for commands without a model folder (eval, synth, render, convert): the synthetic stand-in
+// body unless one is given.
+void add_body_option(CLI::App& sub, std::string& body);
+
 std::unique_ptr<engine::Device> open_device(const CommonOptions& o);
 // The model folder, or the random-init weights with a note on stderr; the body from --body, the
 // folder, or the synthetic stand-in. `describe` receives a one-line description of where the weights
