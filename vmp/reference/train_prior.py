@@ -161,6 +161,12 @@ def losses(body, pred, target, mu, logvar):
     return l3d, llimb, lvert, kl
 
 
+def vmp_loss(body, pred, target, mu, logvar):
+    """L_vmp = L_3D + 100 L_limb + L_vertices + 1e-5 L_KL (both stages train on it) and its four terms."""
+    l3d, llimb, lvert, kl = losses(body, pred, target, mu, logvar)
+    return l3d + 100 * llimb + lvert + 1e-5 * kl, (l3d, llimb, lvert, kl)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("clips", nargs="+", help="training motions: .bvh (CMU skeleton) or AMASS-style .npz")
@@ -240,8 +246,7 @@ def main():
         mu, logvar = enc(noisy, valid)
         z = mu + args.sample_scale * torch.exp(0.5 * logvar) * torch.randn_like(mu)
         pred, _ = gen(z, valid)
-        l3d, llimb, lvert, kl = losses(body, pred, target, mu, logvar)
-        loss = l3d + 100 * llimb + lvert + 1e-5 * kl
+        loss, (l3d, llimb, lvert, kl) = vmp_loss(body, pred, target, mu, logvar)
         opt.zero_grad()
         loss.backward()
         opt.step()

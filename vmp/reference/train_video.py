@@ -14,7 +14,7 @@ converter should: crop each frame around the person's box with `vmp`'s crop rule
   trans      [T, 3]              root translation in the camera frame, metres
   betas      [10]
 Loss (the seed paper's Sec. 4.3): L = L_vmp + 100 L_2D, where L_vmp is stage I's loss on the generated
-motion (3D joints + 100 limbs + vertices + 1e-5 KL, train_prior.losses) and L_2D the confidence-masked
+motion (3D joints + 100 limbs + vertices + 1e-5 KL, train_prior.vmp_loss) and L_2D the confidence-masked
 mean squared error of the joints projected by the predicted weak-perspective camera,
 x = s (X + [cx, cy]) (X: the joints posed without translation). The generator is frozen except for the
 last --finetune steps, at lr 1e-5. Checkpoints in OUT/checkpoint_video.pt (--resume); the result is a
@@ -37,7 +37,7 @@ import safetensors_io  # noqa: E402
 from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
-from train_prior import Body, losses, rot6d, save_checkpoint  # noqa: E402
+from train_prior import Body, rot6d, save_checkpoint, vmp_loss  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
 STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
@@ -169,11 +169,11 @@ def main():
         mu, logvar, cam, _ = enc(img, valid)
         z = mu + torch.exp(0.5 * logvar) * torch.randn_like(mu)
         motion, _ = gen(z, valid)
-        l3d, llimb, lvert, kl = losses(body, motion, target, mu, logvar)
+        l_vmp, (l3d, _, _, _) = vmp_loss(body, motion, target, mu, logvar)
         x2d, _ = project(body, motion, cam.reshape(args.batch, T, 3))
         mask = (conf > 0.5).float()[..., None]
         l2d = (((x2d - j2d) ** 2) * mask).sum() / mask.sum().clamp(min=1) / 2
-        loss = l3d + 100 * llimb + lvert + 1e-5 * kl + 100 * l2d
+        loss = l_vmp + 100 * l2d
         opt.zero_grad()
         loss.backward()
         opt.step()
