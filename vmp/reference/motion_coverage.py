@@ -18,22 +18,20 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from smpl import axis_angle_to_matrix  # noqa: E402
-from train_prior import MIRROR, Body, load_clip  # noqa: E402
+from train_prior import Body, load_clip, mirror_rotations  # noqa: E402
 
 JOINTS = ("pelvis l_hip r_hip spine1 l_knee r_knee spine2 l_ankle r_ankle spine3 l_foot r_foot neck l_collar "
           "r_collar head l_shoulder r_shoulder l_elbow r_elbow l_wrist r_wrist l_hand r_hand").split()
 
 
-def mirrored(poses):
-    """x -> -x with left and right swapped, as train_prior's augmentation: axis-angle (x, y, z) -> (x, -y, -z)."""
-    p = poses.reshape(-1, 24, 3)[:, MIRROR] * torch.tensor([1.0, -1.0, -1.0])
-    return p.reshape(-1, 72)
+def rotations_without_root(poses):
+    """Axis-angle poses [T, 72] -> local rotations [T, 24, 3, 3] with the root's turned back to identity."""
+    R = axis_angle_to_matrix(poses.reshape(-1, 24, 3)).clone()
+    R[:, 0] = torch.eye(3)
+    return R
 
 
-def local_joints(body, poses):
-    poses = poses.clone()
-    poses[:, :3] = 0
-    R = axis_angle_to_matrix(poses.reshape(-1, 24, 3))
+def local_joints(body, R):
     j, _ = body.forward(R, torch.zeros(R.shape[0], body.S), torch.zeros(R.shape[0], 3))
     return j - j[:, :1]
 
@@ -48,11 +46,11 @@ def main():
     a = ap.parse_args()
     body = Body(a.body)
     with tempfile.TemporaryDirectory() as tmp:
-        poses = [load_clip(a.vmp, c, tmp)[0] for c in a.train]
+        rotations = [rotations_without_root(load_clip(a.vmp, c, tmp)[0]) for c in a.train]
         if not a.no_mirror:
-            poses += [mirrored(p) for p in poses]
-        train = torch.cat([local_joints(body, p) for p in poses])
-        test = local_joints(body, load_clip(a.vmp, a.test, tmp)[0])
+            rotations += [mirror_rotations(R) for R in rotations]
+        train = torch.cat([local_joints(body, R) for R in rotations])
+        test = local_joints(body, rotations_without_root(load_clip(a.vmp, a.test, tmp)[0]))
     best_frame, best_joint = [], []
     for chunk in test.split(64):
         d = (chunk[:, None] - train[None]).norm(dim=-1)          # [test, train, 24]

@@ -45,6 +45,13 @@ from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 PARENTS = [-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21]
 MIRROR = [0, 2, 1, 3, 5, 4, 6, 8, 7, 9, 11, 10, 12, 14, 13, 15, 17, 16, 19, 18, 21, 20, 23, 22]
 FEATURES = 157
+MIRROR_X = torch.diag(torch.tensor([-1.0, 1.0, 1.0]))
+
+
+def mirror_rotations(R):
+    """Local joint rotations [..., 24, 3, 3] of the motion mirrored in x (x -> -x), left and right swapped:
+    the reflection conjugates every rotation. The translation mirrors as trans @ MIRROR_X."""
+    return (MIRROR_X @ R @ MIRROR_X)[..., MIRROR, :, :]
 
 
 def load_clip(vmp, path, tmp):
@@ -113,9 +120,8 @@ def augmented_window(clips, T, rng):
     R = rot6d_to_matrix(d6)                                  # back to proper rotations
     tr = tr - tr[0]
     if rng.random() < 0.5:  # mirror: x -> -x, left <-> right
-        M = torch.diag(torch.tensor([-1.0, 1.0, 1.0]))
-        R = (M @ R @ M)[:, MIRROR]
-        tr = tr @ M
+        R = mirror_rotations(R)
+        tr = tr @ MIRROR_X
     R, tr = canonical(R, tr)
     return torch.cat([tr, rot6d(R).reshape(T, 144), torch.zeros(T, 10)], dim=1)
 
