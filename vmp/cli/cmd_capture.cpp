@@ -112,6 +112,9 @@ int run_capture(CaptureArgs& a) {
   std::printf("captured %u frames (%dx%d, %.2f fps) in %zu windows of %u frames: %.1f s, %.2f frames/s\n", r.motion.frames,
               r.width, r.height, r.motion.fps, r.windows, r.window, seconds, r.motion.frames / seconds);
   std::printf("weights: %s\n", weights.c_str());
+  if (weights.find("not trained") != std::string::npos)
+    std::printf("NOTE: these weights are not trained, so the captured motion is not meaningful: it exercises the "
+                "whole pipeline. Pass --model DIR for trained weights.\n");
   for (const std::string& p : {npz, json, bvh})
     std::printf("  wrote %s (%s)\n", p.c_str(), size_of(p).c_str());
   if (!a.overlay.empty()) std::printf("  wrote %s (%s)\n", a.overlay.c_str(), size_of(a.overlay).c_str());
