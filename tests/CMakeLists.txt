@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 find_package(GTest REQUIRED)
 
-add_library(vmp_test_support STATIC kernel_check.cpp torch_golden.cpp)
+add_library(vmp_test_support STATIC kernel_check.cpp torch_golden.cpp skip.cpp)
 target_link_libraries(vmp_test_support PUBLIC vmp_kernels vmp_model GTest::gtest PRIVATE vmp_warnings)
 target_compile_definitions(vmp_test_support PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -11,7 +11,9 @@ function(vmp_test name)
   target_link_libraries(${name} PRIVATE vmp_test_support GTest::gtest_main vmp_warnings)
   add_test(NAME ${name} COMMAND ${name})
   # Validation (with synchronization checks) is on for every test; a message fails the test.
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600)
+  # A GTEST_SKIP (tests/skip.h) shows as a skip in ctest's summary, not as a pass.
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 vmp_test(test_device test_device.cpp)
@@ -50,7 +52,8 @@ if(VMP_FUZZ)
   endfunction()
   find_package(ZLIB REQUIRED)
   vmp_fuzzer(fuzz_safetensors ${src}/engine/safetensors.cpp)
-  vmp_fuzzer(fuzz_npz ${src}/vmp/npz.cpp ${src}/vmp/atomic_file.cpp)
+  vmp_fuzzer(fuzz_npz ${src}/vmp/npz.cpp ${src}/vmp/atomic_file.cpp ${src}/vmp/amass_npz.cpp ${src}/vmp/body_model.cpp
+             ${src}/engine/safetensors.cpp)
   vmp_fuzzer(fuzz_bvh ${src}/vmp/bvh.cpp)
   vmp_fuzzer(fuzz_boxes ${src}/vmp/box_file.cpp)
   vmp_fuzzer(fuzz_config ${src}/vmp/model_config.cpp)
@@ -78,6 +81,13 @@ add_test(NAME convert_smpl_pickle
          COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.npz")
 vmp_test(test_motion_model test_motion_model.cpp)
 vmp_test(test_motion_files test_motion_files.cpp)
+vmp_test(test_parser_errors test_parser_errors.cpp)
+# The fuzz targets' own entry points, built without libFuzzer, replay the inputs kept in
+# tests/fuzz/regressions/ in every build (and under the sanitizers in .ci/sanitize).
+vmp_test(test_fuzz_regressions test_fuzz_regressions.cpp fuzz/fuzz_safetensors.cpp fuzz/fuzz_npz.cpp fuzz/fuzz_bvh.cpp
+         fuzz/fuzz_boxes.cpp fuzz/fuzz_config.cpp)
+target_compile_definitions(test_fuzz_regressions PRIVATE VMP_FUZZ_REPLAY VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_motion_files PRIVATE ${OpenCV_LIBS})
 target_compile_definitions(test_motion_files PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmp_test(test_vmp_tool test_vmp_tool.cpp)

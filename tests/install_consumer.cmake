@@ -21,7 +21,10 @@ endforeach()
 # The installed --torch peer imports the installed reference (the source tree's lies elsewhere): its
 # imports run before argparse answers --help.
 include(${CMAKE_CURRENT_LIST_DIR}/torch_python.cmake)
-if(WITH_BENCH AND torch_python)
+include(${CMAKE_CURRENT_LIST_DIR}/skip.cmake)
+if(WITH_BENCH AND NOT torch_python)
+  vmp_skip_check(torch "the installed vmp_bench --torch peer: no python3 that imports torch")
+elseif(WITH_BENCH)
   execute_process(COMMAND ${torch_python} -B ${OUT}/prefix/share/vmp/bench/torch_peer.py --help
                   RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)

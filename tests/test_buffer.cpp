@@ -10,6 +10,7 @@
 #include "kernels/copy.h"
 #include "kernels/scaled_add.h"
 #include "tests/kernel_check.h"
+#include "tests/skip.h"
 #include "vmp_shaders.h"
 
 namespace {
@@ -43,7 +44,7 @@ TEST_F(BufferTest, PartialRangesAtOffsets) {
 
 TEST_F(BufferTest, BindingLargerThanMaxStorageBufferRangeIsRefused) {
   const uint64_t limit = dev().caps().max_storage_buffer_range;
-  if (limit >= (uint64_t(1) << 31)) GTEST_SKIP() << "device's storage range limit is too large to exceed here";
+  if (limit >= (uint64_t(1) << 31)) VMP_SKIP("device", "the device's storage range limit is too large to exceed here");
   engine::Buffer big(dev(), limit + 256, engine::MemoryKind::device, "too big");
   engine::Buffer small(dev(), 256, engine::MemoryKind::device, "small");
   kernels::Copy copy(dev());
@@ -90,7 +91,7 @@ TEST_F(BufferTest, GridFoldsPastTheGroupCountLimit) {
 }
 
 TEST_F(BufferTest, TimestampsMeasureWork) {
-  if (!dev().caps().timestamps) GTEST_SKIP() << "device has no timestamps";
+  if (!dev().caps().timestamps) VMP_SKIP("device", "the device has no timestamps");
   const uint32_t n = 1 << 20;
   vmp_test::DeviceTensor x(vmp_test::random_uniform(n, 3));
   vmp_test::GuardedOutput out(n);

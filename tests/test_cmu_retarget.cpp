@@ -13,6 +13,7 @@
 #include "kernels/rotation.h"
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
+#include "tests/skip.h"
 #include "vmp/bvh.h"
 #include "vmp/motion_file.h"
 #include "vmp/smpl_bvh.h"
@@ -26,15 +27,12 @@
 
 namespace {
 
-std::string clip(const std::string& name) {
-  const std::string path = std::string(VMP_SOURCE_DIR) + "/../shared/data/cmu/" + name;
-  return std::ifstream(path).good() ? path : "";
-}
+std::string clip(const std::string& name) { return vmp_test::shared_data("cmu/" + name); }
 
 TEST(Bvh, ParsesTheCmuClips) {
   for (auto [name, frames] : {std::pair<const char*, size_t>{"131_01_walk.bvh", 995}, {"131_02_walk.bvh", 1248}}) {
     const std::string path = clip(name);
-    if (path.empty()) GTEST_SKIP() << "../shared/data/cmu is not beside the checkout";
+    if (path.empty()) VMP_SKIP("shared-data", "../shared/data/cmu is not beside the checkout");
     const vmp::BvhMotion m = vmp::load_bvh(path);
     EXPECT_EQ(m.frames.size(), frames) << name;
     size_t joints = 0;
@@ -84,7 +82,7 @@ TEST(Bvh, RetargetedClipsHaveNoFlips) {
   const vmp::SyntheticBody body = vmp::make_synthetic_body();
   for (const char* name : {"131_01_walk.bvh", "131_02_walk.bvh"}) {
     const std::string path = clip(name);
-    if (path.empty()) GTEST_SKIP() << "../shared/data/cmu is not beside the checkout";
+    if (path.empty()) VMP_SKIP("shared-data", "../shared/data/cmu is not beside the checkout");
     const vmp::MotionClip m = vmp::resample(vmp::load_motion(path, body.model), 25);
     // Forward kinematics through the SMPL BVH writer and our reader (CPU only).
     const std::string bvh = testing::TempDir() + "/vmp_retarget_flips.bvh";
@@ -112,7 +110,7 @@ class CmuRetargetTest : public vmp_test::DeviceTest {};
 
 TEST_F(CmuRetargetTest, WalkingFrameDrivesTheSyntheticBody) {
   const std::string path = clip("131_01_walk.bvh");
-  if (path.empty()) GTEST_SKIP() << "../shared/data/cmu is not beside the checkout";
+  if (path.empty()) VMP_SKIP("shared-data", "../shared/data/cmu is not beside the checkout");
   const vmp::BvhMotion m = vmp::load_bvh(path);
   const vmp::SyntheticBody body = vmp::make_synthetic_body();
   const size_t frame = 500;  // mid-stride

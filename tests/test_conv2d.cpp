@@ -7,6 +7,7 @@
 
 #include "kernels/conv2d.h"
 #include "tests/kernel_check.h"
+#include "tests/skip.h"
 
 namespace {
 
@@ -22,7 +23,7 @@ class Conv2dTest : public vmp_test::DeviceTest, public ::testing::WithParamInter
       try {
         Conv2d c(dev(), Conv2d::Variant::subgroup);
       } catch (const std::exception& e) {
-        GTEST_SKIP() << e.what();
+        VMP_SKIP("device", "no subgroup conv2d variant here: " << e.what());
       }
     }
   }

@@ -7,6 +7,7 @@
 #include "engine/device.h"
 #include "engine/error.h"
 #include "tests/kernel_check.h"
+#include "tests/skip.h"
 
 namespace {
 
@@ -127,7 +128,7 @@ TEST_F(CapsTest, LavapipeCapsAreQueried) {
 
 TEST_F(CapsTest, ValidationLayerIsOnForTests) {
   const char* v = std::getenv("VMP_VALIDATE");
-  if (v && std::string(v) == "0") GTEST_SKIP() << "VMP_VALIDATE=0 was set explicitly";
+  if (v && std::string(v) == "0") VMP_SKIP("user", "VMP_VALIDATE=0 was set explicitly");
   EXPECT_TRUE(dev().validation_enabled());
 }
 

@@ -8,6 +8,7 @@
 #include "engine/error.h"
 #include "kernels/gemm.h"
 #include "tests/kernel_check.h"
+#include "tests/skip.h"
 
 namespace {
 
@@ -102,7 +103,7 @@ class GemmTest : public vmp_test::DeviceTest, public ::testing::WithParamInterfa
       try {
         Gemm g(dev(), Gemm::Variant::subgroup);
       } catch (const std::exception& e) {
-        GTEST_SKIP() << e.what();
+        VMP_SKIP("device", "no subgroup GEMM variant here: " << e.what());
       }
     }
   }

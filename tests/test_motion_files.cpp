@@ -324,32 +324,6 @@ TEST(PersonTrack, CropIsTheContextSquareNormalised) {
   EXPECT_NEAR(out[0], (0 - 0.485) / 0.229, 1e-4);
 }
 
-// Inputs the fuzzers once crashed on (tests/fuzz/regressions): each must now be a clean error or parse.
-TEST(FuzzRegressions, FormerCrashesAreCleanErrors) {
-  namespace fs = std::filesystem;
-  const fs::path root = fs::path(VMP_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
-  size_t checked = 0;
-  for (const char* kind : {"npz", "bvh"}) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(root / kind, ec)) {
-      std::ifstream f(e.path(), std::ios::binary);
-      const std::string bytes((std::istreambuf_iterator<char>(f)), {});
-      try {
-        if (kind == std::string("npz")) {
-          vmp::NpzFile::from_bytes(std::vector<uint8_t>(bytes.begin(), bytes.end()), e.path().string());
-        } else {
-          std::istringstream in(bytes);
-          const vmp::BvhMotion m = vmp::parse_bvh(in, e.path().string());
-          if (!m.frames.empty()) m.world_positions(0);
-        }
-      } catch (const engine::Error&) {
-      }
-      ++checked;
-    }
-  }
-  EXPECT_GE(checked, 4u);
-}
-
 TEST(AtomicFile, NothingIsLeftWhenTheWriterFails) {
   const std::string path = tmp("atomic.txt");
   std::remove(path.c_str());

@@ -21,6 +21,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "tests/kernel_check.h"
+#include "tests/skip.h"
 #include "vmp/bvh.h"
 #include "vmp/capture_video.h"
 #include "vmp/frame_source.h"
@@ -53,6 +54,7 @@ class VmpTool : public vmp_test::DeviceTest {
   static std::string dir() { return testing::TempDir() + "/vmp_tool"; }
   static std::string model() { return dir() + "/model"; }
   static std::string video() { return dir() + "/walk.avi"; }
+  void expect_rectify_keeps_frames(const std::string& clip, uint32_t expected_frames);
 
   static ToolRun vmp(const std::string& args) {
     const std::string o = dir() + "/stdout.txt", e = dir() + "/stderr.txt";
@@ -183,13 +185,12 @@ TEST_F(VmpTool, BoxFileGapsAreReportedAndInterpolated) {
   EXPECT_NEAR(j["per_frame"][10]["box"][0].get<double>(), 110, 1e-4);
 }
 
-TEST_F(VmpTool, RectifyKeepsFrameCountAndRate) {
-  std::string clip = std::string(VMP_SOURCE_DIR) + "/../shared/data/cmu/131_02_walk.bvh";
-  if (!std::ifstream(clip).good()) clip = kWalk;  // the in-repo clip without ../shared
+// Rectify keeps a clip's frame count and rate: `clip` is expected to hold `frames` frames.
+void VmpTool::expect_rectify_keeps_frames(const std::string& clip, uint32_t expected_frames) {
   const vmp::MotionClip in = vmp::load_motion(clip, vmp::make_synthetic_body().model);
   const uint32_t frames = in.frames;
   const double fps = in.fps;
-  EXPECT_EQ(frames, clip == kWalk ? 75u : 1248u);
+  EXPECT_EQ(frames, expected_frames);
   const std::string out = dir() + "/rectified.npz";
   const ToolRun r = vmp("rectify " + clip + " -o " + out + " --model " + model() + " -q");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -198,6 +199,14 @@ TEST_F(VmpTool, RectifyKeepsFrameCountAndRate) {
   EXPECT_EQ(f.get("trans").shape, (std::vector<uint64_t>{frames, 3}));
   EXPECT_EQ(f.get("mocap_framerate").values[0], fps);
   for (double v : f.get("poses").values) ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST_F(VmpTool, RectifyKeepsFrameCountAndRate) { expect_rectify_keeps_frames(kWalk, 75); }
+
+TEST_F(VmpTool, RectifyKeepsFrameCountAndRateOfA120FpsClip) {
+  const std::string clip = vmp_test::shared_data("cmu/131_02_walk.bvh");
+  if (clip.empty()) VMP_SKIP("shared-data", "../shared/data/cmu/131_02_walk.bvh is not beside the checkout");
+  expect_rectify_keeps_frames(clip, 1248);
 }
 
 TEST_F(VmpTool, TheShippedPriorSmoothsANoisyHeldOutWalk) {

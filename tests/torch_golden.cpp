@@ -14,11 +14,6 @@
 
 namespace vmp_test {
 
-bool torch_required() {
-  const char* v = std::getenv("VMP_REQUIRE_TORCH");
-  return v && std::strcmp(v, "0") != 0;
-}
-
 std::string torch_golden(std::string& why, const std::string& case_name, const std::string& extra) {
   // Debian's python3-torch is on the system interpreter, not necessarily the first python3 on PATH.
   std::string python;

@@ -1,17 +1,14 @@
 # SPDX-License-Identifier: MIT
 # Both training stages run from their documented commands, briefly, and what they export loads in vmp:
 # stage I on the bundled walk, stage II on views `vmp synth` renders, then `vmp rectify` and
-# `vmp capture` with the result. Skips (prints SKIPPED) without a python3 that imports torch, unless
-# VMP_REQUIRE_TORCH=1.
+# `vmp capture` with the result. Skips without a python3 that imports torch (tests/skip.cmake: a
+# failure under VMP_REQUIRE_ALL=1).
 #   cmake -DVMP=<vmp> -DSOURCE=<source dir> -DOUT=<scratch> -P training_smoke.cmake
 include(${CMAKE_CURRENT_LIST_DIR}/torch_python.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/skip.cmake)
 set(python ${torch_python})
 if(NOT python)
-  if("$ENV{VMP_REQUIRE_TORCH}" STREQUAL "1")
-    message(FATAL_ERROR "no python3 that imports torch (Debian: apt-get install python3-torch)")
-  endif()
-  message("SKIPPED: no python3 that imports torch")
-  return()
+  vmp_skip(torch "no python3 that imports torch (Debian: apt-get install python3-torch)")
 endif()
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})

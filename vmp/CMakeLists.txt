@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # The model: graph builders over the engine's builder API (no Vulkan types here).
 find_package(ZLIB REQUIRED)
-add_library(vmp_model STATIC atomic_file.cpp body_model.cpp box_file.cpp bvh.cpp capture_video.cpp frame_source.cpp geometry.cpp hrnet.cpp
+add_library(vmp_model STATIC amass_npz.cpp atomic_file.cpp body_model.cpp box_file.cpp bvh.cpp capture_video.cpp frame_source.cpp geometry.cpp hrnet.cpp
             model.cpp model_folder.cpp motion.cpp motion_file.cpp motion_tools.cpp npz.cpp person_track.cpp
             random_weights.cpp render.cpp retarget.cpp smpl_bvh.cpp synthetic_body.cpp transformer.cpp video.cpp
             metrics.cpp model_config.cpp motion_eval.cpp session.cpp synthetic_views.cpp windows.cpp)

@@ -57,18 +57,12 @@ namespace {
 
 // The two containers body models come in, behind one interface.
 struct Arrays {
-  explicit Arrays(const std::string& path) {
-    if (path.size() > 4 && path.compare(path.size() - 4, 4, ".npz") == 0)
-      npz = std::make_unique<NpzFile>(path);
-    else
-      st = std::make_unique<engine::SafetensorsFile>(path);
-  }
+  const NpzFile* npz = nullptr;
+  const engine::SafetensorsFile* st = nullptr;
   bool has(const std::string& n) const { return npz ? npz->has(n) : st->has(n); }
   std::vector<uint64_t> shape(const std::string& n) const { return npz ? npz->get(n).shape : st->info(n).shape; }
   std::vector<float> floats(const std::string& n) const { return npz ? npz->floats(n) : st->read_f32(n); }
   std::vector<int64_t> ints(const std::string& n) const { return npz ? npz->ints(n) : st->read_int(n); }
-  std::unique_ptr<NpzFile> npz;
-  std::unique_ptr<engine::SafetensorsFile> st;
 };
 
 std::string shape_text(const std::vector<uint64_t>& s) {
@@ -77,10 +71,7 @@ std::string shape_text(const std::vector<uint64_t>& s) {
   return t + "]";
 }
 
-}  // namespace
-
-BodyModel load_body_model(const std::string& path) {
-  const Arrays file(path);
+BodyModel body_model_from(const Arrays& file, const std::string& path) {
   BodyModel b;
   b.source = path;
   auto& a = b.arrays;
@@ -130,5 +121,15 @@ BodyModel load_body_model(const std::string& path) {
   validate(b);
   return b;
 }
+
+}  // namespace
+
+BodyModel load_body_model(const std::string& path) {
+  if (path.size() > 4 && path.compare(path.size() - 4, 4, ".npz") == 0) return body_model_from_npz(NpzFile(path), path);
+  const engine::SafetensorsFile st(path);
+  return body_model_from(Arrays{nullptr, &st}, path);
+}
+
+BodyModel body_model_from_npz(const NpzFile& f, const std::string& what) { return body_model_from(Arrays{&f, nullptr}, what); }
 
 }  // namespace vmp

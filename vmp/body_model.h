@@ -19,6 +19,9 @@ struct BodyModel {
 // Throws engine::Error naming the file and the array: a missing array, a wrong shape, parents not
 // topologically ordered, a weights row that does not sum to 1, NaN or Inf anywhere.
 BodyModel load_body_model(const std::string& path);
+// The same from an .npz archive already in memory (the npz fuzzer's entry); `what` names it in errors.
+class NpzFile;
+BodyModel body_model_from_npz(const NpzFile& f, const std::string& what);
 void validate(const BodyModel& body);
 
 }  // namespace vmp

@@ -35,6 +35,22 @@ std::vector<uint8_t> inflate_raw(const uint8_t* src, size_t n, size_t out_size, 
   return out;
 }
 
+// A zip entry's name as an error message can show it: bytes outside printable ASCII (a NUL would end
+// the message) as \xNN.
+std::string printable(const std::string& name) {
+  std::string out;
+  for (unsigned char c : name) {
+    if (c >= 32 && c < 127) {
+      out += char(c);
+    } else {
+      char buf[5];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 uint64_t NpyArray::elements() const {
@@ -159,20 +175,21 @@ void NpzFile::parse(const std::vector<uint8_t>& z) {
     const uint16_t name_len = le16(&z[at + 26]), extra_len = le16(&z[at + 28]);
     if (at + 30 + name_len + extra_len > z.size()) VMP_FAIL(path + ": truncated zip header");
     std::string name(reinterpret_cast<const char*>(&z[at + 30]), name_len);
+    const std::string shown = printable(name);
     // Zip64 sizes (numpy writes them for large arrays) live in the extra field.
     for (size_t e = at + 30 + name_len; e + 4 <= at + 30 + name_len + extra_len;) {
       const uint16_t id = le16(&z[e]), len = le16(&z[e + 2]);
-      if (e + 4 + len > at + 30 + name_len + extra_len) VMP_FAIL(path + ": " + name + ": corrupt zip extra field");
+      if (e + 4 + len > at + 30 + name_len + extra_len) VMP_FAIL(path + ": " + shown + ": corrupt zip extra field");
       if (id == 0x0001 && len >= 16) {
         std::memcpy(&usize, &z[e + 4], 8);
         std::memcpy(&csize, &z[e + 12], 8);
       }
       e += 4 + len;
     }
-    if (flags & 0x08) VMP_FAIL(path + ": " + name + ": streamed zip entries are not supported");
+    if (flags & 0x08) VMP_FAIL(path + ": " + shown + ": streamed zip entries are not supported");
     const size_t data = at + 30 + name_len + extra_len;
-    if (csize > z.size() - data) VMP_FAIL(path + ": " + name + ": truncated");
-    const std::string what = path + ": array '" + (name.size() > 4 ? name.substr(0, name.size() - 4) : name) + "'";
+    if (csize > z.size() - data) VMP_FAIL(path + ": " + shown + ": truncated");
+    const std::string what = path + ": array '" + (shown.size() > 4 ? shown.substr(0, shown.size() - 4) : shown) + "'";
     std::vector<uint8_t> raw;
     if (method == 0) {
       raw.assign(z.begin() + data, z.begin() + data + csize);

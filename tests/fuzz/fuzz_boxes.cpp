@@ -1,17 +1,12 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer target: person box files (vmp/box_file.h); the first byte picks the expected frame count.
-#include <cstddef>
-#include <cstdint>
-#include <string>
-
-#include "engine/error.h"
+#include "tests/fuzz/fuzz_entry.h"
 #include "vmp/box_file.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (size == 0) return 0;
-  try {
+std::string vmp_fuzz_boxes(const uint8_t* data, size_t size) {
+  if (size == 0) return "empty";
+  return vmp_fuzz::outcome([&] {
     vmp::parse_boxes_json(std::string(reinterpret_cast<const char*>(data) + 1, size - 1), "fuzz.json", data[0] % 8);
-  } catch (const engine::Error&) {
-  }
-  return 0;
+  });
 }
+VMP_FUZZ_TARGET(boxes)

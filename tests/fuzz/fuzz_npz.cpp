@@ -1,27 +1,26 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: .npz archives and .npy arrays (vmp/npz.h), then the AMASS motion and SMPL body
-// checks on whatever parsed. Any input may be rejected with engine::Error; a crash, hang or
-// sanitizer report is a bug.
-#include <cstddef>
-#include <cstdint>
+// libFuzzer target: .npz archives and .npy arrays (vmp/npz.h), then the AMASS motion
+// (vmp/amass_npz.h) and SMPL body (vmp/body_model.h) checks on whatever parsed. Any input may be
+// rejected with engine::Error; a crash, hang or sanitizer report is a bug.
 #include <vector>
 
-#include "engine/error.h"
+#include "tests/fuzz/fuzz_entry.h"
+#include "vmp/amass_npz.h"
+#include "vmp/body_model.h"
 #include "vmp/npz.h"
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  try {
+std::string vmp_fuzz_npz(const uint8_t* data, size_t size) {
+  std::string archive, motion = "not tried", body = "not tried";
+  archive = vmp_fuzz::outcome([&] {
     const vmp::NpzFile f = vmp::NpzFile::from_bytes(std::vector<uint8_t>(data, data + size), "fuzz.npz");
     for (const std::string& name : f.names()) {
-      const vmp::NpyArray& a = f.get(name);
-      (void)a.elements();
+      (void)f.get(name).elements();
       f.floats(name);
     }
-  } catch (const engine::Error&) {
-  }
-  try {
-    vmp::parse_npy(data, size, "fuzz.npy");
-  } catch (const engine::Error&) {
-  }
-  return 0;
+    motion = vmp_fuzz::outcome([&] { vmp::motion_from_npz(f, "fuzz.npz"); });
+    body = vmp_fuzz::outcome([&] { vmp::body_model_from_npz(f, "fuzz.npz"); });
+  });
+  const std::string array = vmp_fuzz::outcome([&] { vmp::parse_npy(data, size, "fuzz.npy"); });
+  return "npz " + archive + " | motion " + motion + " | body " + body + " | npy " + array;
 }
+VMP_FUZZ_TARGET(npz)

@@ -3,7 +3,8 @@
 # Builds the libFuzzer targets with clang (build-fuzz/) and runs each for SECONDS (default 20) from
 # the committed seed corpus (tests/fuzz/corpus/<target>; new inputs go to a scratch copy), printing
 # the executions per target. A crash stops with its input under build-fuzz/crashes/: fix the parser,
-# then add the input to tests/fuzz/regressions/<target>/ (test_motion_files replays them).
+# then add the input to tests/fuzz/regressions/<target>/ and its line to expected.txt there
+# (test_fuzz_regressions replays every target's inputs through the same entry point and says how).
 # The mutation seed is fixed (VMP_FUZZ_SEED, default 1) and the scratch corpus starts empty, so a
 # short CI run replays the start of a longer local run with the same seed: run long here first.
 #   bash tests/fuzz/run_fuzzers.sh [SECONDS]   (VMP_FUZZ_SEED=N for another sequence)
