@@ -71,7 +71,7 @@ install(TARGETS vmp_engine vmp_shaders vmp_kernels vmp_model EXPORT vmpTargets
 install(TARGETS vmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(VMP_BUILD_BENCH)
   install(TARGETS vmp_bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(FILES bench/torch_peer.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp/bench)
+  install(FILES bench/torch_peer.py tests/torch_goldens.py DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp/bench)
 endif()
 install(DIRECTORY engine kernels vmp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp
         FILES_MATCHING PATTERN "*.h"

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The motion VAE's stages at the base config (d 256, 8 layers, ff 1024, 4 heads): the motion encoder
 // and the generator in clips/s at T = 16 and T = 128 frames, batch 1, through the graph executor.
-// Weights are random (the same for vmp and, with --torch, for nothing: the peer makes its own).
+// Weights are random (the same for vmp and, with --torch, for nothing: the peer makes its own); each
+// entry's builder is first verified on a PyTorch golden of the same config (bench/stage_goldens.h).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 
 #include "bench/entries.h"
 #include "bench/model_weights.h"
+#include "bench/stage_goldens.h"
 #include "engine/executor.h"
 #include "kernels/ops.h"
 #include "vmp/motion.h"
@@ -33,8 +35,7 @@ void bench_motion(Session& session) {
   bool any = false;
   for (const auto& n : names) any |= session.wants(n);
   if (!any) return;
-  // Not verified against a reference here: test_motion_model checks these graphs against PyTorch.
-  session.section("stages: motion VAE through the graph executor, batch 1, random weights (linear FLOPs; ratio to the arithmetic ceiling; correctness: test_motion_model)");
+  session.section("stages: motion VAE through the graph executor, batch 1, random weights (linear FLOPs; ratio to the arithmetic ceiling; verified: the same builders on a PyTorch golden)");
   engine::OpRegistry ops;
   kernels::register_ops(ops);
   for (uint32_t T : {16u, 128u}) {
@@ -51,12 +52,13 @@ void bench_motion(Session& session) {
         ex.set_input("x", random_floats(size_t(T) * cfg.features, 3));
         ex.set_input("key_padding", std::vector<float>(T + 2, 0.f));
         Row r{name, "stages", {}, graph_flops(g), false};
-        r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
-        const bool finite = std::isfinite(ex.output("mu")[0]);
-        if (!finite) r.ok = false, r.note = "non-finite output";
-        const double cps = 1000.0 / r.timing.wall_ms.median;
+        session.goldens().verify_motion_encoder(r);
+        if (r.ok) r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
+        if (r.ok && !std::isfinite(ex.output("mu")[0])) r.ok = false, r.note = "non-finite output";
+        const bool ok = r.ok;
+        const double cps = ok ? 1000.0 / r.timing.wall_ms.median : 0;
         session.emit(std::move(r));
-        std::printf("  %-48s   %.1f clips/s | activations %.2f MiB | weights %.1f MiB\n", "", cps,
+        if (ok) std::printf("  %-48s   %.1f clips/s | activations %.2f MiB | weights %.1f MiB\n", "", cps,
                     ex.plan().peak / 1048576.0, ex.weight_bytes() / 1048576.0);
       }
     }
@@ -72,12 +74,13 @@ void bench_motion(Session& session) {
         ex.set_input("z", random_floats(cfg.d_model, 4));
         ex.set_input("key_padding", std::vector<float>(T, 0.f));
         Row r{name, "stages", {}, graph_flops(g), false};
-        r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
-        const bool finite = std::isfinite(ex.output("raw_motion")[0]);
-        if (!finite) r.ok = false, r.note = "non-finite output";
-        const double cps = 1000.0 / r.timing.wall_ms.median;
+        session.goldens().verify_motion_generator(r);
+        if (r.ok) r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
+        if (r.ok && !std::isfinite(ex.output("raw_motion")[0])) r.ok = false, r.note = "non-finite output";
+        const bool ok = r.ok;
+        const double cps = ok ? 1000.0 / r.timing.wall_ms.median : 0;
         session.emit(std::move(r));
-        std::printf("  %-48s   %.1f clips/s | activations %.2f MiB | weights %.1f MiB\n", "", cps,
+        if (ok) std::printf("  %-48s   %.1f clips/s | activations %.2f MiB | weights %.1f MiB\n", "", cps,
                     ex.plan().peak / 1048576.0, ex.weight_bytes() / 1048576.0);
       }
     }

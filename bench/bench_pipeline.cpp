@@ -9,6 +9,7 @@
 
 #include "bench/entries.h"
 #include "bench/model_weights.h"
+#include "bench/stage_goldens.h"
 #include "vmp/model.h"
 #include "vmp/synthetic_body.h"
 
@@ -37,6 +38,13 @@ void bench_pipeline(Session& session) {
   const vmp::Clips clips{1, T, {}};
   vmp::Capture out;
   Row r{name, "pipeline", {}, 0, false};
+  // Its two graphs are the stages' builders: each verified on its PyTorch golden first.
+  session.goldens().verify_video_encoder(r);
+  session.goldens().verify_motion_generator(r);
+  if (!r.ok) {
+    session.emit(std::move(r));
+    return;
+  }
   r.timing.wall_ms = time_calls(session.repeat(), [&] { out = model.capture(images, clips); });
   {
     // FLOPs of the two graphs the capture runs, counted from the same builders.

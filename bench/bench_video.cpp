@@ -9,6 +9,7 @@
 
 #include "bench/entries.h"
 #include "bench/model_weights.h"
+#include "bench/stage_goldens.h"
 #include "vmp/model.h"
 
 namespace bench {
@@ -24,7 +25,7 @@ void bench_video(Session& session) {
     const std::string name = tag + (clips == 1 ? "" : " 4 clips") + " T=" + std::to_string(cfg.frames);
     if (!session.wants(name)) continue;
     if (!announced)
-      session.section("stages: video encoder through the graph executor (linear + conv FLOPs; correctness: test_motion_model)");
+      session.section("stages: video encoder through the graph executor (linear + conv FLOPs; verified: the same builder on a PyTorch golden)");
     announced = true;
     // Through vmp::Model, as a program would run it: it splits a batch whose tensors would not fit in
     // one storage-buffer binding (4 base clips on lavapipe run as 2 x 2).
@@ -39,6 +40,11 @@ void bench_video(Session& session) {
     vmp::add_video_encoder(g, g.input("images", {F, cfg.image, cfg.image, 3}), g.input("valid", {cfg.clips, cfg.frames}),
                            g.input("key_padding", {cfg.clips, cfg.frames}), cfg);
     Row r{name, "stages", {}, graph_flops(g), false};
+    session.goldens().verify_video_encoder(r);
+    if (!r.ok) {
+      session.emit(std::move(r));
+      continue;
+    }
     // Four base clips take half a minute a run: fewer runs, so that `all` stays within minutes.
     const int repeat = clips == 1 ? session.repeat() : std::max(2, session.repeat() / 2);
     vmp::VideoCode code;

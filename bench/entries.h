@@ -3,6 +3,7 @@
 // CPU reference, then times it (time_work), then emits one Row.
 #pragma once
 #include <csignal>
+#include <memory>
 #include <regex>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 
 namespace bench {
 
+class StageGoldens;  // bench/stage_goldens.h
+
 struct Row {
   std::string name;
   std::string group;      // "kernels", "stages", "pipeline"
@@ -20,6 +23,8 @@ struct Row {
   bool memory_bound = false;
   bool ok = true;
   std::string note;       // why it FAILED
+  bool verified = false;  // its output agreed with a reference before timing (Session::verify)
+  std::string unverified_why;  // when it could not be checked (stage entries without torch: bench/stage_goldens.h)
   double torch_ms = 0;    // the PyTorch CPU peer's median for the same entry, 0 if not measured
 
   double rate() const;    // GFLOP/s or GB/s
@@ -51,6 +56,10 @@ class Session {
   std::vector<Row>& rows() { return rows_; }
   bool any_failed() const;
 
+  // The PyTorch goldens the stage entries are verified by (set by main before the entries run).
+  StageGoldens& goldens() { return *goldens_; }
+  void set_goldens(std::shared_ptr<StageGoldens> g) { goldens_ = std::move(g); }
+
   static void install_interrupt_handler();
   static bool interrupted();
 
@@ -61,6 +70,7 @@ class Session {
   std::regex filter_, break_;
   std::vector<Row> rows_;
   std::string pending_section_;
+  std::shared_ptr<StageGoldens> goldens_;
 };
 
 void print_row(const Row& r, const Ceilings& c);

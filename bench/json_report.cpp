@@ -77,7 +77,9 @@ void write_report(const std::string& path, const engine::Device& dev, const Opti
                    {"shader_copy", timing(c.shader_copy)}, {"transfer_copy", timing(c.transfer_copy)}};
   json entries = json::array();
   for (const Row& r : rows) {
-    json e = {{"name", r.name}, {"group", r.group}, {"ok", r.ok}, {"bound", r.memory_bound ? "memory" : "compute"}};
+    json e = {{"name", r.name}, {"group", r.group}, {"ok", r.ok}, {"verified", r.verified},
+              {"bound", r.memory_bound ? "memory" : "compute"}};
+    if (!r.verified && r.ok) e["unverified_why"] = r.unverified_why;
     if (!r.ok) {
       e["failure"] = r.note;
     } else {

@@ -11,11 +11,15 @@
 #include "bench/ceiling.h"
 #include "bench/entries.h"
 #include "bench/json_report.h"
+#include "bench/stage_goldens.h"
 #include "bench/torch_peer.h"
 #include "engine/device.h"
 #include "engine/error.h"
 #include "vmp/model_folder.h"
 
+#ifndef VMP_TORCH_GOLDENS_SCRIPT
+#define VMP_TORCH_GOLDENS_SCRIPT "tests/torch_goldens.py"
+#endif
 #ifndef VMP_TORCH_PEER_SCRIPT
 #define VMP_TORCH_PEER_SCRIPT "bench/torch_peer.py"
 #endif
@@ -24,15 +28,17 @@ namespace {
 
 // An installed vmp_bench uses the peer script installed beside it (PREFIX/share/vmp/bench), so that it
 // keeps working when the source tree it was built from is gone; a build-tree one uses the source's.
-std::string default_torch_script() {
+std::string bench_script(const char* file, const char* in_source_tree) {
   const std::string share = vmp::installed_share_dir();
   if (!share.empty()) {
     std::error_code ec;
-    const auto installed = std::filesystem::path(share) / "bench" / "torch_peer.py";
+    const auto installed = std::filesystem::path(share) / "bench" / file;
     if (std::filesystem::is_regular_file(installed, ec)) return std::filesystem::weakly_canonical(installed, ec).string();
   }
-  return VMP_TORCH_PEER_SCRIPT;
+  return in_source_tree;
 }
+
+std::string default_torch_script() { return bench_script("torch_peer.py", VMP_TORCH_PEER_SCRIPT); }
 
 int list_devices() {
   auto devices = engine::Device::list();
@@ -118,6 +124,7 @@ int main(int argc, char** argv) {
     }
     print_ceilings(c, opt.repeat);
     bench::Session session(dev, opt, c);
+    session.set_goldens(std::make_shared<bench::StageGoldens>(session, bench_script("torch_goldens.py", VMP_TORCH_GOLDENS_SCRIPT)));
     if (mode == "kernels" || mode == "all") {
       bench::bench_elementwise(session);
       bench::bench_gemm(session);
@@ -141,7 +148,7 @@ int main(int argc, char** argv) {
     if (bench::Session::interrupted()) std::printf("\ninterrupted: the figures above are what was measured\n");
     if (!json_path.empty()) bench::write_report(json_path, dev, opt, c, session.rows(), peer);
     if (session.any_failed()) {
-      std::printf("\nFAILED: at least one entry did not match its CPU reference\n");
+      std::printf("\nFAILED: at least one entry did not match its reference (CPU reference or PyTorch golden)\n");
       return 1;
     }
     return bench::Session::interrupted() ? 130 : 0;

@@ -41,6 +41,7 @@ void Session::verify(Row& row, std::vector<float> got, const std::vector<float>&
       row.note = "element " + std::to_string(i) + " is " + std::to_string(got[i]) + ", reference " +
                  std::to_string(want[i]);
     }
+  row.verified = row.ok;
 }
 
 void Session::emit(Row row) {
@@ -72,8 +73,9 @@ void print_row(const Row& r, const Ceilings& c) {
   else
     std::printf("  %-48s %9.3f ms %9.2f GFLOP/s  %5.2fx arithmetic (%.1f GFLOP/s)\n", r.name.c_str(), ms, r.rate(),
                 r.rate() / c.gflops, c.gflops);
-  std::printf("  %-48s   gpu %s | wall %s\n", "", r.timing.has_gpu ? format_ms(r.timing.gpu_ms).c_str() : "n/a",
-              format_ms(r.timing.wall_ms).c_str());
+  std::printf("  %-48s   gpu %s | wall %s%s\n", "", r.timing.has_gpu ? format_ms(r.timing.gpu_ms).c_str() : "n/a",
+              format_ms(r.timing.wall_ms).c_str(),
+              r.verified ? "" : (" | UNVERIFIED: " + (r.unverified_why.empty() ? std::string("no reference check") : r.unverified_why)).c_str());
 }
 
 std::vector<float> random_floats(size_t n, uint32_t seed) {

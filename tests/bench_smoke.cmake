@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 # vmp_bench as CI runs it: the tiny config, one timed run, a JSON report that parses and holds every
-# entry, all verified; and the test-only --break hook must turn into FAILED and a non-zero exit.
+# entry, each verified against its reference before it was timed ("verified" in the JSON: kernels
+# against their CPU references, stages against PyTorch goldens); and the test-only --break hook must
+# turn a kernel entry and a stage entry into FAILED and a non-zero exit.
 # Usage: cmake -DBENCH=path/to/vmp_bench -DOUT=dir -P bench_smoke.cmake
 cmake_minimum_required(VERSION 3.20)
 set(expected
@@ -38,6 +40,11 @@ foreach(i RANGE ${last})
   if(NOT ok)
     message(FATAL_ERROR "entry ${name} FAILED in the report")
   endif()
+  string(JSON verified GET "${report}" entries ${i} verified)
+  if(NOT verified)
+    string(JSON why ERROR_VARIABLE no_why GET "${report}" entries ${i} unverified_why)
+    message(FATAL_ERROR "entry ${name} was timed without being verified against its reference: ${why}")
+  endif()
   string(JSON ratio GET "${report}" entries ${i} ratio)
   if(ratio LESS_EQUAL 0)
     message(FATAL_ERROR "entry ${name} has no ratio to its ceiling")
@@ -56,4 +63,11 @@ execute_process(COMMAND "${BENCH}" kernels --config tiny --repeat 1 --filter "^l
 if(rc EQUAL 0 OR NOT out MATCHES "FAILED")
   message(FATAL_ERROR "a deliberately wrong kernel was not reported FAILED (exit ${rc})\n${out}\n${err}")
 endif()
-message(STATUS "vmp_bench smoke: ${n} entries verified and reported; the broken entry was FAILED")
+# The same hook on a stage entry, which is verified on a PyTorch golden rather than a CPU reference.
+execute_process(COMMAND "${BENCH}" stages --config tiny --repeat 1 --filter "^motion generator tiny T=16$"
+                        --break "motion generator"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT out MATCHES "FAILED: raw motion disagrees with the PyTorch reference")
+  message(FATAL_ERROR "a deliberately wrong stage entry was not reported FAILED (exit ${rc})\n${out}\n${err}")
+endif()
+message(STATUS "vmp_bench smoke: ${n} entries verified and reported; the broken kernel and stage entries were FAILED")

@@ -3,6 +3,7 @@
 // kind for the caller's mistakes (bad model path, wrong input shapes, a device that does not exist).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -37,7 +38,25 @@ vmp::Session& session() {
   return s;
 }
 
-TEST(Session, VersionAndDevices) {
+// A Session owns its device, so DeviceTest's check does not see it: the same check on the shared
+// Session (and, through expect_no_validation_messages, on any a test makes), with VMP_VALIDATE=sync
+// as ctest sets it. A validation message fails the test that caused it.
+void expect_no_validation_messages(const vmp::Session& s, uint64_t at_start = 0) {
+  EXPECT_EQ(s.validation_messages(), at_start)
+      << "the validation layer reported " << (s.validation_messages() - at_start)
+      << " message(s); last: " << s.last_validation_message();
+}
+
+class SessionTest : public ::testing::Test {
+ protected:
+  void SetUp() override { at_start_ = session().validation_messages(); }
+  void TearDown() override { expect_no_validation_messages(session(), at_start_); }
+
+ private:
+  uint64_t at_start_ = 0;
+};
+
+TEST_F(SessionTest, VersionAndDevices) {
   EXPECT_STREQ(vmp::version(), VMP_VERSION_STRING);
   const auto devices = vmp::list_devices();
   ASSERT_FALSE(devices.empty());
@@ -45,9 +64,15 @@ TEST(Session, VersionAndDevices) {
   EXPECT_FALSE(session().trained());
   EXPECT_NE(session().weights().find("not trained"), std::string::npos);
   EXPECT_EQ(session().latent_size(), 32u);
+  // ctest runs every test with VMP_VALIDATE=sync: the Session's own device must have the layer on, or
+  // the fixture's message check would pass vacuously.
+  const char* v = std::getenv("VMP_VALIDATE");
+  if (v && std::string(v) != "0") {
+    EXPECT_TRUE(session().validating());
+  }
 }
 
-TEST(Session, RectifyDecodeSampleAndPose) {
+TEST_F(SessionTest, RectifyDecodeSampleAndPose) {
   const vmp::MotionClip walk = vmp::read_motion(kWalk);
   ASSERT_EQ(walk.frames, 75u);
   const vmp::MotionClip clean = session().rectify(walk);
@@ -68,7 +93,7 @@ TEST(Session, RectifyDecodeSampleAndPose) {
   EXPECT_NEAR(joints[72 * 74] - joints[0], walk.trans[3 * 74] - walk.trans[0], 1e-4);
 }
 
-TEST(Session, CaptureOnFramesInMemoryMatchesTheModelFolderRoute) {
+TEST_F(SessionTest, CaptureOnFramesInMemoryMatchesTheModelFolderRoute) {
   std::vector<vmp::Image> frames(6);
   vmp::CaptureSettings settings;
   for (int t = 0; t < 6; ++t) {
@@ -92,10 +117,11 @@ TEST(Session, CaptureOnFramesInMemoryMatchesTheModelFolderRoute) {
   EXPECT_TRUE(from_folder.trained());
   const vmp::CaptureResult f = from_folder.capture(frames, 30, settings);
   for (size_t i = 0; i < c.motion.poses.size(); ++i) ASSERT_NEAR(f.motion.poses[i], c.motion.poses[i], 1e-5) << i;
+  expect_no_validation_messages(from_folder);
   std::filesystem::remove_all(dir);
 }
 
-TEST(Session, ErrorsHaveTheirDocumentedKinds) {
+TEST_F(SessionTest, ErrorsHaveTheirDocumentedKinds) {
   using K = vmp::Error::Kind;
   std::string msg;
   vmp::SessionOptions bad = tiny();

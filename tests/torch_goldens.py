@@ -12,7 +12,13 @@ import sys
 
 import torch
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "vmp", "reference"))
+# The reference model: vmp/reference in the source tree; PREFIX/share/vmp/reference when installed
+# (this script is installed in PREFIX/share/vmp/bench, where vmp_bench verifies its stage entries).
+for _ref in (os.path.join("..", "vmp", "reference"), os.path.join("..", "reference")):
+    _ref = os.path.join(os.path.dirname(os.path.abspath(__file__)), _ref)
+    if os.path.isdir(_ref):
+        sys.path.insert(0, _ref)
+        break
 import safetensors_io  # noqa: E402
 
 

@@ -106,6 +106,9 @@ bool Session::trained() const { return impl_->trained; }
 uint32_t Session::latent_size() const { return impl_->model->motion_config().d_model; }
 uint32_t Session::window() const { return impl_->model->motion_config().frames; }
 Model& Session::model() { return *impl_->model; }
+bool Session::validating() const { return impl_->device->validation_enabled(); }
+uint64_t Session::validation_messages() const { return impl_->device->validation_messages(); }
+std::string Session::last_validation_message() const { return impl_->device->last_validation_message(); }
 
 static CaptureResult to_result(VideoMotion&& r) {
   CaptureResult c;

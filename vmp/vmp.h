@@ -129,6 +129,12 @@ class Session {
   // SMPL joints [T, 24, 3] and vertices [T, V, 3] of a motion, with its translation.
   void pose(const MotionClip& motion, std::vector<float>& joints, std::vector<float>& vertices);
 
+  // With the validation layer on (SessionOptions::validate, or VMP_VALIDATE): how many messages it has
+  // reported on this Session's device so far, and the last one. 0 and "" when it is off.
+  bool validating() const;
+  uint64_t validation_messages() const;
+  std::string last_validation_message() const;
+
   Model& model();  // the lower level (vmp/model.h)
 
  private:
