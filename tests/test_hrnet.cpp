@@ -42,12 +42,24 @@ TEST_F(HrnetTest, SmallHrnetMatchesPyTorch) {
   std::remove(path.c_str());
 }
 
+// The FLOPs vmp_bench reports are the reference model's: forward hooks on every Conv2d of
+// vmp/reference/hrnet.py count its multiply-accumulates (W32 at 224x224: about 8.8 GMAC; the public
+// model's README quotes 8.31 "GFLOPs" for the whole classification net, counted by another tool).
 TEST(HrnetConfig, FlopsMatchTheReferenceCount) {
-  // Forward hooks on every Conv2d of vmp/reference/hrnet.py at 1x3x224x224 count 8.816 GMAC (the
-  // README of the public model quotes 8.31 "GFLOPs" for the whole cls net; its counting tool differs).
-  vmp::HrnetConfig cfg;
-  const double gmac = cfg.flops() / 2e9;
-  EXPECT_NEAR(gmac, 8.816, 0.005);
+  for (auto [width, size] : {std::pair<uint32_t, uint32_t>{32, 224}, {8, 64}}) {
+    VMP_TORCH_GOLDEN(path, "hrnet_macs", std::to_string(width) + " " + std::to_string(size));
+    const engine::SafetensorsFile golden(path);
+    const double reference_macs = golden.read_f32("macs").at(0);
+    vmp::HrnetConfig cfg;
+    cfg.width = width;
+    cfg.head = {width, 2 * width, 4 * width, 8 * width};
+    cfg.height = cfg.width_px = size;
+    EXPECT_NEAR(cfg.flops() / 2, reference_macs, 1e-6 * reference_macs) << "W" << width << " at " << size;
+    if (width == 32) {
+      EXPECT_NEAR(reference_macs / 1e9, 8.8, 0.1);  // the size a reader expects
+    }
+    std::remove(path.c_str());
+  }
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -115,8 +117,9 @@ TEST(Safetensors, MutatedHeadersNeverCrash) {
   const std::string ok = R"({"__metadata__":{"k":"v"},"a":{"dtype":"F32","shape":[2,2],"data_offsets":[0,16]},)"
                          R"("b":{"dtype":"F16","shape":[8],"data_offsets":[16,32]}})";
   const auto base = image(ok, data);
+  const size_t data_start = base.size() - data.size();  // 8-byte length + header, then the data bytes
   std::mt19937 rng(99);
-  int parsed = 0, rejected = 0;
+  int parsed = 0, rejected = 0, data_only = 0;
   for (int i = 0; i < 3000; ++i) {
     auto m = base;
     const int edits = 1 + rng() % 4;
@@ -129,17 +132,34 @@ TEST(Safetensors, MutatedHeadersNeverCrash) {
       }
       if (m.empty()) m.push_back(0);
     }
+    // Only data bytes changed (same size, same length field and header): the file must still parse,
+    // to the same tensors.
+    const bool only_data = m.size() == base.size() && std::equal(base.begin(), base.begin() + data_start, m.begin());
+    data_only += only_data;
     try {
       auto f = engine::SafetensorsFile::from_bytes(m, "fuzz");
-      for (const auto& t : f.tensors())
-        if (t.dtype == engine::DType::f32 || t.dtype == engine::DType::f16) f.read_f32(t.name);
+      for (const auto& t : f.tensors()) {
+        uint64_t elements = 1;
+        for (uint64_t d : t.shape) elements *= d;
+        if (t.dtype == engine::DType::f32 || t.dtype == engine::DType::f16) {
+          EXPECT_EQ(f.read_f32(t.name).size(), elements) << "mutation " << i << ", tensor " << t.name;
+        }
+      }
+      if (only_data) {
+        EXPECT_EQ(f.tensors().size(), 2u) << "mutation " << i;
+        EXPECT_EQ(f.info("a").shape, (std::vector<uint64_t>{2, 2})) << "mutation " << i;
+        EXPECT_EQ(f.info("b").shape, (std::vector<uint64_t>{8})) << "mutation " << i;
+      }
       ++parsed;
-    } catch (const engine::Error&) {
+    } catch (const engine::Error& e) {
+      EXPECT_FALSE(only_data) << "mutation " << i << " changed only data bytes, yet: " << e.what();
       ++rejected;
     }
   }
+  // Both outcomes happen, and the seed reaches the data-only case the checks above are about.
   EXPECT_GT(rejected, 0);
-  EXPECT_EQ(parsed + rejected, 3000);
+  EXPECT_GT(parsed, 0);
+  EXPECT_GT(data_only, 0);
 }
 
 }  // namespace

@@ -69,7 +69,8 @@ class VmpTool : public vmp_test::DeviceTest {
     fs::remove_all(dir());
     fs::create_directories(dir());
     vmp::write_random_model(model(), "tiny");
-    // 1.2 s of the bundled walk at 25 fps: 30 frames, 4 windows of the tiny encoder's 8.
+    // 1.2 s of the bundled walk at 25 fps: 30 frames, in 5 windows of the tiny encoder's 8 frames
+    // overlapping by a quarter (2): they start at 0, 6, 12, 18 and 24.
     const ToolRun r = vmp("render " + kWalk + " -o " + video() + " --seconds 1.2 --width 320 --height 240 -q");
     ASSERT_EQ(r.rc, 0) << r.err;
   }

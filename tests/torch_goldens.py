@@ -94,6 +94,27 @@ def hrnet_small(out):
     safetensors_io.save(out, tensors, {"batch": 2, "height": 64, "width": 8})
 
 
+def hrnet_macs(out, width="32", size="224"):
+    """Multiply-accumulates of every Conv2d of vmp/reference/hrnet.py on one size x size image, counted
+    by forward hooks (output elements x input channels per group x kernel area)."""
+    import hrnet
+
+    width, size = int(width), int(size)
+    head = tuple(width * k for k in (1, 2, 4, 8))
+    model = hrnet.HRNet(width=width, head=head).eval()
+    macs = [0]
+
+    def count(conv, inputs, output):
+        macs[0] += output.numel() * (conv.in_channels // conv.groups) * conv.kernel_size[0] * conv.kernel_size[1]
+
+    for m in model.modules():
+        if isinstance(m, torch.nn.Conv2d):
+            m.register_forward_hook(count)
+    with torch.no_grad():
+        model(torch.zeros(1, 3, size, size))
+    safetensors_io.save(out, {"macs": torch.tensor([float(macs[0])])}, {"width": str(width)})
+
+
 def smpl(out):
     """A random body with SMPL's shapes (rows of J_regressor and weights sum to 1), 6D poses in the
     ACTOR convention, betas and translations; the forward pass in float64."""
@@ -245,7 +266,7 @@ def video_encoder(out, seed="1", config="tiny"):
 
 if __name__ == "__main__":
     cases = {"encoder_layer": encoder_layer, "metrics": metrics, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
-             "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block,
+             "hrnet_macs": hrnet_macs, "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block,
              "video_encoder": video_encoder}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
