@@ -18,15 +18,6 @@
 namespace bench {
 namespace {
 
-const engine::OpRegistry& ops() {
-  static const engine::OpRegistry r = [] {
-    engine::OpRegistry o;
-    kernels::register_ops(o);
-    return o;
-  }();
-  return r;
-}
-
 // The agreement tests' per-element bound (tests/torch_golden.h, model_tolerance).
 constexpr float kTolerance = 1e-3f;
 
@@ -100,7 +91,7 @@ void StageGoldens::verify_motion_encoder(Row& row) {
                                            graph.input("key_padding", {B, T + 2}), cfg);
   graph.mark_output(out.mu);
   graph.mark_output(out.logvar);
-  engine::Executor ex(session_.device(), graph, ops(), engine::safetensors_weights(g));
+  engine::Executor ex(session_.device(), graph, kernels::all_ops(), engine::safetensors_weights(g));
   ex.set_input("x", g.read_f32("x"));
   ex.set_input("key_padding", g.read_f32("key_padding"));
   ex.run();
@@ -118,7 +109,7 @@ void StageGoldens::verify_motion_generator(Row& row) {
   engine::Graph graph;
   const auto out = vmp::add_motion_generator(graph, graph.input("z", {B, cfg.d_model}), graph.input("key_padding", {B, T}), cfg);
   graph.mark_output(out.raw);
-  engine::Executor ex(session_.device(), graph, ops(), engine::safetensors_weights(g));
+  engine::Executor ex(session_.device(), graph, kernels::all_ops(), engine::safetensors_weights(g));
   ex.set_input("z", g.read_f32("z"));
   ex.set_input("key_padding", g.read_f32("key_padding"));
   ex.run();
@@ -139,7 +130,7 @@ void StageGoldens::verify_video_encoder(Row& row) {
                                           graph.input("valid", {cfg.clips, cfg.frames}),
                                           graph.input("key_padding", {cfg.clips, cfg.frames}), cfg);
   for (engine::TensorId t : {out.mu, out.logvar, out.cam}) graph.mark_output(t);
-  engine::Executor ex(session_.device(), graph, ops(), engine::safetensors_weights(g));
+  engine::Executor ex(session_.device(), graph, kernels::all_ops(), engine::safetensors_weights(g));
   for (const char* name : {"images", "valid", "key_padding"}) ex.set_input(name, g.read_f32(name));
   ex.run();
   compare(row, "mu", ex.output("mu"), g.read_f32("mu"));

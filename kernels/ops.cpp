@@ -841,4 +841,13 @@ void register_ops(engine::OpRegistry& r) {
   r.add("add_video_embeddings", factory<AddVideoEmbeddingsOp>());
 }
 
+const engine::OpRegistry& all_ops() {
+  static const engine::OpRegistry registry = [] {
+    engine::OpRegistry r;
+    register_ops(r);
+    return r;
+  }();
+  return registry;
+}
+
 }  // namespace kernels

@@ -34,6 +34,8 @@
 namespace kernels {
 
 void register_ops(engine::OpRegistry& registry);
+// A registry holding every op above, made once (what most programs pass to an Executor).
+const engine::OpRegistry& all_ops();
 
 // The convolution a conv2d node describes (x [N, H, W, Cin], weight [Cout, Cin, KH, KW], attrs
 // stride and pad); throws when the shapes do not fit together.

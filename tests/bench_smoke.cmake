@@ -57,17 +57,15 @@ foreach(e IN LISTS expected)
   endif()
 endforeach()
 
-execute_process(COMMAND "${BENCH}" kernels --config tiny --repeat 1 --filter "^linear M=64 N=256 K=256$"
-                        --break "linear"
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT out MATCHES "FAILED")
-  message(FATAL_ERROR "a deliberately wrong kernel was not reported FAILED (exit ${rc})\n${out}\n${err}")
-endif()
-# The same hook on a stage entry, which is verified on a PyTorch golden rather than a CPU reference.
-execute_process(COMMAND "${BENCH}" stages --config tiny --repeat 1 --filter "^motion generator tiny T=16$"
-                        --break "motion generator"
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(rc EQUAL 0 OR NOT out MATCHES "FAILED: raw motion disagrees with the PyTorch reference")
-  message(FATAL_ERROR "a deliberately wrong stage entry was not reported FAILED (exit ${rc})\n${out}\n${err}")
-endif()
+# The test-only --break hook corrupts an entry's output before verification: it must be FAILED.
+function(expect_failed mode entry pattern message_regex)
+  execute_process(COMMAND "${BENCH}" ${mode} --config tiny --repeat 1 --filter "^${entry}$" --break "${pattern}"
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc EQUAL 0 OR NOT out MATCHES "${message_regex}")
+    message(FATAL_ERROR "a deliberately wrong '${entry}' was not reported FAILED (exit ${rc})\n${out}\n${err}")
+  endif()
+endfunction()
+expect_failed(kernels "linear M=64 N=256 K=256" "linear" "FAILED")
+# A stage entry, which is verified on a PyTorch golden rather than a CPU reference.
+expect_failed(stages "motion generator tiny T=16" "motion generator" "FAILED: raw motion disagrees with the PyTorch reference")
 message(STATUS "vmp_bench smoke: ${n} entries verified and reported; the broken kernel and stage entries were FAILED")

@@ -22,14 +22,7 @@ engine::Device& device() {
   return *d;
 }
 
-const engine::OpRegistry& ops() {
-  static const engine::OpRegistry r = [] {
-    engine::OpRegistry x;
-    kernels::register_ops(x);
-    return x;
-  }();
-  return r;
-}
+const engine::OpRegistry& ops() { return kernels::all_ops(); }
 
 void DeviceTest::SetUp() { messages_at_start_ = device().validation_messages(); }
 
