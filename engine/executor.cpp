@@ -43,12 +43,44 @@ WeightSource safetensors_weights(const SafetensorsFile& file) {
   };
 }
 
-void OpRegistry::add(const std::string& op, OpFactory factory) { factories_[op] = std::move(factory); }
+void OpRegistry::add(const std::string& op, OpFactory factory, OpAttributes attributes) {
+  ops_[op] = Entry{std::move(factory), std::move(attributes)};
+}
 
-const OpFactory& OpRegistry::get(const std::string& op) const {
-  auto it = factories_.find(op);
-  if (it == factories_.end()) VMP_FAIL("no op named '" + op + "' is registered");
+const OpRegistry::Entry& OpRegistry::entry(const std::string& op) const {
+  auto it = ops_.find(op);
+  if (it == ops_.end()) VMP_FAIL("no op named '" + op + "' is registered");
   return it->second;
+}
+
+const OpFactory& OpRegistry::get(const std::string& op) const { return entry(op).factory; }
+const OpAttributes& OpRegistry::attributes(const std::string& op) const { return entry(op).attributes; }
+
+std::vector<std::string> OpRegistry::names() const {
+  std::vector<std::string> n;
+  for (const auto& kv : ops_) n.push_back(kv.first);
+  return n;
+}
+
+void OpRegistry::check_attributes(const Node& n) const {
+  const OpAttributes& a = attributes(n.op);
+  auto declared = [](const std::vector<std::string>& keys, const std::string& k) {
+    return std::find(keys.begin(), keys.end(), k) != keys.end();
+  };
+  auto takes = [&] {
+    std::string t;
+    for (const auto& k : a.numbers) t += (t.empty() ? "" : ", ") + k;
+    for (const auto& k : a.strings) t += (t.empty() ? "" : ", ") + k + " (text)";
+    return t.empty() ? std::string("no attributes") : t;
+  };
+  for (const auto& kv : n.attrs.numbers)
+    if (!declared(a.numbers, kv.first))
+      VMP_FAIL(declared(a.strings, kv.first) ? "attribute '" + kv.first + "' is text, given a number"
+                                             : "unknown attribute '" + kv.first + "' (" + n.op + " takes " + takes() + ")");
+  for (const auto& kv : n.attrs.strings)
+    if (!declared(a.strings, kv.first))
+      VMP_FAIL(declared(a.numbers, kv.first) ? "attribute '" + kv.first + "' is a number, given text"
+                                             : "unknown attribute '" + kv.first + "' (" + n.op + " takes " + takes() + ")");
 }
 
 std::vector<float> pad_rows(const TensorDesc& d, const std::vector<float>& dense) {
@@ -81,6 +113,7 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
   // 1. One kernel per node; factories check shapes and attributes here, at compile time.
   for (const Node& n : nodes) {
     try {
+      ops.check_attributes(n);
       kernels_.push_back(ops.get(n.op)(device, graph, n));
     } catch (const Error& e) {
       throw Error("node " + n.name + " (" + n.op + "): " + e.what(), e.where(), e.result());

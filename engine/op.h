@@ -52,14 +52,30 @@ class OpKernel {
 
 using OpFactory = std::function<std::unique_ptr<OpKernel>(Device&, const Graph&, const Node&)>;
 
+// The attribute keys an op reads, by kind. A node with a key its op does not declare, or a declared
+// key of the other kind, is an error when the graph is compiled: a misspelled attribute would
+// otherwise be a silent default.
+struct OpAttributes {
+  std::vector<std::string> numbers, strings;
+};
+
 class OpRegistry {
  public:
-  void add(const std::string& op, OpFactory factory);
+  void add(const std::string& op, OpFactory factory, OpAttributes attributes = {});
   const OpFactory& get(const std::string& op) const;  // throws naming the op
-  bool has(const std::string& op) const { return factories_.count(op) != 0; }
+  bool has(const std::string& op) const { return ops_.count(op) != 0; }
+  const OpAttributes& attributes(const std::string& op) const;  // throws naming the op
+  std::vector<std::string> names() const;
+  // Throws naming the key and what the op takes when `n` has an attribute its op does not declare.
+  void check_attributes(const Node& n) const;
 
  private:
-  std::map<std::string, OpFactory> factories_;
+  struct Entry {
+    OpFactory factory;
+    OpAttributes attributes;
+  };
+  const Entry& entry(const std::string& op) const;
+  std::map<std::string, Entry> ops_;
 };
 
 }  // namespace engine

@@ -816,29 +816,31 @@ Conv2dShape conv2d_node_shape(const Graph& g, const Node& n) {
 }
 
 void register_ops(engine::OpRegistry& r) {
-  r.add("scaled_add", factory<ScaledAddOp>());
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("scaled_add", factory<ScaledAddOp>(), {{"alpha", "beta"}, {}});
   r.add("copy", factory<CopyOp>());
-  r.add("activation", factory<ActivationGraphOp>());
-  r.add("linear", factory<LinearOp>());
-  r.add("layernorm", factory<LayerNormOp>());
-  r.add("softmax", factory<SoftmaxOp>());
-  r.add("attention", factory<AttentionOp>());
-  r.add("conv2d", factory<Conv2dOp>());
-  r.add("upsample_add", factory<UpsampleAddOp>());
+  r.add("activation", factory<ActivationGraphOp>(), {{"slope", "gain"}, {"act"}});
+  r.add("linear", factory<LinearOp>(), {{"slope", "gain", "alpha", "residual", "row_start", "rows"}, {"act"}});
+  r.add("layernorm", factory<LayerNormOp>(), {{"eps", "residual"}, {"mode"}});
+  r.add("softmax", factory<SoftmaxOp>(), {{"scale"}, {}});
+  r.add("attention", factory<AttentionOp>(), {{"heads"}, {}});
+  r.add("conv2d", factory<Conv2dOp>(),
+        {{"slope", "gain", "act_after_residual", "bias", "bn", "eps", "residual", "stride", "pad"}, {"act"}});
+  r.add("upsample_add", factory<UpsampleAddOp>(), {{}, {"act"}});
   r.add("avgpool", factory<AvgPoolOp>());
   r.add("prepend", factory<PrependOp>());
-  r.add("rows", factory<RowsOp>());
-  r.add("add_positional", factory<AddPositionalOp>());
-  r.add("cross_attention", factory<CrossAttentionOp>());
+  r.add("rows", factory<RowsOp>(), {{"start"}, {}});
+  r.add("add_positional", factory<AddPositionalOp>(), {{"offset"}, {}});
+  r.add("cross_attention", factory<CrossAttentionOp>(), {{"heads"}, {}});
   r.add("positional_queries", factory<PositionalQueriesOp>());
-  r.add("temporal_attention", factory<TemporalAttentionOp>());
+  r.add("temporal_attention", factory<TemporalAttentionOp>(), {{"heads", "frames"}, {}});
   r.add("token_mean", factory<TokenMeanOp>());
   r.add("concat_last", factory<ConcatLastOp>());
   r.add("gate_mix", factory<GateMixOp>());
   r.add("concat_tokens", factory<ConcatTokensOp>());
   r.add("add_table", factory<AddTableOp>());
-  r.add("masked_mean", factory<MaskedMeanOp>());
-  r.add("add_video_embeddings", factory<AddVideoEmbeddingsOp>());
+  r.add("masked_mean", factory<MaskedMeanOp>(), {{"frames"}, {}});
+  r.add("add_video_embeddings", factory<AddVideoEmbeddingsOp>(), {{"frames"}, {}});
 }
 
 const engine::OpRegistry& all_ops() {

@@ -261,6 +261,40 @@ TEST_F(ExecutorTest, BadShapesAndUnknownOpsFailAtCompileNamingTheNode) {
   EXPECT_THROW(u.add("copy", {b}, {a}), engine::Error);  // writing an input
 }
 
+// Each op declares its attribute keys: a misspelled key, or a key of the wrong kind, fails the
+// compile naming the node, instead of running with the default.
+TEST_F(ExecutorTest, UnknownOrMistypedAttributesFailAtCompile) {
+  auto compile_error = [&](const std::string& op, engine::Attributes attrs, bool unary) {
+    Graph g;
+    TensorId x = g.input("x", {2, 8});
+    TensorId y = g.tensor("y", {2, 8});
+    g.add(op, unary ? std::vector<TensorId>{x} : std::vector<TensorId>{x, x}, {y}, attrs, "n1");
+    g.mark_output(y);
+    try {
+      engine::Executor ex(dev(), g, vmp_test::ops(), from_map({}));
+    } catch (const engine::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  engine::Attributes good;
+  good.numbers["alpha"] = 2;
+  EXPECT_EQ(compile_error("scaled_add", good, false), "");
+  engine::Attributes misspelled;
+  misspelled.numbers["alhpa"] = 2;
+  EXPECT_EQ(compile_error("scaled_add", misspelled, false),
+            "node n1 (scaled_add): unknown attribute 'alhpa' (scaled_add takes alpha, beta)");
+  engine::Attributes text_as_number;
+  text_as_number.numbers["act"] = 1;
+  EXPECT_EQ(compile_error("activation", text_as_number, true), "node n1 (activation): attribute 'act' is text, given a number");
+  engine::Attributes number_as_text;
+  number_as_text.strings["slope"] = "0.1";
+  EXPECT_EQ(compile_error("activation", number_as_text, true), "node n1 (activation): attribute 'slope' is a number, given text");
+  engine::Attributes none;
+  none.numbers["alpha"] = 1;
+  EXPECT_EQ(compile_error("copy", none, true), "node n1 (copy): unknown attribute 'alpha' (copy takes no attributes)");
+}
+
 TEST_F(ExecutorTest, ProfileTableListsEveryNode) {
   RandomDag d = make_dag(5, 6);
   engine::ExecutorOptions o;
