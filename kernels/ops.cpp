@@ -697,28 +697,6 @@ class ConcatTokensOp : public engine::OpKernel {
   uint32_t B_ = 0, C_ = 0, L_ = 0;
 };
 
-// add_table (x [B, L, C], table weight [L, C]) -> x + table for every sample.
-class AddTableOp : public engine::OpKernel {
- public:
-  AddTableOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
-    expect_arity(n, 2, 2, 1);
-    const TensorDesc &x = in_desc(g, n, 0), &t = in_desc(g, n, 1);
-    expect_same(x, out_desc(g, n, 0));
-    if (x.last() % 4 || t.elements() == 0 || x.elements() % t.elements() || t.last() != x.last())
-      VMP_FAIL("the table must be [L, C] with x [B, L, C]");
-    n_ = static_cast<uint32_t>(x.elements());
-    period_ = static_cast<uint32_t>(t.elements());
-  }
-  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
-    op_.record(s, in[0].binding, in[1].binding, out[0].binding, n_, period_, 0);
-  }
-  int in_place_input() const override { return 0; }
-
- private:
-  AddBroadcast op_;
-  uint32_t n_, period_;
-};
-
 // masked_mean (x [B*T, .., C] with attr frames = T, valid [B, T] (1 = real)) -> [B, C].
 class MaskedMeanOp : public engine::OpKernel {
  public:
@@ -838,7 +816,6 @@ void register_ops(engine::OpRegistry& r) {
   r.add("concat_last", factory<ConcatLastOp>());
   r.add("gate_mix", factory<GateMixOp>());
   r.add("concat_tokens", factory<ConcatTokensOp>());
-  r.add("add_table", factory<AddTableOp>());
   r.add("masked_mean", factory<MaskedMeanOp>(), {{"frames"}, {}});
   r.add("add_video_embeddings", factory<AddVideoEmbeddingsOp>(), {{"frames"}, {}});
 }

@@ -24,7 +24,6 @@
 //   concat_last (a [.., C1], b [.., C2]) -> [.., C1 + C2]
 //   gate_mix    (xs, xt [F, N, C], gate [F, 2C]) -> [F, N, C]   MAED's parallel spatial/temporal mix
 //   concat_tokens (parts...) -> [B, sum L, C]   parts [B, L, C], [B, H, W, C] or broadcast weights [C] / [P, C]
-//   add_table   (x [B, L, C], table [L, C]) -> x + table
 //   masked_mean (x [B*T, .., C], valid [B, T]) -> [B, C]     attr frames
 //   add_video_embeddings (x [B*T, 1 + levels*P, C], level, pos, temp) -> x + embeddings   attr frames
 #pragma once

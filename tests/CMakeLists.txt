@@ -34,6 +34,7 @@ endif()
 vmp_test(test_planner test_planner.cpp)
 vmp_test(test_safetensors test_safetensors.cpp)
 vmp_test(test_executor test_executor.cpp)
+vmp_test(test_ops test_ops.cpp)
 vmp_test(test_transformer_graph test_transformer_graph.cpp)
 vmp_test(test_model_api test_model_api.cpp)
 
