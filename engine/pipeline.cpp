@@ -5,6 +5,7 @@
 
 #include "engine/device.h"
 #include "engine/error.h"
+#include "engine/spirv_interface.h"
 
 namespace engine {
 
@@ -26,6 +27,30 @@ VkFormat texel_format(BindingKind kind) {
   }
 }
 
+void check_interface(const PipelineDesc& desc) {
+  const SpirvInterface shader = read_spirv_interface(*desc.spirv);
+  const std::string name = std::string("pipeline ") + desc.spirv->name + ": ";
+  if (shader.other_sets) VMP_FAIL(name + "the shader uses a descriptor set other than 0");
+  if (shader.push_bytes != desc.push_bytes)
+    VMP_FAIL(name + "the shader's push constants hold " + std::to_string(shader.push_bytes) + " bytes, its description " +
+             std::to_string(desc.push_bytes));
+  for (uint32_t b = 0; b < desc.bindings.size(); ++b)
+    if (!shader.bindings.count(b))
+      VMP_FAIL(name + "binding " + std::to_string(b) + " is described but the shader declares none");
+  for (const auto& [b, kind] : shader.bindings) {
+    if (b >= desc.bindings.size())
+      VMP_FAIL(name + "the shader declares binding " + std::to_string(b) + ", the description has " +
+               std::to_string(desc.bindings.size()));
+    const bool storage = desc.bindings[b] == BindingKind::storage;
+    if (kind == ShaderBinding::other || (kind == ShaderBinding::storage_buffer) != storage)
+      VMP_FAIL(name + "binding " + std::to_string(b) + " is a " +
+               (kind == ShaderBinding::storage_buffer ? "storage buffer" : kind == ShaderBinding::uniform_texel_buffer
+                                                                              ? "uniform texel buffer"
+                                                                              : "resource vmp does not bind") +
+               " in the shader, a " + (storage ? "storage buffer" : "uniform texel buffer") + " in its description");
+  }
+}
+
 std::string PipelineDesc::key() const {
   std::ostringstream s;
   s << static_cast<const void*>(spirv) << '|' << push_bytes << '|' << local_size[0] << ',' << local_size[1] << ','
@@ -41,6 +66,7 @@ Pipeline::Pipeline(Device& device, PipelineDesc desc) : device_(device), desc_(s
     VMP_FAIL("pipeline created without SPIR-V");
   const Caps& caps = device.caps();
   const std::string name = desc_.spirv->name;
+  check_interface(desc_);
   if (desc_.push_bytes > caps.max_push_constants)
     VMP_FAIL("pipeline " + name + ": " + std::to_string(desc_.push_bytes) + " bytes of push constants exceed the " +
              "device's " + std::to_string(caps.max_push_constants));

@@ -36,6 +36,10 @@ struct PipelineDesc {
   std::string key() const;
 };
 
+// Throws naming the pipeline when `desc` disagrees with its SPIR-V (engine/spirv_interface.h): a
+// binding missing on either side or of another kind, or a push-constant size that differs.
+void check_interface(const PipelineDesc& desc);
+
 inline uint32_t spec_float(float f) {
   uint32_t u;
   std::memcpy(&u, &f, 4);
