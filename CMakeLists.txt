@@ -17,7 +17,8 @@ option(VMP_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(VMP_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
 if(VMP_SANITIZE)
-  # Every target, tests included; lavapipe itself is not instrumented (see tests/sanitizer.supp).
+  # Every target, tests included; lavapipe itself is not instrumented, and leak checking is off
+  # (.ci/sanitize says why).
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()

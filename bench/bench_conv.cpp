@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Convolutions at HRNet-W32 shapes (spec/MODEL.md §6), NHWC4, batch 1.
+// Convolutions at HRNet-W32 shapes (docs/MODEL.md §6), NHWC4, batch 1.
 #include <cstdio>
 #include <string>
 
@@ -62,7 +62,7 @@ void bench_conv(Session& session) {
     const double rate = r.rate();
     session.emit(std::move(r));
     if (quoted_peer)  // not measured here: ncnn is not a Debian package
-      std::printf("  %-48s   ncnn Vulkan on lavapipe, quoted (spec/LAVAPIPE.md 8): about 34 GFLOP/s -> vmp %.2fx\n", "",
+      std::printf("  %-48s   ncnn Vulkan on lavapipe, quoted (docs/LAVAPIPE.md 8): about 34 GFLOP/s -> vmp %.2fx\n", "",
                   rate / 34.0);
   };
   if (session.tiny())

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The whole HRNet-W32 backbone (spec/MODEL.md §6) through the graph executor, in frames/s.
+// The whole HRNet-W32 backbone (docs/MODEL.md §6) through the graph executor, in frames/s.
 // Verification: the same graph and weights at a small input size are evaluated by a CPU interpreter
 // built from the kernels' references, and compared, before the real size is timed.
 #include <chrono>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Attention and a whole post-norm TransformerEncoderLayer (d 256, 4 heads, ff 1024, GELU; PyTorch's
-// layer math, spec/MODEL.md §3) through vmp's kernels, checked against the CPU references.
+// layer math, docs/MODEL.md §3) through vmp's kernels, checked against the CPU references.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -43,7 +43,7 @@ TorchPeer run_torch_peer(std::vector<Row>& rows, int repeat, const std::string& 
     peer.why_not = "no python3 that imports torch (Debian: apt-get install python3-torch libopenblas0-openmp)";
     return peer;
   }
-  // Fair settings from spec/CPU_PEERS.md: OpenBLAS picks its own kernel (no preset core type), and
+  // Fair settings from docs/CPU_PEERS.md: OpenBLAS picks its own kernel (no preset core type), and
   // OpenMP threads sleep instead of spinning against the BLAS pool.
   const std::string cmd = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_WAIT_POLICY=PASSIVE " + peer.interpreter +
                           " '" + script + "' --repeat " + std::to_string(std::max(3, repeat)) + " --config " + config;

@@ -219,10 +219,6 @@ Caps query_caps(VkPhysicalDevice pd) {
       break;
     }
   if (c.timestamp_valid_bits == 0) c.timestamps = false;
-
-  const bool is_lavapipe = c.type == DeviceType::cpu && lower(c.name).find("llvmpipe") != std::string::npos;
-  c.quirks.prefer_texel_loads = is_lavapipe && c.texel_rgba32f;
-  c.quirks.shared_memory_slow = is_lavapipe;
   return c;
 }
 

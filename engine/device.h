@@ -61,14 +61,6 @@ struct Caps {
   double timestamp_period_ns = 0;
   uint32_t timestamp_valid_bits = 0;
 
-  // Known driver behaviours kernels work around; each says why.
-  struct Quirks {
-    // lavapipe (Mesa 22.3) runs every SSBO access as a per-lane loop; texel fetches take its cheaper
-    // gather path (~3.5x per vec4) and shared memory costs as much as global (spec/LAVAPIPE.md §3).
-    bool prefer_texel_loads = false;
-    bool shared_memory_slow = false;
-  } quirks;
-
   // One line: name, driver, type, subgroup size, fp16 support and the key limits.
   std::string summary() const;
 };

@@ -26,14 +26,18 @@ bool overlaps_any(const Range& r, const std::vector<Range>& set) {
 
 std::vector<float> transpose_padded(const TensorDesc& d, const std::vector<float>& dense) {
   if (d.shape.size() != 2) VMP_FAIL("weight '" + d.name + "': a transposed layout needs a 2-D weight");
-  const uint32_t out = d.shape[0], in = d.shape[1], ld = (out + 3u) & ~3u;
-  std::vector<float> t(size_t(in) * ld, 0.f);
-  for (uint32_t o = 0; o < out; ++o)
-    for (uint32_t i = 0; i < in; ++i) t[size_t(i) * ld + o] = dense[size_t(o) * in + i];
-  return t;
+  return transposed_layout(dense.data(), d.shape[0], d.shape[1]);
 }
 
 }  // namespace
+
+std::vector<float> transposed_layout(const float* weight, uint32_t out, uint32_t in) {
+  const uint32_t ld = (out + 3u) & ~3u;
+  std::vector<float> t(size_t(in) * ld, 0.f);
+  for (uint32_t o = 0; o < out; ++o)
+    for (uint32_t i = 0; i < in; ++i) t[size_t(i) * ld + o] = weight[size_t(o) * in + i];
+  return t;
+}
 
 WeightSource safetensors_weights(const SafetensorsFile& file) {
   return [&file](const TensorDesc& d) {

@@ -22,6 +22,10 @@ enum class WeightLayout {
   transposed,  // a 2-D weight [out, in] stored as [in, round_up4(out)] (what kernels::Linear streams fastest)
 };
 
+// A 2-D weight [out, in] (row-major, as PyTorch stores it) in WeightLayout::transposed:
+// [in, round_up4(out)], padding columns zero.
+std::vector<float> transposed_layout(const float* weight, uint32_t out, uint32_t in);
+
 struct BoundTensor {
   const TensorDesc* desc = nullptr;
   Binding binding;  // desc->bytes() rounded up by texel_friendly_bytes()

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/error.h"
+#include "engine/op.h"
 #include "kernels/launch.h"
 #include "vmp_shaders.h"
 
@@ -131,14 +132,6 @@ void record_linear(const Gemm& gemm, engine::Stream& s, const LinearArgs& x) {
   gemm.record(s, sh, a, w, y, x.bias, x.residual, x.epilogue);
 }
 
-std::vector<float> transpose_weight(const float* weight, uint32_t in, uint32_t out) {
-  const uint32_t ld = round_up4(out);
-  std::vector<float> t(size_t(in) * ld, 0.f);
-  for (uint32_t o = 0; o < out; ++o)
-    for (uint32_t i = 0; i < in; ++i) t[size_t(i) * ld + o] = weight[size_t(o) * in + i];
-  return t;
-}
-
 Linear::Linear(engine::Device& device, const Gemm& gemm, uint32_t in, uint32_t out, const float* weight,
                const float* bias)
     : gemm_(gemm),
@@ -148,7 +141,7 @@ Linear::Linear(engine::Device& device, const Gemm& gemm, uint32_t in, uint32_t o
       bias_(device, size_t(round_up4(out)) * 4, engine::MemoryKind::device, "linear bias"),
       has_bias_(bias != nullptr) {
   if (in == 0 || out == 0) VMP_FAIL("linear: in and out must be positive");
-  std::vector<float> t = transpose_weight(weight, in, out);
+  std::vector<float> t = engine::transposed_layout(weight, out, in);  // what the executor does for linear nodes
   device.upload(weight_t_, 0, t.data(), t.size() * 4);
   std::vector<float> b(round_up4(out), 0.f);
   if (bias) std::copy(bias, bias + out, b.begin());

@@ -107,9 +107,6 @@ class Linear {
   bool has_bias_;
 };
 
-// W [out, in] -> W^T [in, round_up4(out)], zero padded.
-std::vector<float> transpose_weight(const float* weight, uint32_t in, uint32_t out);
-
 // CPU reference (double accumulation) with the same indexing as the kernel. bias may be null; if
 // residual is non-null it is indexed like C.
 struct HostMatrix {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Rotations: 6D (pytorch3d/ACTOR convention, spec/MODEL.md §2 A) and axis-angle (smplx's Rodrigues)
+// Rotations: 6D (pytorch3d/ACTOR convention, docs/MODEL.md §2 A) and axis-angle (smplx's Rodrigues)
 // to row-major 3x3 matrices on the device; the inverses on the CPU, for reading and writing files.
 #pragma once
 #include <cstdint>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The SMPL body layer on the device (spec/MODEL.md §1): per frame, 24 joint rotations (6D or
+// The SMPL body layer on the device (docs/MODEL.md §1): per frame, 24 joint rotations (6D or
 // axis-angle), shape coefficients and a root translation in; posed joints and the skinned mesh out.
 // Shape blend, rest joints and pose blend are Linear layers (GEMM); the rest joints use
 // J_regressor . (v_template + shapedirs . beta), precomputed as one small Linear over beta at load.

@@ -6,7 +6,7 @@
 // - 1-D grids may be folded into x*y by the host (grid_1d) past maxComputeWorkGroupCount[0]: use
 //   vmp_group_index()/vmp_global_index() instead of gl_WorkGroupID.x/gl_GlobalInvocationID.x.
 // - Read-only tensors are bound as uniform texel buffers where possible (16-byte fetches are the
-//   cheapest load on lavapipe, spec/LAVAPIPE.md §3); outputs are storage buffers.
+//   cheapest load on lavapipe, docs/LAVAPIPE.md §3); outputs are storage buffers.
 #ifndef VMP_COMMON_GLSL
 #define VMP_COMMON_GLSL
 

@@ -4,7 +4,7 @@
 //                            + bias[co]) + residual[n, oy, ox, co]
 // GEMM view: M = N*Ho*Wo output pixels, K = KH*KW*Cp taps x channels, N = Cout. The weights are
 // packed at load time (kernels::pack_conv_weight) as B [K, round_up4(Cout)], the layout the GEMM
-// streams fastest. The core is gemm.comp's subgroup kernel (spec/LAVAPIPE.md §5): a subgroup owns
+// streams fastest. The core is gemm.comp's subgroup kernel (docs/LAVAPIPE.md §5): a subgroup owns
 // TM output pixels x 4*SGS output channels; A texels (4 input channels of one pixel at one tap) are
 // fetched once per lane and shared with subgroupShuffle. Taps outside the image read as zero.
 #version 450

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Arithmetic ceiling: 16 independent multiply-add chains per invocation, 4 steps per loop trip
-// (64 mul+add per trip), which saturates lavapipe's 8-lane code without spilling (spec/LAVAPIPE.md §2).
+// (64 mul+add per trip), which saturates lavapipe's 8-lane code without spilling (docs/LAVAPIPE.md §2).
 // Each invocation writes the sum of its chains so nothing can be optimised away.
 #version 450
 #include "common.glsl"

@@ -3,7 +3,7 @@
 //   A [M, K] rows of stride lda; B either [N, K] (B_KN = 0: a PyTorch Linear weight, C = A W^T) or
 //   [K, N] (B_KN = 1); C and R [M, N] rows of stride ldc. All strides and offsets are in floats and
 //   multiples of 4, so every load is one RGBA32F texel.
-// Subgroup variant for lavapipe and GPUs (spec/LAVAPIPE.md §5, "sg2"): a subgroup of SGS lanes owns
+// Subgroup variant for lavapipe and GPUs (docs/LAVAPIPE.md §5, "sg2"): a subgroup of SGS lanes owns
 // TM rows x 4*SGS columns, each lane TM x 4 outputs in TM vec4 accumulators. Per quad of k, each lane
 // fetches TM/SGS texels of A (one row each) and shares them with subgroupShuffle from a constant
 // lane, and fetches the 4 B texels of its own columns; each accumulator then takes its 4 k-updates
@@ -54,7 +54,7 @@ layout(push_constant) uniform Push {  // kernels::GemmPush
 
 void main() {
   // Push constants are read once into locals: lavapipe turns every push-constant read into a
-  // per-lane gather (spec/LAVAPIPE.md §3), far too slow for the inner loop.
+  // per-lane gather (docs/LAVAPIPE.md §3), far too slow for the inner loop.
   const uint M = pc.M, N = pc.N, K = pc.K, WN = pc.wn;
   if (WN == 0u || M == 0u) return;  // the all-zero warm-up dispatch (and no division by zero)
   const uint WM = gl_WorkGroupSize.x / (SGS * WN);  // subgroups stacked along M

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Rotation parameterisations -> row-major 3x3 matrices, one rotation per invocation.
-//   mode 0: 6D in the pytorch3d/ACTOR convention (spec/MODEL.md §2 A): the two contiguous triples
+//   mode 0: 6D in the pytorch3d/ACTOR convention (docs/MODEL.md §2 A): the two contiguous triples
 //           are rows; b1 = normalize(a1), b2 = normalize(a2 - (b1.a2) b1), b3 = b1 x b2, R = [b1; b2; b3]
 //           (normalize = v / max(|v|, 1e-12), as F.normalize).
 //   mode 1: axis-angle as smplx's batch_rodrigues: theta = |r + 1e-8|, u = r / theta,

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// SMPL forward kinematics, one frame per invocation (spec/MODEL.md §1.2 steps 4-5): the 24-joint
+// SMPL forward kinematics, one frame per invocation (docs/MODEL.md §1.2 steps 4-5): the 24-joint
 // chain G_i = G_parent(i) [R_i | J_i - J_parent(i)], the posed joints (+ root translation), the skinning
 // transforms A_i = [R^g_i | t^g_i - R^g_i J_i] (3x4, row-major) and the pose feature (R_i - I, i >= 1).
 #version 450

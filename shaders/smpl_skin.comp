@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// SMPL linear blend skinning (spec/MODEL.md §1.2 step 6), one (frame, vertex) per invocation:
+// SMPL linear blend skinning (docs/MODEL.md §1.2 step 6), one (frame, vertex) per invocation:
 // T = sum_j w[v, j] A[f, j]; verts = T [v_posed; 1] + root translation.
 #version 450
 #include "common.glsl"

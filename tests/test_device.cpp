@@ -121,8 +121,7 @@ TEST_F(CapsTest, LavapipeCapsAreQueried) {
   EXPECT_GT(c.max_allocation_size, 0u);
   EXPECT_FALSE(c.summary().empty());
   if (c.type == DeviceType::cpu && c.name.find("llvmpipe") != std::string::npos) {
-    EXPECT_TRUE(c.texel_rgba32f);
-    EXPECT_TRUE(c.quirks.prefer_texel_loads);
+    EXPECT_TRUE(c.texel_rgba32f);  // the read path every kernel takes on lavapipe (docs/LAVAPIPE.md §3)
   }
 }
 

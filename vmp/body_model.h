@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// SMPL-format body models (spec/MODEL.md §1.1): v_template, shapedirs, posedirs, J_regressor,
+// SMPL-format body models (docs/MODEL.md §1.1): v_template, shapedirs, posedirs, J_regressor,
 // weights, the kinematic tree (kintree_table [2, 24] with the root's parent stored as 4294967295, or
 // parents [24] with -1) and faces, read from a safetensors or .npz file and checked array by array.
 #pragma once

@@ -48,7 +48,7 @@ VideoMotion capture_video(Model& model, const std::string& input, const CaptureO
 VideoMotion capture_video(Model& model, FrameSource& frames, const CaptureOptions& options,
                           const std::vector<std::optional<Box>>& given_boxes = {});
 
-// The weak-perspective projection of spec/MODEL.md §6.5: x = s (X + cx), y = s (Y + cy) in crop
+// The weak-perspective projection of docs/MODEL.md §6.5: x = s (X + cx), y = s (Y + cy) in crop
 // coordinates [-1, 1] (the joints without root translation), then into frame pixels.
 void project_joints(const float* joints_no_trans, const float* cam, const CropWindow& crop, float* out_xy);
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// HRNet-W32 (spec/MODEL.md §6) as a graph on NHWC4 tensors, with the parameter names of the public
+// HRNet-W32 (docs/MODEL.md §6) as a graph on NHWC4 tensors, with the parameter names of the public
 // HRNet classification model (and of vmp/reference/hrnet.py). Batch-norm is folded into each
 // convolution when the graph is compiled.
 #pragma once

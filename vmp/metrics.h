@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The evaluation metrics of spec/MODEL.md §7 (VIBE's protocol), on joint or vertex positions
+// The evaluation metrics of docs/MODEL.md §7 (VIBE's protocol), on joint or vertex positions
 // [frames, points, 3]; the same formulas as vmp/reference/metrics.py. Units are the inputs' (multiply
 // metres by 1000 for the usual mm).
 #pragma once

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The motion VAE's graphs (spec/MODEL.md §3-4, vmp/reference/model.py), with the reference's
+// The motion VAE's graphs (docs/MODEL.md §3-4, vmp/reference/model.py), with the reference's
 // parameter names. Sequences are batch-major [B, T, C].
 #pragma once
 #include <cstdint>
@@ -37,7 +37,7 @@ struct MotionGeneratorOutputs {
 };
 
 // z [B, d_model]; key_padding [B, T] (1 = a padded frame). The mapping network, T time queries and the
-// AdaIN decoder layers (spec/MODEL.md §4.3, names as vmp/reference/model.py's MotionGenerator).
+// AdaIN decoder layers (docs/MODEL.md §4.3, names as vmp/reference/model.py's MotionGenerator).
 MotionGeneratorOutputs add_motion_generator(engine::Graph& g, engine::TensorId z, engine::TensorId key_padding,
                                             const MotionConfig& cfg);
 

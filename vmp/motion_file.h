@@ -2,7 +2,7 @@
 // Motions as the tools read and write them: SMPL parameters per frame (AMASS-style .npz: poses as
 // axis-angle, trans, betas, mocap_framerate, gender), read from .npz or from a CMU-skeleton BVH
 // (retargeted onto a body's rest skeleton), resampled in time, and converted to and from the model's
-// 157 features per frame ([translation | 24 x 6D rotation | 10 betas], spec/MODEL.md D2).
+// 157 features per frame ([translation | 24 x 6D rotation | 10 betas], docs/MODEL.md D2).
 #pragma once
 #include <cstdint>
 #include <string>

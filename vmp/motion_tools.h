@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// What the motion prior does with whole motions (spec/MODEL.md, paper Fig. 4-6), on a vmp::Model with
+// What the motion prior does with whole motions (docs/MODEL.md, paper Fig. 4-6), on a vmp::Model with
 // a motion encoder and generator: rectify (encode and decode again, window by window), sample (decode
 // random latents) and interpolate (decode a path between two encoded clips).
 #pragma once

@@ -12,7 +12,7 @@ namespace vmp {
 // He-scaled convolution and linear weights (the mapping network's stored as N(0,1)/lr-like, as
 // vmp/reference/model.py's FullyConnected stores them), batch-norm statistics near identity (positive
 // variances), norm gains near 1, small biases and embeddings; the camera head's bias is the mean
-// camera [0.9, 0, 0] of spec/MODEL.md D8.
+// camera [0.9, 0, 0] of docs/MODEL.md D8.
 std::vector<float> random_model_weight(const engine::TensorDesc& d);
 
 }  // namespace vmp

@@ -4,7 +4,7 @@
 // view a person tracker gives the encoder), with the labels a real dataset has: 2-D keypoints, the
 // SMPL parameters in the camera's frame, and the true weak-perspective camera.
 //
-// Camera convention (spec/MODEL.md §6.5, SPIN/HMR): camera frame x right, y down, z away from the
+// Camera convention (docs/MODEL.md §6.5, SPIN/HMR): camera frame x right, y down, z away from the
 // camera, C = Rx(180 deg) Ry(yaw) from the world (y up). The crop is orthographic and centred on the
 // pelvis, so the joints X (camera frame, without root translation) land at s (X + [cx, cy]) in crop
 // coordinates [-1, 1], with s = 2 / view_height and [cx, cy] = -(the rest pelvis), where the pelvis of

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Transformer blocks as graph builders, with PyTorch's parameter names so a state_dict exported to
 // safetensors loads as is. Post-norm, as nn.TransformerEncoderLayer with norm_first=False
-// (spec/MODEL.md §3):  x = LN1(x + SA(x));  x = LN2(x + W2 gelu(W1 x + b1) + b2).
+// (docs/MODEL.md §3):  x = LN1(x + SA(x));  x = LN2(x + W2 gelu(W1 x + b1) + b2).
 #pragma once
 #include <cstdint>
 #include <string>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The video encoder's transformer part (spec/MODEL.md §5-6): MAED's spatial-temporal blocks in
+// The video encoder's transformer part (docs/MODEL.md §5-6): MAED's spatial-temporal blocks in
 // "parallel" mode, as graph builders with vmp/reference/model.py's parameter names.
 #pragma once
 #include <array>
@@ -22,7 +22,7 @@ struct SteBlockConfig {
 engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::string& prefix, const SteBlockConfig& cfg,
                                const engine::TensorId* key_padding = nullptr);
 
-// The whole video encoder (spec/MODEL.md §6.5, vmp/reference/model.py VideoEncoder): HRNet
+// The whole video encoder (docs/MODEL.md §6.5, vmp/reference/model.py VideoEncoder): HRNet
 // features at 1/8, 1/16, 1/32 pooled to 7x7 and projected to d, a cls token in front (148 tokens
 // a frame), learned level/position/time embeddings, STE blocks, LayerNorm of the cls token.
 struct VideoEncoderConfig {

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 """HRNet-W32 backbone with the classification head's multi-resolution features, the VMP video
-encoder's image backbone (spec/MODEL.md §6). Written from the spec; module names follow the public
+encoder's image backbone (docs/MODEL.md §6). Written from the spec; module names follow the public
 HRNet classification model's state_dict, so its checkpoints load as is.
 
 forward(images [N, 3, H, W]) -> (f8, f16, f32): the fused head sums at 1/8, 1/16 and 1/32 of the

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""The VMP model of record in PyTorch, written from spec/MODEL.md (§3, §4, §9 D1-D6).
+"""The VMP model of record in PyTorch, written from docs/MODEL.md (§3, §4, §9 D1-D6).
 
 MotionEncoder (ACTOR's Encoder_TRANSFORMER with one action class, D4): Linear(157 -> d) per frame,
 two learned tokens (mu, sigma) before the frames, sinusoidal positions, a post-norm
@@ -175,7 +175,7 @@ def finish_motion(out, valid, betas=10):
 
 
 class STEAttention(nn.Module):
-    """MAED's spatial-temporal attention in "parallel" mode (spec/MODEL.md §5): one shared qkv; spatial
+    """MAED's spatial-temporal attention in "parallel" mode (docs/MODEL.md §5): one shared qkv; spatial
     attention over the N tokens of each frame, temporal attention over the T frames of each token;
     a learned per-frame, per-channel gate (ts_attn, interleaved outputs 2c+k, k = 0 spatial, 1 temporal)
     mixes them; then proj. x is [B*T, N, C] with the frames of a clip contiguous. `valid` [B, T] (True =
@@ -227,7 +227,7 @@ VIDEO_TINY = {"width": 8, "head": [8, 16, 32, 64], "d_model": 32, "heads": 4, "b
 
 
 class VideoEncoder(nn.Module):
-    """Frames -> (mu, logvar) of the clip and a per-frame camera (spec/MODEL.md §6.5, D7-D8).
+    """Frames -> (mu, logvar) of the clip and a per-frame camera (docs/MODEL.md §6.5, D7-D8).
 
     HRNet's head features at 1/8, 1/16, 1/32 are each pooled to 7x7 (adaptive average) and projected
     by a 1x1 convolution (with bias) to d; with a learned cls token in front that makes 148 tokens a

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-"""SMPL forward in PyTorch, written from spec/MODEL.md §1.2 (smplx's lbs order and conventions), and
+"""SMPL forward in PyTorch, written from docs/MODEL.md §1.2 (smplx's lbs order and conventions), and
 the ACTOR-convention 6D rotations of §2 A. Works in any dtype; the cross-checks use float64.
 
 smpl_forward(body, rotmats [B, 24, 3, 3], betas [B, S], trans [B, 3]) -> (verts [B, V, 3], joints [B, 24, 3])

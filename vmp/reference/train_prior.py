@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
-"""Stage I: trains the motion prior (motion encoder + generator, spec/MODEL.md §3-4) on motion clips.
+"""Stage I: trains the motion prior (motion encoder + generator, docs/MODEL.md §3-4) on motion clips.
 
     /usr/bin/python3 vmp/reference/train_prior.py --vmp build/vmp/vmp --body BODY.safetensors \\
         --out models/prior ../shared/data/cmu/131_02_walk.bvh [more .bvh / .npz ...]

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
-"""Stage II: trains the video encoder (spec/MODEL.md §6.5) against a trained motion prior.
+"""Stage II: trains the video encoder (docs/MODEL.md §6.5) against a trained motion prior.
 
     /usr/bin/python3 vmp/reference/train_video.py --prior vmp/data/prior --body BODY.safetensors \\
         --out models/capture --holdout VIEWS_HELD_OUT/ VIEWS/
