@@ -9,7 +9,7 @@ if(NOT rc EQUAL 0)
 endif()
 set(expected bin/vmp)
 if(WITH_BENCH)
-  list(APPEND expected bin/vmp_bench share/vmp/bench/torch_peer.py)
+  list(APPEND expected bin/vmp_bench share/vmp/bench/torch_peer.py share/vmp/bench/torch_goldens.py)
 endif()
 foreach(f ${expected} include/vmp/vmp/vmp.h include/vmp/vmp/version.h lib/cmake/vmp/vmpConfig.cmake
           share/vmp/walk_131_01.npz share/vmp/walk.mp4 share/vmp/prior/motion_generator.safetensors
@@ -29,6 +29,14 @@ elseif(WITH_BENCH)
                   RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "the installed torch_peer.py does not start (${rc}):\n${err}")
+  endif()
+  # The installed golden maker (vmp_bench verifies its stage entries with it) finds the installed
+  # reference: one small case, run from the install.
+  execute_process(COMMAND ${torch_python} -B ${OUT}/prefix/share/vmp/bench/torch_goldens.py hrnet_macs
+                          ${OUT}/golden.safetensors 8 64
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT EXISTS ${OUT}/golden.safetensors)
+    message(FATAL_ERROR "the installed torch_goldens.py does not run (${rc}):\n${err}")
   endif()
 endif()
 execute_process(COMMAND ${OUT}/prefix/bin/vmp --version OUTPUT_VARIABLE version RESULT_VARIABLE rc)
