@@ -110,23 +110,39 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
                    ExecutorOptions options)
     : device_(device), graph_(graph), options_(options) {
   if (const char* p = std::getenv("VMP_PROFILE")) options_.profile |= std::strcmp(p, "0") != 0;
-  const auto& nodes = graph.nodes();
-  const auto& tensors = graph.tensors();
-  if (nodes.empty()) VMP_FAIL("executor: the graph has no nodes");
+  if (graph.nodes().empty()) VMP_FAIL("executor: the graph has no nodes");
+  make_kernels(ops);
+  place_weights(weights);
+  plan_activations();
+  // One recorded command buffer (pipelines were created and warmed by the factories).
+  const uint32_t steps = static_cast<uint32_t>(graph.nodes().size());
+  stream_ = std::make_unique<Stream>(device, options_.profile && device.caps().timestamps ? 2 * steps : 0);
+  record();
+}
 
-  // 1. One kernel per node; factories check shapes and attributes here, at compile time.
-  for (const Node& n : nodes) {
+uint64_t Executor::binding_alignment() const {
+  return std::max<uint64_t>({256, device_.caps().min_storage_offset_alignment, device_.caps().min_texel_offset_alignment});
+}
+
+// One kernel per node; factories check shapes and attributes here, at compile time.
+void Executor::make_kernels(const OpRegistry& ops) {
+  for (const Node& n : graph_.nodes()) {
     try {
       ops.check_attributes(n);
-      kernels_.push_back(ops.get(n.op)(device, graph, n));
+      kernels_.push_back(ops.get(n.op)(device_, graph_, n));
     } catch (const Error& e) {
       throw Error("node " + n.name + " (" + n.op + "): " + e.what(), e.where(), e.result());
     }
   }
 
-  // 2. Weights, in the layout their op wants, uploaded once into a few device-local arenas.
-  const uint64_t align = std::max<uint64_t>({256, device.caps().min_storage_offset_alignment,
-                                             device.caps().min_texel_offset_alignment});
+}
+
+// Weights, in the layout their op wants, uploaded once into a few device-local arenas (or handed to
+// the ops that pack their own).
+void Executor::place_weights(const WeightSource& weights) {
+  const auto& nodes = graph_.nodes();
+  const auto& tensors = graph_.tensors();
+  const uint64_t align = binding_alignment();
   auto aligned = [&](uint64_t b) { return (b + align - 1) / align * align; };
   placed_.resize(tensors.size());
   std::vector<int> layout(tensors.size(), -1);
@@ -140,7 +156,7 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
   for (size_t i = 0; i < nodes.size(); ++i) {
     if (kernels_[i]->owns_weights()) {
       try {
-        kernels_[i]->load_weights(device, [&](size_t j) {
+        kernels_[i]->load_weights(device_, [&](size_t j) {
           const uint32_t t = nodes[i].inputs.at(j).index;
           if (tensors[t].role != Role::weight) VMP_FAIL("input " + std::to_string(j) + " is not a weight");
           std::vector<float> v = checked_weight(t);
@@ -168,7 +184,7 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
     host.emplace_back(t, layout[t] == int(WeightLayout::transposed) ? transpose_padded(tensors[t], dense)
                                                                      : pad_rows(tensors[t], dense));
   }
-  const uint64_t chunk = std::min<uint64_t>(device.caps().max_allocation_size, uint64_t(1) << 30);
+  const uint64_t chunk = std::min<uint64_t>(device_.caps().max_allocation_size, uint64_t(1) << 30);
   std::vector<std::pair<uint64_t, std::vector<size_t>>> arenas;  // size, members of `host`
   for (size_t h = 0; h < host.size(); ++h) {
     const uint64_t b = aligned(texel_friendly_bytes(host[h].second.size() * 4));
@@ -180,16 +196,22 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
     arenas.back().second.push_back(h);
   }
   for (auto& a : arenas) {
-    weight_arenas_.push_back(std::make_unique<Buffer>(device, a.first, MemoryKind::device, "weights"));
+    weight_arenas_.push_back(std::make_unique<Buffer>(device_, a.first, MemoryKind::device, "weights"));
     for (size_t h : a.second) {
       placed_[host[h].first].buffer = weight_arenas_.back().get();
-      device.upload(*weight_arenas_.back(), placed_[host[h].first].offset, host[h].second.data(),
+      device_.upload(*weight_arenas_.back(), placed_[host[h].first].offset, host[h].second.data(),
                     host[h].second.size() * 4);
     }
     weight_bytes_ += a.first;
   }
 
-  // 3. Lifetimes of inputs, intermediates, outputs and per-node scratch; one plan for all of them.
+}
+
+// Lifetimes of inputs, intermediates, outputs and per-node scratch; one plan for all of them, in one
+// activation arena.
+void Executor::plan_activations() {
+  const auto& nodes = graph_.nodes();
+  const auto& tensors = graph_.tensors();
   const uint32_t steps = static_cast<uint32_t>(nodes.size());
   std::vector<Lifetime> life;
   std::vector<int> life_of(tensors.size(), -1);
@@ -224,11 +246,11 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
       scratch_life[i] = static_cast<int>(life.size());
       life.push_back(Lifetime{i, i, texel_friendly_bytes(b), -1});
     }
-  plan_ = plan_memory(life, align);
-  if (plan_.peak > device.caps().max_allocation_size)
+  plan_ = plan_memory(life, binding_alignment());
+  if (plan_.peak > device_.caps().max_allocation_size)
     VMP_FAIL("executor: " + std::to_string(plan_.peak >> 20) + " MiB of activations exceed one device allocation (" +
-             std::to_string(device.caps().max_allocation_size >> 20) + " MiB); use a smaller batch");
-  if (plan_.peak) arena_ = std::make_unique<Buffer>(device, plan_.peak, MemoryKind::device, "activations");
+             std::to_string(device_.caps().max_allocation_size >> 20) + " MiB); use a smaller batch");
+  if (plan_.peak) arena_ = std::make_unique<Buffer>(device_, plan_.peak, MemoryKind::device, "activations");
   for (uint32_t t = 0; t < tensors.size(); ++t)
     if (life_of[t] >= 0)
       placed_[t] = Placed{arena_.get(), plan_.offsets[life_of[t]], texel_friendly_bytes(tensors[t].bytes())};
@@ -238,9 +260,6 @@ Executor::Executor(Device& device, const Graph& graph, const OpRegistry& ops, co
       kernels_[i]->set_scratch(Binding{arena_.get(), scratch_offsets_[i], kernels_[i]->scratch_bytes()});
     }
 
-  // 4. One recorded command buffer (pipelines were created and warmed by the factories).
-  stream_ = std::make_unique<Stream>(device, options_.profile && device.caps().timestamps ? 2 * steps : 0);
-  record();
 }
 
 Executor::~Executor() = default;

@@ -70,7 +70,12 @@ class Executor {
     uint64_t offset = 0;
     uint64_t bytes = 0;  // as laid out on the device (a transposed weight differs from desc.bytes())
   };
+  // The compile's steps, in order (the constructor runs them).
+  void make_kernels(const OpRegistry& ops);
+  void place_weights(const WeightSource& weights);
+  void plan_activations();
   void record();
+  uint64_t binding_alignment() const;
   Binding binding_of(uint32_t tensor) const;
 
   Device& device_;
