@@ -1,10 +1,13 @@
 # SPDX-License-Identifier: MIT
 add_library(vmp_engine STATIC
   buffer.cpp
+  caps.cpp
   device.cpp
+  device_choice.cpp
   error.cpp
   executor.cpp
   graph.cpp
+  instance.cpp
   log.cpp
   pipeline.cpp
   planner.cpp
