@@ -2,6 +2,7 @@
 #include "kernels/conv2d.h"
 
 #include <cmath>
+#include <string>
 
 #include "engine/error.h"
 #include "kernels/launch.h"
@@ -68,10 +69,10 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   engine::Groups g;
   if (variant_ == Variant::subgroup) {
     const bool ragged = sh.Cin % 4 != 0;
-    static const engine::SpirvBlob* const table[3][2] = {{&shaders::conv2d_sg8, &shaders::conv2d_sg8_ragged},
-                                                         {&shaders::conv2d_sg16, &shaders::conv2d_sg16_ragged},
-                                                         {&shaders::conv2d_sg32, &shaders::conv2d_sg32_ragged}};
-    desc.spirv = table[sgs_ == 8 ? 0 : sgs_ == 16 ? 1 : 2][ragged ? 1 : 0];
+    // The variants shaders/CMakeLists.txt declares: by subgroup size and ragged input channels.
+    const std::string name = "conv2d_sg" + std::to_string(sgs_) + (ragged ? "_ragged" : "");
+    desc.spirv = shaders::find(name);
+    if (!desc.spirv) VMP_FAIL("conv2d: no shader variant " + name + " is built (shaders/CMakeLists.txt)");
     const SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout);
     p.wn = t.wn;
     if (t.groups_y > device_.caps().max_group_count[1]) VMP_FAIL("conv2d: too many output pixels for one dispatch");

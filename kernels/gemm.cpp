@@ -52,13 +52,11 @@ Gemm::Gemm(engine::Device& device, Variant variant) : device_(device), variant_(
 
 const engine::SpirvBlob* Gemm::blob(bool kn, bool ragged) const {
   if (variant_ == Variant::simple) return &shaders::gemm_simple;
-  // [subgroup size][layout][ragged], as declared in shaders/CMakeLists.txt.
-  static const engine::SpirvBlob* const table[3][2][2] = {
-      {{&shaders::gemm_sg8_nk, &shaders::gemm_sg8_nk_ragged}, {&shaders::gemm_sg8_kn, &shaders::gemm_sg8_kn_ragged}},
-      {{&shaders::gemm_sg16_nk, &shaders::gemm_sg16_nk_ragged}, {&shaders::gemm_sg16_kn, &shaders::gemm_sg16_kn_ragged}},
-      {{&shaders::gemm_sg32_nk, &shaders::gemm_sg32_nk_ragged}, {&shaders::gemm_sg32_kn, &shaders::gemm_sg32_kn_ragged}}};
-  const int s = sgs_ == 8 ? 0 : sgs_ == 16 ? 1 : 2;
-  return table[s][kn ? 1 : 0][ragged ? 1 : 0];
+  // The variants shaders/CMakeLists.txt declares: by subgroup size, B layout and ragged K.
+  const std::string name = "gemm_sg" + std::to_string(sgs_) + (kn ? "_kn" : "_nk") + (ragged ? "_ragged" : "");
+  const engine::SpirvBlob* b = shaders::find(name);
+  if (!b) VMP_FAIL("gemm: no shader variant " + name + " is built (shaders/CMakeLists.txt)");
+  return b;
 }
 
 void Gemm::record(engine::Stream& s, const GemmShape& sh, const MatrixView& a, const MatrixView& b, const MatrixView& c,
