@@ -19,23 +19,33 @@ class StageGoldens {
  public:
   // `script`: torch_goldens.py; the config ("tiny" or "base") is the session's.
   StageGoldens(Session& session, std::string script);
-  ~StageGoldens();  // removes the golden files it made
 
   // Each sets row.verified, or row.ok = false with a note when an output disagrees, or
-  // row.unverified_why when no golden could be made.
+  // row.unverified_why when no golden could be made. A stage's golden is made and its graph run
+  // once per process; every entry that uses the stage is judged against those outputs (through
+  // Session::verify, so the --break hook applies per entry).
   void verify_motion_encoder(Row& row);
   void verify_motion_generator(Row& row);
   void verify_video_encoder(Row& row);
 
  private:
-  // The golden file of `stage` (made once per run), or "" with row.unverified_why set.
-  std::string golden(const std::string& stage, Row& row);
-  void compare(Row& row, const std::string& what, const std::vector<float>& got, const std::vector<float>& want);
+  struct Output {
+    std::string what;
+    std::vector<float> got, want;
+  };
+  struct Check {
+    std::string unverified_why, failure;  // no golden could be made: no torch / the script failed
+    std::vector<Output> outputs;
+  };
+  using Run = std::vector<Output> (*)(engine::Device&, const std::string& golden);
+
+  // The stage's check, made on first use: the golden from torch_goldens.py, then `run` on it.
+  const Check& check(const std::string& stage, Run run);
+  void judge(Row& row, const Check& c) const;
 
   Session& session_;
-  std::string script_, config_, python_;
-  bool looked_for_python_ = false;
-  std::map<std::string, std::string> files_;
+  std::string script_, config_;
+  std::map<std::string, Check> checks_;
 };
 
 }  // namespace bench

@@ -24,21 +24,23 @@ std::string run_command(const std::string& cmd, int& status) {
   return out;
 }
 
-// Debian's python3-torch lives on the system interpreter, which need not be the first python3 on PATH.
-std::string find_interpreter() {
-  for (const char* cand : {"/usr/bin/python3", "python3"}) {
-    int status = 0;
-    run_command(std::string(cand) + " -c 'import torch' >/dev/null 2>&1", status);
-    if (status == 0) return cand;
-  }
-  return "";
-}
-
 }  // namespace
+
+const std::string& torch_interpreter() {
+  static const std::string found = [] {
+    for (const char* cand : {"/usr/bin/python3", "python3"}) {
+      int status = 0;
+      run_command(std::string(cand) + " -c 'import torch' >/dev/null 2>&1", status);
+      if (status == 0) return std::string(cand);
+    }
+    return std::string();
+  }();
+  return found;
+}
 
 TorchPeer run_torch_peer(std::vector<Row>& rows, int repeat, const std::string& config, const std::string& script) {
   TorchPeer peer;
-  peer.interpreter = find_interpreter();
+  peer.interpreter = torch_interpreter();
   if (peer.interpreter.empty()) {
     peer.why_not = "no python3 that imports torch (Debian: apt-get install python3-torch libopenblas0-openmp)";
     return peer;

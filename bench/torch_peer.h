@@ -15,6 +15,10 @@ struct TorchPeer {
   int threads = 0;
 };
 
+// The first python3 that imports torch (Debian's python3-torch lives on /usr/bin/python3, which need
+// not be the first python3 on PATH), or "" if none does. Looked up once per process.
+const std::string& torch_interpreter();
+
 TorchPeer run_torch_peer(std::vector<Row>& rows, int repeat, const std::string& config, const std::string& script);
 
 }  // namespace bench
