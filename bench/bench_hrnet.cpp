@@ -84,8 +84,7 @@ void bench_hrnet(Session& session) {
   const std::string n1 = tag + " batch 1", n4 = tag + " batch 4";
   if (!session.wants(n1) && !session.wants(n4)) return;
   session.section("stages: image backbone through the graph executor (ratio to the arithmetic ceiling)");
-  engine::OpRegistry ops;
-  kernels::register_ops(ops);
+  const engine::OpRegistry& ops = kernels::all_ops();
   const engine::WeightSource weights = [](const engine::TensorDesc& d) { return random_model_weight(d); };
 
   // Verify the graph and weights at 32x32 (the CPU interpreter is too slow for 224x224).

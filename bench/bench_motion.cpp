@@ -36,8 +36,7 @@ void bench_motion(Session& session) {
   for (const auto& n : names) any |= session.wants(n);
   if (!any) return;
   session.section("stages: motion VAE through the graph executor, batch 1, random weights (linear FLOPs; ratio to the arithmetic ceiling; verified: the same builders on a PyTorch golden)");
-  engine::OpRegistry ops;
-  kernels::register_ops(ops);
+  const engine::OpRegistry& ops = kernels::all_ops();
   for (uint32_t T : {16u, 128u}) {
     {
       const std::string name = "motion encoder " + tag + " T=" + std::to_string(T);

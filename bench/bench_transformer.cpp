@@ -184,8 +184,7 @@ void bench_transformer(Session& session) {
       {"layer.linear1.weight", &w1}, {"layer.linear1.bias", &b1}, {"layer.linear2.weight", &w2},
       {"layer.linear2.bias", &b2}, {"layer.norm1.weight", &g1}, {"layer.norm1.bias", &be1},
       {"layer.norm2.weight", &g2}, {"layer.norm2.bias", &be2}};
-  engine::OpRegistry ops;
-  kernels::register_ops(ops);
+  const engine::OpRegistry& ops = kernels::all_ops();
   engine::ExecutorOptions eo;
   eo.profile = session.profile();
   engine::Executor ex(dev, g, ops, [&](const engine::TensorDesc& d) { return *weights.at(d.name); }, eo);

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
 // What a physical device can do (Caps), as kernels choose variants by it, and its one-line summary.
+#include <algorithm>
+#include <cstring>
 #include <sstream>
 #include <vector>
 

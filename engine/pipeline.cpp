@@ -27,6 +27,18 @@ VkFormat texel_format(BindingKind kind) {
   }
 }
 
+namespace {
+
+const char* binding_name(ShaderBinding k) {
+  switch (k) {
+    case ShaderBinding::storage_buffer: return "storage buffer";
+    case ShaderBinding::uniform_texel_buffer: return "uniform texel buffer";
+    default: return "resource vmp does not bind";
+  }
+}
+
+}  // namespace
+
 void check_interface(const PipelineDesc& desc) {
   const SpirvInterface shader = read_spirv_interface(*desc.spirv);
   const std::string name = std::string("pipeline ") + desc.spirv->name + ": ";
@@ -41,13 +53,11 @@ void check_interface(const PipelineDesc& desc) {
     if (b >= desc.bindings.size())
       VMP_FAIL(name + "the shader declares binding " + std::to_string(b) + ", the description has " +
                std::to_string(desc.bindings.size()));
-    const bool storage = desc.bindings[b] == BindingKind::storage;
-    if (kind == ShaderBinding::other || (kind == ShaderBinding::storage_buffer) != storage)
-      VMP_FAIL(name + "binding " + std::to_string(b) + " is a " +
-               (kind == ShaderBinding::storage_buffer ? "storage buffer" : kind == ShaderBinding::uniform_texel_buffer
-                                                                              ? "uniform texel buffer"
-                                                                              : "resource vmp does not bind") +
-               " in the shader, a " + (storage ? "storage buffer" : "uniform texel buffer") + " in its description");
+    const ShaderBinding described =
+        desc.bindings[b] == BindingKind::storage ? ShaderBinding::storage_buffer : ShaderBinding::uniform_texel_buffer;
+    if (kind != described)
+      VMP_FAIL(name + "binding " + std::to_string(b) + " is a " + binding_name(kind) + " in the shader, a " +
+               binding_name(described) + " in its description");
   }
 }
 
