@@ -1,25 +1,30 @@
 # SPDX-License-Identifier: MIT
-# The CMake-script tests' way to skip, with the rule of tests/skip.h: prints "SKIPPED: [tag] reason"
-# (the entry's SKIP_REGULAR_EXPRESSION makes ctest report a skip) and returns from the script; with
-# VMP_REQUIRE_ALL=1 it fails instead, unless VMP_ALLOW_SKIP (comma-separated) declares the tag.
+# The CMake-script tests' way to skip, with the rule of tests/skip.h: with VMP_REQUIRE_ALL=1 a skip
+# fails instead, unless VMP_ALLOW_SKIP (comma-separated) declares its tag.
 #   include(${CMAKE_CURRENT_LIST_DIR}/skip.cmake)
-#   vmp_skip(torch "no python3 that imports torch")
-macro(vmp_skip tag reason)
-  string(REPLACE "," ";" _vmp_allowed "$ENV{VMP_ALLOW_SKIP}")
-  if(NOT "$ENV{VMP_REQUIRE_ALL}" STREQUAL "" AND NOT "$ENV{VMP_REQUIRE_ALL}" STREQUAL "0"
-     AND NOT "${tag}" IN_LIST _vmp_allowed)
-    message(FATAL_ERROR "would skip [${tag}] but VMP_REQUIRE_ALL=1 and VMP_ALLOW_SKIP does not declare it: ${reason}")
+#   vmp_skip(torch "no python3 that imports torch")        the whole test: prints "SKIPPED: [tag] reason"
+#                                                          (the entry's SKIP_REGULAR_EXPRESSION makes
+#                                                          ctest report a skip) and returns
+#   vmp_skip_check(torch "the installed peer")             one check of a test that goes on without it:
+#                                                          prints "NOTE: not checked [tag]: reason"
+
+# Fails when a skip tagged `tag` is not allowed; `what` says what would be skipped.
+function(vmp_fail_unless_skip_allowed tag what reason)
+  # list(FIND), not IN_LIST: `cmake -P` scripts run with the old policies, where IN_LIST is no operator.
+  string(REPLACE "," ";" allowed "$ENV{VMP_ALLOW_SKIP}")
+  list(FIND allowed "${tag}" declared)
+  if(NOT "$ENV{VMP_REQUIRE_ALL}" STREQUAL "" AND NOT "$ENV{VMP_REQUIRE_ALL}" STREQUAL "0" AND declared EQUAL -1)
+    message(FATAL_ERROR "would skip ${what}[${tag}] but VMP_REQUIRE_ALL=1 and VMP_ALLOW_SKIP does not declare it: ${reason}")
   endif()
+endfunction()
+
+macro(vmp_skip tag reason)
+  vmp_fail_unless_skip_allowed("${tag}" "" "${reason}")
   message("SKIPPED: [${tag}] ${reason}")
   return()
 endmacro()
 
-# For one check inside a test that goes on without it: the same failure under VMP_REQUIRE_ALL=1,
-# else a printed note that the check did not run.
 function(vmp_skip_check tag reason)
-  string(REPLACE "," ";" allowed "$ENV{VMP_ALLOW_SKIP}")
-  if(NOT "$ENV{VMP_REQUIRE_ALL}" STREQUAL "" AND NOT "$ENV{VMP_REQUIRE_ALL}" STREQUAL "0" AND NOT "${tag}" IN_LIST allowed)
-    message(FATAL_ERROR "would skip a check [${tag}] but VMP_REQUIRE_ALL=1 and VMP_ALLOW_SKIP does not declare it: ${reason}")
-  endif()
+  vmp_fail_unless_skip_allowed("${tag}" "a check " "${reason}")
   message("NOTE: not checked [${tag}]: ${reason}")
 endfunction()
