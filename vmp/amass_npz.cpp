@@ -7,14 +7,11 @@
 #include "engine/error.h"
 
 namespace vmp {
-namespace {
 
 void check_finite(const std::vector<float>& v, const std::string& what) {
   for (size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i])) VMP_FAIL(what + ": value " + std::to_string(i) + " is not finite");
 }
-
-}  // namespace
 
 MotionClip motion_from_npz(const NpzFile& f, const std::string& path) {
   MotionClip m;

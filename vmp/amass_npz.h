@@ -5,6 +5,7 @@
 // No Vulkan, no OpenCV: the npz fuzzer runs it on whatever parses.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "vmp/motion_clip.h"
 #include "vmp/npz.h"
@@ -14,5 +15,9 @@ namespace vmp {
 // Throws engine::Error starting with `what`: missing or mis-shaped arrays, no frames, an unusable
 // frame rate, NaN or Inf.
 MotionClip motion_from_npz(const NpzFile& f, const std::string& what);
+
+// Throws "<what>: value <i> is not finite" for the first NaN or Inf in `v` (every motion reader's
+// last check).
+void check_finite(const std::vector<float>& v, const std::string& what);
 
 }  // namespace vmp

@@ -21,11 +21,6 @@ bool ends_with(const std::string& s, const std::string& e) {
   return true;
 }
 
-void check_finite(const std::vector<float>& v, const std::string& what) {
-  for (size_t i = 0; i < v.size(); ++i)
-    if (!std::isfinite(v[i])) VMP_FAIL(what + ": value " + std::to_string(i) + " is not finite");
-}
-
 
 }  // namespace
 
