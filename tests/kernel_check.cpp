@@ -27,9 +27,7 @@ const engine::OpRegistry& ops() { return kernels::all_ops(); }
 void DeviceTest::SetUp() { messages_at_start_ = device().validation_messages(); }
 
 void DeviceTest::TearDown() {
-  const uint64_t now = device().validation_messages();
-  EXPECT_EQ(now, messages_at_start_) << "the validation layer reported " << (now - messages_at_start_)
-                                     << " message(s); last: " << device().last_validation_message();
+  expect_no_validation_messages(device(), messages_at_start_);
 }
 
 ::testing::AssertionResult compare(const std::vector<float>& got, const std::vector<float>& want, const Tol& tol,

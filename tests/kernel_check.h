@@ -23,6 +23,15 @@ engine::Device& device();
 // Every kernel registered as a graph op (kernels::register_ops), made once.
 const engine::OpRegistry& ops();
 
+// No validation message since `at_start`, on anything that counts them (engine::Device, vmp::Session):
+// the check every device test ends with.
+template <class Counter>
+void expect_no_validation_messages(const Counter& c, uint64_t at_start = 0) {
+  const uint64_t now = c.validation_messages();
+  EXPECT_EQ(now, at_start) << "the validation layer reported " << (now - at_start)
+                           << " message(s); last: " << c.last_validation_message();
+}
+
 // Base fixture for every test that touches the device: fails the test if the validation layer
 // reported anything while it ran.
 class DeviceTest : public ::testing::Test {

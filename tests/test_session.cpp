@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/kernel_check.h"
 #include "vmp/model.h"
 #include "vmp/model_folder.h"
 #include "vmp/vmp.h"
@@ -39,18 +40,12 @@ vmp::Session& session() {
 }
 
 // A Session owns its device, so DeviceTest's check does not see it: the same check on the shared
-// Session (and, through expect_no_validation_messages, on any a test makes), with VMP_VALIDATE=sync
-// as ctest sets it. A validation message fails the test that caused it.
-void expect_no_validation_messages(const vmp::Session& s, uint64_t at_start = 0) {
-  EXPECT_EQ(s.validation_messages(), at_start)
-      << "the validation layer reported " << (s.validation_messages() - at_start)
-      << " message(s); last: " << s.last_validation_message();
-}
-
+// Session (and on any a test makes), with VMP_VALIDATE=sync as ctest sets it. A validation message
+// fails the test that caused it.
 class SessionTest : public ::testing::Test {
  protected:
   void SetUp() override { at_start_ = session().validation_messages(); }
-  void TearDown() override { expect_no_validation_messages(session(), at_start_); }
+  void TearDown() override { vmp_test::expect_no_validation_messages(session(), at_start_); }
 
  private:
   uint64_t at_start_ = 0;
@@ -117,7 +112,7 @@ TEST_F(SessionTest, CaptureOnFramesInMemoryMatchesTheModelFolderRoute) {
   EXPECT_TRUE(from_folder.trained());
   const vmp::CaptureResult f = from_folder.capture(frames, 30, settings);
   for (size_t i = 0; i < c.motion.poses.size(); ++i) ASSERT_NEAR(f.motion.poses[i], c.motion.poses[i], 1e-5) << i;
-  expect_no_validation_messages(from_folder);
+  vmp_test::expect_no_validation_messages(from_folder);
   std::filesystem::remove_all(dir);
 }
 
