@@ -45,6 +45,16 @@ if(VMP_WERROR)
   target_compile_options(vmp_warnings INTERFACE -Werror)
 endif()
 
+if(VMP_FUZZ)
+  # The fuzzers' build: libFuzzer's coverage and ASan+UBSan on every library the fuzzers link (only
+  # the fuzz_* targets are built here; tests/fuzz/run_fuzzers.sh).
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VMP_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(cmake/shaders.cmake)
 
 add_subdirectory(engine)
@@ -60,14 +70,19 @@ if(VMP_BUILD_TESTS)
 endif()
 
 # cmake --install: the libraries, their headers, the tools, the bundled data and a CMake package
-# (find_package(vmp CONFIG) gives vmp::engine, vmp::kernels, vmp::model).
+# (find_package(vmp CONFIG) gives vmp::vmp and every library under it).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set_target_properties(vmp_engine PROPERTIES EXPORT_NAME engine)
-set_target_properties(vmp_shaders PROPERTIES EXPORT_NAME shaders)
-set_target_properties(vmp_kernels PROPERTIES EXPORT_NAME kernels)
-set_target_properties(vmp_model PROPERTIES EXPORT_NAME model)
-install(TARGETS vmp_engine vmp_shaders vmp_kernels vmp_model EXPORT vmpTargets
+# Each library exports as vmp::<name without the vmp_ prefix>; vmp::vmp is the embedding API
+# (#include <vmp/vmp.h>), and linking it brings everything it needs.
+set(VMP_LIBRARIES vmp_base vmp_engine vmp_shaders vmp_kernels vmp_math vmp_io vmp_body vmp_motion vmp_model_config
+                  vmp_model vmp_capture vmp_api)
+foreach(lib IN LISTS VMP_LIBRARIES)
+  string(REGEX REPLACE "^vmp_" "" export_name ${lib})
+  set_target_properties(${lib} PROPERTIES EXPORT_NAME ${export_name})
+endforeach()
+set_target_properties(vmp_api PROPERTIES EXPORT_NAME vmp)
+install(TARGETS ${VMP_LIBRARIES} EXPORT vmpTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
 install(TARGETS vmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(VMP_BUILD_BENCH)

@@ -16,7 +16,7 @@
 #include "kernels/conv2d.h"
 #include "kernels/image_ops.h"
 #include "kernels/ops.h"
-#include "vmp/hrnet.h"
+#include "vmp/model/hrnet.h"
 
 namespace bench {
 namespace {

@@ -13,7 +13,7 @@
 #include "bench/stage_goldens.h"
 #include "engine/executor.h"
 #include "kernels/ops.h"
-#include "vmp/motion.h"
+#include "vmp/model/motion_vae.h"
 
 namespace bench {
 

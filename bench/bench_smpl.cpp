@@ -6,7 +6,7 @@
 
 #include "bench/entries.h"
 #include "kernels/smpl.h"
-#include "vmp/synthetic_body.h"
+#include "vmp/body/synthetic_body.h"
 
 namespace bench {
 

@@ -10,7 +10,7 @@
 #include "bench/entries.h"
 #include "engine/executor.h"
 #include "kernels/ops.h"
-#include "vmp/transformer.h"
+#include "vmp/model/transformer.h"
 #include "kernels/attention.h"
 #include "kernels/gemm.h"
 #include "kernels/layernorm.h"

@@ -10,7 +10,7 @@
 #include "bench/entries.h"
 #include "bench/model_weights.h"
 #include "bench/stage_goldens.h"
-#include "vmp/model.h"
+#include "vmp/model/model.h"
 
 namespace bench {
 

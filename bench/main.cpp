@@ -15,7 +15,7 @@
 #include "bench/torch_peer.h"
 #include "engine/device.h"
 #include "engine/error.h"
-#include "vmp/model_folder.h"
+#include "vmp/model/model_folder.h"
 
 #ifndef VMP_TORCH_GOLDENS_SCRIPT
 #define VMP_TORCH_GOLDENS_SCRIPT "tests/torch_goldens.py"

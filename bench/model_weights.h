@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-// What the stage entries run on: deterministic random weights (vmp/random_weights.h) and the FLOPs
+// What the stage entries run on: deterministic random weights (vmp/model/random_weights.h) and the FLOPs
 // of a graph's linear and convolution nodes.
 #pragma once
 #include <vector>
 
 #include "engine/graph.h"
-#include "vmp/random_weights.h"
+#include "vmp/model/random_weights.h"
 
 namespace bench {
 

@@ -13,8 +13,8 @@
 #include "engine/executor.h"
 #include "engine/safetensors.h"
 #include "kernels/ops.h"
-#include "vmp/motion.h"
-#include "vmp/video.h"
+#include "vmp/model/motion_vae.h"
+#include "vmp/model/video_encoder.h"
 
 namespace bench {
 namespace {

@@ -6,7 +6,7 @@
 #include <cstring>
 
 #include "engine/device_setup.h"
-#include "engine/error.h"
+#include "engine/vk_check.h"
 #include "engine/log.h"
 
 namespace engine {

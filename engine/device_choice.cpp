@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "engine/device_setup.h"
-#include "engine/error.h"
+#include "engine/vk_check.h"
 
 namespace engine {
 namespace setup {

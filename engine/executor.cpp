@@ -131,7 +131,7 @@ void Executor::make_kernels(const OpRegistry& ops) {
       ops.check_attributes(n);
       kernels_.push_back(ops.get(n.op)(device_, graph_, n));
     } catch (const Error& e) {
-      throw Error("node " + n.name + " (" + n.op + "): " + e.what(), e.where(), e.result());
+      throw Error("node " + n.name + " (" + n.op + "): " + e.what(), e.where(), e.vk_result());
     }
   }
 
@@ -164,7 +164,7 @@ void Executor::place_weights(const WeightSource& weights) {
           return v;
         });
       } catch (const Error& e) {
-        throw Error("node " + nodes[i].name + " (" + nodes[i].op + "): " + e.what(), e.where(), e.result());
+        throw Error("node " + nodes[i].name + " (" + nodes[i].op + "): " + e.what(), e.where(), e.vk_result());
       }
       continue;
     }

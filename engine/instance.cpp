@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "engine/device_setup.h"
-#include "engine/error.h"
+#include "engine/vk_check.h"
 #include "engine/log.h"
 
 namespace engine {

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "engine/vk_check.h"
 #include "engine/spirv_interface.h"
 
 namespace engine {

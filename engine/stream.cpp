@@ -4,7 +4,7 @@
 #include <algorithm>
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "engine/vk_check.h"
 
 namespace engine {
 namespace {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Rotations: 6D (pytorch3d/ACTOR convention, docs/MODEL.md §2 A) and axis-angle (smplx's Rodrigues)
-// to row-major 3x3 matrices on the device; the inverses on the CPU, for reading and writing files.
+// to row-major 3x3 matrices on the device. The host's own conversions, inverses included, are
+// vmp/math/rotations.h.
 #pragma once
 #include <cstdint>
 
@@ -27,10 +28,8 @@ class RotationToMatrix {
   const engine::Pipeline& pipeline_;
 };
 
-// CPU versions, in double.
+// The kernel's CPU reference, in double, one rotation at a time.
 void rot6d_to_matrix(const float* d6, float* R);      // 6 -> 9
-void matrix_to_rot6d(const float* R, float* d6);      // first two rows
 void axis_angle_to_matrix(const float* aa, float* R);  // smplx's batch_rodrigues
-void matrix_to_axis_angle(const float* R, float* aa);  // angle in [0, pi]; stable near 0 and pi
 
 }  // namespace kernels

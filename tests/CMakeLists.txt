@@ -2,7 +2,7 @@
 find_package(GTest REQUIRED)
 
 add_library(vmp_test_support STATIC kernel_check.cpp torch_golden.cpp skip.cpp)
-target_link_libraries(vmp_test_support PUBLIC vmp_kernels vmp_model GTest::gtest PRIVATE vmp_warnings)
+target_link_libraries(vmp_test_support PUBLIC vmp_kernels vmp_capture vmp_api GTest::gtest PRIVATE vmp_warnings)
 target_compile_definitions(vmp_test_support PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One executable per area; each is one ctest entry so a binary opens the device once.
@@ -39,25 +39,18 @@ vmp_test(test_transformer_graph test_transformer_graph.cpp)
 vmp_test(test_model_api test_model_api.cpp)
 
 if(VMP_FUZZ)
-  # libFuzzer targets for every parser of outside input; each compiles only the sources it tests.
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "VMP_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
-  endif()
-  set(src ${PROJECT_SOURCE_DIR})
+  # libFuzzer targets for every parser of outside input, each linking the Vulkan-free library that
+  # holds its parser (the top-level CMakeLists.txt instruments everything for coverage).
   function(vmp_fuzzer name)
-    add_executable(${name} fuzz/${name}.cpp ${src}/engine/error.cpp ${ARGN})
-    target_include_directories(${name} PRIVATE ${src})
-    target_link_libraries(${name} PRIVATE Vulkan::Vulkan nlohmann_json::nlohmann_json ZLIB::ZLIB)
-    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -g)
-    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    add_executable(${name} fuzz/${name}.cpp)
+    target_link_libraries(${name} PRIVATE ${ARGN})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   endfunction()
-  find_package(ZLIB REQUIRED)
-  vmp_fuzzer(fuzz_safetensors ${src}/engine/safetensors.cpp)
-  vmp_fuzzer(fuzz_npz ${src}/vmp/npz.cpp ${src}/vmp/atomic_file.cpp ${src}/vmp/amass_npz.cpp ${src}/vmp/body_model.cpp
-             ${src}/engine/safetensors.cpp)
-  vmp_fuzzer(fuzz_bvh ${src}/vmp/bvh.cpp)
-  vmp_fuzzer(fuzz_boxes ${src}/vmp/box_file.cpp)
-  vmp_fuzzer(fuzz_config ${src}/vmp/model_config.cpp)
+  vmp_fuzzer(fuzz_safetensors vmp_base)
+  vmp_fuzzer(fuzz_npz vmp_io vmp_body)
+  vmp_fuzzer(fuzz_bvh vmp_io)
+  vmp_fuzzer(fuzz_boxes vmp_io)
+  vmp_fuzzer(fuzz_config vmp_model_config)
 endif()
 vmp_test(test_conv2d test_conv2d.cpp)
 vmp_test(test_image_ops test_image_ops.cpp)
@@ -77,7 +70,7 @@ target_compile_definitions(test_cmu_retarget PRIVATE VMP_SOURCE_DIR="${PROJECT_S
 # The SMPL pickle converter on a stand-in pickle with the official file's structure, then the C++
 # loader on its output (needs a python3 with numpy; CI installs it).
 add_executable(vmp_load_body load_body_main.cpp)
-target_link_libraries(vmp_load_body PRIVATE vmp_model vmp_warnings)
+target_link_libraries(vmp_load_body PRIVATE vmp_body vmp_warnings)
 add_test(NAME convert_smpl_pickle
          COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.npz")
 vmp_test(test_motion_model test_motion_model.cpp)

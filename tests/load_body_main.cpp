@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "engine/error.h"
-#include "vmp/body_model.h"
+#include "vmp/body/body_model.h"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

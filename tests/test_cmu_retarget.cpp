@@ -10,16 +10,16 @@
 
 #include "engine/error.h"
 #include "kernels/gemm.h"
-#include "kernels/rotation.h"
+#include "vmp/math/rotations.h"
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
-#include "vmp/bvh.h"
-#include "vmp/motion_file.h"
-#include "vmp/smpl_bvh.h"
-#include "vmp/render.h"
-#include "vmp/retarget.h"
-#include "vmp/synthetic_body.h"
+#include "vmp/io/bvh.h"
+#include "vmp/motion/clips.h"
+#include "vmp/motion/smpl_bvh.h"
+#include "vmp/capture/render.h"
+#include "vmp/motion/retarget.h"
+#include "vmp/body/synthetic_body.h"
 
 #ifndef VMP_SOURCE_DIR
 #define VMP_SOURCE_DIR "."
@@ -117,7 +117,7 @@ TEST_F(CmuRetargetTest, WalkingFrameDrivesTheSyntheticBody) {
   const auto posed = vmp::cmu_positions_as_smpl(m, frame);
   const vmp::SmplPose pose = vmp::retarget_to_smpl(posed, body.rest_joints, body.model.arrays.parents);
   std::vector<float> d6(24 * 6);
-  for (int j = 0; j < 24; ++j) kernels::matrix_to_rot6d(&pose.rotmats[9 * j], &d6[6 * j]);
+  for (int j = 0; j < 24; ++j) vmp::rot::matrix_to_rot6d(&pose.rotmats[9 * j], &d6[6 * j]);
   kernels::Gemm gemm(dev());
   kernels::SmplLayer layer(dev(), gemm, body.model.arrays, 1, body.J_regressor_lsp14);
   vmp_test::DeviceTensor rot(d6), betas(std::vector<float>(12, 0.f)),

@@ -10,7 +10,7 @@
 #include "kernels/ops.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/hrnet.h"
+#include "vmp/model/hrnet.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The metrics (vmp/metrics.h): hand-worked small cases, then the same numbers as
+// The metrics (vmp/motion/metrics.h): hand-worked small cases, then the same numbers as
 // vmp/reference/metrics.py (PyTorch, SVD-based Procrustes) on seeded random joints.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "engine/safetensors.h"
 #include "tests/torch_golden.h"
-#include "vmp/metrics.h"
+#include "vmp/motion/metrics.h"
 
 namespace {
 

@@ -11,12 +11,12 @@
 
 #include "engine/error.h"
 #include "engine/safetensors.h"
-#include "kernels/rotation.h"
+#include "vmp/math/rotations.h"
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/model.h"
-#include "vmp/synthetic_body.h"
+#include "vmp/model/model.h"
+#include "vmp/body/synthetic_body.h"
 
 namespace {
 
@@ -77,7 +77,7 @@ TEST_F(ModelApiTest, EncodeVideoDecodeAndCaptureFromFiles) {
   for (uint32_t f = 0; f < B * T; ++f) {
     const float* p = &motion[size_t(f) * 157];
     std::vector<float> R(24 * 9), betas(body.S, 0.f), v(size_t(body.V) * 3), j(72);
-    for (int k = 0; k < 24; ++k) kernels::rot6d_to_matrix(p + 3 + 6 * k, &R[size_t(k) * 9]);
+    for (int k = 0; k < 24; ++k) vmp::rot::rot6d_to_matrix(p + 3 + 6 * k, &R[size_t(k) * 9]);
     std::copy_n(p + 147, 10, betas.begin());
     kernels::smpl_ref(body, 1, R.data(), betas.data(), p, v.data(), j.data());
     want_v.insert(want_v.end(), v.begin(), v.end());

@@ -11,15 +11,15 @@
 #include <random>
 
 #include "engine/error.h"
-#include "kernels/rotation.h"
-#include "vmp/atomic_file.h"
-#include "vmp/bvh.h"
-#include "vmp/motion_file.h"
-#include "vmp/npz.h"
-#include "vmp/person_track.h"
-#include "vmp/smpl_bvh.h"
-#include "vmp/synthetic_body.h"
-#include "vmp/windows.h"
+#include "vmp/math/rotations.h"
+#include "vmp/io/atomic_file.h"
+#include "vmp/io/bvh.h"
+#include "vmp/motion/clips.h"
+#include "vmp/io/npz.h"
+#include "vmp/capture/person_track.h"
+#include "vmp/motion/smpl_bvh.h"
+#include "vmp/body/synthetic_body.h"
+#include "vmp/motion/clip_windows.h"
 
 namespace {
 
@@ -57,8 +57,8 @@ vmp::MotionClip random_motion(uint32_t frames, double fps, uint32_t seed) {
 // Rotation matrices of two axis-angle vectors agree (axis-angle itself is not unique near pi).
 void expect_same_rotation(const float* a, const float* b, double tol, const std::string& what) {
   float Ra[9], Rb[9];
-  kernels::axis_angle_to_matrix(a, Ra);
-  kernels::axis_angle_to_matrix(b, Rb);
+  vmp::rot::axis_angle_to_matrix(a, Ra);
+  vmp::rot::axis_angle_to_matrix(b, Rb);
   for (int k = 0; k < 9; ++k) EXPECT_NEAR(Ra[k], Rb[k], tol) << what;
 }
 
@@ -183,7 +183,7 @@ TEST(SmplBvh, EulerAnglesRebuildTheMatrix) {
   for (int i = 0; i < 200; ++i) {
     float aa[3] = {u(rng), u(rng), u(rng)}, R[9];
     if (i == 0) aa[0] = 0, aa[1] = float(M_PI / 2), aa[2] = 0;  // gimbal lock
-    kernels::axis_angle_to_matrix(aa, R);
+    vmp::rot::axis_angle_to_matrix(aa, R);
     const auto e = vmp::matrix_to_euler_zyx(R);
     const double z = e[0] * M_PI / 180, y = e[1] * M_PI / 180, x = e[2] * M_PI / 180;
     const double cz = std::cos(z), sz = std::sin(z), cy = std::cos(y), sy = std::sin(y), cx = std::cos(x), sx = std::sin(x);
@@ -207,7 +207,7 @@ TEST(SmplBvh, ReadsBackAsTheSmplSkeleton) {
     const auto world = b.world_positions(t);
     for (int j = 0; j < 24; ++j) {
       float R[9];
-      kernels::axis_angle_to_matrix(&m.poses[t * 72 + 3 * j], R);
+      vmp::rot::axis_angle_to_matrix(&m.poses[t * 72 + 3 * j], R);
       const int p = body().arrays.parents[j];
       std::array<double, 12> g{};
       for (int r = 0; r < 3; ++r) {

@@ -15,8 +15,8 @@
 #include "kernels/ops.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/motion.h"
-#include "vmp/video.h"
+#include "vmp/model/motion_vae.h"
+#include "vmp/model/video_encoder.h"
 
 namespace {
 

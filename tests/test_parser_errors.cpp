@@ -11,8 +11,8 @@
 
 #include "engine/error.h"
 #include "tests/kernel_check.h"
-#include "vmp/bvh.h"
-#include "vmp/npz.h"
+#include "vmp/io/bvh.h"
+#include "vmp/io/npz.h"
 
 namespace {
 

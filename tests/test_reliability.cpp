@@ -16,8 +16,8 @@
 #include "engine/executor.h"
 #include "kernels/ops.h"
 #include "tests/kernel_check.h"
-#include "vmp/model.h"
-#include "vmp/random_weights.h"
+#include "vmp/model/model.h"
+#include "vmp/model/random_weights.h"
 
 namespace {
 

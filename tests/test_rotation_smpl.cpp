@@ -9,6 +9,7 @@
 #include "kernels/rotation.h"
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
+#include "vmp/math/rotations.h"
 
 namespace {
 
@@ -20,18 +21,51 @@ double det3(const float* R) {
          double(R[2]) * (double(R[3]) * R[7] - double(R[4]) * R[6]);
 }
 
+// The kernel's CPU reference (kernels::) and the host's conversions (vmp::rot::) are separate code
+// (vmp/math/rotations.h says why); both must give these answers.
+using RotationFn = void (*)(const float*, float*);
+struct Conversions {
+  const char* name;
+  RotationFn rot6d, axis_angle;
+};
+const Conversions kBoth[] = {{"kernel reference", kernels::rot6d_to_matrix, kernels::axis_angle_to_matrix},
+                             {"host", vmp::rot::rot6d_to_matrix, vmp::rot::axis_angle_to_matrix}};
+
 TEST(Rotation, KnownAnswersAndConventionMixups) {
-  const float a6[6] = {0, -1, 0, 1, 0, 0};  // Rz(90 deg) in the ACTOR (rows) convention
-  float R[9];
-  kernels::rot6d_to_matrix(a6, R);
-  const float want[9] = {0, -1, 0, 1, 0, 0, 0, 0, 1};
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(R[i], want[i], 1e-7) << i;
-  const float b6[6] = {0, -1, 1, 0, 0, 0};  // the same rotation in the SPIN/VIBE (columns) convention
-  kernels::rot6d_to_matrix(b6, R);
-  EXPECT_NEAR(det3(R), 0.0, 1e-6) << "a column-convention 6D must give a degenerate basis";
-  const float aa[3] = {0, 0, float(M_PI / 2)};
-  kernels::axis_angle_to_matrix(aa, R);
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(R[i], want[i], 1e-6) << i;
+  for (const Conversions& c : kBoth) {
+    SCOPED_TRACE(c.name);
+    const float a6[6] = {0, -1, 0, 1, 0, 0};  // Rz(90 deg) in the ACTOR (rows) convention
+    float R[9];
+    c.rot6d(a6, R);
+    const float want[9] = {0, -1, 0, 1, 0, 0, 0, 0, 1};
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(R[i], want[i], 1e-7) << i;
+    const float b6[6] = {0, -1, 1, 0, 0, 0};  // the same rotation in the SPIN/VIBE (columns) convention
+    c.rot6d(b6, R);
+    EXPECT_NEAR(det3(R), 0.0, 1e-6) << "a column-convention 6D must give a degenerate basis";
+    const float aa[3] = {0, 0, float(M_PI / 2)};
+    c.axis_angle(aa, R);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(R[i], want[i], 1e-6) << i;
+    const float zero[6] = {0, 0, 0, 0, 0, 0};  // no NaN from a zero vector, in either
+    c.axis_angle(zero, R);
+    for (int i = 0; i < 9; ++i) EXPECT_NEAR(R[i], i % 4 == 0 ? 1.f : 0.f, 1e-7) << i;
+    c.rot6d(zero, R);
+    for (float x : R) EXPECT_TRUE(std::isfinite(x));
+  }
+}
+
+TEST(Rotation, HostAgreesWithKernelReference) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-3, 3);
+  for (int t = 0; t < 1000; ++t) {
+    float in[6], a[9], b[9];
+    for (float& x : in) x = u(rng);
+    kernels::rot6d_to_matrix(in, a);
+    vmp::rot::rot6d_to_matrix(in, b);
+    for (int i = 0; i < 9; ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << "6D, trial " << t;
+    kernels::axis_angle_to_matrix(in, a);
+    vmp::rot::axis_angle_to_matrix(in, b);
+    for (int i = 0; i < 9; ++i) ASSERT_NEAR(a[i], b[i], 1e-6) << "axis-angle, trial " << t;
+  }
 }
 
 TEST(Rotation, RoundTrips) {
@@ -41,24 +75,27 @@ TEST(Rotation, RoundTrips) {
     float aa[3] = {u(rng), u(rng), u(rng)}, R[9], d6[6], R2[9], back[3];
     const float scale = 3.0f * (t % 100) / 100.f;  // angles from 0 to ~3 rad (and exactly 0)
     for (float& x : aa) x *= scale;
-    kernels::axis_angle_to_matrix(aa, R);
+    vmp::rot::axis_angle_to_matrix(aa, R);
     EXPECT_NEAR(det3(R), 1.0, 1e-5);
-    kernels::matrix_to_rot6d(R, d6);
-    kernels::rot6d_to_matrix(d6, R2);
+    vmp::rot::matrix_to_rot6d(R, d6);
+    vmp::rot::rot6d_to_matrix(d6, R2);
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(R2[i], R[i], 2e-6);
-    kernels::matrix_to_axis_angle(R, back);
+    vmp::rot::matrix_to_axis_angle(R, back);
     float R3[9];
-    kernels::axis_angle_to_matrix(back, R3);
+    vmp::rot::axis_angle_to_matrix(back, R3);
     for (int i = 0; i < 9; ++i) EXPECT_NEAR(R3[i], R[i], 2e-5) << "trial " << t;
   }
-  // Near pi the axis comes from the symmetric part.
-  const float pi_aa[3] = {0.f, float(M_PI) - 1e-5f, 0.f};
-  float R[9], back[3];
-  kernels::axis_angle_to_matrix(pi_aa, R);
-  kernels::matrix_to_axis_angle(R, back);
-  float R2[9];
-  kernels::axis_angle_to_matrix(back, R2);
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(R2[i], R[i], 1e-4);
+  // Near pi the axis comes from the symmetric part: both sides of pi, about each axis.
+  for (int axis = 0; axis < 3; ++axis)
+    for (float delta : {1e-5f, 1e-3f, 0.f}) {
+      float pi_aa[3] = {0.f, 0.f, 0.f};
+      pi_aa[axis] = float(M_PI) - delta;
+      float R[9], back[3], R2[9];
+      vmp::rot::axis_angle_to_matrix(pi_aa, R);
+      vmp::rot::matrix_to_axis_angle(R, back);
+      vmp::rot::axis_angle_to_matrix(back, R2);
+      for (int i = 0; i < 9; ++i) EXPECT_NEAR(R2[i], R[i], 1e-4) << "axis " << axis << " delta " << delta;
+    }
 }
 
 class RotationDeviceTest : public vmp_test::DeviceTest {};

@@ -8,8 +8,8 @@
 #include <fstream>
 
 #include "tests/kernel_check.h"
-#include "vmp/model.h"
-#include "vmp/model_folder.h"
+#include "vmp/model/model.h"
+#include "vmp/model/model_folder.h"
 #include "vmp/vmp.h"
 
 namespace {

@@ -11,7 +11,7 @@
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/body_model.h"
+#include "vmp/body/body_model.h"
 
 namespace {
 

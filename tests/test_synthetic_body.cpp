@@ -12,9 +12,9 @@
 #include "engine/safetensors.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/npz.h"
-#include "vmp/render.h"
-#include "vmp/synthetic_body.h"
+#include "vmp/io/npz.h"
+#include "vmp/capture/render.h"
+#include "vmp/body/synthetic_body.h"
 
 namespace {
 

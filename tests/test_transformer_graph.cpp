@@ -10,7 +10,7 @@
 #include "kernels/ops.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/transformer.h"
+#include "vmp/model/transformer.h"
 
 namespace {
 

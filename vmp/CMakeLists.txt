@@ -1,27 +1,36 @@
 # SPDX-License-Identifier: MIT
-# The model: graph builders over the engine's builder API (no Vulkan types here).
+# The model and the tools around it, one library per role folder, each linking only what it needs
+# (README.md's "Code map" draws the layers):
+#   math    host 3-D math on GLM                              (GLM)
+#   io      file formats: npz, BVH, boxes, atomic writes      (+ zlib; no Vulkan, no OpenCV)
+#   body    SMPL-format body models                           (io)
+#   motion  clips, retargeting, features, metrics, windows    (body, io, math; no Vulkan)
+#   model   the networks as engine graphs, weights, prior use (engine, kernels, motion)
+#   capture video in, people found, the capture pipeline      (model, OpenCV)
+#   vmp.h   the embedding API (vmp.cpp)                       (capture, privately)
+#   cli     the `vmp` command
 find_package(ZLIB REQUIRED)
-add_library(vmp_model STATIC amass_npz.cpp atomic_file.cpp body_model.cpp box_file.cpp bvh.cpp capture_video.cpp frame_source.cpp geometry.cpp hrnet.cpp
-            model.cpp model_folder.cpp motion.cpp motion_file.cpp motion_tools.cpp npz.cpp person_track.cpp
-            random_weights.cpp render.cpp retarget.cpp smpl_bvh.cpp synthetic_body.cpp transformer.cpp video.cpp
-            metrics.cpp model_config.cpp motion_eval.cpp session.cpp synthetic_views.cpp windows.cpp)
-target_link_libraries(vmp_model PUBLIC vmp_engine vmp_kernels ${OpenCV_LIBS}
-                      PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json $<BUILD_INTERFACE:vmp_warnings>)
+find_package(glm REQUIRED)
+
+# vmp_library(<target> SOURCES ... [PUBLIC deps...] [PRIVATE deps...]): a role folder's library.
+function(vmp_library target)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(${target} STATIC ${L_SOURCES})
+  target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>" "$<INSTALL_INTERFACE:include/vmp>")
+  target_link_libraries(${target} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} $<BUILD_INTERFACE:vmp_warnings>)
+endfunction()
 
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/vmp/version.h @ONLY)
-target_include_directories(vmp_model PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
-set_source_files_properties(model_folder.cpp PROPERTIES COMPILE_DEFINITIONS VMP_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(VMP_VERSION_INCLUDE_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
-# The `vmp` command.
-add_executable(vmp cli/main.cpp cli/common.cpp cli/cmd_capture.cpp cli/cmd_motion.cpp cli/cmd_render.cpp cli/cmd_eval.cpp cli/cmd_synth.cpp)
-target_link_libraries(vmp PRIVATE vmp_model ${OpenCV_LIBS} CLI11::CLI11 nlohmann_json::nlohmann_json vmp_warnings)
+add_subdirectory(math)
+add_subdirectory(io)
+add_subdirectory(body)
+add_subdirectory(motion)
+add_subdirectory(model)
+add_subdirectory(capture)
 
-# The quick start's default input: the bundled walk drawn on the synthetic body (needs a Vulkan
-# device at build time, lavapipe will do).
-set(VMP_DEMO_CLIP ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4)
-add_custom_command(OUTPUT ${VMP_DEMO_CLIP}
-                   COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/share/vmp
-                   COMMAND vmp render ${CMAKE_CURRENT_SOURCE_DIR}/data/walk_131_01.npz -o ${VMP_DEMO_CLIP} --quiet
-                   DEPENDS vmp ${CMAKE_CURRENT_SOURCE_DIR}/data/walk_131_01.npz
-                   COMMENT "Rendering the bundled walk clip (share/vmp/walk.mp4)" VERBATIM)
-add_custom_target(vmp_demo_clip ALL DEPENDS ${VMP_DEMO_CLIP})
+vmp_library(vmp_api SOURCES vmp.cpp PUBLIC vmp_io PRIVATE vmp_capture)
+target_include_directories(vmp_api PUBLIC $<BUILD_INTERFACE:${VMP_VERSION_INCLUDE_DIR}>)
+
+add_subdirectory(cli)

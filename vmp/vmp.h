@@ -16,7 +16,7 @@
 // threads may each run their own Session at once, on the same GPU or not. The free functions are
 // thread-safe.
 // The lower level, for running your own graphs of vmp's kernels: engine/executor.h, kernels/ops.h and
-// vmp/model.h (those headers do include Vulkan's); Session::model() hands out the vmp::Model inside.
+// vmp/model/model.h (those headers do include Vulkan's); Session::model() hands out the vmp::Model inside.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "vmp/motion_clip.h"
+#include "vmp/io/motion_clip.h"
 #include "vmp/version.h"
 
 namespace vmp {
@@ -63,7 +63,7 @@ std::vector<DeviceDescription> list_devices();
 struct SessionOptions {
   std::string device;          // index or name substring; empty: VMP_DEVICE, else discrete > integrated > CPU
   bool validate = false;       // the Khronos validation layer (for debugging; slow)
-  std::string model;           // a model folder (vmp/model_folder.h); empty: random-init weights, NOT trained
+  std::string model;           // a model folder (vmp/model/model_folder.h); empty: random-init weights, NOT trained
   std::string config = "base"; // the random-init weights' sizes when model is empty: "base" or "tiny"
   std::string body;            // an SMPL-format body file; empty: the folder's body.safetensors, else the synthetic body
   bool log_device = false;     // one line on stderr naming the chosen device
@@ -135,7 +135,7 @@ class Session {
   uint64_t validation_messages() const;
   std::string last_validation_message() const;
 
-  Model& model();  // the lower level (vmp/model.h)
+  Model& model();  // the lower level (vmp/model/model.h)
 
  private:
   struct Impl;

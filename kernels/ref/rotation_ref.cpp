@@ -26,8 +26,6 @@ void rot6d_to_matrix(const float* d6, float* R) {
   }
 }
 
-void matrix_to_rot6d(const float* R, float* d6) { std::copy(R, R + 6, d6); }
-
 void axis_angle_to_matrix(const float* aa, float* R) {
   const double r[3] = {aa[0], aa[1], aa[2]};
   const double theta = std::sqrt((r[0] + 1e-8) * (r[0] + 1e-8) + (r[1] + 1e-8) * (r[1] + 1e-8) + (r[2] + 1e-8) * (r[2] + 1e-8));
@@ -40,34 +38,6 @@ void axis_angle_to_matrix(const float* aa, float* R) {
       for (int k = 0; k < 3; ++k) k2 += K[3 * i + k] * K[3 * k + j];
       R[3 * i + j] = static_cast<float>((i == j ? 1.0 : 0.0) + s * K[3 * i + j] + c * k2);
     }
-}
-
-void matrix_to_axis_angle(const float* R, float* aa) {
-  const double tr = double(R[0]) + R[4] + R[8];
-  const double cos_t = std::clamp((tr - 1) / 2, -1.0, 1.0);
-  const double theta = std::acos(cos_t);
-  double w[3] = {double(R[7]) - R[5], double(R[2]) - R[6], double(R[3]) - R[1]};  // 2 sin(theta) u
-  const double s = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-  if (theta < 1e-6) {  // near identity: the skew part is the rotation vector
-    for (int i = 0; i < 3; ++i) aa[i] = static_cast<float>(w[i] / 2);
-    return;
-  }
-  if (M_PI - theta < 1e-3 || s < 1e-9) {  // near pi: the axis from the symmetric part, R = 2uu^T - I
-    double u[3] = {std::sqrt(std::max(0.0, (double(R[0]) + 1) / 2)), std::sqrt(std::max(0.0, (double(R[4]) + 1) / 2)),
-                   std::sqrt(std::max(0.0, (double(R[8]) + 1) / 2))};
-    const int k = u[0] >= u[1] && u[0] >= u[2] ? 0 : (u[1] >= u[2] ? 1 : 2);
-    const double off[3][3] = {{0, double(R[1]) + R[3], double(R[2]) + R[6]},
-                              {double(R[1]) + R[3], 0, double(R[5]) + R[7]},
-                              {double(R[2]) + R[6], double(R[5]) + R[7], 0}};
-    for (int i = 0; i < 3; ++i)
-      if (i != k) u[i] = off[k][i] / (4 * u[k]);
-    if (w[k] < 0)  // the sign of the axis from the skew part (exactly at pi either sign is right)
-      for (double& x : u) x = -x;
-    normalize(u);
-    for (int i = 0; i < 3; ++i) aa[i] = static_cast<float>(u[i] * theta);
-    return;
-  }
-  for (int i = 0; i < 3; ++i) aa[i] = static_cast<float>(w[i] / s * theta);
 }
 
 }  // namespace kernels

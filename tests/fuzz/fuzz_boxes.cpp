@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: person box files (vmp/box_file.h); the first byte picks the expected frame count.
+// libFuzzer target: person box files (vmp/io/box_file.h); the first byte picks the expected frame count.
 #include "tests/fuzz/fuzz_entry.h"
-#include "vmp/box_file.h"
+#include "vmp/io/box_file.h"
 
 std::string vmp_fuzz_boxes(const uint8_t* data, size_t size) {
   if (size == 0) return "empty";

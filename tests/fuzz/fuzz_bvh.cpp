@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: BVH motion files (vmp/bvh.h), then forward kinematics of the first and last frame.
+// libFuzzer target: BVH motion files (vmp/io/bvh.h), then forward kinematics of the first and last frame.
 #include <sstream>
 
 #include "tests/fuzz/fuzz_entry.h"
-#include "vmp/bvh.h"
+#include "vmp/io/bvh.h"
 
 std::string vmp_fuzz_bvh(const uint8_t* data, size_t size) {
   return vmp_fuzz::outcome([&] {

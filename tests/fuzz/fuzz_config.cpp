@@ -2,8 +2,8 @@
 // libFuzzer target: the model configs a weight file carries (MotionConfig / VideoEncoderConfig
 // from_json), and their round trip through to_json.
 #include "tests/fuzz/fuzz_entry.h"
-#include "vmp/motion.h"
-#include "vmp/video.h"
+#include "vmp/model/motion_vae.h"
+#include "vmp/model/video_encoder.h"
 
 std::string vmp_fuzz_config(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

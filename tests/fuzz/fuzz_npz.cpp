@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: MIT
-// libFuzzer target: .npz archives and .npy arrays (vmp/npz.h), then the AMASS motion
-// (vmp/amass_npz.h) and SMPL body (vmp/body_model.h) checks on whatever parsed. Any input may be
+// libFuzzer target: .npz archives and .npy arrays (vmp/io/npz.h), then the AMASS motion
+// (vmp/io/amass_npz.h) and SMPL body (vmp/body/body_model.h) checks on whatever parsed. Any input may be
 // rejected with engine::Error; a crash, hang or sanitizer report is a bug.
 #include <vector>
 
 #include "tests/fuzz/fuzz_entry.h"
-#include "vmp/amass_npz.h"
-#include "vmp/body_model.h"
-#include "vmp/npz.h"
+#include "vmp/io/amass_npz.h"
+#include "vmp/body/body_model.h"
+#include "vmp/io/npz.h"
 
 std::string vmp_fuzz_npz(const uint8_t* data, size_t size) {
   std::string archive, motion = "not tried", body = "not tried";

@@ -7,8 +7,8 @@
 #include "engine/error.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
-#include "vmp/motion_eval.h"
-#include "vmp/motion_file.h"
+#include "vmp/model/prior_eval.h"
+#include "vmp/motion/clips.h"
 
 namespace vmp::cli {
 

@@ -5,8 +5,8 @@
 #include "engine/error.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
-#include "vmp/motion_tools.h"
-#include "vmp/smpl_bvh.h"
+#include "vmp/model/prior_tools.h"
+#include "vmp/motion/smpl_bvh.h"
 
 namespace vmp::cli {
 

@@ -9,10 +9,10 @@
 #include "engine/error.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
-#include "vmp/frame_source.h"
-#include "vmp/model_folder.h"
-#include "vmp/motion_file.h"
-#include "vmp/render.h"
+#include "vmp/capture/video_frames.h"
+#include "vmp/model/model_folder.h"
+#include "vmp/motion/clips.h"
+#include "vmp/capture/render.h"
 
 namespace vmp::cli {
 

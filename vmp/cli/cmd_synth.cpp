@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
-// vmp synth MOTION... -o DIR: labelled synthetic views for the video encoder (vmp/synthetic_views.h).
+// vmp synth MOTION... -o DIR: labelled synthetic views for the video encoder (vmp/capture/synthetic_views.h).
 #include <cstdio>
 #include <random>
 
 #include "engine/error.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
-#include "vmp/motion_file.h"
-#include "vmp/npz.h"
-#include "vmp/synthetic_views.h"
+#include "vmp/motion/clips.h"
+#include "vmp/io/npz.h"
+#include "vmp/capture/synthetic_views.h"
 
 namespace vmp::cli {
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "engine/error.h"
-#include "vmp/model_folder.h"
+#include "vmp/model/model_folder.h"
 
 namespace vmp::cli {
 

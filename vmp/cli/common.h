@@ -9,7 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "engine/device.h"
-#include "vmp/model.h"
+#include "vmp/model/model.h"
 
 namespace vmp::cli {
 

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "engine/error.h"
-#include "vmp/atomic_file.h"
+#include "vmp/io/atomic_file.h"
 #include "vmp/cli/commands.h"
 #include "vmp/version.h"
 

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 """Evaluation metrics of docs/MODEL.md §7 (VIBE's lib/core/evaluate.py and lib/utils/eval_utils.py),
-on tensors [frames, points, 3]; vmp/metrics.h computes the same in C++ (tests compare the two).
+on tensors [frames, points, 3]; vmp/motion/metrics.h computes the same in C++ (tests compare the two).
 Units are the inputs' (metres * 1000 for mm)."""
 import torch
 

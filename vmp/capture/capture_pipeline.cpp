@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: MIT
+#include "vmp/capture/capture_pipeline.h"
+
+#include <algorithm>
+#include <map>
+
+#include <opencv2/imgproc.hpp>
+
+#include "engine/error.h"
+#include "vmp/capture/video_frames.h"
+#include "vmp/motion/clip_windows.h"
+
+namespace vmp {
+
+namespace {
+
+constexpr uint32_t kWidth = kMotionFeatures + 3;  // blended per frame: the motion and the camera
+
+void report(const CaptureOptions& o, const char* stage, size_t done, size_t total) {
+  if (o.progress) o.progress(stage, done, total);
+}
+
+}  // namespace
+
+void project_joints(const float* X, const float* cam, const CropWindow& c, float* out) {
+  for (int j = 0; j < 24; ++j) {
+    const float u = cam[0] * (X[3 * j] + cam[1]), v = cam[0] * (X[3 * j + 1] + cam[2]);
+    out[2 * j] = c.x0 + (u + 1) / 2 * c.side;
+    out[2 * j + 1] = c.y0 + (v + 1) / 2 * c.side;
+  }
+}
+
+VideoMotion capture_video(Model& model, const std::string& input, const CaptureOptions& o) {
+  FrameSource src(input, o.folder_fps);
+  return capture_video(model, src, o);
+}
+
+VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& o,
+                          const std::vector<std::optional<Box>>& given_boxes) {
+  const std::string& input = src.path();
+  const VideoEncoderConfig& vc = model.video_config();
+  const uint32_t W = o.window ? o.window : vc.max_frames;
+  if (W > vc.max_frames)
+    VMP_FAIL("a window of " + std::to_string(W) + " frames; the video encoder takes at most " + std::to_string(vc.max_frames));
+  const uint32_t overlap = o.overlap ? o.overlap : W / 4;
+  if (overlap >= W) VMP_FAIL("the overlap (" + std::to_string(overlap) + ") must be smaller than the window (" + std::to_string(W) + ")");
+
+  VideoMotion r;
+  r.width = src.width(), r.height = src.height();
+  r.window = W, r.overlap = overlap;
+
+  // Pass 1: count the frames and find the person in each.
+  std::vector<std::optional<Box>> raw;
+  cv::Mat frame;
+  {
+    std::optional<PersonDetector> detector;
+    if (o.boxes.empty() && given_boxes.empty()) detector.emplace();
+    std::optional<Box> previous;
+    report(o, detector ? "detect" : "count", 0, src.frames_hint());
+    while (src.read(frame)) {
+      if (detector) {
+        raw.push_back(detector->detect(frame, previous));
+        if (raw.back()) previous = raw.back();
+      }
+      report(o, detector ? "detect" : "count", raw.size() + (detector ? 0 : 1), src.frames_hint());
+      if (!detector) raw.emplace_back();
+    }
+  }
+  const uint32_t T = uint32_t(raw.size());
+  if (T == 0) VMP_FAIL("'" + input + "' has no frames");
+  if (!given_boxes.empty()) {
+    if (given_boxes.size() != T)
+      VMP_FAIL(std::to_string(given_boxes.size()) + " person boxes were given for " + std::to_string(T) + " frames");
+    raw = given_boxes;
+  } else if (!o.boxes.empty()) {
+    raw = load_boxes_json(o.boxes, T);
+  }
+  // Nobody anywhere: the centred square of the whole frame, so that the run still gives a result.
+  const float side = float(std::min(r.width, r.height)) / o.context;
+  const Box whole{(r.width - side) / 2, (r.height - side) / 2, side, side};
+  r.track = fill_and_smooth(raw, o.smooth_radius, whole);
+  for (const Box& b : r.track.boxes) r.crops.push_back(crop_window(b, o.context));
+
+  // Pass 2: crops, window by window; only the frames a later window still needs are kept.
+  const std::vector<Window> windows = plan_windows(T, W, overlap);
+  r.windows = windows.size();
+  const int S = int(vc.image);
+  const size_t frame_floats = size_t(S) * S * 3;
+  std::map<uint32_t, std::vector<float>> crops;
+  uint32_t decoded = 0;
+  src.rewind();
+  WindowBlender blend(T, kWidth, 0);
+  report(o, "capture", 0, T);
+  for (const Window& w : windows) {
+    while (decoded < w.first + w.length) {
+      if (!src.read(frame)) VMP_FAIL("'" + input + "' ended early on the second read (frame " + std::to_string(decoded) + ")");
+      append_crop(frame, r.crops[decoded], S, crops[decoded]);
+      ++decoded;
+    }
+    for (auto it = crops.begin(); it != crops.end() && it->first < w.first;) it = crops.erase(it);
+    std::vector<float> images(size_t(W) * frame_floats, 0.f);
+    for (uint32_t t = 0; t < w.length; ++t) std::copy(crops[w.first + t].begin(), crops[w.first + t].end(), images.begin() + t * frame_floats);
+    const Clips clip{1, W, {w.length}};
+    const VideoCode code = model.encode_video(images, clip);
+    const std::vector<float> motion = model.decode(code.z.mu, clip);
+    std::vector<float> rows(size_t(w.length) * kWidth);
+    for (uint32_t t = 0; t < w.length; ++t) {
+      std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
+      std::copy_n(&code.cam[size_t(t) * 3], 3, &rows[size_t(t) * kWidth + kMotionFeatures]);
+    }
+    blend.add(w, std::move(rows), overlap, true);
+    report(o, "capture", w.first + w.length, T);
+  }
+  const std::vector<float> all = blend.result();
+  r.features.resize(size_t(T) * kMotionFeatures);
+  r.cam.resize(size_t(T) * 3);
+  for (uint32_t t = 0; t < T; ++t) {
+    std::copy_n(&all[size_t(t) * kWidth], kMotionFeatures, &r.features[size_t(t) * kMotionFeatures]);
+    std::copy_n(&all[size_t(t) * kWidth + kMotionFeatures], 3, &r.cam[size_t(t) * 3]);
+  }
+  // Blended betas differ slightly between frames: one body for the whole video.
+  for (uint32_t k = 147; k < kMotionFeatures; ++k) {
+    double mean = 0;
+    for (uint32_t t = 0; t < T; ++t) mean += r.features[size_t(t) * kMotionFeatures + k];
+    for (uint32_t t = 0; t < T; ++t) r.features[size_t(t) * kMotionFeatures + k] = float(mean / T);
+  }
+  r.motion = motion_from_features(r.features, T, src.fps());
+
+  std::vector<float> vertices;
+  model.pose(r.features, T, r.joints, vertices);
+  r.joints_2d.resize(size_t(T) * 48);
+  for (uint32_t t = 0; t < T; ++t) {
+    float X[72];
+    for (int j = 0; j < 24; ++j)
+      for (int k = 0; k < 3; ++k) X[3 * j + k] = r.joints[size_t(t) * 72 + 3 * j + k] - r.features[size_t(t) * kMotionFeatures + k];
+    project_joints(X, &r.cam[size_t(t) * 3], r.crops[t], &r.joints_2d[size_t(t) * 48]);
+  }
+  return r;
+}
+
+void write_overlay(const std::string& input, const VideoMotion& r, const std::vector<int32_t>& parents,
+                   const std::string& out, const CaptureOptions& o) {
+  FrameSource src(input, o.folder_fps);
+  VideoSink sink(out, src.fps(), src.width(), src.height());
+  cv::Mat frame;
+  const size_t T = r.track.boxes.size();
+  report(o, "overlay", 0, T);
+  const int thick = std::max(1, std::min(src.width(), src.height()) / 240);
+  for (size_t t = 0; t < T && src.read(frame); ++t) {
+    const Box& b = r.track.boxes[t];
+    const cv::Scalar box_colour = r.track.found[t] ? cv::Scalar(80, 200, 80) : cv::Scalar(60, 60, 220);
+    cv::rectangle(frame, cv::Rect(int(b.x), int(b.y), int(b.w), int(b.h)), box_colour, thick);
+    if (!r.track.found[t])
+      cv::putText(frame, "no person detected: box interpolated", cv::Point(8, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6,
+                  box_colour, 2);
+    const float* p = &r.joints_2d[t * 48];
+    for (int j = 1; j < 24; ++j) {
+      const int q = parents[j];
+      // The body's left side blue, its right red, the spine and head yellow.
+      static const int side[24] = {0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2, 1, 2, 1, 2, 1, 2};
+      const cv::Scalar c = side[j] == 1 ? cv::Scalar(230, 120, 40) : side[j] == 2 ? cv::Scalar(40, 60, 230) : cv::Scalar(40, 220, 230);
+      cv::line(frame, cv::Point2f(p[2 * q], p[2 * q + 1]), cv::Point2f(p[2 * j], p[2 * j + 1]), c, thick + 1, cv::LINE_AA);
+    }
+    for (int j = 0; j < 24; ++j) cv::circle(frame, cv::Point2f(p[2 * j], p[2 * j + 1]), thick + 2, cv::Scalar(255, 255, 255), -1, cv::LINE_AA);
+    sink.write(frame);
+    report(o, "overlay", t + 1, T);
+  }
+  sink.finish();
+}
+
+}  // namespace vmp

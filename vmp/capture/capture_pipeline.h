@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: MIT
+// Motion capture from a video, end to end on a vmp::Model: frames decoded, the person found and
+// followed (vmp/capture/person_track.h), cropped, run through the video encoder and the generator in
+// overlapping windows, blended, and posed with the body model; then the projected skeleton.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vmp/capture/video_frames.h"
+#include "vmp/model/model.h"
+#include "vmp/motion/clips.h"
+#include "vmp/capture/person_track.h"
+
+namespace vmp {
+
+// stage ("detect", "capture", "overlay"), units done, units in all (0: not known yet).
+using Progress = std::function<void(const char* stage, size_t done, size_t total)>;
+
+struct CaptureOptions {
+  uint32_t window = 0;   // frames per window; 0: the video encoder's max_frames
+  uint32_t overlap = 0;  // frames shared by neighbouring windows; 0: a quarter of the window
+  float context = 1.2f;  // crop side / the box's longer side
+  int smooth_radius = 2; // boxes averaged over 2 r + 1 frames
+  std::string boxes;     // a box file (vmp/capture/person_track.h); empty: the HOG people detector
+  double folder_fps = 25;
+  Progress progress;
+};
+
+struct VideoMotion {
+  MotionClip motion;            // at the video's frame rate; trans relative to the first frame
+  std::vector<float> features;  // [T, 157] as the generator gives them, blended
+  std::vector<float> cam;       // [T, 3]: weak-perspective camera [s, cx, cy] in the crop
+  std::vector<float> joints;    // [T, 24, 3]: posed SMPL joints, metres
+  std::vector<float> joints_2d; // [T, 24, 2]: the joints projected into the frame, pixels
+  PersonTrack track;
+  std::vector<CropWindow> crops;
+  int width = 0, height = 0;
+  size_t windows = 0;
+  uint32_t window = 0, overlap = 0;  // the sizes used (CaptureOptions' defaults resolved)
+};
+
+// Throws engine::Error naming the input for unreadable, empty or undecodable videos and bad box files.
+VideoMotion capture_video(Model& model, const std::string& input, const CaptureOptions& options);
+// The same on any frame source (e.g. frames in memory); `given_boxes`, when not empty, replaces the
+// detector and options.boxes (one entry per frame, none: no person).
+VideoMotion capture_video(Model& model, FrameSource& frames, const CaptureOptions& options,
+                          const std::vector<std::optional<Box>>& given_boxes = {});
+
+// The weak-perspective projection of docs/MODEL.md §6.5: x = s (X + cx), y = s (Y + cy) in crop
+// coordinates [-1, 1] (the joints without root translation), then into frame pixels.
+void project_joints(const float* joints_no_trans, const float* cam, const CropWindow& crop, float* out_xy);
+
+// The input's frames with the projected skeleton and the person's box drawn over them (frames with no
+// detected person say so), written as a video (.mp4 / .avi) atomically.
+void write_overlay(const std::string& input, const VideoMotion& r, const std::vector<int32_t>& parents,
+                   const std::string& out, const CaptureOptions& options);
+
+}  // namespace vmp

@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: MIT
+# The `vmp` command.
+add_executable(vmp main.cpp common.cpp cmd_capture.cpp cmd_motion.cpp cmd_render.cpp cmd_eval.cpp cmd_synth.cpp)
+target_link_libraries(vmp PRIVATE vmp_capture CLI11::CLI11 nlohmann_json::nlohmann_json vmp_warnings)
+
+# The quick start's default input: the bundled walk drawn on the synthetic body (needs a Vulkan
+# device at build time, lavapipe will do).
+set(data ${PROJECT_SOURCE_DIR}/vmp/data)
+set(VMP_DEMO_CLIP ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4)
+add_custom_command(OUTPUT ${VMP_DEMO_CLIP}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/share/vmp
+                   COMMAND vmp render ${data}/walk_131_01.npz -o ${VMP_DEMO_CLIP} --quiet
+                   DEPENDS vmp ${data}/walk_131_01.npz
+                   COMMENT "Rendering the bundled walk clip (share/vmp/walk.mp4)" VERBATIM)
+add_custom_target(vmp_demo_clip ALL DEPENDS ${VMP_DEMO_CLIP})

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: MIT
+#include "vmp/io/box_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/error.h"
+
+namespace vmp {
+
+std::vector<std::optional<Box>> load_boxes_json(const std::string& path, size_t frames) {
+  std::ifstream f(path);
+  if (!f) VMP_FAIL("box file '" + path + "' cannot be opened");
+  std::stringstream text;
+  text << f.rdbuf();
+  return parse_boxes_json(text.str(), path, frames);
+}
+
+std::vector<std::optional<Box>> parse_boxes_json(const std::string& text, const std::string& path, size_t frames) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    VMP_FAIL("box file '" + path + "' is not valid JSON: " + e.what());
+  }
+  if (j.is_object() && j.contains("boxes")) j = j["boxes"];
+  if (!j.is_array()) VMP_FAIL("box file '" + path + "' must hold a list of [x, y, w, h] or null, one per frame");
+  if (j.size() != frames)
+    VMP_FAIL("box file '" + path + "' has " + std::to_string(j.size()) + " entries, the video " + std::to_string(frames) + " frames");
+  std::vector<std::optional<Box>> out;
+  for (size_t i = 0; i < j.size(); ++i) {
+    const auto& e = j[i];
+    if (e.is_null()) {
+      out.emplace_back();
+      continue;
+    }
+    if (!e.is_array() || e.size() != 4 || !std::all_of(e.begin(), e.end(), [](const auto& x) { return x.is_number(); }))
+      VMP_FAIL("box file '" + path + "': entry " + std::to_string(i) + " must be [x, y, w, h] or null");
+    const Box b{e[0].get<float>(), e[1].get<float>(), e[2].get<float>(), e[3].get<float>()};
+    if (!(b.w > 0 && b.h > 0) || !std::isfinite(b.x) || !std::isfinite(b.y) || !std::isfinite(b.w) || !std::isfinite(b.h))
+      VMP_FAIL("box file '" + path + "': entry " + std::to_string(i) + " needs a positive, finite width and height");
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace vmp

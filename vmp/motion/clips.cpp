@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: MIT
+#include "vmp/motion/clips.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "engine/error.h"
+#include "vmp/math/geometry.h"
+#include "vmp/math/rotations.h"
+#include "vmp/io/amass_npz.h"
+#include "vmp/io/npz.h"
+#include "vmp/motion/retarget.h"
+
+namespace vmp {
+namespace {
+
+bool ends_with(const std::string& s, const std::string& e) {
+  if (s.size() < e.size()) return false;
+  for (size_t i = 0; i < e.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - e.size() + i])) != e[i]) return false;
+  return true;
+}
+
+
+}  // namespace
+
+std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float>& betas) {
+  const auto& a = body.arrays;
+  const size_t S = std::min<size_t>(betas.size(), a.S);
+  std::vector<double> shaped(a.v_template.begin(), a.v_template.end());
+  for (size_t i = 0; i < shaped.size(); ++i)
+    for (size_t s = 0; s < S; ++s) shaped[i] += double(a.shapedirs[i * a.S + s]) * betas[s];
+  std::vector<float> J(72, 0.f);
+  for (int j = 0; j < 24; ++j)
+    for (int k = 0; k < 3; ++k) {
+      double s = 0;
+      for (uint32_t v = 0; v < a.V; ++v) s += double(a.J_regressor[size_t(j) * a.V + v]) * shaped[3 * v + k];
+      J[3 * j + k] = float(s);
+    }
+  return J;
+}
+
+MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const std::string& what) {
+  if (bvh.frames.empty()) VMP_FAIL(what + ": the motion has no frames");
+  if (!(bvh.frame_time > 0)) VMP_FAIL(what + ": Frame Time must be positive");
+  const std::vector<float> rest = rest_joints_of(body);  // retargeted onto the mean shape (betas 0)
+  MotionClip m;
+  m.frames = uint32_t(bvh.frames.size());
+  m.fps = 1.0 / bvh.frame_time;
+  m.betas.assign(10, 0.f);
+  m.poses.resize(size_t(m.frames) * 72);
+  m.trans.resize(size_t(m.frames) * 3);
+  for (uint32_t t = 0; t < m.frames; ++t) {
+    const SmplPose p = retarget_to_smpl(cmu_positions_as_smpl(bvh, t), rest, body.arrays.parents);
+    for (int j = 0; j < 24; ++j) rot::matrix_to_axis_angle(&p.rotmats[9 * j], &m.poses[size_t(t) * 72 + 3 * j]);
+    for (int k = 0; k < 3; ++k) m.trans[size_t(t) * 3 + k] = p.trans[k];
+  }
+  check_finite(m.poses, what);
+  return m;
+}
+
+MotionClip load_motion(const std::string& path, const BodyModel& body) {
+  if (ends_with(path, ".npz")) return motion_from_npz(NpzFile(path), path);
+  if (ends_with(path, ".bvh")) return motion_from_bvh(load_bvh(path), body, path);
+  VMP_FAIL(path + ": not a motion file vmp reads (.npz with SMPL poses, or a CMU-skeleton .bvh)");
+}
+
+void save_motion_npz(const std::string& path, const MotionClip& m) {
+  auto d = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
+  write_npz(path, {{"poses", {{m.frames, 72}, d(m.poses)}},
+                   {"trans", {{m.frames, 3}, d(m.trans)}},
+                   {"betas", {{uint64_t(m.betas.size())}, d(m.betas)}},
+                   {"mocap_framerate", {{}, {m.fps}}},
+                   {"gender", NpzArray::string(m.gender)}});
+}
+
+std::vector<float> motion_features(const MotionClip& m, uint32_t first, uint32_t count) {
+  if (first + count > m.frames) VMP_FAIL("motion_features: frames past the end of the motion");
+  std::vector<float> f(size_t(count) * kMotionFeatures);
+  for (uint32_t t = 0; t < count; ++t) {
+    float* row = &f[size_t(t) * kMotionFeatures];
+    for (int k = 0; k < 3; ++k) row[k] = m.trans[size_t(first + t) * 3 + k] - m.trans[size_t(first) * 3 + k];
+    for (int j = 0; j < 24; ++j) {
+      float R[9];
+      rot::axis_angle_to_matrix(&m.poses[size_t(first + t) * 72 + 3 * j], R);
+      rot::matrix_to_rot6d(R, row + 3 + 6 * j);
+    }
+    for (int k = 0; k < 10; ++k) row[147 + k] = k < int(m.betas.size()) ? m.betas[k] : 0.f;
+  }
+  return f;
+}
+
+double canonical_heading(const std::vector<float>& f) {
+  if (f.size() < kMotionFeatures) VMP_FAIL("canonical_heading: no frames");
+  float R[9];
+  rot::rot6d_to_matrix(&f[3], R);
+  return std::atan2(double(R[2]), double(R[8]));  // forward = R (0, 0, 1): its x and z
+}
+
+void turn_features(std::vector<float>& f, uint32_t frames, double yaw) {
+  const geo::Mat Ry = geo::yaw_rotation(yaw);
+  for (uint32_t t = 0; t < frames; ++t) {
+    float* row = &f[size_t(t) * kMotionFeatures];
+    float R[9];
+    rot::rot6d_to_matrix(row + 3, R);
+    geo::to_rows(Ry * geo::from_rows(R), R);
+    rot::matrix_to_rot6d(R, row + 3);
+    const geo::Vec x = Ry * geo::vec3(row);
+    for (int k = 0; k < 3; ++k) row[k] = float(x[k]);
+  }
+}
+
+std::vector<float> posing_features(const MotionClip& m, uint32_t first, uint32_t count, bool with_translation) {
+  std::vector<float> f = motion_features(m, first, count);
+  for (uint32_t t = 0; t < count; ++t)
+    for (int k = 0; k < 3; ++k) f[size_t(t) * kMotionFeatures + k] = with_translation ? m.trans[size_t(first + t) * 3 + k] : 0.f;
+  return f;
+}
+
+MotionClip motion_from_features(const std::vector<float>& f, uint32_t frames, double fps) {
+  if (f.size() != size_t(frames) * kMotionFeatures) VMP_FAIL("motion_from_features: frames x 157 floats expected");
+  MotionClip m;
+  m.frames = frames;
+  m.fps = fps;
+  m.poses.resize(size_t(frames) * 72);
+  m.trans.resize(size_t(frames) * 3);
+  m.betas.assign(10, 0.f);
+  for (uint32_t t = 0; t < frames; ++t) {
+    const float* row = &f[size_t(t) * kMotionFeatures];
+    for (int k = 0; k < 3; ++k) m.trans[size_t(t) * 3 + k] = row[k];
+    for (int j = 0; j < 24; ++j) {
+      float R[9];
+      rot::rot6d_to_matrix(row + 3 + 6 * j, R);
+      rot::matrix_to_axis_angle(R, &m.poses[size_t(t) * 72 + 3 * j]);
+    }
+    for (int k = 0; k < 10; ++k) m.betas[k] += row[147 + k] / float(frames);
+  }
+  return m;
+}
+
+MotionClip resample(const MotionClip& m, double fps, uint32_t frames) {
+  if (!(fps > 0)) VMP_FAIL("resample: the frame rate must be positive");
+  const double duration = (m.frames - 1) / m.fps;
+  const uint32_t n = frames ? frames : uint32_t(std::floor(duration * fps + 1e-6)) + 1;
+  if (std::fabs(fps - m.fps) < 1e-9 && n == m.frames) {
+    MotionClip r = m;
+    r.fps = fps;
+    return r;
+  }
+  const std::vector<float> f = posing_features(m, 0, m.frames, true);
+  std::vector<float> out(size_t(n) * kMotionFeatures);
+  for (uint32_t t = 0; t < n; ++t) {
+    const double src = std::min<double>(t * m.fps / fps, m.frames - 1);
+    const uint32_t a = uint32_t(src), b = std::min(a + 1, m.frames - 1);
+    const float w = float(src - a);
+    for (uint32_t k = 0; k < kMotionFeatures; ++k)
+      out[size_t(t) * kMotionFeatures + k] = (1 - w) * f[size_t(a) * kMotionFeatures + k] + w * f[size_t(b) * kMotionFeatures + k];
+  }
+  MotionClip r = motion_from_features(out, n, fps);
+  r.betas = m.betas;
+  r.gender = m.gender;
+  return r;
+}
+
+}  // namespace vmp

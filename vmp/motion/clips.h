@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+// Motions as the tools read and write them: SMPL parameters per frame (AMASS-style .npz: poses as
+// axis-angle, trans, betas, mocap_framerate, gender), read from .npz or from a CMU-skeleton BVH
+// (retargeted onto a body's rest skeleton), resampled in time, and converted to and from the model's
+// 157 features per frame ([translation | 24 x 6D rotation | 10 betas], docs/MODEL.md D2).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "vmp/body/body_model.h"
+#include "vmp/io/bvh.h"
+#include "vmp/io/motion_clip.h"
+
+namespace vmp {
+
+constexpr uint32_t kMotionFeatures = 157;
+
+// The body's rest joints for a shape, J_regressor . (v_template + shapedirs . betas): [24 * 3]
+// (betas may be shorter than the body's shape space, or empty: the mean shape).
+std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float>& betas = {});
+
+// By extension: .npz (AMASS-style; poses [T, 72], or SMPL-H / SMPL-X [T, 156 / 165] whose first 22
+// joints are SMPL's, the two hand joints then set to rest) or .bvh (CMU's 31-joint skeleton, mapped by
+// name onto SMPL's 24 joints as vmp/motion/retarget.h documents, retargeted onto `body`). Throws engine::Error
+// naming the file: unreadable, an unknown extension, missing or mis-shaped arrays, no frames, NaN.
+MotionClip load_motion(const std::string& path, const BodyModel& body);
+MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const std::string& what);
+
+// Writes an AMASS-style .npz (atomically): poses [T, 72], trans [T, 3], betas [10], mocap_framerate,
+// gender.
+void save_motion_npz(const std::string& path, const MotionClip& m);
+
+// The motion at another frame rate, by linear interpolation of translations and 6D rotations
+// (re-orthonormalised). frames: how many to make (frames past the end repeat the last one); 0: as many
+// as fit in the clip's duration.
+MotionClip resample(const MotionClip& m, double fps, uint32_t frames = 0);
+
+// Features [count, 157] of frames [first, first + count), translation relative to frame `first`.
+std::vector<float> motion_features(const MotionClip& m, uint32_t first, uint32_t count);
+// The same with the translation the body layer poses with: the motion's own (absolute), or zero.
+std::vector<float> posing_features(const MotionClip& m, uint32_t first, uint32_t count, bool with_translation);
+// The heading of features' first frame: the turn about the vertical (radians) of the body's forward
+// axis (+z at rest) from +z. turn_features turns every frame's root rotation and translation by
+// `yaw` about the vertical (through the origin); clips go through the prior at canonical heading,
+// turn_features(f, -canonical_heading(f)), as vmp/reference/train_prior.py trains it.
+double canonical_heading(const std::vector<float>& features);
+void turn_features(std::vector<float>& features, uint32_t frames, double yaw);
+// Back from features [frames, 157] (translations taken as they are; betas: the frames' mean).
+MotionClip motion_from_features(const std::vector<float>& features, uint32_t frames, double fps);
+
+}  // namespace vmp
