@@ -58,7 +58,6 @@ endif()
 include(cmake/shaders.cmake)
 
 add_subdirectory(engine)
-add_subdirectory(shaders)
 add_subdirectory(kernels)
 add_subdirectory(vmp)
 if(VMP_BUILD_BENCH)

@@ -14,7 +14,7 @@
 #include "bench/model_weights.h"
 #include "engine/executor.h"
 #include "kernels/conv2d.h"
-#include "kernels/image_ops.h"
+#include "kernels/image.h"
 #include "kernels/ops.h"
 #include "vmp/model/hrnet.h"
 

@@ -69,7 +69,7 @@ function(vmp_shader_library target)
 namespace shaders {
 ${decls}
 // Every variant by its symbol, e.g. \"gemm_sg16_kn_ragged\"; nullptr if none has that name. Launchers
-// pick among the variants a loop in shaders/CMakeLists.txt declares by building the name.
+// pick among the variants a loop in kernels/CMakeLists.txt declares by building the name.
 const engine::SpirvBlob* find(const std::string& name);
 }  // namespace shaders
 ")

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/activation.h"
 
+#include "kernels/op_adapter.h"
+
 #include "kernels/launch.h"
 #include "vmp_shaders.h"
 
@@ -19,6 +21,38 @@ void ActivationOp::record(engine::Stream& s, const engine::Binding& x, const eng
   require_floats("activation", "out", out, n);
   s.dispatch(pipeline_, {x, out}, ActivationPush{n, static_cast<uint32_t>(act.act), act.slope, act.gain},
              engine::grid_1d(device_, n, kLocalSize * 4));
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+class ActivationGraphOp : public engine::OpKernel {
+ public:
+  ActivationGraphOp(engine::Device& d, const Graph& g, const Node& n) : op_(d), e_(epilogue_of(n)) {
+    expect_arity(n, 1, 1, 1);
+    expect_same(in_desc(g, n, 0), out_desc(g, n, 0));
+    n_ = storage_floats(in_desc(g, n, 0));
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, out[0].binding, n_, e_);
+  }
+  double bytes() const override { return ActivationOp::bytes(n_); }
+  int in_place_input() const override { return 0; }
+
+ private:
+  ActivationOp op_;
+  Epilogue e_;
+  uint32_t n_;
+};
+
+}  // namespace
+
+void register_activation_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("activation", factory<ActivationGraphOp>(), {{"slope", "gain"}, {"act"}});
 }
 
 }  // namespace kernels

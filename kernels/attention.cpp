@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/attention.h"
 
+#include "kernels/op_adapter.h"
+
 #include <cmath>
 
 #include "engine/error.h"
@@ -51,6 +53,143 @@ void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
   MatrixView vv{a.v.binding, a.v.offset, a.v.ld, {stride(a.v, a.kv_len), a.v.inner_stride, a.head_dim}};
   MatrixView ov{a.out.binding, a.out.offset, a.out.ld, {stride(a.out, a.q_len), a.out.inner_stride, a.head_dim}};
   gemm_.record(s, pv, sv, vv, ov);
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+// What the attention ops share: the GEMM and attention launchers, the head split of C channels,
+// the scores scratch and the FLOP count. Subclasses fill a_ and bind q/k/v/out views per record.
+class AttentionOpBase : public engine::OpKernel {
+ public:
+  explicit AttentionOpBase(engine::Device& d) : gemm_(d), attention_(d, gemm_) {}
+  uint64_t scratch_bytes() const override { return Attention::scores_floats(a_) * 4; }
+  void set_scratch(const engine::Binding& b) override { a_.scores = b; }
+  double flops() const override { return Attention::flops(a_); }
+
+ protected:
+  // Reads attr heads and splits C channels into heads of a multiple of 4 (into a_ and C_).
+  void split_heads(const Node& n, uint32_t C) {
+    const uint32_t heads = static_cast<uint32_t>(n.attrs.number("heads", 1));
+    if (heads == 0 || C % heads || (C / heads) % 4) VMP_FAIL("channels must split into heads of a multiple of 4");
+    a_.heads = heads;
+    a_.head_dim = C / heads;
+    C_ = C;
+  }
+
+  Gemm gemm_;
+  Attention attention_;
+  AttentionArgs a_;
+  uint32_t C_ = 0;
+};
+
+// Self-attention over packed projections: qkv [B, T, 3C] (PyTorch's in_proj output, q | k | v) ->
+// out [B, T, C]; attr heads; an optional key-padding mask [B, T] (> 0.5 = ignore) as second input.
+class AttentionOp : public AttentionOpBase {
+ public:
+  AttentionOp(engine::Device& d, const Graph& g, const Node& n) : AttentionOpBase(d) {
+    expect_arity(n, 1, 2, 1);
+    const TensorDesc &qkv = in_desc(g, n, 0), &out = out_desc(g, n, 0);
+    if (qkv.shape.size() != 3 || qkv.last() % 3) VMP_FAIL("input must be [batch, tokens, 3 * channels]");
+    const uint32_t C = qkv.last() / 3;
+    split_heads(n, C);
+    if (out.shape != std::vector<uint32_t>{qkv.shape[0], qkv.shape[1], C}) VMP_FAIL("output must be [batch, tokens, channels]");
+    has_mask_ = n.inputs.size() == 2;
+    if (has_mask_ && in_desc(g, n, 1).shape != std::vector<uint32_t>{qkv.shape[0], qkv.shape[1]})
+      VMP_FAIL("key-padding mask must be [batch, tokens]");
+    a_.batch = qkv.shape[0];
+    a_.q_len = a_.kv_len = qkv.shape[1];
+    mask_ld_ = has_mask_ ? in_desc(g, n, 1).row_stride() : 0;
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    AttentionArgs a = a_;
+    a.q = {in[0].binding, 0, 3 * C_};
+    a.k = {in[0].binding, C_, 3 * C_};
+    a.v = {in[0].binding, 2 * C_, 3 * C_};
+    a.out = {out[0].binding, 0, C_};
+    a.key_padding_mask = has_mask_ ? &in[1].binding : nullptr;
+    a.mask_ld = mask_ld_;
+    attention_.record(s, a);
+  }
+
+ private:
+  uint32_t mask_ld_ = 0;
+  bool has_mask_ = false;
+};
+
+// cross_attention (q [B, Tq, C], kv [B, Tk, 2C] (k | v)) -> [B, Tq, C]; attr heads.
+class CrossAttentionOp : public AttentionOpBase {
+ public:
+  CrossAttentionOp(engine::Device& d, const Graph& g, const Node& n) : AttentionOpBase(d) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &q = in_desc(g, n, 0), &kv = in_desc(g, n, 1), &out = out_desc(g, n, 0);
+    if (q.shape.size() != 3 || kv.shape.size() != 3 || kv.shape[0] != q.shape[0] || kv.last() != 2 * q.last())
+      VMP_FAIL("q must be [B, Tq, C] and kv [B, Tk, 2C]");
+    expect_same(q, out);
+    split_heads(n, q.last());
+    a_.batch = q.shape[0];
+    a_.q_len = q.shape[1];
+    a_.kv_len = kv.shape[1];
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    AttentionArgs a = a_;
+    a.q = {in[0].binding, 0, C_};
+    a.k = {in[1].binding, 0, 2 * C_};
+    a.v = {in[1].binding, C_, 2 * C_};
+    a.out = {out[0].binding, 0, C_};
+    attention_.record(s, a);
+  }
+};
+
+// temporal_attention (qkv [B*T, N, 3C] [, key_padding [B, T]]) -> [B*T, N, C]: for every clip b and
+// token n, attention over the clip's T frames (MAED's forward_temporal); attrs heads, frames (T).
+class TemporalAttentionOp : public AttentionOpBase {
+ public:
+  TemporalAttentionOp(engine::Device& d, const Graph& g, const Node& n) : AttentionOpBase(d) {
+    expect_arity(n, 1, 2, 1);
+    const TensorDesc &qkv = in_desc(g, n, 0), &out = out_desc(g, n, 0);
+    const uint32_t T = static_cast<uint32_t>(n.attrs.number("frames", 0));
+    if (qkv.shape.size() != 3 || qkv.last() % 3 || T == 0 || qkv.shape[0] % T)
+      VMP_FAIL("input must be [B*T, N, 3C] with attr frames = T dividing its first axis");
+    const uint32_t C = qkv.last() / 3, N = qkv.shape[1];
+    split_heads(n, C);
+    if (out.shape != std::vector<uint32_t>{qkv.shape[0], N, C}) VMP_FAIL("output must be [B*T, N, C]");
+    has_mask_ = n.inputs.size() == 2;
+    if (has_mask_ && in_desc(g, n, 1).shape != std::vector<uint32_t>{qkv.shape[0] / T, T})
+      VMP_FAIL("key-padding mask must be [B, T]");
+    a_.batch = qkv.shape[0] / T;
+    a_.inner = N;
+    a_.q_len = a_.kv_len = T;
+    N_ = N;
+    mask_ld_ = has_mask_ ? in_desc(g, n, 1).row_stride() : 0;
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    AttentionArgs a = a_;
+    const uint32_t row = N_ * 3 * C_, clip = a.q_len * row;  // frame t of token n: row (b*T + t)*N + n
+    a.q = {in[0].binding, 0, row, clip, 3 * C_};
+    a.k = {in[0].binding, C_, row, clip, 3 * C_};
+    a.v = {in[0].binding, 2 * C_, row, clip, 3 * C_};
+    a.out = {out[0].binding, 0, N_ * C_, a.q_len * N_ * C_, C_};
+    a.key_padding_mask = has_mask_ ? &in[1].binding : nullptr;
+    a.mask_ld = mask_ld_;
+    attention_.record(s, a);
+  }
+
+ private:
+  uint32_t N_ = 0, mask_ld_ = 0;
+  bool has_mask_ = false;
+};
+
+}  // namespace
+
+void register_attention_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("attention", factory<AttentionOp>(), {{"heads"}, {}});
+  r.add("cross_attention", factory<CrossAttentionOp>(), {{"heads"}, {}});
+  r.add("temporal_attention", factory<TemporalAttentionOp>(), {{"heads", "frames"}, {}});
 }
 
 }  // namespace kernels

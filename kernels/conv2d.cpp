@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/conv2d.h"
 
+#include "kernels/op_adapter.h"
+
 #include <cmath>
 #include <string>
 
@@ -69,10 +71,10 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   engine::Groups g;
   if (variant_ == Variant::subgroup) {
     const bool ragged = sh.Cin % 4 != 0;
-    // The variants shaders/CMakeLists.txt declares: by subgroup size and ragged input channels.
+    // The variants kernels/CMakeLists.txt declares: by subgroup size and ragged input channels.
     const std::string name = "conv2d_sg" + std::to_string(sgs_) + (ragged ? "_ragged" : "");
     desc.spirv = shaders::find(name);
-    if (!desc.spirv) VMP_FAIL("conv2d: no shader variant " + name + " is built (shaders/CMakeLists.txt)");
+    if (!desc.spirv) VMP_FAIL("conv2d: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
     const SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout);
     p.wn = t.wn;
     if (t.groups_y > device_.caps().max_group_count[1]) VMP_FAIL("conv2d: too many output pixels for one dispatch");
@@ -83,6 +85,99 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
     g = {(sh.Cout + kLocalSize - 1) / kLocalSize, static_cast<uint32_t>(M), 1};
   }
   s.dispatch(device_.pipeline(desc), {x, w, bias ? *bias : x, residual ? *residual : x, out}, p, g);
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+// conv2d (x [N, H, W, Cin], weight [Cout, Cin, KH, KW] [, bias [Cout]] [, bn gamma, beta, mean, var]
+// [, residual [N, Ho, Wo, Cout]]) -> [N, Ho, Wo, Cout]; attrs stride, pad, act, act_after_residual,
+// bias, bn, eps, residual. Batch-norm is folded and the weight packed once, at compile time.
+class Conv2dOp : public engine::OpKernel {
+ public:
+  Conv2dOp(engine::Device& d, const Graph& g, const Node& n) : conv_(d), e_(epilogue_of(n)) {
+    has_bias_ = n.attrs.number("bias", 0) != 0;
+    has_bn_ = n.attrs.number("bn", 0) != 0;
+    has_res_ = n.attrs.number("residual", 0) != 0;
+    const size_t want = 2 + (has_bias_ ? 1 : 0) + (has_bn_ ? 4 : 0) + (has_res_ ? 1 : 0);
+    expect_arity(n, want, want, 1);
+    const TensorDesc& y = out_desc(g, n, 0);
+    s_ = conv2d_node_shape(g, n);
+    if (y.shape != std::vector<uint32_t>{s_.N, s_.Ho(), s_.Wo(), s_.Cout})
+      VMP_FAIL("output '" + y.name + "' must be [" + std::to_string(s_.N) + ", " + std::to_string(s_.Ho()) + ", " +
+               std::to_string(s_.Wo()) + ", " + std::to_string(s_.Cout) + "]");
+    if (has_res_) expect_same(in_desc(g, n, want - 1), y);
+    e_.act_after_residual = n.attrs.number("act_after_residual", 0) != 0;
+    eps_ = static_cast<float>(n.attrs.number("eps", 1e-5));
+  }
+  bool owns_weights() const override { return true; }
+  void load_weights(engine::Device& d, const std::function<std::vector<float>(size_t)>& fetch) override {
+    std::vector<float> w = fetch(1), b;
+    size_t next = 2;
+    if (has_bias_) b = fetch(next++);
+    if (has_bn_) {
+      BatchNorm bn;
+      bn.gamma = fetch(next);
+      bn.beta = fetch(next + 1);
+      bn.mean = fetch(next + 2);
+      bn.var = fetch(next + 3);
+      bn.eps = eps_;
+      fold_batchnorm(w, b, bn, s_.Cout);
+    }
+    const std::vector<float> packed = pack_conv_weight(w.data(), s_);
+    weight_ = std::make_unique<engine::Buffer>(d, packed.size() * 4, engine::MemoryKind::device, "conv weight");
+    d.upload(*weight_, 0, packed.data(), packed.size() * 4);
+    if (!b.empty()) {
+      b.resize(round_up4(s_.Cout), 0.f);
+      bias_ = std::make_unique<engine::Buffer>(d, b.size() * 4, engine::MemoryKind::device, "conv bias");
+      d.upload(*bias_, 0, b.data(), b.size() * 4);
+    }
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    const engine::Binding bias = bias_ ? bias_->all() : engine::Binding{};
+    conv_.record(s, s_, in[0].binding, weight_->all(), bias_ ? &bias : nullptr, has_res_ ? &in.back().binding : nullptr,
+                 out[0].binding, e_);
+  }
+  double flops() const override { return s_.flops(); }
+
+ private:
+  Conv2d conv_;
+  Epilogue e_;
+  Conv2dShape s_;
+  float eps_ = 1e-5f;
+  bool has_bias_ = false, has_bn_ = false, has_res_ = false;
+  std::unique_ptr<engine::Buffer> weight_, bias_;
+};
+
+}  // namespace
+
+Conv2dShape conv2d_node_shape(const engine::Graph& g, const engine::Node& n) {
+  if (n.inputs.size() < 2) VMP_FAIL("conv2d takes x and a weight");
+  const engine::TensorDesc &x = adapter::in_desc(g, n, 0), &w = adapter::in_desc(g, n, 1);
+  if (x.shape.size() != 4 || w.shape.size() != 4) VMP_FAIL("x must be [N, H, W, C] and the weight [Cout, Cin, KH, KW]");
+  Conv2dShape s;
+  s.N = x.shape[0];
+  s.H = x.shape[1];
+  s.W = x.shape[2];
+  s.Cin = x.shape[3];
+  s.Cout = w.shape[0];
+  s.KH = w.shape[2];
+  s.KW = w.shape[3];
+  s.stride = static_cast<uint32_t>(n.attrs.number("stride", 1));
+  s.pad = static_cast<uint32_t>(n.attrs.number("pad", s.KH / 2));
+  if (w.shape[1] != s.Cin)
+    VMP_FAIL("weight takes " + std::to_string(w.shape[1]) + " input channels, x has " + std::to_string(s.Cin));
+  if (s.stride == 0 || s.H + 2 * s.pad < s.KH || s.W + 2 * s.pad < s.KW) VMP_FAIL("kernel, stride or padding out of range");
+  return s;
+}
+
+void register_conv2d_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("conv2d", factory<Conv2dOp>(),
+        {{"slope", "gain", "act_after_residual", "bias", "bn", "eps", "residual", "stride", "pad"}, {"act"}});
 }
 
 }  // namespace kernels

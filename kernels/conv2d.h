@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/device.h"
+#include "engine/graph.h"
 #include "engine/stream.h"
 #include "kernels/gemm.h"
 
@@ -58,5 +59,9 @@ class Conv2d {
 // [N, Ho, Wo, round_up4(Cout)] (only real channels written).
 void conv2d_ref(const Conv2dShape& s, const float* x, const float* weight, const float* bias, const float* residual,
                 float* out, const Epilogue& epilogue);
+
+// The convolution a conv2d graph node describes (x [N, H, W, Cin], weight [Cout, Cin, KH, KW], attrs
+// stride and pad); throws when the shapes do not fit together.
+Conv2dShape conv2d_node_shape(const engine::Graph& g, const engine::Node& n);
 
 }  // namespace kernels

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/copy.h"
 
+#include "kernels/op_adapter.h"
+
 #include "engine/error.h"
 #include "vmp_shaders.h"
 
@@ -21,6 +23,36 @@ void Copy::record(engine::Stream& s, const engine::Binding& src, const engine::B
   if (src.range < bytes || dst.range < bytes)
     VMP_FAIL("copy: a binding is smaller than n = " + std::to_string(n) + " floats");
   s.dispatch(pipeline_, {src, dst}, Push{n}, engine::grid_1d(device_, n, kLocalSize * kPerInvocation));
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+class CopyOp : public engine::OpKernel {
+ public:
+  CopyOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 1, 1, 1);
+    expect_same(in_desc(g, n, 0), out_desc(g, n, 0));
+    n_ = storage_floats(in_desc(g, n, 0));
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, out[0].binding, n_);
+  }
+  double bytes() const override { return Copy::bytes(n_); }
+
+ private:
+  Copy op_;
+  uint32_t n_;
+};
+
+}  // namespace
+
+void register_copy_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("copy", factory<CopyOp>());
 }
 
 }  // namespace kernels

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/gemm.h"
 
+#include "kernels/op_adapter.h"
+
 #include <algorithm>
 #include <string>
 
@@ -52,10 +54,10 @@ Gemm::Gemm(engine::Device& device, Variant variant) : device_(device), variant_(
 
 const engine::SpirvBlob* Gemm::blob(bool kn, bool ragged) const {
   if (variant_ == Variant::simple) return &shaders::gemm_simple;
-  // The variants shaders/CMakeLists.txt declares: by subgroup size, B layout and ragged K.
+  // The variants kernels/CMakeLists.txt declares: by subgroup size, B layout and ragged K.
   const std::string name = "gemm_sg" + std::to_string(sgs_) + (kn ? "_kn" : "_nk") + (ragged ? "_ragged" : "");
   const engine::SpirvBlob* b = shaders::find(name);
-  if (!b) VMP_FAIL("gemm: no shader variant " + name + " is built (shaders/CMakeLists.txt)");
+  if (!b) VMP_FAIL("gemm: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
   return b;
 }
 
@@ -156,6 +158,72 @@ void Linear::record(engine::Stream& s, uint32_t rows, const engine::Binding& x, 
   const engine::Binding b = bias_.all();
   gemm_.record(s, sh, MatrixView{x, 0, ldx ? ldx : round_up4(in_)}, MatrixView{weight_t_.all(), 0, round_up4(out_)},
                MatrixView{y, 0, ldy ? ldy : round_up4(out_)}, has_bias_ ? &b : nullptr, residual, epilogue);
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+// linear: attrs act/slope/gain, alpha (scales x . W^T before the bias: StyleGAN's weight gain),
+// residual, and row_start/rows to use only rows [row_start, row_start + rows) of W and b (PyTorch's
+// packed in_proj_weight: q rows, or k and v rows, for cross-attention).
+class LinearOp : public engine::OpKernel {
+ public:
+  LinearOp(engine::Device& d, const Graph& g, const Node& n) : gemm_(d), e_(epilogue_of(n)) {
+    residual_ = n.attrs.number("residual", 0) != 0;
+    e_.alpha = static_cast<float>(n.attrs.number("alpha", 1.0));
+    expect_arity(n, 2, 4, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &w = in_desc(g, n, 1), &y = out_desc(g, n, 0);
+    if (w.role != engine::Role::weight || w.shape.size() != 2) VMP_FAIL("input 1 must be a 2-D weight [out, in]");
+    in_ = w.shape[1];
+    stored_out_ = w.shape[0];
+    row_start_ = static_cast<uint32_t>(n.attrs.number("row_start", 0));
+    out_ = static_cast<uint32_t>(n.attrs.number("rows", stored_out_ - row_start_));
+    if (row_start_ % 4 || row_start_ + out_ > stored_out_)
+      VMP_FAIL("row_start must be a multiple of 4 and row_start + rows within the weight's rows");
+    if (x.last() != in_) VMP_FAIL("'" + x.name + "' has " + std::to_string(x.last()) + " features, the weight takes " + std::to_string(in_));
+    if (y.last() != out_ || y.rows() != x.rows()) VMP_FAIL("output '" + y.name + "' must be [rows of x, " + std::to_string(out_) + "]");
+    size_t extra = n.inputs.size() - 2;
+    if (residual_ && extra == 0) VMP_FAIL("residual=1 needs a residual input");
+    has_bias_ = extra > (residual_ ? 1u : 0u);
+    if (has_bias_ && in_desc(g, n, 2).elements() != stored_out_)
+      VMP_FAIL("bias must hold " + std::to_string(stored_out_) + " values");
+    if (residual_) expect_same(in_desc(g, n, n.inputs.size() - 1), y);
+    rows_ = static_cast<uint32_t>(x.rows());
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    GemmShape sh;
+    sh.M = rows_;
+    sh.N = out_;
+    sh.K = in_;
+    sh.b_is_kn = true;
+    // The transposed weight is [in, round_up4(stored rows)]: a row slice is a column offset.
+    const engine::Binding bias =
+        has_bias_ ? engine::Binding{in[2].binding.buffer, in[2].binding.offset + row_start_ * 4ull, out_ * 4ull}
+                  : engine::Binding{};
+    gemm_.record(s, sh, MatrixView{in[0].binding, 0, round_up4(in_)},
+                 MatrixView{in[1].binding, row_start_, round_up4(stored_out_)}, MatrixView{out[0].binding, 0, round_up4(out_)},
+                 has_bias_ ? &bias : nullptr, residual_ ? &in.back().binding : nullptr, e_);
+  }
+  double flops() const override { return 2.0 * rows_ * in_ * out_; }
+  engine::WeightLayout weight_layout(size_t i) const override {
+    return i == 1 ? engine::WeightLayout::transposed : engine::WeightLayout::natural;
+  }
+
+ private:
+  Gemm gemm_;
+  Epilogue e_;
+  uint32_t rows_ = 0, in_ = 0, out_ = 0, stored_out_ = 0, row_start_ = 0;
+  bool has_bias_ = false, residual_ = false;
+};
+
+}  // namespace
+
+void register_gemm_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("linear", factory<LinearOp>(), {{"slope", "gain", "alpha", "residual", "row_start", "rows"}, {"act"}});
 }
 
 }  // namespace kernels

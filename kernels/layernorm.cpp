@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/layernorm.h"
 
+#include "kernels/op_adapter.h"
+
 #include <algorithm>
 
 #include "engine/error.h"
@@ -52,6 +54,79 @@ void LayerNorm::record(engine::Stream& s, const LayerNormArgs& a) const {
   const uint32_t rows_per_group = kLocal / device_.caps().subgroup_size;
   s.dispatch(pipeline_, {a.x, a.residual ? *a.residual : a.x, needs_mod ? *a.gamma : a.x, needs_mod ? *a.beta : a.x, a.out}, p,
              engine::grid_1d(device_, a.rows, rows_per_group));
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+// layernorm: attr mode
+//   affine (default): (x, gamma [C], beta [C] [, residual])
+//   plain / rms:      (x [, residual])         rms = normalize_2nd_moment (eps 1e-8 in StyleGAN)
+//   adain:            (x [B, T, C], mod [B, 2C] [, residual]): x_hat (1 + mod[:, :C]) + mod[:, C:]
+// and attrs eps, residual.
+class LayerNormOp : public engine::OpKernel {
+ public:
+  LayerNormOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    residual_ = n.attrs.number("residual", 0) != 0;
+    const std::string mode = n.attrs.string("mode", "affine");
+    if (mode == "affine") args_.mode = NormMode::affine;
+    else if (mode == "plain") args_.mode = NormMode::plain;
+    else if (mode == "rms") args_.mode = NormMode::rms;
+    else if (mode == "adain") args_.mode = NormMode::adain;
+    else VMP_FAIL("unknown layernorm mode '" + mode + "'");
+    params_ = args_.mode == NormMode::affine ? 2 : args_.mode == NormMode::adain ? 1 : 0;
+    const size_t want = 1 + params_ + (residual_ ? 1 : 0);
+    expect_arity(n, want, want, 1);
+    const TensorDesc& x = in_desc(g, n, 0);
+    expect_same(x, out_desc(g, n, 0));
+    if (x.last() % 4) VMP_FAIL("layernorm needs a channel count that is a multiple of 4");
+    if (args_.mode == NormMode::affine &&
+        (in_desc(g, n, 1).elements() != x.last() || in_desc(g, n, 2).elements() != x.last()))
+      VMP_FAIL("gamma and beta must hold " + std::to_string(x.last()) + " values");
+    if (args_.mode == NormMode::adain) {
+      const TensorDesc& m = in_desc(g, n, 1);
+      if (x.shape.size() != 3 || m.rows() != x.shape[0] || m.last() != 2 * x.last())
+        VMP_FAIL("adain needs x [B, T, C] and a modulation [B, 2C]");
+      args_.rows_per_sample = x.shape[1];
+      args_.gamma_off = 0;
+      args_.beta_off = x.last();
+      args_.mod_ld = m.row_stride();
+    }
+    if (residual_) expect_same(in_desc(g, n, want - 1), x);
+    args_.rows = static_cast<uint32_t>(x.rows());
+    args_.C = x.last();
+    args_.eps = static_cast<float>(n.attrs.number("eps", args_.mode == NormMode::rms ? 1e-8 : 1e-5));
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    LayerNormArgs a = args_;
+    a.x = in[0].binding;
+    a.out = out[0].binding;
+    a.residual = residual_ ? &in.back().binding : nullptr;
+    if (params_ == 2) {
+      a.gamma = &in[1].binding;
+      a.beta = &in[2].binding;
+    } else if (params_ == 1) {
+      a.gamma = a.beta = &in[1].binding;
+    }
+    op_.record(s, a);
+  }
+  double bytes() const override { return LayerNorm::bytes(args_); }
+
+ private:
+  LayerNorm op_;
+  LayerNormArgs args_;
+  size_t params_ = 0;
+  bool residual_ = false;
+};
+
+}  // namespace
+
+void register_layernorm_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("layernorm", factory<LayerNormOp>(), {{"eps", "residual"}, {"mode"}});
 }
 
 }  // namespace kernels

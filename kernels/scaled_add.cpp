@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/scaled_add.h"
 
+#include "kernels/op_adapter.h"
+
 #include "engine/error.h"
 #include "vmp_shaders.h"
 
@@ -23,6 +25,42 @@ void ScaledAdd::record(engine::Stream& s, const engine::Binding& x, const engine
   if (x.range < bytes || y.range < bytes || out.range < bytes)
     VMP_FAIL("scaled_add: a binding is smaller than n = " + std::to_string(n) + " floats");
   s.dispatch(pipeline_, {x, y, out}, Push{n, alpha, beta}, engine::grid_1d(device_, n, kLocalSize * kPerInvocation));
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+class ScaledAddOp : public engine::OpKernel {
+ public:
+  ScaledAddOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 2, 2, 1);
+    expect_same(in_desc(g, n, 0), in_desc(g, n, 1));
+    expect_same(in_desc(g, n, 0), out_desc(g, n, 0));
+    n_ = storage_floats(in_desc(g, n, 0));
+    alpha_ = static_cast<float>(n.attrs.number("alpha", 1));
+    beta_ = static_cast<float>(n.attrs.number("beta", 1));
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, in[1].binding, out[0].binding, n_, alpha_, beta_);
+  }
+  double flops() const override { return ScaledAdd::flops(n_); }
+  double bytes() const override { return ScaledAdd::bytes(n_); }
+  int in_place_input() const override { return 0; }
+
+ private:
+  ScaledAdd op_;
+  uint32_t n_;
+  float alpha_, beta_;
+};
+
+}  // namespace
+
+void register_scaled_add_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("scaled_add", factory<ScaledAddOp>(), {{"alpha", "beta"}, {}});
 }
 
 }  // namespace kernels

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/softmax.h"
 
+#include "kernels/op_adapter.h"
+
 #include "engine/error.h"
 #include "vmp_shaders.h"
 
@@ -31,6 +33,42 @@ void Softmax::record(engine::Stream& s, const engine::Binding& x, const engine::
   if (mask && mask->range < uint64_t(batches) * ldm * 4) VMP_FAIL("softmax: mask holds fewer than batches * ldm floats");
   SoftmaxPush p{rows, L, ld, rows_per_batch ? rows_per_batch : 1, mask ? ldm : 0, mask ? 1u : 0u, scale};
   s.dispatch(pipeline_, {x, mask ? *mask : x, out}, p, engine::grid_1d(device_, rows, kLocal));
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+class SoftmaxOp : public engine::OpKernel {
+ public:
+  SoftmaxOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 1, 1, 1);
+    const TensorDesc& x = in_desc(g, n, 0);
+    expect_same(x, out_desc(g, n, 0));
+    rows_ = static_cast<uint32_t>(x.rows());
+    L_ = x.last();
+    ld_ = x.row_stride();
+    scale_ = static_cast<float>(n.attrs.number("scale", 1.0));
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, out[0].binding, rows_, L_, ld_, scale_);
+  }
+  double bytes() const override { return Softmax::bytes(rows_, ld_); }
+  int in_place_input() const override { return 0; }
+
+ private:
+  Softmax op_;
+  uint32_t rows_ = 0, L_ = 0, ld_ = 0;
+  float scale_ = 1.f;
+};
+
+}  // namespace
+
+void register_softmax_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("softmax", factory<SoftmaxOp>(), {{"scale"}, {}});
 }
 
 }  // namespace kernels

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <random>
 
-#include "kernels/image_ops.h"
+#include "kernels/image.h"
 #include "tests/kernel_check.h"
 
 namespace {

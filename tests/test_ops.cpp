@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Every registered graph op, run alone: a one-node graph through the executor (planner, weight
 // layouts, descriptor binding, the op's own launchers) against a plain-loop CPU evaluation of the op
-// as kernels/ops.h documents it, in double, on seeded random inputs at awkward sizes (1, primes, rows
-// that are not multiples of 4 or of the workgroup). A registered op without a case here fails
+// as its adapter documents it (beside its launcher, kernels/<unit>.cpp), in double, on seeded random
+// inputs at awkward sizes (1, primes, rows that are not multiples of 4 or of the workgroup). A registered op without a case here fails
 // EveryRegisteredOpHasACase, so a new op cannot land untested.
 #include <gtest/gtest.h>
 
@@ -61,7 +61,7 @@ double activate(double x, const std::string& act, double slope = 0.2, double gai
   return x;
 }
 
-// ACTOR's sinusoids (kernels/sequence_ops.h): pe[p, 2i] = sin(p / 10000^(2i / C)), pe[p, 2i + 1] = cos.
+// ACTOR's sinusoids (kernels/sequence.h): pe[p, 2i] = sin(p / 10000^(2i / C)), pe[p, 2i + 1] = cos.
 double positional(uint32_t p, uint32_t c, uint32_t C) {
   const double f = std::exp(-double(c - c % 2) * std::log(10000.0) / C);
   return c % 2 ? std::cos(p * f) : std::sin(p * f);

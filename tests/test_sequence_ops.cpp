@@ -7,7 +7,7 @@
 
 #include "engine/error.h"
 #include "kernels/activation.h"
-#include "kernels/sequence_ops.h"
+#include "kernels/sequence.h"
 #include "tests/kernel_check.h"
 
 namespace {

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/error.h"
-#include "kernels/image_ops.h"
+#include "kernels/image.h"
 
 namespace vmp {
 

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
-#include "kernels/image_ops.h"
+#include "kernels/image.h"
+
+#include "kernels/op_adapter.h"
 
 #include "kernels/launch.h"
 #include "vmp_shaders.h"
@@ -73,6 +75,72 @@ void ImageToTensor::record(engine::Stream& s, const engine::Binding& bytes, cons
   if (bytes.range < (uint64_t(pixels) * 3 + 3) / 4 * 4) VMP_FAIL("image_to_tensor: the byte buffer is too small");
   require_floats("image_to_tensor", "out", out, uint64_t(pixels) * 4);
   s.dispatch(pipeline_, {bytes, out}, ImagePush{pixels}, engine::grid_1d(device_, pixels, kLocalSize));
+}
+
+// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+
+namespace {
+
+using namespace adapter;
+
+// upsample_add (a [N, H, W, C], b [N, H/f, W/f, C]) -> act(a + nearest_upsample(b)); attr act.
+class UpsampleAddOp : public engine::OpKernel {
+ public:
+  UpsampleAddOp(engine::Device& d, const Graph& g, const Node& n) : op_(d), act_(epilogue_of(n).act) {
+    expect_arity(n, 2, 2, 1);
+    const TensorDesc &a = in_desc(g, n, 0), &b = in_desc(g, n, 1);
+    expect_same(a, out_desc(g, n, 0));
+    if (a.shape.size() != 4 || b.shape.size() != 4 || a.shape[3] != b.shape[3] || a.shape[0] != b.shape[0] ||
+        a.shape[1] % b.shape[1] || a.shape[1] / b.shape[1] != a.shape[2] / b.shape[2] || a.shape[2] % b.shape[2])
+      VMP_FAIL("b must be a by an integer factor smaller, same batch and channels");
+    N_ = a.shape[0];
+    H_ = a.shape[1];
+    W_ = a.shape[2];
+    C_ = a.shape[3];
+    f_ = a.shape[1] / b.shape[1];
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, in[1].binding, out[0].binding, N_, H_, W_, C_, f_, act_);
+  }
+  double bytes() const override { return 4.0 * N_ * H_ * W_ * round_up4(C_) * (2.0 + 1.0 / (f_ * f_)); }
+  int in_place_input() const override { return 0; }
+
+ private:
+  UpsampleAdd op_;
+  Activation act_;
+  uint32_t N_, H_, W_, C_, f_;
+};
+
+// avgpool (x [N, H, W, C]) -> [N, Ho, Wo, C], adaptive average pooling.
+class AvgPoolOp : public engine::OpKernel {
+ public:
+  AvgPoolOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
+    expect_arity(n, 1, 1, 1);
+    const TensorDesc &x = in_desc(g, n, 0), &y = out_desc(g, n, 0);
+    if (x.shape.size() != 4 || y.shape.size() != 4 || x.shape[0] != y.shape[0] || x.shape[3] != y.shape[3])
+      VMP_FAIL("x and out must be [N, H, W, C] with the same N and C");
+    N_ = x.shape[0];
+    H_ = x.shape[1];
+    W_ = x.shape[2];
+    C_ = x.shape[3];
+    Ho_ = y.shape[1];
+    Wo_ = y.shape[2];
+  }
+  void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
+    op_.record(s, in[0].binding, out[0].binding, N_, H_, W_, C_, Ho_, Wo_);
+  }
+
+ private:
+  AdaptiveAvgPool op_;
+  uint32_t N_, H_, W_, C_, Ho_, Wo_;
+};
+
+}  // namespace
+
+void register_image_ops(engine::OpRegistry& r) {
+  // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
+  r.add("upsample_add", factory<UpsampleAddOp>(), {{}, {"act"}});
+  r.add("avgpool", factory<AvgPoolOp>());
 }
 
 }  // namespace kernels

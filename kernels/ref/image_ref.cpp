@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <cmath>
 
-#include "kernels/image_ops.h"
+#include "kernels/image.h"
 
 namespace kernels {
 

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "kernels/sequence_ops.h"
+#include "kernels/sequence.h"
 
 namespace kernels {
 
