@@ -10,8 +10,8 @@
 #include "bench/entries.h"
 #include "bench/model_weights.h"
 #include "bench/stage_goldens.h"
-#include "vmp/model/model.h"
 #include "vmp/body/synthetic_body.h"
+#include "vmp/model/model.h"
 
 namespace bench {
 

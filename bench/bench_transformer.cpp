@@ -9,11 +9,11 @@
 
 #include "bench/entries.h"
 #include "engine/executor.h"
-#include "kernels/ops.h"
-#include "vmp/model/transformer.h"
 #include "kernels/attention.h"
 #include "kernels/gemm.h"
 #include "kernels/layernorm.h"
+#include "kernels/ops.h"
+#include "vmp/model/transformer.h"
 
 namespace bench {
 namespace {

@@ -6,8 +6,8 @@
 #include <cstring>
 
 #include "engine/device_setup.h"
-#include "engine/vk_check.h"
 #include "engine/log.h"
+#include "engine/vk_check.h"
 
 namespace engine {
 

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "engine/device_setup.h"
-#include "engine/vk_check.h"
 #include "engine/log.h"
+#include "engine/vk_check.h"
 
 namespace engine {
 namespace setup {

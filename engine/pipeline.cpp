@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "engine/device.h"
-#include "engine/vk_check.h"
 #include "engine/spirv_interface.h"
+#include "engine/vk_check.h"
 
 namespace engine {
 

@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/activation.h"
 
-#include "kernels/op_adapter.h"
-
 #include "kernels/launch.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -23,12 +22,14 @@ void ActivationOp::record(engine::Stream& s, const engine::Binding& x, const eng
              engine::grid_1d(device_, n, kLocalSize * 4));
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 
 using namespace adapter;
 
+// activation (x) -> out: act(x) elementwise; attrs act (gelu | relu | leaky), slope, gain. May run in place.
 class ActivationGraphOp : public engine::OpKernel {
  public:
   ActivationGraphOp(engine::Device& d, const Graph& g, const Node& n) : op_(d), e_(epilogue_of(n)) {

@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/attention.h"
 
-#include "kernels/op_adapter.h"
-
 #include <cmath>
 
 #include "engine/error.h"
+#include "kernels/op_adapter.h"
 
 namespace kernels {
 
@@ -55,7 +54,8 @@ void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
   gemm_.record(s, pv, sv, vv, ov);
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 

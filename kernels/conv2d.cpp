@@ -1,13 +1,12 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/conv2d.h"
 
-#include "kernels/op_adapter.h"
-
 #include <cmath>
 #include <string>
 
 #include "engine/error.h"
 #include "kernels/launch.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -87,7 +86,8 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   s.dispatch(device_.pipeline(desc), {x, w, bias ? *bias : x, residual ? *residual : x, out}, p, g);
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 

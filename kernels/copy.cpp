@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/copy.h"
 
-#include "kernels/op_adapter.h"
-
 #include "engine/error.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -25,12 +24,14 @@ void Copy::record(engine::Stream& s, const engine::Binding& src, const engine::B
   s.dispatch(pipeline_, {src, dst}, Push{n}, engine::grid_1d(device_, n, kLocalSize * kPerInvocation));
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 
 using namespace adapter;
 
+// copy (x) -> out, same shape.
 class CopyOp : public engine::OpKernel {
  public:
   CopyOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {

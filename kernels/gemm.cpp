@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/gemm.h"
 
-#include "kernels/op_adapter.h"
-
 #include <algorithm>
 #include <string>
 
 #include "engine/error.h"
 #include "engine/op.h"
 #include "kernels/launch.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -160,7 +159,8 @@ void Linear::record(engine::Stream& s, uint32_t rows, const engine::Binding& x, 
                MatrixView{y, 0, ldy ? ldy : round_up4(out_)}, has_bias_ ? &b : nullptr, residual, epilogue);
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 

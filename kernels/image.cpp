@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/image.h"
 
-#include "kernels/op_adapter.h"
-
 #include "kernels/launch.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -77,7 +76,8 @@ void ImageToTensor::record(engine::Stream& s, const engine::Binding& bytes, cons
   s.dispatch(pipeline_, {bytes, out}, ImagePush{pixels}, engine::grid_1d(device_, pixels, kLocalSize));
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 

@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/layernorm.h"
 
-#include "kernels/op_adapter.h"
-
 #include <algorithm>
 
 #include "engine/error.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -56,7 +55,8 @@ void LayerNorm::record(engine::Stream& s, const LayerNormArgs& a) const {
              engine::grid_1d(device_, a.rows, rows_per_group));
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 

@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/scaled_add.h"
 
-#include "kernels/op_adapter.h"
-
 #include "engine/error.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -27,12 +26,14 @@ void ScaledAdd::record(engine::Stream& s, const engine::Binding& x, const engine
   s.dispatch(pipeline_, {x, y, out}, Push{n, alpha, beta}, engine::grid_1d(device_, n, kLocalSize * kPerInvocation));
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 
 using namespace adapter;
 
+// scaled_add (x, y) -> out = alpha x + beta y, all of one shape; attrs alpha, beta. May run in place.
 class ScaledAddOp : public engine::OpKernel {
  public:
   ScaledAddOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {

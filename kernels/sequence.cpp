@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/sequence.h"
 
-#include "kernels/op_adapter.h"
-
 #include <cmath>
 
 #include "kernels/launch.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -98,7 +97,8 @@ void GateMix::record(engine::Stream& s, const engine::Binding& xs, const engine:
   s.dispatch(pipeline_, {xs, xt, g, out}, GateMixPush{frames, tokens, C / 4, ldg / 4}, engine::grid_1d(device_, n / 4, kLocalSize));
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 

@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/softmax.h"
 
-#include "kernels/op_adapter.h"
-
 #include "engine/error.h"
+#include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -35,12 +34,14 @@ void Softmax::record(engine::Stream& s, const engine::Binding& x, const engine::
   s.dispatch(pipeline_, {x, mask ? *mask : x, out}, p, engine::grid_1d(device_, rows, kLocal));
 }
 
-// The graph ops on these launchers (engine::OpKernel adapters; kernels/ops.h lists every op).
+// The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and
+// their registration, which kernels::register_ops() calls.
 
 namespace {
 
 using namespace adapter;
 
+// softmax (x [.., L]) -> out: softmax over the last axis of scale * x; attr scale. May run in place.
 class SoftmaxOp : public engine::OpKernel {
  public:
   SoftmaxOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {

@@ -10,16 +10,16 @@
 
 #include "engine/error.h"
 #include "kernels/gemm.h"
-#include "vmp/math/rotations.h"
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
-#include "vmp/io/bvh.h"
-#include "vmp/motion/clips.h"
-#include "vmp/motion/smpl_bvh.h"
-#include "vmp/capture/render.h"
-#include "vmp/motion/retarget.h"
 #include "vmp/body/synthetic_body.h"
+#include "vmp/capture/render.h"
+#include "vmp/io/bvh.h"
+#include "vmp/math/rotations.h"
+#include "vmp/motion/clips.h"
+#include "vmp/motion/retarget.h"
+#include "vmp/motion/smpl_bvh.h"
 
 #ifndef VMP_SOURCE_DIR
 #define VMP_SOURCE_DIR "."

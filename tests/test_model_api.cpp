@@ -11,12 +11,12 @@
 
 #include "engine/error.h"
 #include "engine/safetensors.h"
-#include "vmp/math/rotations.h"
 #include "kernels/smpl.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/model/model.h"
 #include "vmp/body/synthetic_body.h"
+#include "vmp/math/rotations.h"
+#include "vmp/model/model.h"
 
 namespace {
 

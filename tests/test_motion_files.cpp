@@ -11,15 +11,15 @@
 #include <random>
 
 #include "engine/error.h"
-#include "vmp/math/rotations.h"
+#include "vmp/body/synthetic_body.h"
+#include "vmp/capture/person_track.h"
 #include "vmp/io/atomic_file.h"
 #include "vmp/io/bvh.h"
-#include "vmp/motion/clips.h"
 #include "vmp/io/npz.h"
-#include "vmp/capture/person_track.h"
-#include "vmp/motion/smpl_bvh.h"
-#include "vmp/body/synthetic_body.h"
+#include "vmp/math/rotations.h"
 #include "vmp/motion/clip_windows.h"
+#include "vmp/motion/clips.h"
+#include "vmp/motion/smpl_bvh.h"
 
 namespace {
 

@@ -7,14 +7,14 @@
 #include <cmath>
 #include <map>
 
+#include "engine/safetensors.h"
 #include "kernels/gemm.h"
 #include "kernels/smpl.h"
-#include "engine/safetensors.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
-#include "vmp/io/npz.h"
-#include "vmp/capture/render.h"
 #include "vmp/body/synthetic_body.h"
+#include "vmp/capture/render.h"
+#include "vmp/io/npz.h"
 
 namespace {
 

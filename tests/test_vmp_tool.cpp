@@ -22,14 +22,14 @@
 
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
-#include "vmp/io/bvh.h"
+#include "vmp/body/synthetic_body.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/capture/video_frames.h"
+#include "vmp/io/bvh.h"
+#include "vmp/io/npz.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/model/prior_eval.h"
-#include "vmp/io/npz.h"
 #include "vmp/motion/smpl_bvh.h"
-#include "vmp/body/synthetic_body.h"
 
 namespace fs = std::filesystem;
 

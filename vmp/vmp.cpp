@@ -7,12 +7,12 @@
 
 #include "engine/device.h"
 #include "engine/error.h"
+#include "vmp/body/synthetic_body.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/model/model_folder.h"
-#include "vmp/motion/clips.h"
 #include "vmp/model/prior_tools.h"
+#include "vmp/motion/clips.h"
 #include "vmp/motion/smpl_bvh.h"
-#include "vmp/body/synthetic_body.h"
 #include "vmp/vmp.h"
 
 namespace vmp {

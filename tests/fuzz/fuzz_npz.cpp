@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "tests/fuzz/fuzz_entry.h"
-#include "vmp/io/amass_npz.h"
 #include "vmp/body/body_model.h"
+#include "vmp/io/amass_npz.h"
 #include "vmp/io/npz.h"
 
 std::string vmp_fuzz_npz(const uint8_t* data, size_t size) {

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "vmp/capture/person_track.h"
 #include "vmp/capture/video_frames.h"
 #include "vmp/model/model.h"
 #include "vmp/motion/clips.h"
-#include "vmp/capture/person_track.h"
 
 namespace vmp {
 

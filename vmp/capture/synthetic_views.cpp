@@ -4,10 +4,10 @@
 #include <cmath>
 
 #include "engine/error.h"
-#include "vmp/math/rotations.h"
-#include "vmp/math/geometry.h"
-#include "vmp/motion/clips.h"
 #include "vmp/capture/render.h"
+#include "vmp/math/geometry.h"
+#include "vmp/math/rotations.h"
+#include "vmp/motion/clips.h"
 
 namespace vmp {
 

@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "vmp/model/model.h"
 #include "vmp/io/motion_clip.h"
+#include "vmp/model/model.h"
 
 namespace vmp {
 

@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/error.h"
-#include "vmp/io/atomic_file.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
+#include "vmp/io/atomic_file.h"
 #include "vmp/motion/smpl_bvh.h"
 #include "vmp/version.h"
 

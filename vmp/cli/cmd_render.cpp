@@ -7,12 +7,12 @@
 #include <opencv2/core.hpp>
 
 #include "engine/error.h"
+#include "vmp/capture/render.h"
+#include "vmp/capture/video_frames.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
-#include "vmp/capture/video_frames.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/motion/clips.h"
-#include "vmp/capture/render.h"
 
 namespace vmp::cli {
 

@@ -4,11 +4,11 @@
 #include <random>
 
 #include "engine/error.h"
+#include "vmp/capture/synthetic_views.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
-#include "vmp/motion/clips.h"
 #include "vmp/io/npz.h"
-#include "vmp/capture/synthetic_views.h"
+#include "vmp/motion/clips.h"
 
 namespace vmp::cli {
 

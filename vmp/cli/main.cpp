@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "engine/error.h"
-#include "vmp/io/atomic_file.h"
 #include "vmp/cli/commands.h"
+#include "vmp/io/atomic_file.h"
 #include "vmp/version.h"
 
 int main(int argc, char** argv) {

@@ -5,8 +5,8 @@
 
 #include "engine/error.h"
 #include "engine/safetensors.h"
-#include "vmp/model/random_weights.h"
 #include "vmp/body/synthetic_body.h"
+#include "vmp/model/random_weights.h"
 
 namespace vmp {
 namespace fs = std::filesystem;

@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "engine/error.h"
-#include "vmp/motion/metrics.h"
 #include "vmp/motion/clips.h"
+#include "vmp/motion/metrics.h"
 
 namespace vmp {
 

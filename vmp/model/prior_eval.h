@@ -2,8 +2,8 @@
 // Two motions compared through a body model with the metrics of vmp/motion/metrics.h, in millimetres: what
 // `vmp eval` prints and what the rectify figures in the README are.
 #pragma once
-#include "vmp/model/model.h"
 #include "vmp/io/motion_clip.h"
+#include "vmp/model/model.h"
 
 namespace vmp {
 

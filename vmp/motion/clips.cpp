@@ -6,10 +6,10 @@
 #include <cmath>
 
 #include "engine/error.h"
-#include "vmp/math/geometry.h"
-#include "vmp/math/rotations.h"
 #include "vmp/io/amass_npz.h"
 #include "vmp/io/npz.h"
+#include "vmp/math/geometry.h"
+#include "vmp/math/rotations.h"
 #include "vmp/motion/retarget.h"
 
 namespace vmp {

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "engine/error.h"
-#include "vmp/math/rotations.h"
 #include "vmp/io/atomic_file.h"
+#include "vmp/math/rotations.h"
 
 namespace vmp {
 
