@@ -103,3 +103,8 @@ add_test(NAME training_smoke
 set_tests_properties(training_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600
                      SKIP_REGULAR_EXPRESSION "SKIPPED:")
 vmp_test(test_reliability test_reliability.cpp)
+vmp_test(test_batch test_batch.cpp)
+# Batch capture on a real single-node Slurm cluster the test starts itself (slurm-wlm, munge).
+add_test(NAME batch_on_slurm
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/batch_on_slurm.sh $<TARGET_FILE:vmp> ${CMAKE_CURRENT_BINARY_DIR}/batch_on_slurm)
+set_tests_properties(batch_on_slurm PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED:")

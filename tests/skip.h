@@ -8,6 +8,7 @@
 //   shared-data  ../shared/data (the motion capture beside the checkout) is not there
 //   device       the device lacks a capability the test needs (a GPU without timestamps, say)
 //   user         the user's own setting turned the checked feature off (VMP_VALIDATE=0)
+//   slurm        Slurm and munge are not installed (tests/slurm/batch_on_slurm.sh, a bash test)
 #pragma once
 #include <gtest/gtest.h>
 

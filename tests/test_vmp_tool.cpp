@@ -23,6 +23,7 @@
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
 #include "vmp/body/synthetic_body.h"
+#include "vmp/capture/batch.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/capture/video_frames.h"
 #include "vmp/io/bvh.h"
@@ -282,6 +283,56 @@ TEST_F(VmpTool, InterruptingCaptureLeavesNoPartialFile) {
   EXPECT_TRUE(fs::exists(out + "/motion.npz"));  // finished before the overlay began: complete, and kept
 }
 
+// A batch in one process: each video's outputs equal a single capture's, a broken file is reported
+// and passed over (exit status 1), the graphs are compiled once for all videos, and a rerun skips
+// every complete video; two shards together do the whole manifest.
+TEST_F(VmpTool, BatchCaptureMatchesSingleCapturesAndResumes) {
+  const std::string d = dir() + "/batch";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  fs::copy_file(video(), d + "/first.avi");
+  fs::copy_file(video(), d + "/second.avi");
+  std::ofstream(d + "/broken.avi") << "not a video\n";
+  std::ofstream(d + "/list.txt") << "first.avi\nbroken.avi\nsecond.avi\n";
+  const std::string m = " --model " + model() + " -q";
+  const ToolRun single = vmp("capture " + d + "/first.avi -o " + d + "/single" + m);
+  ASSERT_EQ(single.rc, 0) << single.err;
+
+  const ToolRun first = vmp("capture --manifest " + d + "/list.txt -o " + d + "/out" + m);
+  EXPECT_EQ(first.rc, 1) << "one video failed, so the batch's status is 1\n" << first.err;
+  const nlohmann::json s1 = nlohmann::json::parse(slurp(d + "/out/summary-0-of-1.json"));
+  EXPECT_EQ(s1["captured"], 2);
+  EXPECT_EQ(s1["failed"], 1);
+  EXPECT_EQ(s1["graphs_compiled"], 2) << "the same-sized windows of both videos share their graphs";
+  ASSERT_EQ(s1["videos"].size(), 3u);
+  EXPECT_EQ(s1["videos"][1]["status"], "failed");
+  EXPECT_NE(s1["videos"][1]["error"].get<std::string>().find("broken.avi"), std::string::npos);
+  const std::string out_first = s1["videos"][0]["output"];
+  EXPECT_EQ(fs::path(out_first).filename(), vmp::output_folder_name(d + "/first.avi"));
+  EXPECT_EQ(slurp(out_first + "/motion.npz"), slurp(d + "/single/motion.npz"));
+  EXPECT_EQ(slurp(out_first + "/motion.bvh"), slurp(d + "/single/motion.bvh"));
+
+  const auto written = fs::last_write_time(out_first + "/motion.npz");
+  const ToolRun again = vmp("capture --manifest " + d + "/list.txt -o " + d + "/out" + m);
+  EXPECT_EQ(again.rc, 1);
+  const nlohmann::json s2 = nlohmann::json::parse(slurp(d + "/out/summary-0-of-1.json"));
+  EXPECT_EQ(s2["captured"], 0);
+  EXPECT_EQ(s2["skipped_complete"], 2);
+  EXPECT_EQ(s2["videos"][0]["status"], "complete");
+  EXPECT_EQ(fs::last_write_time(out_first + "/motion.npz"), written);
+
+  for (const char* shard : {"0/2", "1/2"}) {
+    const ToolRun r = vmp("capture --manifest " + d + "/list.txt -o " + d + "/sharded --shard " + shard + m);
+    EXPECT_EQ(r.rc, std::string(shard) == "1/2" ? 1 : 0) << shard << "\n" << r.err;  // shard 1 has broken.avi
+  }
+  const nlohmann::json a = nlohmann::json::parse(slurp(d + "/sharded/summary-0-of-2.json"));
+  const nlohmann::json b = nlohmann::json::parse(slurp(d + "/sharded/summary-1-of-2.json"));
+  EXPECT_EQ(a["captured"].get<int>() + b["captured"].get<int>(), 2);
+  EXPECT_EQ(slurp(d + "/sharded/" + vmp::output_folder_name(d + "/second.avi") + "/motion.npz"),
+            slurp(d + "/single/motion.npz"));
+  EXPECT_FALSE(has_partial_files(d));
+}
+
 TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
   const std::string d = dir() + "/bad";
   fs::create_directories(d);
@@ -318,10 +369,22 @@ TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
     EXPECT_FALSE(fs::exists(c.output)) << c.args;
   }
   EXPECT_FALSE(has_partial_files(d));
-  // A wrong option is a usage error (2) with a hint.
-  const ToolRun usage = vmp("capture");
-  EXPECT_NE(usage.rc, 0);
-  EXPECT_NE(usage.err.find("input is required"), std::string::npos) << usage.err;
+  // Nothing to capture, or batch options that do not fit together.
+  const struct {
+    std::string args, message;
+  } usage[] = {
+      {"capture", "capture needs a video (or a folder of frames), or --manifest"},
+      {"capture " + video() + " --shard 0/2" + m, "--shard splits a --manifest"},
+      {"capture --manifest " + d + " --boxes b.json" + m, "--boxes holds one video's boxes"},
+      {"capture " + video() + " --manifest " + d + m, "either a video or --manifest"},
+      {"capture --manifest " + d + "/none.txt -o " + d + "/o8" + m, "cannot read the manifest"},
+  };
+  for (const auto& c : usage) {
+    const ToolRun r = vmp(c.args);
+    EXPECT_EQ(r.rc, 1) << c.args;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(d + "/o8"));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // vmp capture VIDEO|FRAME_DIR -o OUT/ [--overlay out.mp4]
+// vmp capture --manifest LIST|FOLDER -o OUT/ [--shard I/N]: a corpus, one folder per video, resumable
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/error.h"
+#include "vmp/capture/batch.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
@@ -21,10 +23,11 @@ namespace {
 struct CaptureArgs {
   CommonOptions common;
   std::string input, out = "capture", overlay;
+  std::string manifest, shard;
   CaptureOptions capture;
 };
 
-nlohmann::json capture_json(const CaptureArgs& a, const VideoMotion& r, const std::string& weights) {
+nlohmann::json capture_json(const CaptureArgs& a, const std::string& input, const VideoMotion& r, const std::string& weights) {
   using nlohmann::json;
   json frames = json::array();
   const uint32_t T = r.motion.frames;
@@ -53,7 +56,7 @@ nlohmann::json capture_json(const CaptureArgs& a, const VideoMotion& r, const st
   const auto& names = smpl_joint_names();
   return {{"format", "vmp capture 1"},
           {"vmp_version", VMP_VERSION_STRING},
-          {"input", a.input},
+          {"input", input},
           {"weights", weights},
           {"fps", r.motion.fps},
           {"frames", T},
@@ -79,62 +82,188 @@ std::string size_of(const std::string& path) {
   return buf;
 }
 
-int run_capture(CaptureArgs& a) {
-  const auto start = std::chrono::steady_clock::now();
-  auto device = open_device(a.common);
-  std::string weights;
-  auto model = open_model(*device, a.common, &weights);
-  if (!model->has_stage("video_encoder") || !model->has_stage("motion_generator"))
-    VMP_FAIL("capture needs the video encoder and the motion generator; '" + a.common.model + "' lacks one of them");
-  check_output_folder(a.out);
-  ProgressLine progress(a.common.quiet);
-  a.capture.progress = [&](const char* stage, size_t done, size_t total) { progress.update(stage, done, total); };
-  const VideoMotion r = capture_video(*model, a.input, a.capture);
-  progress.done();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (r.track.missing())
-    std::fprintf(stderr, "vmp: no person detected in %zu of %u frames (%s): their boxes are interpolated and marked "
-                         "person_detected = false in the JSON\n",
-                 r.track.missing(), r.motion.frames, frame_ranges(r.track.found).c_str());
-  if (a.capture.boxes.empty() && r.track.missing() == r.motion.frames)
-    std::fprintf(stderr, "vmp: nobody was found in any frame: the whole frame's centre square was used\n");
+struct Captured {
+  uint32_t frames = 0;
+  double seconds = 0;
+  std::vector<std::string> files;
+};
 
-  make_folder(a.out);
-  const std::string npz = join(a.out, "motion.npz"), json = join(a.out, "motion.json"), bvh = join(a.out, "motion.bvh");
-  save_motion_npz(npz, r.motion);
-  write_file_atomically(json, capture_json(a, r, weights).dump(1) + "\n");
-  write_smpl_bvh(bvh, r.motion, rest_joints_of(*model->body(), r.motion.betas), model->body()->arrays.parents);
-  if (!a.overlay.empty()) {
-    write_overlay(a.input, r, model->body()->arrays.parents, a.overlay, a.capture);
+// Captures `input` into folder `out`: motion.npz, motion.json, motion.bvh (and the overlay, when asked
+// for), each written atomically, so a complete set means a finished video.
+Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string& input, const std::string& out,
+                           const std::string& overlay, const std::string& weights, ProgressLine& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  CaptureOptions options = a.capture;
+  options.progress = [&](const char* stage, size_t done, size_t total) { progress.update(stage, done, total); };
+  const VideoMotion r = capture_video(model, input, options);
+  progress.done();
+  if (r.track.missing())
+    std::fprintf(stderr, "vmp: %s: no person detected in %zu of %u frames (%s): their boxes are interpolated and marked "
+                         "person_detected = false in the JSON\n",
+                 input.c_str(), r.track.missing(), r.motion.frames, frame_ranges(r.track.found).c_str());
+  if (a.capture.boxes.empty() && r.track.missing() == r.motion.frames)
+    std::fprintf(stderr, "vmp: %s: nobody was found in any frame: the whole frame's centre square was used\n", input.c_str());
+
+  make_folder(out);
+  Captured c;
+  c.files = {join(out, "motion.npz"), join(out, "motion.json"), join(out, "motion.bvh")};
+  save_motion_npz(c.files[0], r.motion);
+  write_file_atomically(c.files[1], capture_json(a, input, r, weights).dump(1) + "\n");
+  write_smpl_bvh(c.files[2], r.motion, rest_joints_of(*model.body(), r.motion.betas), model.body()->arrays.parents);
+  if (!overlay.empty()) {
+    write_overlay(input, r, model.body()->arrays.parents, overlay, options);
     progress.done();
+    c.files.push_back(overlay);
   }
-  check_validation(*device);
+  c.frames = r.motion.frames;
+  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("captured %u frames (%dx%d, %.2f fps) in %zu windows of %u frames: %.1f s, %.2f frames/s\n", r.motion.frames,
-              r.width, r.height, r.motion.fps, r.windows, r.window, seconds, r.motion.frames / seconds);
+              r.width, r.height, r.motion.fps, r.windows, r.window, c.seconds, r.motion.frames / c.seconds);
+  return c;
+}
+
+void print_weights_note(const std::string& weights) {
   std::printf("weights: %s\n", weights.c_str());
   if (weights.find("not trained") != std::string::npos)
     std::printf("NOTE: these weights are not trained, so the captured motion is not meaningful: it exercises the "
                 "whole pipeline. Pass --model DIR for trained weights.\n");
-  for (const std::string& p : {npz, json, bvh})
-    std::printf("  wrote %s (%s)\n", p.c_str(), size_of(p).c_str());
-  if (!a.overlay.empty()) std::printf("  wrote %s (%s)\n", a.overlay.c_str(), size_of(a.overlay).c_str());
+}
+
+std::unique_ptr<Model> open_capture_model(engine::Device& device, const CaptureArgs& a, std::string* weights) {
+  auto model = open_model(device, a.common, weights);
+  if (!model->has_stage("video_encoder") || !model->has_stage("motion_generator"))
+    VMP_FAIL("capture needs the video encoder and the motion generator; '" + a.common.model + "' lacks one of them");
+  return model;
+}
+
+int run_capture(CaptureArgs& a) {
+  auto device = open_device(a.common);
+  std::string weights;
+  auto model = open_capture_model(*device, a, &weights);
+  check_output_folder(a.out);
+  ProgressLine progress(a.common.quiet);
+  const Captured c = capture_to_folder(*model, a, a.input, a.out, a.overlay, weights, progress);
+  check_validation(*device);
+  print_weights_note(weights);
+  for (const std::string& p : c.files) std::printf("  wrote %s (%s)\n", p.c_str(), size_of(p).c_str());
   return 0;
+}
+
+// One worker of a batch: its shard of the manifest, one folder per video under a.out, videos whose
+// outputs are complete skipped, a failing video reported and passed over, and OUT/summary-I-of-N.json
+// rewritten (atomically) after every video. Exit status 1 when any video failed.
+int run_batch(CaptureArgs& a) {
+  if (!a.input.empty()) VMP_FAIL("give either a video or --manifest, not both");
+  if (!a.capture.boxes.empty()) VMP_FAIL("--boxes holds one video's boxes; it cannot go with --manifest");
+  if (a.overlay.find('/') != std::string::npos)
+    VMP_FAIL("with --manifest, --overlay is a file name written in each video's folder (e.g. overlay.mp4), not a path");
+  const std::vector<std::string> entries = read_manifest(a.manifest);
+  const Shard shard = a.shard.empty() ? shard_from_environment() : parse_shard(a.shard);
+  const std::vector<size_t> mine = shard_entries(entries.size(), shard);
+  check_output_folder(a.out);
+  const std::string tag = std::to_string(shard.index) + "-of-" + std::to_string(shard.count);
+  const std::string summary_path = join(a.out, "summary-" + tag + ".json");
+  std::printf("batch: %zu of the manifest's %zu videos (shard %u/%u) into %s\n", mine.size(), entries.size(),
+              shard.index, shard.count, a.out.c_str());
+
+  auto device = open_device(a.common);
+  std::string weights;
+  auto model = open_capture_model(*device, a, &weights);
+  make_folder(a.out);
+  ProgressLine progress(a.common.quiet);
+  nlohmann::json videos = nlohmann::json::array();
+  size_t captured = 0, skipped = 0, failed = 0;
+  uint64_t frames = 0;
+  double seconds = 0;
+  const auto write_summary = [&] {
+    const nlohmann::json j = {{"format", "vmp capture batch 1"},
+                              {"vmp_version", VMP_VERSION_STRING},
+                              {"manifest", a.manifest},
+                              {"shard", {shard.index, shard.count}},
+                              {"weights", weights},
+                              {"videos_in_shard", mine.size()},
+                              {"captured", captured},
+                              {"skipped_complete", skipped},
+                              {"failed", failed},
+                              {"frames_captured", frames},
+                              {"capture_seconds", seconds},
+                              {"graphs_compiled", model->compiled_stage_count()},
+                              {"videos", videos}};
+    write_file_atomically(summary_path, j.dump(1) + "\n");
+  };
+  for (size_t k = 0; k < mine.size(); ++k) {
+    const std::string& input = entries[mine[k]];
+    const std::string dir = join(a.out, output_folder_name(input));
+    const std::string overlay = a.overlay.empty() ? "" : join(dir, a.overlay);
+    nlohmann::json v = {{"input", input}, {"output", dir}};
+    std::printf("[%zu/%zu] %s -> %s: ", k + 1, mine.size(), input.c_str(), dir.c_str());
+    std::fflush(stdout);
+    if (capture_outputs_complete(dir) && (overlay.empty() || std::filesystem::is_regular_file(overlay))) {
+      std::printf("outputs complete, skipped\n");
+      v["status"] = "complete";
+      ++skipped;
+    } else {
+      try {
+        const Captured c = capture_to_folder(*model, a, input, dir, overlay, weights, progress);
+        v["status"] = "captured";
+        v["frames"] = c.frames;
+        v["seconds"] = c.seconds;
+        ++captured;
+        frames += c.frames;
+        seconds += c.seconds;
+      } catch (const engine::Error& e) {
+        if (e.device_lost()) throw;  // not this video's fault: nothing after it could run either
+        progress.done();
+        std::printf("FAILED: %s\n", e.what());
+        v["status"] = "failed";
+        v["error"] = e.what();
+        ++failed;
+      }
+    }
+    videos.push_back(v);
+    write_summary();
+  }
+  write_summary();
+  check_validation(*device);
+  print_weights_note(weights);
+  std::printf("batch %s: %zu captured (%llu frames, %.1f s, %.2f frames/s), %zu already complete, %zu failed; "
+              "%zu graphs compiled; summary %s\n",
+              tag.c_str(), captured, static_cast<unsigned long long>(frames), seconds, seconds > 0 ? frames / seconds : 0.0,
+              skipped, failed, model->compiled_stage_count(), summary_path.c_str());
+  return failed ? 1 : 0;
 }
 
 }  // namespace
 
 Command add_capture(CLI::App& app) {
   auto a = std::make_shared<CaptureArgs>();
-  app.add_option("input", a->input, "a video file (any format OpenCV/FFmpeg decodes) or a folder of frames (.png/.jpg)")->required();
-  app.add_option("-o,--out", a->out, "output folder: motion.npz (AMASS-style), motion.json, motion.bvh")->capture_default_str();
-  app.add_option("--overlay", a->overlay, "also write the frames with the projected skeleton to this video (.mp4 or .avi)");
+  app.add_option("input", a->input, "a video file (any format OpenCV/FFmpeg decodes) or a folder of frames (.png/.jpg)");
+  app.add_option("-o,--out", a->out,
+                 "output folder: motion.npz (AMASS-style), motion.json, motion.bvh; with --manifest, one folder per "
+                 "video in it (<name>-<hash of the path>) and summary-I-of-N.json")
+      ->capture_default_str();
+  app.add_option("--overlay", a->overlay,
+                 "also write the frames with the projected skeleton to this video (.mp4 or .avi); with --manifest, "
+                 "a file name written in each video's folder");
+  app.add_option("--manifest", a->manifest,
+                 "capture many videos: a file listing one path per line (relative to the file; '#' comments), or "
+                 "a folder of videos. Videos whose outputs are complete are skipped, so a rerun resumes; a video "
+                 "that fails is reported in the summary and the batch goes on (exit status 1 at the end)");
+  app.add_option("--shard", a->shard,
+                 "with --manifest: take every N-th video starting at I (I/N, 0 <= I < N), for N workers that share "
+                 "nothing; default: the Slurm array task (SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT), else all");
   app.add_option("--boxes", a->capture.boxes, "person boxes instead of the HOG detector: a JSON list, per frame [x, y, w, h] or null");
   app.add_option("--window", a->capture.window, "frames per window (default: the video encoder's max_frames)");
   app.add_option("--overlap", a->capture.overlap, "frames shared by neighbouring windows (default: a quarter of the window)");
   app.add_option("--context", a->capture.context, "crop side / the person box's longer side")->capture_default_str();
   app.add_option("--fps", a->capture.folder_fps, "frame rate of a folder of frames")->capture_default_str();
   add_common_options(app, a->common, true);
-  return [a] { return run_capture(*a); };
+  return [a] {
+    if (!a->manifest.empty()) return run_batch(*a);
+    if (a->input.empty()) VMP_FAIL("capture needs a video (or a folder of frames), or --manifest; see vmp capture --help");
+    if (!a->shard.empty()) VMP_FAIL("--shard splits a --manifest between workers; it needs --manifest");
+    return run_capture(*a);
+  };
 }
 
 }  // namespace vmp::cli

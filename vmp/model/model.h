@@ -95,6 +95,8 @@ class Model {
   // Joints [frames, 24, 3] and vertices [frames, V, 3] for motion [frames, 157].
   void pose(const std::vector<float>& motion, uint32_t frames, std::vector<float>& joints, std::vector<float>& vertices);
 
+  // How many stage graphs have been compiled (one per stage and size; reused after).
+  size_t compiled_stage_count() const { return stages_.size(); }
   // Device memory the compiled stages' activations take (each stage's planned peak, summed).
   uint64_t activation_bytes() const;
   // Device memory the compiled stages' weights take (each stage holds its own copy).
