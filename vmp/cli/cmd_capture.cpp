@@ -166,11 +166,22 @@ int run_batch(CaptureArgs& a) {
   std::printf("batch: %zu of the manifest's %zu videos (shard %u/%u) into %s\n", mine.size(), entries.size(),
               shard.index, shard.count, a.out.c_str());
 
-  auto device = open_device(a.common);
-  std::string weights;
-  auto model = open_capture_model(*device, a, &weights);
+  // The device and model open with the first video that needs capturing: a rerun over a finished
+  // shard loads nothing.
+  std::unique_ptr<engine::Device> device;
+  std::unique_ptr<Model> model;
+  std::string weights = "(not loaded: every video was complete)";
+  const auto ready_model = [&]() -> Model& {
+    if (!model) {
+      device = open_device(a.common);
+      model = open_capture_model(*device, a, &weights);
+    }
+    return *model;
+  };
+  if (!a.common.model.empty()) ready_model();  // a bad --model folder is an error before any work
   make_folder(a.out);
   ProgressLine progress(a.common.quiet);
+  const auto graphs = [&] { return model ? model->compiled_stage_count() : size_t(0); };
   nlohmann::json videos = nlohmann::json::array();
   size_t captured = 0, skipped = 0, failed = 0;
   uint64_t frames = 0;
@@ -187,7 +198,7 @@ int run_batch(CaptureArgs& a) {
                               {"failed", failed},
                               {"frames_captured", frames},
                               {"capture_seconds", seconds},
-                              {"graphs_compiled", model->compiled_stage_count()},
+                              {"graphs_compiled", graphs()},
                               {"videos", videos}};
     write_file_atomically(summary_path, j.dump(1) + "\n");
   };
@@ -203,8 +214,9 @@ int run_batch(CaptureArgs& a) {
       v["status"] = "complete";
       ++skipped;
     } else {
+      Model& m = ready_model();  // outside the try: a missing device or model is no video's fault
       try {
-        const Captured c = capture_to_folder(*model, a, input, dir, overlay, weights, progress);
+        const Captured c = capture_to_folder(m, a, input, dir, overlay, weights, progress);
         v["status"] = "captured";
         v["frames"] = c.frames;
         v["seconds"] = c.seconds;
@@ -224,12 +236,12 @@ int run_batch(CaptureArgs& a) {
     write_summary();
   }
   write_summary();
-  check_validation(*device);
-  print_weights_note(weights);
+  if (device) check_validation(*device);
+  if (model) print_weights_note(weights);
   std::printf("batch %s: %zu captured (%llu frames, %.1f s, %.2f frames/s), %zu already complete, %zu failed; "
               "%zu graphs compiled; summary %s\n",
               tag.c_str(), captured, static_cast<unsigned long long>(frames), seconds, seconds > 0 ? frames / seconds : 0.0,
-              skipped, failed, model->compiled_stage_count(), summary_path.c_str());
+              skipped, failed, graphs(), summary_path.c_str());
   return failed ? 1 : 0;
 }
 
