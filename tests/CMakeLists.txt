@@ -104,6 +104,8 @@ set_tests_properties(training_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VM
                      SKIP_REGULAR_EXPRESSION "SKIPPED:")
 vmp_test(test_reliability test_reliability.cpp)
 vmp_test(test_batch test_batch.cpp)
+vmp_test(test_gltf test_gltf.cpp)
+target_compile_definitions(test_gltf PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Batch capture on a real single-node Slurm cluster the test starts itself (slurm-wlm, munge).
 add_test(NAME batch_on_slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/batch_on_slurm.sh $<TARGET_FILE:vmp> ${CMAKE_CURRENT_BINARY_DIR}/batch_on_slurm)

@@ -333,6 +333,27 @@ TEST_F(VmpTool, BatchCaptureMatchesSingleCapturesAndResumes) {
   EXPECT_FALSE(has_partial_files(d));
 }
 
+// --gltf on every command that writes a motion (test_gltf checks the file's contents).
+TEST_F(VmpTool, GltfIsWrittenOnRequest) {
+  const std::string d = dir() + "/gltf";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string m = " --model " + model() + " -q";
+  const auto is_glb = [](const std::string& path) { return slurp(path).substr(0, 4) == "glTF"; };
+  ASSERT_EQ(vmp("convert " + kWalk + " -o " + d + "/walk.npz --gltf " + d + "/walk.glb").rc, 0);
+  EXPECT_TRUE(is_glb(d + "/walk.glb"));
+  ASSERT_EQ(vmp("rectify " + kWalk + " -o " + d + "/rect.npz --gltf " + d + "/rect.glb" + m).rc, 0);
+  EXPECT_TRUE(is_glb(d + "/rect.glb"));
+  ASSERT_EQ(vmp("sample --n 2 --frames 8 -o " + d + "/samples --gltf" + m).rc, 0);
+  EXPECT_TRUE(is_glb(d + "/samples/sample_001.glb"));
+  ASSERT_EQ(vmp("capture " + video() + " -o " + d + "/cap --gltf" + m).rc, 0);
+  EXPECT_TRUE(is_glb(d + "/cap/motion.glb"));
+  const ToolRun bad = vmp("convert " + kWalk + " -o " + d + "/w2.npz --gltf " + d + "/w2.gltf");
+  EXPECT_EQ(bad.rc, 1);
+  EXPECT_NE(bad.err.find("must end in .glb"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(d + "/w2.npz"));
+}
+
 TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
   const std::string d = dir() + "/bad";
   fs::create_directories(d);

@@ -13,6 +13,7 @@
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/io/atomic_file.h"
+#include "vmp/motion/gltf.h"
 #include "vmp/motion/smpl_bvh.h"
 #include "vmp/version.h"
 
@@ -24,6 +25,7 @@ struct CaptureArgs {
   CommonOptions common;
   std::string input, out = "capture", overlay;
   std::string manifest, shard;
+  bool gltf = false;
   CaptureOptions capture;
 };
 
@@ -110,6 +112,10 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
   save_motion_npz(c.files[0], r.motion);
   write_file_atomically(c.files[1], capture_json(a, input, r, weights).dump(1) + "\n");
   write_smpl_bvh(c.files[2], r.motion, rest_joints_of(*model.body(), r.motion.betas), model.body()->arrays.parents);
+  if (a.gltf) {
+    c.files.push_back(join(out, "motion.glb"));
+    write_gltf(c.files.back(), r.motion, *model.body());
+  }
   if (!overlay.empty()) {
     write_overlay(input, r, model.body()->arrays.parents, overlay, options);
     progress.done();
@@ -209,7 +215,8 @@ int run_batch(CaptureArgs& a) {
     nlohmann::json v = {{"input", input}, {"output", dir}};
     std::printf("[%zu/%zu] %s -> %s: ", k + 1, mine.size(), input.c_str(), dir.c_str());
     std::fflush(stdout);
-    if (capture_outputs_complete(dir) && (overlay.empty() || std::filesystem::is_regular_file(overlay))) {
+    if (capture_outputs_complete(dir) && (overlay.empty() || std::filesystem::is_regular_file(overlay)) &&
+        (!a.gltf || std::filesystem::is_regular_file(join(dir, "motion.glb")))) {
       std::printf("outputs complete, skipped\n");
       v["status"] = "complete";
       ++skipped;
@@ -257,6 +264,9 @@ Command add_capture(CLI::App& app) {
   app.add_option("--overlay", a->overlay,
                  "also write the frames with the projected skeleton to this video (.mp4 or .avi); with --manifest, "
                  "a file name written in each video's folder");
+  app.add_flag("--gltf", a->gltf,
+               "also write motion.glb: glTF 2.0, the body mesh skinned to the SMPL skeleton with the motion as its "
+               "animation (three.js, Blender, game engines)");
   app.add_option("--manifest", a->manifest,
                  "capture many videos: a file listing one path per line (relative to the file; '#' comments), or "
                  "a folder of videos. Videos whose outputs are complete are skipped, so a rerun resumes; a video "

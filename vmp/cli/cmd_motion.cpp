@@ -6,6 +6,7 @@
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/model/prior_tools.h"
+#include "vmp/motion/gltf.h"
 #include "vmp/motion/smpl_bvh.h"
 
 namespace vmp::cli {
@@ -21,39 +22,48 @@ void check_npz_output(const std::string& path) {
   if (!ends_with(path, ".npz")) VMP_FAIL("the output '" + path + "' must end in .npz");
 }
 
+void check_glb_output(const std::string& path) {
+  if (!path.empty() && !ends_with(path, ".glb")) VMP_FAIL("the glTF output '" + path + "' must end in .glb");
+}
+
 void require_prior(const Model& m, const std::string& folder, bool encoder) {
   if ((encoder && !m.has_stage("motion_encoder")) || !m.has_stage("motion_generator"))
     VMP_FAIL("this command needs the motion " + std::string(encoder ? "encoder and generator" : "generator") +
              "; the model folder '" + folder + "' lacks it");
 }
 
-void write_motions(const std::vector<MotionClip>& clips, const std::string& dir, const char* stem) {
+// <stem>_000.npz, ... in dir; with a body, <stem>_000.glb, ... beside them.
+void write_motions(const std::vector<MotionClip>& clips, const std::string& dir, const char* stem, const BodyModel* gltf_body) {
   make_folder(dir);
   for (size_t i = 0; i < clips.size(); ++i) {
     char name[64];
-    std::snprintf(name, sizeof name, "%s_%03zu.npz", stem, i);
-    save_motion_npz(join(dir, name), clips[i]);
+    std::snprintf(name, sizeof name, "%s_%03zu", stem, i);
+    save_motion_npz(join(dir, std::string(name) + ".npz"), clips[i]);
+    if (gltf_body) write_gltf(join(dir, std::string(name) + ".glb"), clips[i], *gltf_body);
   }
-  std::printf("wrote %zu motions of %u frames at %.0f fps: %s/%s_000.npz ... %s_%03zu.npz\n", clips.size(), clips[0].frames,
-              clips[0].fps, dir.c_str(), stem, stem, clips.size() - 1);
+  std::printf("wrote %zu motions of %u frames at %.0f fps: %s/%s_000.npz ... %s_%03zu.npz%s\n", clips.size(), clips[0].frames,
+              clips[0].fps, dir.c_str(), stem, stem, clips.size() - 1, gltf_body ? " (and .glb beside each)" : "");
 }
 
 struct RectifyArgs {
   CommonOptions common;
-  std::string input, out;
+  std::string input, out, gltf;
   WindowOptions window;
 };
 
 int run_rectify(RectifyArgs& a) {
   check_npz_output(a.out);
+  check_glb_output(a.gltf);
   auto device = open_device(a.common);
   auto model = open_model(*device, a.common, nullptr, true);
   require_prior(*model, a.common.model, true);
   const MotionClip in = load_motion(a.input, *model->body());
   const MotionClip out = rectify_motion(*model, in, a.window);
   save_motion_npz(a.out, out);
+  if (!a.gltf.empty()) write_gltf(a.gltf, out, *model->body());
   check_validation(*device);
-  std::printf("rectified %u frames at %.2f fps -> %s\n", out.frames, out.fps, a.out.c_str());
+  std::printf("rectified %u frames at %.2f fps -> %s%s\n", out.frames, out.fps, a.out.c_str(),
+              a.gltf.empty() ? "" : (" and " + a.gltf).c_str());
   return 0;
 }
 
@@ -62,6 +72,7 @@ struct SampleArgs {
   uint32_t n = 4, frames = 0;
   uint64_t seed = 0;
   std::string out = "samples";
+  bool gltf = false;
 };
 
 int run_sample(SampleArgs& a) {
@@ -72,7 +83,7 @@ int run_sample(SampleArgs& a) {
   const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;
   const auto clips = sample_motions(*model, a.n, frames, a.seed);
   check_validation(*device);
-  write_motions(clips, a.out, "sample");
+  write_motions(clips, a.out, "sample", a.gltf ? model->body() : nullptr);
   return 0;
 }
 
@@ -80,6 +91,7 @@ struct InterpolateArgs {
   CommonOptions common;
   std::string a, b, out = "interpolation";
   uint32_t steps = 5, frames = 0;
+  bool gltf = false;
 };
 
 int run_interpolate(InterpolateArgs& a) {
@@ -91,17 +103,18 @@ int run_interpolate(InterpolateArgs& a) {
   const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;
   const auto clips = interpolate_motions(*model, ma, mb, a.steps, frames);
   check_validation(*device);
-  write_motions(clips, a.out, "step");
+  write_motions(clips, a.out, "step", a.gltf ? model->body() : nullptr);
   return 0;
 }
 
 struct ConvertArgs {
-  std::string input, out, bvh, body;
+  std::string input, out, bvh, gltf, body;
   double fps = 0;
 };
 
 int run_convert(ConvertArgs& a) {
   check_npz_output(a.out);
+  check_glb_output(a.gltf);
   CommonOptions c;
   c.body = a.body;
   const auto body = open_body(c);
@@ -113,8 +126,16 @@ int run_convert(ConvertArgs& a) {
     write_smpl_bvh(a.bvh, m, rest_joints_of(*body, m.betas), body->arrays.parents);
     std::printf("  and %s\n", a.bvh.c_str());
   }
+  if (!a.gltf.empty()) {
+    write_gltf(a.gltf, m, *body);
+    std::printf("  and %s\n", a.gltf.c_str());
+  }
   return 0;
 }
+
+constexpr const char* kGltfHelp =
+    "also write it as glTF 2.0 (.glb): the body mesh skinned to the SMPL skeleton, the motion as its animation "
+    "(three.js, Blender, game engines)";
 
 void add_window_options(CLI::App& app, WindowOptions& w) {
   app.add_option("--window", w.window, "frames per window at the model's rate (default: the model config's frames)");
@@ -127,6 +148,7 @@ Command add_rectify(CLI::App& app) {
   auto a = std::make_shared<RectifyArgs>();
   app.add_option("input", a->input, "the motion: AMASS-style .npz (SMPL poses) or a CMU-skeleton .bvh")->required();
   app.add_option("-o,--out", a->out, "the rectified motion (.npz), same frame count and frame rate")->required();
+  app.add_option("--gltf", a->gltf, kGltfHelp);
   add_window_options(app, a->window);
   add_common_options(app, a->common, true);
   return [a] { return run_rectify(*a); };
@@ -138,6 +160,7 @@ Command add_sample(CLI::App& app) {
   app.add_option("--frames", a->frames, "frames per motion at 25 fps (default: the model config's frames)");
   app.add_option("--seed", a->seed, "random seed (the same seed gives the same motions)")->capture_default_str();
   app.add_option("-o,--out", a->out, "output folder: sample_000.npz, ...")->capture_default_str();
+  app.add_flag("--gltf", a->gltf, "also write each motion as glTF 2.0 beside it (sample_000.glb, ...)");
   add_common_options(app, a->common, true);
   return [a] { return run_sample(*a); };
 }
@@ -149,6 +172,7 @@ Command add_interpolate(CLI::App& app) {
   app.add_option("--steps", a->steps, "motions along the path, both ends included")->capture_default_str()->check(CLI::Range(2u, 1000u));
   app.add_option("--frames", a->frames, "frames encoded from each end and decoded per step, at 25 fps (default: the config's)");
   app.add_option("-o,--out", a->out, "output folder: step_000.npz, ...")->capture_default_str();
+  app.add_flag("--gltf", a->gltf, "also write each motion as glTF 2.0 beside it (step_000.glb, ...)");
   add_common_options(app, a->common, true);
   return [a] { return run_interpolate(*a); };
 }
@@ -158,6 +182,7 @@ Command add_convert(CLI::App& app) {
   app.add_option("input", a->input, "a CMU-skeleton .bvh (retargeted onto the body) or an AMASS-style .npz")->required();
   app.add_option("-o,--out", a->out, "the SMPL motion (.npz)")->required();
   app.add_option("--bvh", a->bvh, "also write it as a BVH of the SMPL skeleton");
+  app.add_option("--gltf", a->gltf, kGltfHelp);
   app.add_option("--fps", a->fps, "resample to this frame rate (default: keep the input's)");
   add_body_option(app, a->body);
   return [a] { return run_convert(*a); };

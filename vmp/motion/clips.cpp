@@ -25,12 +25,18 @@ bool ends_with(const std::string& s, const std::string& e) {
 
 }  // namespace
 
-std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float>& betas) {
+std::vector<double> shaped_vertices(const BodyModel& body, const std::vector<float>& betas) {
   const auto& a = body.arrays;
   const size_t S = std::min<size_t>(betas.size(), a.S);
   std::vector<double> shaped(a.v_template.begin(), a.v_template.end());
   for (size_t i = 0; i < shaped.size(); ++i)
     for (size_t s = 0; s < S; ++s) shaped[i] += double(a.shapedirs[i * a.S + s]) * betas[s];
+  return shaped;
+}
+
+std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float>& betas) {
+  const auto& a = body.arrays;
+  const std::vector<double> shaped = shaped_vertices(body, betas);
   std::vector<float> J(72, 0.f);
   for (int j = 0; j < 24; ++j)
     for (int k = 0; k < 3; ++k) {

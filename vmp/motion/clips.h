@@ -19,6 +19,8 @@ constexpr uint32_t kMotionFeatures = 157;
 // The body's rest joints for a shape, J_regressor . (v_template + shapedirs . betas): [24 * 3]
 // (betas may be shorter than the body's shape space, or empty: the mean shape).
 std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float>& betas = {});
+// The body's rest vertices for a shape, v_template + shapedirs . betas: [V * 3].
+std::vector<double> shaped_vertices(const BodyModel& body, const std::vector<float>& betas = {});
 
 // By extension: .npz (AMASS-style; poses [T, 72], or SMPL-H / SMPL-X [T, 156 / 165] whose first 22
 // joints are SMPL's, the two hand joints then set to rest) or .bvh (CMU's 31-joint skeleton, mapped by
