@@ -7,25 +7,17 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <set>
 
-#include "engine/error.h"
+#include "tests/kernel_check.h"
 #include "vmp/capture/batch.h"
 
 namespace fs = std::filesystem;
 namespace {
 
-std::string dir() { return testing::TempDir() + "/vmp_batch"; }
+using vmp_test::error_of;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const engine::Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string dir() { return testing::TempDir() + "/vmp_batch"; }
 
 void write(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
