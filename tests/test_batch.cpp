@@ -116,6 +116,9 @@ TEST_F(Batch, OutputsAreCompleteOnlyWithEveryFile) {
     write(d + "/" + vmp::capture_output_files()[i], "x");
   }
   EXPECT_TRUE(vmp::capture_outputs_complete(d));
+  EXPECT_FALSE(vmp::capture_outputs_complete(d, {"overlay.mp4"})) << "an output asked for and missing";
+  write(d + "/overlay.mp4", "x");
+  EXPECT_TRUE(vmp::capture_outputs_complete(d, {"overlay.mp4"}));
   fs::remove(d + "/motion.json");
   EXPECT_FALSE(vmp::capture_outputs_complete(d));
 }

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "engine/error.h"
+#include "vmp/capture/video_frames.h"
 
 namespace vmp {
 namespace {
@@ -17,10 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 
 bool is_video_file(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   static const std::set<std::string> kVideo = {".mp4", ".avi", ".mov", ".mkv", ".webm", ".m4v", ".mpg", ".mpeg"};
-  return kVideo.count(ext) != 0;
+  return kVideo.count(lower_extension(p.string())) != 0;
 }
 
 std::string trimmed(const std::string& s) {
@@ -116,10 +115,11 @@ const std::vector<std::string>& capture_output_files() {
   return files;
 }
 
-bool capture_outputs_complete(const std::string& dir) {
+bool capture_outputs_complete(const std::string& dir, const std::vector<std::string>& optional) {
   std::error_code ec;
-  for (const std::string& f : capture_output_files())
-    if (!fs::is_regular_file(fs::path(dir) / f, ec)) return false;
+  for (const auto* files : {&capture_output_files(), &optional})
+    for (const std::string& f : *files)
+      if (!fs::is_regular_file(fs::path(dir) / f, ec)) return false;
   return true;
 }
 

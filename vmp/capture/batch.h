@@ -36,9 +36,11 @@ std::vector<size_t> shard_entries(size_t n, const Shard& s);
 // worker and every rerun.
 std::string output_folder_name(const std::string& entry);
 
-// The files a captured video's folder holds (motion.npz, motion.json, motion.bvh).
+// The files a captured video's folder always holds, in the order capture writes them (motion.npz,
+// motion.json, motion.bvh).
 const std::vector<std::string>& capture_output_files();
-// True when every one of them is in `dir`.
-bool capture_outputs_complete(const std::string& dir);
+// True when every one of them, and every file named in `optional` (outputs asked for, such as an
+// overlay or motion.glb), is in `dir`.
+bool capture_outputs_complete(const std::string& dir, const std::vector<std::string>& optional = {});
 
 }  // namespace vmp

@@ -16,22 +16,18 @@
 namespace vmp {
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string lower_extension(const fs::path& p) {
-  std::string e = p.extension().string();
+std::string lower_extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
   for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
   return e;
 }
-
-}  // namespace
 
 FrameSource::FrameSource(const std::string& path, double folder_fps) : path_(path), fps_(folder_fps) {
   std::error_code ec;
   if (!fs::exists(path, ec)) VMP_FAIL("'" + path + "' does not exist");
   if (fs::is_directory(path, ec)) {
     for (const auto& e : fs::directory_iterator(path, ec)) {
-      const std::string x = lower_extension(e.path());
+      const std::string x = lower_extension(e.path().string());
       if (e.is_regular_file() && (x == ".png" || x == ".jpg" || x == ".jpeg" || x == ".bmp")) images_.push_back(e.path().string());
     }
     std::sort(images_.begin(), images_.end());

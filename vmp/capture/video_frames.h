@@ -14,6 +14,9 @@
 
 namespace vmp {
 
+// A file name's extension in lower case, with its dot (".mp4"); "" for none.
+std::string lower_extension(const std::string& path);
+
 class FrameSource {
  public:
   // folder_fps: the frame rate given to a folder of images (a video carries its own).

@@ -21,6 +21,8 @@ namespace vmp::cli {
 
 namespace {
 
+constexpr const char* kGltfName = "motion.glb";
+
 struct CaptureArgs {
   CommonOptions common;
   std::string input, out = "capture", overlay;
@@ -108,12 +110,12 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
 
   make_folder(out);
   Captured c;
-  c.files = {join(out, "motion.npz"), join(out, "motion.json"), join(out, "motion.bvh")};
+  for (const std::string& f : capture_output_files()) c.files.push_back(join(out, f));
   save_motion_npz(c.files[0], r.motion);
   write_file_atomically(c.files[1], capture_json(a, input, r, weights).dump(1) + "\n");
   write_smpl_bvh(c.files[2], r.motion, rest_joints_of(*model.body(), r.motion.betas), model.body()->arrays.parents);
   if (a.gltf) {
-    c.files.push_back(join(out, "motion.glb"));
+    c.files.push_back(join(out, kGltfName));
     write_gltf(c.files.back(), r.motion, *model.body());
   }
   if (!overlay.empty()) {
@@ -208,6 +210,10 @@ int run_batch(CaptureArgs& a) {
                               {"videos", videos}};
     write_file_atomically(summary_path, j.dump(1) + "\n");
   };
+  std::vector<std::string> optional_outputs;  // what a finished folder holds beyond the usual three
+  if (!a.overlay.empty()) optional_outputs.push_back(a.overlay);
+  if (a.gltf) optional_outputs.push_back(kGltfName);
+  write_summary();  // from the start, so a long shard can be watched
   for (size_t k = 0; k < mine.size(); ++k) {
     const std::string& input = entries[mine[k]];
     const std::string dir = join(a.out, output_folder_name(input));
@@ -215,8 +221,7 @@ int run_batch(CaptureArgs& a) {
     nlohmann::json v = {{"input", input}, {"output", dir}};
     std::printf("[%zu/%zu] %s -> %s: ", k + 1, mine.size(), input.c_str(), dir.c_str());
     std::fflush(stdout);
-    if (capture_outputs_complete(dir) && (overlay.empty() || std::filesystem::is_regular_file(overlay)) &&
-        (!a.gltf || std::filesystem::is_regular_file(join(dir, "motion.glb")))) {
+    if (capture_outputs_complete(dir, optional_outputs)) {
       std::printf("outputs complete, skipped\n");
       v["status"] = "complete";
       ++skipped;
@@ -242,7 +247,6 @@ int run_batch(CaptureArgs& a) {
     videos.push_back(v);
     write_summary();
   }
-  write_summary();
   if (device) check_validation(*device);
   if (model) print_weights_note(weights);
   std::printf("batch %s: %zu captured (%llu frames, %.1f s, %.2f frames/s), %zu already complete, %zu failed; "
