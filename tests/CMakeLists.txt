@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: MIT
 find_package(GTest REQUIRED)
 
-add_library(vmp_test_support STATIC kernel_check.cpp torch_golden.cpp skip.cpp)
-target_link_libraries(vmp_test_support PUBLIC vmp_kernels vmp_capture vmp_api GTest::gtest PRIVATE vmp_warnings)
+add_library(vmp_test_support STATIC kernel_check.cpp torch_golden.cpp skip.cpp body_reference.cpp)
+target_link_libraries(vmp_test_support PUBLIC vmp_kernels vmp_capture vmp_view vmp_api GTest::gtest PRIVATE vmp_warnings)
 target_compile_definitions(vmp_test_support PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One executable per area; each is one ctest entry so a binary opens the device once.
@@ -105,8 +105,20 @@ set_tests_properties(training_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VM
 vmp_test(test_reliability test_reliability.cpp)
 vmp_test(test_batch test_batch.cpp)
 vmp_test(test_gltf test_gltf.cpp)
+vmp_test(test_view_page test_view_page.cpp)
+target_compile_definitions(test_view_page PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_gltf PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Batch capture on a real single-node Slurm cluster the test starts itself (slurm-wlm, munge).
 add_test(NAME batch_on_slurm
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/batch_on_slurm.sh $<TARGET_FILE:vmp> ${CMAKE_CURRENT_BINARY_DIR}/batch_on_slurm)
 set_tests_properties(batch_on_slurm PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+
+# Node.js tests (tests/browser/run.sh: they skip without node, their npm packages or chromium, and
+# fail so under VMP_REQUIRE_ALL): every .glb vmp writes through the Khronos glTF validator, and the
+# viewer pages of vmp view / capture --html in headless Chromium, screenshots checked.
+foreach(script validate_gltf view_in_chromium)
+  add_test(NAME ${script}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh ${script}.mjs --vmp $<TARGET_FILE:vmp>
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/${script})
+  set_tests_properties(${script} PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+endforeach()

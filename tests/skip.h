@@ -9,6 +9,7 @@
 //   device       the device lacks a capability the test needs (a GPU without timestamps, say)
 //   user         the user's own setting turned the checked feature off (VMP_VALIDATE=0)
 //   slurm        Slurm and munge are not installed (tests/slurm/batch_on_slurm.sh, a bash test)
+//   browser      node, tests/browser's npm packages or chromium are missing (tests/browser/run.sh)
 #pragma once
 #include <gtest/gtest.h>
 

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "body_reference.h"
 #include "engine/error.h"
-#include "kernels/smpl.h"
 #include "vmp/body/synthetic_body.h"
 #include "vmp/math/rotations.h"
 #include "vmp/motion/clips.h"
@@ -149,12 +149,8 @@ TEST_F(Gltf, JointsPosedFromTheFileAreTheBodyLayers) {
   const std::vector<float> root = g.floats(anim["samplers"][24]["output"]);
 
   // The reference: the SMPL layer's CPU version on the same frames.
-  const uint32_t T = m.frames, ldb = (a.S + 3) / 4 * 4;  // smpl_ref's betas rows are padded to 4
-  std::vector<float> R(size_t(T) * 24 * 9), betas(size_t(T) * ldb, 0.f), verts(size_t(T) * a.V * 3), joints(size_t(T) * 72);
-  for (size_t i = 0; i < size_t(T) * 24; ++i) vmp::rot::axis_angle_to_matrix(&m.poses[3 * i], &R[9 * i]);
-  for (uint32_t t = 0; t < T; ++t)
-    for (size_t s = 0; s < std::min<size_t>(a.S, m.betas.size()); ++s) betas[size_t(t) * ldb + s] = m.betas[s];
-  kernels::smpl_ref(a, T, R.data(), betas.data(), m.trans.data(), verts.data(), joints.data());
+  const uint32_t T = m.frames;
+  const std::vector<float> joints = vmp_test::reference_joints(body_->model, m);
 
   double worst = 0;
   for (uint32_t t = 0; t < T; t += 7) {

@@ -334,7 +334,7 @@ TEST_F(VmpTool, BatchCaptureMatchesSingleCapturesAndResumes) {
 }
 
 // --gltf on every command that writes a motion (test_gltf checks the file's contents).
-TEST_F(VmpTool, GltfIsWrittenOnRequest) {
+TEST_F(VmpTool, GltfAndViewerPagesAreWrittenOnRequest) {
   const std::string d = dir() + "/gltf";
   fs::remove_all(d);
   fs::create_directories(d);
@@ -346,8 +346,14 @@ TEST_F(VmpTool, GltfIsWrittenOnRequest) {
   EXPECT_TRUE(is_glb(d + "/rect.glb"));
   ASSERT_EQ(vmp("sample --n 2 --frames 8 -o " + d + "/samples --gltf" + m).rc, 0);
   EXPECT_TRUE(is_glb(d + "/samples/sample_001.glb"));
-  ASSERT_EQ(vmp("capture " + video() + " -o " + d + "/cap --gltf" + m).rc, 0);
+  ASSERT_EQ(vmp("capture " + video() + " -o " + d + "/cap --gltf --html" + m).rc, 0);
   EXPECT_TRUE(is_glb(d + "/cap/motion.glb"));
+  // The viewer page beside it (its content: test_view_page; in a browser: tests/browser).
+  EXPECT_NE(slurp(d + "/cap/view.html").find("\"name\":\"captured\""), std::string::npos);
+  const ToolRun view = vmp("view " + d + "/rect.npz " + kWalk + " --reference " + kWalk + " -o " + d + "/view.html");
+  ASSERT_EQ(view.rc, 0) << view.err;
+  EXPECT_NE(view.out.find("2 motions and the reference, side by side"), std::string::npos) << view.out;
+  EXPECT_NE(slurp(d + "/view.html").find("\"name\":\"walk_131_01\""), std::string::npos);
   const ToolRun bad = vmp("convert " + kWalk + " -o " + d + "/w2.npz --gltf " + d + "/w2.gltf");
   EXPECT_EQ(bad.rc, 1);
   EXPECT_NE(bad.err.find("must end in .glb"), std::string::npos) << bad.err;
@@ -381,6 +387,10 @@ TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
       {"rectify " + d + "/text.mp4 -o " + d + "/r.npz" + m, "not a motion file vmp reads", d + "/r.npz"},
       {"rectify " + kWalk + " -o " + d + "/r.json" + m, "must end in .npz", d + "/r.json"},
       {"capture " + video() + " -o " + d + "/o7 --boxes " + d + "/text.mp4" + m, "is not valid JSON", d + "/o7"},
+      {"view " + kWalk + " -o " + d + "/v.txt", "must end in .html", d + "/v.txt"},
+      {"view " + d + "/missing.npz -o " + d + "/v1.html", "missing.npz", d + "/v1.html"},
+      {"view " + kWalk + " " + kWalk + " --name one -o " + d + "/v2.html", "give one name per motion", d + "/v2.html"},
+      {"view " + kWalk + " --reference " + d + "/text.mp4 -o " + d + "/v3.html", "not a motion file vmp reads", d + "/v3.html"},
   };
   for (const auto& c : cases) {
     const ToolRun r = vmp(c.args);

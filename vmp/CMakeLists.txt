@@ -7,6 +7,7 @@
 #   motion  clips, retargeting, features, metrics, windows    (body, io, math; no Vulkan)
 #   model   the networks as engine graphs, weights, prior use (engine, kernels, motion)
 #   capture video in, people found, the capture pipeline      (model, OpenCV)
+#   view    the viewer page: motions played in a browser      (motion; three.js from npm, inlined)
 #   vmp.h   the embedding API (vmp.cpp)                       (capture, privately)
 #   cli     the `vmp` command
 find_package(ZLIB REQUIRED)
@@ -29,6 +30,7 @@ add_subdirectory(body)
 add_subdirectory(motion)
 add_subdirectory(model)
 add_subdirectory(capture)
+add_subdirectory(view)
 
 vmp_library(vmp_api SOURCES vmp.cpp PUBLIC vmp_io PRIVATE vmp_capture)
 target_include_directories(vmp_api PUBLIC $<BUILD_INTERFACE:${VMP_VERSION_INCLUDE_DIR}>)

@@ -14,6 +14,7 @@
 #include "vmp/cli/common.h"
 #include "vmp/io/atomic_file.h"
 #include "vmp/motion/gltf.h"
+#include "vmp/view/view_page.h"
 #include "vmp/motion/smpl_bvh.h"
 #include "vmp/version.h"
 
@@ -22,12 +23,13 @@ namespace vmp::cli {
 namespace {
 
 constexpr const char* kGltfName = "motion.glb";
+constexpr const char* kViewName = "view.html";
 
 struct CaptureArgs {
   CommonOptions common;
   std::string input, out = "capture", overlay;
   std::string manifest, shard;
-  bool gltf = false;
+  bool gltf = false, html = false;
   CaptureOptions capture;
 };
 
@@ -117,6 +119,12 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
   if (a.gltf) {
     c.files.push_back(join(out, kGltfName));
     write_gltf(c.files.back(), r.motion, *model.body());
+  }
+  if (a.html) {
+    c.files.push_back(join(out, kViewName));
+    ViewOptions view;
+    view.title = std::filesystem::path(input).filename().string() + " (vmp capture)";
+    write_view_page(c.files.back(), {{"captured", r.motion}}, nullptr, *model.body(), view);
   }
   if (!overlay.empty()) {
     write_overlay(input, r, model.body()->arrays.parents, overlay, options);
@@ -213,6 +221,7 @@ int run_batch(CaptureArgs& a) {
   std::vector<std::string> optional_outputs;  // what a finished folder holds beyond the usual three
   if (!a.overlay.empty()) optional_outputs.push_back(a.overlay);
   if (a.gltf) optional_outputs.push_back(kGltfName);
+  if (a.html) optional_outputs.push_back(kViewName);
   write_summary();  // from the start, so a long shard can be watched
   for (size_t k = 0; k < mine.size(); ++k) {
     const std::string& input = entries[mine[k]];
@@ -271,6 +280,8 @@ Command add_capture(CLI::App& app) {
   app.add_flag("--gltf", a->gltf,
                "also write motion.glb: glTF 2.0, the body mesh skinned to the SMPL skeleton with the motion as its "
                "animation (three.js, Blender, game engines)");
+  app.add_flag("--html", a->html,
+               "also write view.html: a page that plays the captured motion on the body in a browser, offline");
   app.add_option("--manifest", a->manifest,
                  "capture many videos: a file listing one path per line (relative to the file; '#' comments), or "
                  "a folder of videos. Videos whose outputs are complete are skipped, so a rerun resumes; a video "
@@ -285,6 +296,7 @@ Command add_capture(CLI::App& app) {
   app.add_option("--fps", a->capture.folder_fps, "frame rate of a folder of frames")->capture_default_str();
   add_common_options(app, a->common, true);
   return [a] {
+    if (a->html) require_view_page();
     if (!a->manifest.empty()) return run_batch(*a);
     if (a->input.empty()) VMP_FAIL("capture needs a video (or a folder of frames), or --manifest; see vmp capture --help");
     if (!a->shard.empty()) VMP_FAIL("--shard splits a --manifest between workers; it needs --manifest");

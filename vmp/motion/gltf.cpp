@@ -3,15 +3,12 @@
 
 #include <algorithm>
 #include <cstring>
-#include <glm/gtc/quaternion.hpp>
 #include <nlohmann/json.hpp>
-#include <numeric>
 
 #include "engine/error.h"
 #include "vmp/io/atomic_file.h"
 #include "vmp/math/geometry.h"
-#include "vmp/math/rotations.h"
-#include "vmp/motion/clips.h"
+#include "vmp/motion/skinned_motion.h"
 #include "vmp/motion/smpl_bvh.h"
 #include "vmp/version.h"
 
@@ -112,33 +109,19 @@ void write_gltf(const std::string& path, const MotionClip& m, const BodyModel& b
   Glb glb;
 
   // The mesh in the motion's rest shape, with each vertex's four strongest joints.
-  const std::vector<double> shaped = shaped_vertices(body, m.betas);
-  const std::vector<float> positions(shaped.begin(), shaped.end());
-  std::vector<uint8_t> joints(size_t(V) * 4, 0);
-  std::vector<float> weights(size_t(V) * 4, 0.f);
-  for (uint32_t v = 0; v < V; ++v) {
-    const float* w = &a.weights[size_t(v) * 24];
-    int order[24];
-    std::iota(order, order + 24, 0);
-    std::partial_sort(order, order + 4, order + 24, [&](int x, int y) { return w[x] > w[y]; });
-    float sum = 0;
-    for (int k = 0; k < 4; ++k) sum += w[order[k]];
-    for (int k = 0; k < 4; ++k) {
-      joints[4 * v + k] = uint8_t(order[k]);
-      weights[4 * v + k] = sum > 0 ? w[order[k]] / sum : (k == 0 ? 1.f : 0.f);
-    }
-  }
+  const SkinnedMesh mesh = skinned_mesh(body, m.betas);
+  const std::vector<float>& positions = mesh.positions;
   json attributes = {
       {"POSITION", glb.floats(positions, 3, "VEC3", kArrayBuffer, true)},
       {"NORMAL", glb.floats(vertex_normals(positions, body.faces), 3, "VEC3", kArrayBuffer)},
-      {"JOINTS_0", glb.accessor(glb.view(joints.data(), joints.size(), kArrayBuffer), kUnsignedByte, V, "VEC4")},
-      {"WEIGHTS_0", glb.floats(weights, 4, "VEC4", kArrayBuffer)}};
+      {"JOINTS_0", glb.accessor(glb.view(mesh.joints.data(), mesh.joints.size(), kArrayBuffer), kUnsignedByte, V, "VEC4")},
+      {"WEIGHTS_0", glb.floats(mesh.weights, 4, "VEC4", kArrayBuffer)}};
   const int indices = glb.accessor(glb.view(body.faces.data(), body.faces.size() * 4, kElementArrayBuffer), kUnsignedInt,
                                    body.faces.size(), "SCALAR");
 
   // The skeleton: node 1 + j is joint j, at its rest offset from its parent, unrotated at rest; so
   // each joint's inverse bind matrix is the translation by minus its rest position.
-  const std::vector<float> J = rest_joints_of(body, m.betas);
+  const std::vector<float>& J = mesh.rest_joints;
   const auto& names = smpl_joint_names();
   json nodes = json::array();
   nodes.push_back({{"name", "body"}, {"mesh", 0}, {"skin", 0}});
@@ -161,31 +144,20 @@ void write_gltf(const std::string& path, const MotionClip& m, const BodyModel& b
   for (int j = 0; j < 24; ++j) joint_nodes.push_back(1 + j);
   const int ibm = glb.floats(inverse_bind, 16, "MAT4");
 
-  // The animation: one key per frame; quaternions kept on one hemisphere from frame to frame so that
-  // interpolating between keys takes the short way round.
+  // The animation: one key per frame (quaternions on one hemisphere frame to frame, so that
+  // interpolating between keys takes the short way round).
   std::vector<float> times(T);
   for (uint32_t t = 0; t < T; ++t) times[t] = float(t / m.fps);
   const int input = glb.floats(times, 1, "SCALAR", 0, true);
+  const std::vector<float> rotations = joint_quaternions(m);
   json samplers = json::array(), channels = json::array();
   for (int j = 0; j < 24; ++j) {
     std::vector<float> q(size_t(T) * 4);
-    glm::dquat previous(1, 0, 0, 0);
-    for (uint32_t t = 0; t < T; ++t) {
-      float R[9];
-      rot::axis_angle_to_matrix(&m.poses[size_t(t) * 72 + 3 * j], R);
-      glm::dquat r = glm::normalize(glm::quat_cast(geo::from_rows(R)));
-      if (glm::dot(r, previous) < 0) r = -r;
-      previous = r;
-      const float xyzw[4] = {float(r.x), float(r.y), float(r.z), float(r.w)};
-      std::copy(xyzw, xyzw + 4, &q[size_t(t) * 4]);
-    }
+    for (uint32_t t = 0; t < T; ++t) std::copy_n(&rotations[(size_t(t) * 24 + j) * 4], 4, &q[size_t(t) * 4]);
     samplers.push_back({{"input", input}, {"output", glb.floats(q, 4, "VEC4")}, {"interpolation", "LINEAR"}});
     channels.push_back({{"sampler", j}, {"target", {{"node", 1 + j}, {"path", "rotation"}}}});
   }
-  std::vector<float> root(size_t(T) * 3);
-  for (uint32_t t = 0; t < T; ++t)
-    for (int k = 0; k < 3; ++k) root[size_t(t) * 3 + k] = J[k] + m.trans[size_t(t) * 3 + k];
-  samplers.push_back({{"input", input}, {"output", glb.floats(root, 3, "VEC3")}, {"interpolation", "LINEAR"}});
+  samplers.push_back({{"input", input}, {"output", glb.floats(root_path(m, J), 3, "VEC3")}, {"interpolation", "LINEAR"}});
   channels.push_back({{"sampler", 24}, {"target", {{"node", 1}, {"path", "translation"}}}});
 
   const json document = {
