@@ -122,3 +122,7 @@ foreach(script validate_gltf view_in_chromium)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/${script})
   set_tests_properties(${script} PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endforeach()
+# The same files imported by Blender, headless (tests/blender; skips without Debian's blender).
+add_test(NAME gltf_in_blender
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender/gltf_in_blender.sh $<TARGET_FILE:vmp> ${CMAKE_CURRENT_BINARY_DIR}/gltf_in_blender)
+set_tests_properties(gltf_in_blender PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED:")

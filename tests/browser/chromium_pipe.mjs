@@ -10,7 +10,7 @@ import { join } from 'node:path';
 export const CHROMIUM = process.env.VMP_CHROMIUM || '/usr/bin/chromium';
 
 export class Browser {
-  static async launch({ width = 960, height = 600 } = {}) {
+  static async launch({ width = 960, height = 600, extraArgs = [] } = {}) {
     const profile = mkdtempSync(join(tmpdir(), 'vmp-chromium-'));
     const args = [
       '--headless', '--no-sandbox', '--no-first-run', '--disable-dev-shm-usage',
@@ -20,7 +20,7 @@ export class Browser {
       '--disable-background-networking', '--disable-component-update', '--disable-sync', '--disable-quic',
       '--disable-features=Translate,MediaRouter,OptimizationHints',
       `--user-data-dir=${profile}`, `--window-size=${width},${height}`,
-      '--remote-debugging-pipe', 'about:blank',
+      ...extraArgs, '--remote-debugging-pipe', 'about:blank',
     ];
     const child = spawn(CHROMIUM, args, { stdio: ['ignore', 'ignore', 'pipe', 'pipe', 'pipe'] });
     const b = new Browser(child, profile);
