@@ -14,6 +14,7 @@
 
 #include "body_reference.h"
 #include "engine/error.h"
+#include "tests/skip.h"
 #include "vmp/body/synthetic_body.h"
 #include "vmp/motion/clips.h"
 #include "vmp/motion/metrics.h"
@@ -113,6 +114,7 @@ TEST_F(ViewPage, PerFrameErrorIsEachFramesMpjpe) {
 }
 
 TEST_F(ViewPage, PageIsSelfContainedAndHoldsEveryMotion) {
+  if (!vmp::view_page_built()) VMP_SKIP("browser", "this build has no viewer page: three.js was not installed (npm)");
   const std::string path = testing::TempDir() + "/view_page_test.html";
   const vmp::MotionClip changed = changed_walk();
   const vmp::NamedMotion reference{"ground truth", *walk_};
@@ -167,6 +169,7 @@ TEST_F(ViewPage, PageIsSelfContainedAndHoldsEveryMotion) {
 }
 
 TEST_F(ViewPage, NothingToShowIsAnError) {
+  if (!vmp::view_page_built()) VMP_SKIP("browser", "this build has no viewer page: three.js was not installed (npm)");
   const std::string path = testing::TempDir() + "/view_page_empty.html";
   EXPECT_THROW(vmp::write_view_page(path, {}, nullptr, body(), {}), engine::Error);
   vmp::MotionClip empty;

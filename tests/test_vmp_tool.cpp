@@ -31,6 +31,7 @@
 #include "vmp/model/model_folder.h"
 #include "vmp/model/prior_eval.h"
 #include "vmp/motion/smpl_bvh.h"
+#include "vmp/view/view_page.h"
 
 namespace fs = std::filesystem;
 
@@ -334,7 +335,7 @@ TEST_F(VmpTool, BatchCaptureMatchesSingleCapturesAndResumes) {
 }
 
 // --gltf on every command that writes a motion (test_gltf checks the file's contents).
-TEST_F(VmpTool, GltfAndViewerPagesAreWrittenOnRequest) {
+TEST_F(VmpTool, GltfIsWrittenOnRequest) {
   const std::string d = dir() + "/gltf";
   fs::remove_all(d);
   fs::create_directories(d);
@@ -346,18 +347,45 @@ TEST_F(VmpTool, GltfAndViewerPagesAreWrittenOnRequest) {
   EXPECT_TRUE(is_glb(d + "/rect.glb"));
   ASSERT_EQ(vmp("sample --n 2 --frames 8 -o " + d + "/samples --gltf" + m).rc, 0);
   EXPECT_TRUE(is_glb(d + "/samples/sample_001.glb"));
-  ASSERT_EQ(vmp("capture " + video() + " -o " + d + "/cap --gltf --html" + m).rc, 0);
+  ASSERT_EQ(vmp("capture " + video() + " -o " + d + "/cap --gltf" + m).rc, 0);
   EXPECT_TRUE(is_glb(d + "/cap/motion.glb"));
-  // The viewer page beside it (its content: test_view_page; in a browser: tests/browser).
-  EXPECT_NE(slurp(d + "/cap/view.html").find("\"name\":\"captured\""), std::string::npos);
-  const ToolRun view = vmp("view " + d + "/rect.npz " + kWalk + " --reference " + kWalk + " -o " + d + "/view.html");
-  ASSERT_EQ(view.rc, 0) << view.err;
-  EXPECT_NE(view.out.find("2 motions and the reference, side by side"), std::string::npos) << view.out;
-  EXPECT_NE(slurp(d + "/view.html").find("\"name\":\"walk_131_01\""), std::string::npos);
   const ToolRun bad = vmp("convert " + kWalk + " -o " + d + "/w2.npz --gltf " + d + "/w2.gltf");
   EXPECT_EQ(bad.rc, 1);
   EXPECT_NE(bad.err.find("must end in .glb"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(d + "/w2.npz"));
+}
+
+// The viewer page (its content: test_view_page; in a browser: tests/browser), and its command's errors.
+TEST_F(VmpTool, ViewerPagesAreWrittenOnRequest) {
+  if (!vmp::view_page_built()) VMP_SKIP("browser", "this build has no viewer page: three.js was not installed (npm)");
+  const std::string d = dir() + "/view";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string m = " --model " + model() + " -q";
+  ASSERT_EQ(vmp("capture " + video() + " -o " + d + "/cap --html" + m).rc, 0);
+  EXPECT_NE(slurp(d + "/cap/view.html").find("\"name\":\"captured\""), std::string::npos);
+  ASSERT_EQ(vmp("rectify " + kWalk + " -o " + d + "/rect.npz" + m).rc, 0);
+  const ToolRun view = vmp("view " + d + "/rect.npz " + kWalk + " --reference " + kWalk + " -o " + d + "/view.html");
+  ASSERT_EQ(view.rc, 0) << view.err;
+  EXPECT_NE(view.out.find("2 motions and the reference, side by side"), std::string::npos) << view.out;
+  EXPECT_NE(slurp(d + "/view.html").find("\"name\":\"walk_131_01\""), std::string::npos);
+  std::ofstream(d + "/text.mp4") << "this is not a motion\n";
+  const struct {
+    std::string args, message, output;
+  } cases[] = {
+      {"view " + kWalk + " -o " + d + "/v.txt", "must end in .html", d + "/v.txt"},
+      {"view " + d + "/missing.npz -o " + d + "/v1.html", "missing.npz", d + "/v1.html"},
+      {"view " + kWalk + " " + kWalk + " --name one -o " + d + "/v2.html", "give one name per motion", d + "/v2.html"},
+      {"view " + kWalk + " --reference " + d + "/text.mp4 -o " + d + "/v3.html", "not a motion file vmp reads", d + "/v3.html"},
+  };
+  for (const auto& c : cases) {
+    const ToolRun r = vmp(c.args);
+    EXPECT_EQ(r.rc, 1) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find("vmp: error: " ), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(c.output)) << c.args;
+  }
+  EXPECT_FALSE(has_partial_files(d));
 }
 
 TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
@@ -387,10 +415,6 @@ TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
       {"rectify " + d + "/text.mp4 -o " + d + "/r.npz" + m, "not a motion file vmp reads", d + "/r.npz"},
       {"rectify " + kWalk + " -o " + d + "/r.json" + m, "must end in .npz", d + "/r.json"},
       {"capture " + video() + " -o " + d + "/o7 --boxes " + d + "/text.mp4" + m, "is not valid JSON", d + "/o7"},
-      {"view " + kWalk + " -o " + d + "/v.txt", "must end in .html", d + "/v.txt"},
-      {"view " + d + "/missing.npz -o " + d + "/v1.html", "missing.npz", d + "/v1.html"},
-      {"view " + kWalk + " " + kWalk + " --name one -o " + d + "/v2.html", "give one name per motion", d + "/v2.html"},
-      {"view " + kWalk + " --reference " + d + "/text.mp4 -o " + d + "/v3.html", "not a motion file vmp reads", d + "/v3.html"},
   };
   for (const auto& c : cases) {
     const ToolRun r = vmp(c.args);

@@ -93,8 +93,10 @@ std::string script_safe(const std::string& text) {
 
 }  // namespace
 
+bool view_page_built() { return !viewer_page_template().empty(); }
+
 void require_view_page() {
-  if (viewer_page_template().empty())
+  if (!view_page_built())
     VMP_FAIL("this vmp was built without its viewer page: three.js was not installed at build time. Run "
              "`npm ci --prefix vmp/view` (or .ci/install-deps) in the source tree, then configure and build again");
 }

@@ -25,6 +25,7 @@ struct ViewOptions {
 // Throws engine::Error, saying how to get one, when this build has no page template (three.js was not
 // installed when it was built): commands call it before long work.
 void require_view_page();
+bool view_page_built();
 
 // The per-frame error the page shows: MPJPE of SMPL's 24 joints, pelvis-aligned, in mm, of `motion`
 // against `reference` (brought to the motion's frame rate); frames past the reference's end are NaN.
