@@ -19,6 +19,7 @@
 #include "vmp/math/rotations.h"
 #include "vmp/motion/clips.h"
 #include "vmp/motion/retarget.h"
+#include "vmp/motion/rigs.h"
 #include "vmp/motion/smpl_bvh.h"
 
 #ifndef VMP_SOURCE_DIR
@@ -114,7 +115,7 @@ TEST_F(CmuRetargetTest, WalkingFrameDrivesTheSyntheticBody) {
   const vmp::BvhMotion m = vmp::load_bvh(path);
   const vmp::SyntheticBody body = vmp::make_synthetic_body();
   const size_t frame = 500;  // mid-stride
-  const auto posed = vmp::cmu_positions_as_smpl(m, frame);
+  const auto posed = vmp::rig_positions_as_smpl(m, vmp::recognise_rig(m, path), frame);
   const vmp::SmplPose pose = vmp::retarget_to_smpl(posed, body.rest_joints, body.model.arrays.parents);
   std::vector<float> d6(24 * 6);
   for (int j = 0; j < 24; ++j) vmp::rot::matrix_to_rot6d(&pose.rotmats[9 * j], &d6[6 * j]);

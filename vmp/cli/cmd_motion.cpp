@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 // The motion prior's commands: rectify, sample, interpolate; and convert (motion files to SMPL .npz).
 #include <cstdio>
+#include <optional>
 
 #include "engine/error.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/model/prior_tools.h"
 #include "vmp/motion/gltf.h"
+#include "vmp/motion/rigs.h"
 #include "vmp/motion/smpl_bvh.h"
 
 namespace vmp::cli {
@@ -47,7 +49,7 @@ void write_motions(const std::vector<MotionClip>& clips, const std::string& dir,
 
 struct RectifyArgs {
   CommonOptions common;
-  std::string input, out, gltf;
+  std::string input, out, gltf, rig;
   WindowOptions window;
 };
 
@@ -57,7 +59,8 @@ int run_rectify(RectifyArgs& a) {
   auto device = open_device(a.common);
   auto model = open_model(*device, a.common, nullptr, true);
   require_prior(*model, a.common.model, true);
-  const MotionClip in = load_motion(a.input, *model->body());
+  const std::optional<RigMap> rig = rig_option(a.rig);
+  const MotionClip in = load_motion(a.input, *model->body(), rig ? &*rig : nullptr);
   const MotionClip out = rectify_motion(*model, in, a.window);
   save_motion_npz(a.out, out);
   if (!a.gltf.empty()) write_gltf(a.gltf, out, *model->body());
@@ -108,7 +111,7 @@ int run_interpolate(InterpolateArgs& a) {
 }
 
 struct ConvertArgs {
-  std::string input, out, bvh, gltf, body;
+  std::string input, out, bvh, gltf, body, rig;
   double fps = 0;
 };
 
@@ -118,7 +121,8 @@ int run_convert(ConvertArgs& a) {
   CommonOptions c;
   c.body = a.body;
   const auto body = open_body(c);
-  MotionClip m = load_motion(a.input, *body);
+  const std::optional<RigMap> rig = rig_option(a.rig);
+  MotionClip m = load_motion(a.input, *body, rig ? &*rig : nullptr);
   if (a.fps > 0) m = resample(m, a.fps);
   save_motion_npz(a.out, m);
   std::printf("converted %u frames at %.2f fps -> %s\n", m.frames, m.fps, a.out.c_str());
@@ -146,9 +150,10 @@ void add_window_options(CLI::App& app, WindowOptions& w) {
 
 Command add_rectify(CLI::App& app) {
   auto a = std::make_shared<RectifyArgs>();
-  app.add_option("input", a->input, "the motion: AMASS-style .npz (SMPL poses) or a CMU-skeleton .bvh")->required();
+  app.add_option("input", a->input, "the motion: AMASS-style .npz (SMPL poses) or a .bvh of a known rig (or --rig)")->required();
   app.add_option("-o,--out", a->out, "the rectified motion (.npz), same frame count and frame rate")->required();
   app.add_option("--gltf", a->gltf, kGltfHelp);
+  add_rig_option(app, a->rig);
   add_window_options(app, a->window);
   add_common_options(app, a->common, true);
   return [a] { return run_rectify(*a); };
@@ -179,11 +184,12 @@ Command add_interpolate(CLI::App& app) {
 
 Command add_convert(CLI::App& app) {
   auto a = std::make_shared<ConvertArgs>();
-  app.add_option("input", a->input, "a CMU-skeleton .bvh (retargeted onto the body) or an AMASS-style .npz")->required();
+  app.add_option("input", a->input, "a .bvh of a known rig or one --rig maps (retargeted onto the body), or an AMASS-style .npz")->required();
   app.add_option("-o,--out", a->out, "the SMPL motion (.npz)")->required();
   app.add_option("--bvh", a->bvh, "also write it as a BVH of the SMPL skeleton");
   app.add_option("--gltf", a->gltf, kGltfHelp);
   app.add_option("--fps", a->fps, "resample to this frame rate (default: keep the input's)");
+  add_rig_option(app, a->rig);
   add_body_option(app, a->body);
   return [a] { return run_convert(*a); };
 }

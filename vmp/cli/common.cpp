@@ -31,6 +31,17 @@ void add_body_option(CLI::App& sub, std::string& body) {
   sub.add_option("--body", body, "SMPL-format body model (default: the synthetic stand-in body)");
 }
 
+void add_rig_option(CLI::App& sub, std::string& rig) {
+  sub.add_option("--rig", rig,
+                 "a JSON map of a BVH skeleton vmp does not know onto SMPL's 24 joints: {\"metres_per_unit\": 0.01, "
+                 "\"joints\": {\"pelvis\": \"Hips\", ...}} (README: Motion files); default: recognise the rig by its joint names");
+}
+
+std::optional<RigMap> rig_option(const std::string& rig) {
+  if (rig.empty()) return std::nullopt;
+  return load_rig_map(rig);
+}
+
 std::unique_ptr<engine::Device> open_device(const CommonOptions& o) {
   engine::DeviceOptions d;
   d.selector = o.device;

@@ -4,12 +4,14 @@
 #pragma once
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "engine/device.h"
 #include "vmp/model/model.h"
+#include "vmp/motion/rigs.h"
 
 namespace vmp::cli {
 
@@ -40,6 +42,11 @@ std::shared_ptr<const BodyModel> open_body(const CommonOptions& o);
 
 // Fails (engine::Error) if validation is on and the layer reported anything.
 void check_validation(const engine::Device& device);
+
+// --rig map.json for commands that read BVH files: a skeleton vmp does not know, mapped onto SMPL's
+// joints (vmp/motion/rigs.h); rig_option reads it, or gives nothing when the option was not used.
+void add_rig_option(CLI::App& sub, std::string& rig);
+std::optional<RigMap> rig_option(const std::string& rig);
 
 // Creates the folder (and its parents) if needed; throws if it cannot.
 void make_folder(const std::string& dir);

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   add(vmp::cli::add_rectify, "rectify", "clean up a noisy motion (.npz / .bvh) by encoding it into the prior and decoding it");
   add(vmp::cli::add_sample, "sample", "decode random latents into new motions");
   add(vmp::cli::add_interpolate, "interpolate", "decode a path in latent space between two motions");
-  add(vmp::cli::add_convert, "convert", "a CMU-skeleton .bvh or an AMASS .npz to an SMPL .npz (and .bvh)");
+  add(vmp::cli::add_convert, "convert", "a motion capture .bvh (CMU, Bandai Namco, or any rig with --rig) or an AMASS .npz to an SMPL .npz (and .bvh, .glb)");
   add(vmp::cli::add_view, "view", "a page that plays motions on the body in a browser (side by side, with their errors against a reference)");
   add(vmp::cli::add_render, "render", "draw a motion's body mesh into a video or a folder of frames");
   add(vmp::cli::add_eval, "eval", "MPJPE, PA-MPJPE, MPVPE and acceleration error between motions (files or folders)");

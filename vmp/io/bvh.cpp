@@ -41,7 +41,7 @@ std::vector<geo::Vec> BvhMotion::world_positions(size_t frame) const {
       const std::string& ch = b.channels[c];
       const double v = f[b.first_channel + c];
       if (ch.size() == 9 && ch.compare(1, 8, "position") == 0)
-        t[ch[0] - 'X'] += v;
+        t[ch[0] - 'X'] = v;  // the whole local translation: files that give every joint position channels repeat the offset there
       else
         local = local * axis_rotation(ch[0], v);
     }

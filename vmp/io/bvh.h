@@ -27,8 +27,10 @@ struct BvhMotion {
   double frame_time = 0;
   std::vector<std::vector<double>> frames;
   int find(const std::string& name) const;  // -1 if absent
-  // World positions [joints][3] of one frame: world = parent_world * [R | offset (+ position channels)],
-  // with the rotation channels composed in their listed order (degrees).
+  // World positions [joints][3] of one frame: world = parent_world * [R | t], with the rotation channels
+  // composed in their listed order (degrees) and t the offset, each axis with a position channel taking
+  // that channel's value instead (it is the whole local translation: the Bandai Namco files give every
+  // joint position channels that repeat its offset; CMU's give only the root, whose offset is zero).
   std::vector<geo::Vec> world_positions(size_t frame) const;
 };
 

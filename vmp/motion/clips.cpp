@@ -11,6 +11,7 @@
 #include "vmp/math/geometry.h"
 #include "vmp/math/rotations.h"
 #include "vmp/motion/retarget.h"
+#include "vmp/motion/rigs.h"
 
 namespace vmp {
 namespace {
@@ -47,9 +48,10 @@ std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float
   return J;
 }
 
-MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const std::string& what) {
+MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const std::string& what, const RigMap* given) {
   if (bvh.frames.empty()) VMP_FAIL(what + ": the motion has no frames");
   if (!(bvh.frame_time > 0)) VMP_FAIL(what + ": Frame Time must be positive");
+  const RigMap& rig = given ? *given : recognise_rig(bvh, what);
   const std::vector<float> rest = rest_joints_of(body);  // retargeted onto the mean shape (betas 0)
   MotionClip m;
   m.frames = uint32_t(bvh.frames.size());
@@ -58,7 +60,7 @@ MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const st
   m.poses.resize(size_t(m.frames) * 72);
   m.trans.resize(size_t(m.frames) * 3);
   for (uint32_t t = 0; t < m.frames; ++t) {
-    const SmplPose p = retarget_to_smpl(cmu_positions_as_smpl(bvh, t), rest, body.arrays.parents);
+    const SmplPose p = retarget_to_smpl(rig_positions_as_smpl(bvh, rig, t), rest, body.arrays.parents);
     for (int j = 0; j < 24; ++j) rot::matrix_to_axis_angle(&p.rotmats[9 * j], &m.poses[size_t(t) * 72 + 3 * j]);
     for (int k = 0; k < 3; ++k) m.trans[size_t(t) * 3 + k] = p.trans[k];
   }
@@ -66,10 +68,10 @@ MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const st
   return m;
 }
 
-MotionClip load_motion(const std::string& path, const BodyModel& body) {
+MotionClip load_motion(const std::string& path, const BodyModel& body, const RigMap* rig) {
   if (ends_with(path, ".npz")) return motion_from_npz(NpzFile(path), path);
-  if (ends_with(path, ".bvh")) return motion_from_bvh(load_bvh(path), body, path);
-  VMP_FAIL(path + ": not a motion file vmp reads (.npz with SMPL poses, or a CMU-skeleton .bvh)");
+  if (ends_with(path, ".bvh")) return motion_from_bvh(load_bvh(path), body, path, rig);
+  VMP_FAIL(path + ": not a motion file vmp reads (.npz with SMPL poses, or a .bvh of a rig vmp knows or is given)");
 }
 
 void save_motion_npz(const std::string& path, const MotionClip& m) {

@@ -23,11 +23,14 @@ std::vector<float> rest_joints_of(const BodyModel& body, const std::vector<float
 std::vector<double> shaped_vertices(const BodyModel& body, const std::vector<float>& betas = {});
 
 // By extension: .npz (AMASS-style; poses [T, 72], or SMPL-H / SMPL-X [T, 156 / 165] whose first 22
-// joints are SMPL's, the two hand joints then set to rest) or .bvh (CMU's 31-joint skeleton, mapped by
-// name onto SMPL's 24 joints as vmp/motion/retarget.h documents, retargeted onto `body`). Throws engine::Error
-// naming the file: unreadable, an unknown extension, missing or mis-shaped arrays, no frames, NaN.
-MotionClip load_motion(const std::string& path, const BodyModel& body);
-MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const std::string& what);
+// joints are SMPL's, the two hand joints then set to rest) or .bvh (any rig of vmp/motion/rigs.h,
+// recognised by its joint names, or the given `rig`: its joints mapped onto SMPL's 24, in metres, and
+// retargeted onto `body` as vmp/motion/retarget.h documents). Throws engine::Error naming the file:
+// unreadable, an unknown extension, missing or mis-shaped arrays, no frames, NaN, a rig it cannot map.
+struct RigMap;
+MotionClip load_motion(const std::string& path, const BodyModel& body, const RigMap* rig = nullptr);
+MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const std::string& what,
+                           const RigMap* rig = nullptr);
 
 // Writes an AMASS-style .npz (atomically): poses [T, 72], trans [T, 3], betas [10], mocap_framerate,
 // gender.

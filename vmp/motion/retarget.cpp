@@ -28,26 +28,6 @@ Mat min_rotation(const Vec& a, const Vec& b) {
 
 }  // namespace
 
-const std::array<const char*, 24>& cmu_to_smpl_joint_names() {
-  static const std::array<const char*, 24> names = {
-      "Hips",      "LeftHip",    "RightHip",     "lowerback",     "LeftKnee",  "RightKnee",
-      "Chest",     "LeftAnkle",  "RightAnkle",   "Chest2",        "LeftToe",   "RightToe",
-      "Neck",      "LeftCollar", "RightCollar",  "Head",          "LeftShoulder", "RightShoulder",
-      "LeftElbow", "RightElbow", "LeftWrist",    "RightWrist",    "lhand",     "rhand"};
-  return names;
-}
-
-std::vector<geo::Vec> cmu_positions_as_smpl(const BvhMotion& m, size_t frame) {
-  const auto world = m.world_positions(frame);
-  std::vector<geo::Vec> out;
-  for (const char* name : cmu_to_smpl_joint_names()) {
-    const int j = m.find(name);
-    if (j < 0) VMP_FAIL(std::string("BVH has no joint ") + name + " (CMU's 31-joint skeleton expected)");
-    out.push_back(world[j]);
-  }
-  return out;
-}
-
 SmplPose retarget_to_smpl(const std::vector<geo::Vec>& P, const std::vector<float>& rest,
                           const std::vector<int32_t>& parents) {
   if (P.size() != 24 || rest.size() != 72 || parents.size() != 24) VMP_FAIL("retarget: 24 SMPL joints expected");

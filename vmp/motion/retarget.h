@@ -13,9 +13,6 @@
 
 namespace vmp {
 
-// The CMU BVH joints that stand for the 24 SMPL joints (../shared/data/cmu/README.md).
-const std::array<const char*, 24>& cmu_to_smpl_joint_names();
-
 struct SmplPose {
   std::vector<float> rotmats;  // [24, 9], local, row-major
   std::array<float, 3> trans{0, 0, 0};
@@ -24,8 +21,6 @@ struct SmplPose {
 // posed: [24] world positions in SMPL joint order; rest_joints: [24 * 3]; parents: SMPL's tree.
 SmplPose retarget_to_smpl(const std::vector<geo::Vec>& posed, const std::vector<float>& rest_joints,
                           const std::vector<int32_t>& parents);
-
-// The SMPL-ordered world positions of one BVH frame (throws if a mapped joint is missing).
-std::vector<geo::Vec> cmu_positions_as_smpl(const BvhMotion& m, size_t frame);
+// (The positions of another rig's BVH frame at SMPL's joints: vmp/motion/rigs.h.)
 
 }  // namespace vmp

@@ -1,0 +1,277 @@
+// SPDX-License-Identifier: MIT
+// The motion capture rigs of ../shared/data (vmp/motion/rigs.h) onto the synthetic SMPL body: each
+// sample clip is recognised as its rig; the retargeted body's bones point where the source's world
+// bones point; whole clips have no frame-to-frame flips; lengths come out in metres (a walk walks at
+// walking speed, the pelvis at hip height); a picture per rig (rig_<name>.png beside the test
+// binary). A user's JSON map gives what the built-in table gives, and a skeleton nothing maps is an
+// error naming the joints. Then every BVH file under ../shared/data converts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "engine/error.h"
+#include "kernels/smpl.h"
+#include "tests/skip.h"
+#include "vmp/body/synthetic_body.h"
+#include "vmp/capture/render.h"
+#include "vmp/io/bvh.h"
+#include "vmp/math/rotations.h"
+#include "vmp/motion/clips.h"
+#include "vmp/motion/rigs.h"
+#include "vmp/motion/skinned_motion.h"
+#include "vmp/motion/smpl_bvh.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using vmp::geo::Vec;
+
+struct RigClip {
+  const char* rig;
+  const char* file;  // in ../shared/data
+  bool walk;         // travels at walking speed
+};
+// A clip per rig (the ASF-named CMU rig has only the two takes of subject 16, which stay in place).
+const RigClip kClips[] = {{"cmu-3dsmax", "cmu/131_01_walk.bvh", true},
+                          {"cmu-daz", "cmu-daz/02_01.bvh", true},
+                          {"cmu-motionbuilder", "cmu-mb/02_01.bvh", true},
+                          {"cmu-asf-names", "cmu-daz/16_01.bvh", false},
+                          {"bandai-namco", "bandai/dataset-1/dataset-1_walk_normal_001.bvh", true}};
+
+const vmp::BodyModel& body() {
+  static const vmp::SyntheticBody b = vmp::make_synthetic_body();
+  return b.model;
+}
+
+double angle_deg(const Vec& a, const Vec& b) {
+  return std::acos(std::clamp(glm::dot(a, b) / (glm::length(a) * glm::length(b)), -1.0, 1.0)) * 180 / M_PI;
+}
+
+class Rigs : public testing::TestWithParam<RigClip> {};
+
+TEST_P(Rigs, RetargetedBonesFollowTheSourceInMetresWithoutFlips) {
+  const RigClip c = GetParam();
+  const std::string path = vmp_test::shared_data(c.file);
+  if (path.empty()) VMP_SKIP("shared-data", "../shared/data/" << c.file << " is not beside the checkout");
+  const vmp::BvhMotion bvh = vmp::load_bvh(path);
+  const vmp::RigMap& rig = vmp::recognise_rig(bvh, path);
+  EXPECT_EQ(rig.name, c.rig);
+  const vmp::MotionClip m = vmp::motion_from_bvh(bvh, body(), path);
+  ASSERT_EQ(m.frames, bvh.frames.size());
+  const std::vector<float> rest = vmp::rest_joints_of(body(), m.betas);
+  const auto& parents = body().arrays.parents;
+  const std::vector<float> posed = vmp::posed_joints(m, rest, parents.data());
+  auto joint = [&](uint32_t t, int j) { return Vec(posed[(size_t(t) * 24 + j) * 3], posed[(size_t(t) * 24 + j) * 3 + 1], posed[(size_t(t) * 24 + j) * 3 + 2]); };
+
+  // Bones with one child in SMPL whose two ends are two points of the rig: the retargeted bone must
+  // point where the source's does, in every frame.
+  std::vector<int> children(24, 0);
+  for (int j = 1; j < 24; ++j) ++children[parents[j]];
+  double worst = 0;
+  int worst_bone = -1;
+  size_t bones_checked = 0;
+  for (uint32_t t = 0; t < m.frames; ++t) {
+    const std::vector<Vec> src = vmp::rig_positions_as_smpl(bvh, rig, t);
+    for (int j = 1; j < 24; ++j) {
+      const int p = parents[j];
+      if (children[p] != 1 || glm::distance(src[j], src[p]) < 1e-3) continue;
+      const double a = angle_deg(joint(t, j) - joint(t, p), src[j] - src[p]);
+      if (a > worst) worst = a, worst_bone = j;
+      bones_checked += t == 0;
+    }
+    // The pelvis is the source's hips, in metres.
+    if (t % 50 == 0) {
+      EXPECT_LT(glm::distance(joint(t, 0), src[0]), 1e-4) << c.rig << " frame " << t;
+    }
+  }
+  EXPECT_GE(bones_checked, 8u) << c.rig;
+  EXPECT_LT(worst, 2.0) << c.rig << ": degrees between a retargeted bone and the source's (SMPL joint "
+                        << (worst_bone >= 0 ? vmp::smpl_joint_names()[worst_bone] : "-") << ")";
+  std::printf("%s: %zu one-child bones follow the source within %.3f degrees over %u frames\n", c.rig, bones_checked,
+              worst, m.frames);
+
+  // No flips: no joint's local rotation turns by more than 30 degrees from one frame to the next, or
+  // 600 degrees a second where frames are further apart (a flip is a half turn; a knee swinging
+  // straight at 30 fps turns 21 degrees a frame in the Bandai walk, and the Daz takes' first frames
+  // blend from a T-pose at 26 degrees a frame, both in the source too).
+  double jump = 0;
+  int jump_joint = -1;
+  uint32_t jump_frame = 0;
+  for (uint32_t t = 1; t < m.frames; ++t)
+    for (int j = 0; j < 24; ++j) {
+      float a[9], b[9];
+      vmp::rot::axis_angle_to_matrix(&m.poses[size_t(t - 1) * 72 + 3 * j], a);
+      vmp::rot::axis_angle_to_matrix(&m.poses[size_t(t) * 72 + 3 * j], b);
+      const glm::dmat3 d = glm::transpose(vmp::geo::from_rows(a)) * vmp::geo::from_rows(b);
+      const double turn = std::acos(std::clamp((d[0][0] + d[1][1] + d[2][2] - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+      if (turn > jump) jump = turn, jump_joint = j, jump_frame = t;
+    }
+  EXPECT_LT(jump, std::max(30.0, 600.0 / m.fps)) << c.rig << ": " << vmp::smpl_joint_names()[jump_joint] << " turns this many degrees from frame "
+                        << jump_frame - 1 << " to " << jump_frame;
+
+  // Metres: a walk covers ground at walking speed, with the pelvis at hip height.
+  const Vec first = joint(0, 0), last = joint(m.frames - 1, 0);
+  const double seconds = (m.frames - 1) / m.fps, speed = std::hypot(last.x - first.x, last.z - first.z) / seconds;
+  double height = 0;
+  for (uint32_t t = 0; t < m.frames; ++t) height += (joint(t, 0).y - std::min(joint(t, 10).y, joint(t, 11).y)) / m.frames;
+  std::printf("%s: %.2f s at %.0f fps, the pelvis moves %.2f m/s on average, %.2f m above the lower toe; "
+              "largest frame-to-frame joint turn %.1f degrees\n", c.rig, seconds, m.fps, speed, height, jump);
+  if (c.walk) {
+    EXPECT_GT(speed, 0.3) << c.rig;
+    EXPECT_LT(speed, 2.5) << c.rig;
+  }
+  EXPECT_GT(height, 0.6) << c.rig;
+  EXPECT_LT(height, 1.2) << c.rig;
+
+  // A picture of the middle frame, seen from the side of the walk.
+  const uint32_t mid = m.frames / 2;
+  const auto& a = body().arrays;
+  const uint32_t ldb = (a.S + 3) / 4 * 4;
+  std::vector<float> R(24 * 9), betas(ldb, 0.f), verts(size_t(a.V) * 3), joints(72);
+  for (int j = 0; j < 24; ++j) vmp::rot::axis_angle_to_matrix(&m.poses[size_t(mid) * 72 + 3 * j], &R[9 * j]);
+  kernels::smpl_ref(a, 1, R.data(), betas.data(), &m.trans[size_t(mid) * 3], verts.data(), joints.data());
+  for (size_t v = 0; v < a.V; ++v) {
+    verts[3 * v] -= joints[0];
+    verts[3 * v + 2] -= joints[2];
+  }
+  vmp::RenderOptions o;
+  o.center_x = 0;
+  o.center_y = joints[1] - 0.0f;
+  o.yaw_deg = float(std::atan2(last.z - first.z, last.x - first.x) * 180 / M_PI);
+  vmp::write_png(std::string("rig_") + c.rig + ".png", vmp::render_mesh(verts.data(), a.V, body().faces, o), o.width, o.height);
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedData, Rigs, testing::ValuesIn(kClips),
+                         [](const testing::TestParamInfo<RigClip>& i) {  // NOLINT
+                           std::string n = i.param.rig;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+// A skeleton written here: the Bandai rig's joint names, under another name for one joint.
+std::string bandai_like_bvh(const std::string& rename_chest) {
+  const char* names[] = {"Hips", "Spine", "Chest", "Neck", "Head"};
+  std::string s = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 90 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n";
+  std::string close;
+  for (int i = 1; i < 5; ++i) {
+    s += std::string("JOINT ") + (i == 2 ? rename_chest : names[i]) + "\n{\nOFFSET 0 10 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+    close += "}\n";
+  }
+  s += "End Site\n{\nOFFSET 0 10 0\n}\n" + close;
+  auto limb = [&](const char* a, const char* b, const char* c, const char* d, double x, double y) {
+    return std::string("JOINT ") + a + "\n{\nOFFSET " + std::to_string(x) + " " + std::to_string(y) +
+           " 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT " + b + "\n{\nOFFSET 0 -40 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT " +
+           c + "\n{\nOFFSET 0 -40 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT " + d +
+           "\n{\nOFFSET 0 -5 10\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET 0 0 5\n}\n}\n}\n}\n}\n";
+  };
+  // Arms hang from the chest: shoulder, upper arm, lower arm, hand (Bandai's four arm joints).
+  s.insert(s.find("JOINT Neck"), limb("Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L", 5, 5) +
+                                  limb("Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R", -5, 5));
+  s += limb("UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", 10, -5) + limb("UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R", -10, -5);
+  s += "}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n";
+  size_t channels = 0;
+  for (size_t at = 0; (at = s.find("CHANNELS ", at)) != std::string::npos; ++at) channels += s[at + 9] - '0';
+  for (int f = 0; f < 2; ++f) {
+    for (size_t k = 0; k < channels; ++k) s += (k == 1 ? "90" : k % 7 == 3 ? std::to_string(5 * f) : "0") + std::string(" ");
+    s += "\n";
+  }
+  return s;
+}
+
+vmp::BvhMotion parse(const std::string& text) {
+  std::istringstream in(text);
+  return vmp::parse_bvh(in, "made.bvh");
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const engine::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RigMaps, AUsersMapGivesWhatTheBuiltInTableGives) {
+  const vmp::BvhMotion bvh = parse(bandai_like_bvh("Chest"));
+  const vmp::RigMap& built_in = vmp::recognise_rig(bvh, "made.bvh");
+  EXPECT_EQ(built_in.name, "bandai-namco");
+  nlohmann::json joints;
+  for (int j = 0; j < 24; ++j) joints[vmp::smpl_joint_names()[j]] = built_in.joints[j];
+  const vmp::RigMap user = vmp::parse_rig_map(nlohmann::json{{"name", "mine"}, {"metres_per_unit", 0.01}, {"joints", joints}}.dump(), "mine.json");
+  const vmp::MotionClip a = vmp::motion_from_bvh(bvh, body(), "made.bvh"), b = vmp::motion_from_bvh(bvh, body(), "made.bvh", &user);
+  EXPECT_EQ(a.poses, b.poses);
+  EXPECT_EQ(a.trans, b.trans);
+  EXPECT_NEAR(a.trans[1] + vmp::rest_joints_of(body())[1], 0.9, 1e-5) << "90 cm up is 0.9 m";
+}
+
+TEST(RigMaps, AnUnknownSkeletonNamesWhatItCannotPlace) {
+  const vmp::BvhMotion bvh = parse(bandai_like_bvh("UpperChest"));
+  const std::string e = error_of([&] { vmp::motion_from_bvh(bvh, body(), "made.bvh"); });
+  EXPECT_NE(e.find("made.bvh: its skeleton is none of the rigs vmp knows"), std::string::npos) << e;
+  EXPECT_NE(e.find("nearest is bandai-namco"), std::string::npos) << e;
+  EXPECT_NE(e.find("spine2 (Chest), spine3 (Chest)"), std::string::npos) << e;
+  EXPECT_NE(e.find("--rig map.json"), std::string::npos) << e;
+  // Mapped by hand, it converts.
+  nlohmann::json joints;
+  const vmp::RigMap& bandai = *std::find_if(vmp::known_rigs().begin(), vmp::known_rigs().end(), [](const vmp::RigMap& r) { return r.name == "bandai-namco"; });
+  for (int j = 0; j < 24; ++j) joints[vmp::smpl_joint_names()[j]] = bandai.joints[j] == "Chest" ? "UpperChest" : bandai.joints[j];
+  const vmp::RigMap user = vmp::parse_rig_map(nlohmann::json{{"metres_per_unit", 0.01}, {"joints", joints}}.dump(), "mine.json");
+  EXPECT_EQ(vmp::motion_from_bvh(bvh, body(), "made.bvh", &user).frames, 2u);
+}
+
+TEST(RigMaps, BadMapsAreClearErrors) {
+  EXPECT_NE(error_of([] { vmp::parse_rig_map("{", "m.json"); }).find("m.json: not valid JSON"), std::string::npos);
+  EXPECT_NE(error_of([] { vmp::parse_rig_map("[1]", "m.json"); }).find("a rig map is a JSON object"), std::string::npos);
+  EXPECT_NE(error_of([] { vmp::parse_rig_map(R"({"joints": {"pelvis": "Hips"}})", "m.json"); })
+                .find("gives no rig joint (a non-empty string) for left_hip, right_hip"), std::string::npos);
+  EXPECT_NE(error_of([] { vmp::parse_rig_map(R"({"metres_per_unit": -1, "joints": {}})", "m.json"); })
+                .find("\"metres_per_unit\" must be a positive number"), std::string::npos);
+  nlohmann::json joints;
+  for (const char* n : vmp::smpl_joint_names()) joints[n] = "x";
+  joints["tail"] = "y";
+  EXPECT_NE(error_of([&] { vmp::parse_rig_map(nlohmann::json{{"joints", joints}}.dump(), "m.json"); })
+                .find("\"tail\" is not one of SMPL's 24 joint names"), std::string::npos);
+  EXPECT_NE(error_of([] { vmp::load_rig_map("/nonexistent/map.json"); }).find("cannot open the rig map"), std::string::npos);
+}
+
+// Every BVH file of ../shared/data converts (at its own rate, every frame), and the total is said.
+TEST(SharedDataBvh, EveryClipConverts) {
+  const std::string root = vmp_test::shared_data("README.md");
+  if (root.empty()) VMP_SKIP("shared-data", "../shared/data is not beside the checkout");
+  const auto start = std::chrono::steady_clock::now();
+  std::map<std::string, std::pair<size_t, double>> per_folder;  // clips, minutes
+  std::vector<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(root).parent_path()))
+    if (e.path().extension() == ".bvh") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  for (const std::string& f : files) {
+    vmp::MotionClip m;
+    try {
+      m = vmp::load_motion(f, body());
+    } catch (const engine::Error& e) {
+      ADD_FAILURE() << e.what();
+      continue;
+    }
+    const std::string folder = fs::relative(fs::path(f).parent_path(), fs::path(root).parent_path()).string();
+    per_folder[folder].first += 1;
+    per_folder[folder].second += m.frames / m.fps / 60;
+  }
+  size_t clips = 0;
+  double minutes = 0;
+  for (const auto& [folder, n] : per_folder) {
+    std::printf("  %-20s %4zu clips %6.1f min\n", folder.c_str(), n.first, n.second);
+    clips += n.first, minutes += n.second;
+  }
+  std::printf("converted %zu BVH clips, %.1f minutes, in %.0f s\n", clips, minutes,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  EXPECT_EQ(clips, files.size());
+  EXPECT_GT(minutes, 40.0) << "../shared/data's README says about 51 minutes, of which CMU's ASF/AMC about 3";
+}
+
+}  // namespace
