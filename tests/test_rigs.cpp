@@ -4,7 +4,8 @@
 // bones point; whole clips have no frame-to-frame flips; lengths come out in metres (a walk walks at
 // walking speed, the pelvis at hip height); a picture per rig (rig_<name>.png beside the test
 // binary). A user's JSON map gives what the built-in table gives, and a skeleton nothing maps is an
-// error naming the joints. Then every BVH file under ../shared/data converts.
+// error naming the joints. ASF/AMC's conventions by hand and against the same take's BVH. Then every
+// motion file under ../shared/data converts.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,14 +14,17 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "engine/error.h"
 #include "kernels/smpl.h"
 #include "tests/skip.h"
 #include "vmp/body/synthetic_body.h"
 #include "vmp/capture/render.h"
+#include "vmp/io/asf_amc.h"
 #include "vmp/io/bvh.h"
 #include "vmp/math/rotations.h"
+#include "vmp/motion/asf_motion.h"
 #include "vmp/motion/clips.h"
 #include "vmp/motion/rigs.h"
 #include "vmp/motion/skinned_motion.h"
@@ -240,7 +244,8 @@ TEST(RigMaps, BadMapsAreClearErrors) {
   EXPECT_NE(error_of([] { vmp::load_rig_map("/nonexistent/map.json"); }).find("cannot open the rig map"), std::string::npos);
 }
 
-// Every BVH file of ../shared/data converts (at its own rate, every frame), and the total is said.
+// Every motion file of ../shared/data converts (BVH, and AMC with its ASF; at its own rate, every
+// frame), and the total is said.
 TEST(SharedDataBvh, EveryClipConverts) {
   const std::string root = vmp_test::shared_data("README.md");
   if (root.empty()) VMP_SKIP("shared-data", "../shared/data is not beside the checkout");
@@ -248,7 +253,7 @@ TEST(SharedDataBvh, EveryClipConverts) {
   std::map<std::string, std::pair<size_t, double>> per_folder;  // clips, minutes
   std::vector<std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(fs::path(root).parent_path()))
-    if (e.path().extension() == ".bvh") files.push_back(e.path().string());
+    if (e.path().extension() == ".bvh" || e.path().extension() == ".amc") files.push_back(e.path().string());
   std::sort(files.begin(), files.end());
   for (const std::string& f : files) {
     vmp::MotionClip m;
@@ -268,10 +273,112 @@ TEST(SharedDataBvh, EveryClipConverts) {
     std::printf("  %-20s %4zu clips %6.1f min\n", folder.c_str(), n.first, n.second);
     clips += n.first, minutes += n.second;
   }
-  std::printf("converted %zu BVH clips, %.1f minutes, in %.0f s\n", clips, minutes,
+  std::printf("converted %zu clips (BVH, and AMC with the ASF beside it), %.1f minutes, in %.0f s\n", clips, minutes,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   EXPECT_EQ(clips, files.size());
-  EXPECT_GT(minutes, 40.0) << "../shared/data's README says about 51 minutes, of which CMU's ASF/AMC about 3";
+  EXPECT_GT(minutes, 48.0) << "../shared/data's README says about 51 minutes";
 }
+
+
+// Acclaim's conventions on a skeleton small enough to work out by hand: a bone's dofs turn about the
+// axes of its own frame C (here turned 90 degrees about z, so its x is the world's y), the dofs of a
+// bone compose as fixed axes in x, y, z order (R = Rz Ry Rx), and a bone starts at its parent's end.
+TEST(AsfAmc, ConventionsByHand) {
+  const std::string asf = R"(:version 1.10
+:units
+  length 0.0254
+  angle deg
+:root
+   order TX TY TZ RX RY RZ
+   axis XYZ
+   position 0 0 0
+   orientation 0 0 0
+:bonedata
+  begin
+     name a
+     direction 1 0 0
+     length 2
+     axis 0 0 90 XYZ
+     dof rx
+  end
+  begin
+     name b
+     direction 1 0 0
+     length 1
+     axis 0 0 0 XYZ
+     dof rx rz
+  end
+:hierarchy
+  begin
+    root a
+    a b
+  end
+)";
+  const std::string amc = ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\na 90\nb 90 90\n";
+  std::istringstream sa(asf), sm(amc);
+  const vmp::AsfSkeleton sk = vmp::parse_asf(sa, "hand.asf");
+  EXPECT_NEAR(sk.metres_per_unit(), 1.0, 1e-12) << "length 0.0254: a unit is an inch / 0.0254, a metre";
+  const vmp::BvhMotion m = vmp::bvh_from_asf_amc(sk, vmp::parse_amc(sm, sk, "hand.amc"), 30);
+  const auto p = m.world_positions(0);
+  // a (rx 90 about its frame's x, the world's y) turns its bone (1, 0, 0) to (0, 0, -1): b starts at 2 (0, 0, -1).
+  const int b = m.find("b");
+  EXPECT_LT(glm::distance(p[b], Vec(0, 0, -2)), 1e-9) << p[b].x << " " << p[b].y << " " << p[b].z;
+  // b: Rz(90) Rx(90) on top of a's turn M_a: (1, 0, 0) -> Rx -> (1, 0, 0) -> Rz -> (0, 1, 0) -> M_a -> (-1, 0, 0)... worked
+  // out as M_a = Rz(90) Rx(90) Rz(-90), so its end is b's start plus M_a (0, 1, 0).
+  const int end = [&] { for (size_t j = 0; j < m.joints.size(); ++j) if (m.joints[j].name == "b_end") return int(j); return -1; }();
+  ASSERT_GE(end, 0);
+  const glm::dmat3 Rz90 = vmp::geo::rows({0, -1, 0}, {1, 0, 0}, {0, 0, 1}), Rx90 = vmp::geo::rows({1, 0, 0}, {0, 0, -1}, {0, 1, 0});
+  const Vec want = p[b] + Rz90 * Rx90 * glm::transpose(Rz90) * Vec(0, 1, 0);
+  EXPECT_LT(glm::distance(p[end], want), 1e-9) << p[end].x << " " << p[end].y << " " << p[end].z;
+}
+
+}  // namespace
+
+namespace {
+
+// CMU take 02_01 in CMU's own ASF/AMC and in the MotionBuilder-friendly BVH: the same capture. That
+// conversion's skeleton has other bone lengths (and no thorax), so positions differ, but Acclaim's
+// forward kinematics (vmp/motion/asf_motion.h) must point the limb bones where the BVH's point, up to
+// the conversion's own rest directions.
+TEST(AsfAmc, ForwardKinematicsPointsTheBonesAsTheMotionBuilderBvh) {
+  const std::string asf = vmp_test::shared_data("cmu-asf-amc/02/02.asf"), amc = vmp_test::shared_data("cmu-asf-amc/02/02_01.amc"),
+                    mb = vmp_test::shared_data("cmu-mb/02_01.bvh");
+  if (asf.empty() || amc.empty() || mb.empty()) VMP_SKIP("shared-data", "../shared/data's CMU 02_01 is not beside the checkout");
+  const vmp::AsfSkeleton sk = vmp::load_asf(asf);
+  const vmp::BvhMotion a = vmp::bvh_from_asf_amc(sk, vmp::load_amc(amc, sk), 120), b = vmp::load_bvh(mb);
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  const vmp::RigMap& ra = *std::find_if(vmp::known_rigs().begin(), vmp::known_rigs().end(), [](const vmp::RigMap& r) { return r.name == "cmu-asf-amc"; });
+  const vmp::RigMap& rb = vmp::recognise_rig(b, mb);
+  // Femurs, tibias, feet, upper and lower arms, and the lower and upper back.
+  const int bones[][2] = {{1, 4}, {2, 5}, {4, 7}, {5, 8}, {7, 10}, {8, 11}, {16, 18}, {17, 19}, {18, 20}, {19, 21}, {3, 6}, {6, 9}};
+  double worst = 0;
+  int worst_bone = 0;
+  std::vector<double> per_bone(24, 0);
+  for (size_t t = 0; t < a.frames.size(); ++t) {
+    const auto pa = vmp::rig_positions_as_smpl(a, ra, t), pb = vmp::rig_positions_as_smpl(b, rb, t);
+    for (const auto& bone : bones) {
+      const double d = angle_deg(pa[bone[1]] - pa[bone[0]], pb[bone[1]] - pb[bone[0]]);
+      per_bone[bone[1]] = std::max(per_bone[bone[1]], d);
+      if (d > worst) worst = d, worst_bone = bone[1];
+    }
+  }
+  std::vector<double> mean(24, 0);
+  for (size_t t = 0; t < a.frames.size(); ++t) {
+    const auto pa = vmp::rig_positions_as_smpl(a, ra, t), pb = vmp::rig_positions_as_smpl(b, rb, t);
+    for (const auto& bone : bones) mean[bone[1]] += angle_deg(pa[bone[1]] - pa[bone[0]], pb[bone[1]] - pb[bone[0]]) / a.frames.size();
+  }
+  for (const auto& bone : bones) {
+    std::printf("  bone to %-15s %5.2f degrees on average, at most %5.2f\n", vmp::smpl_joint_names()[bone[1]], mean[bone[1]], per_bone[bone[1]]);
+    // Nearly constant offsets: the conversion's rest skeleton points its bones a few degrees away from
+    // the ASF's (its feet, with another axis frame, 10 to 16 degrees); a wrong convention here is tens
+    // of degrees and changes from frame to frame (ConventionsByHand pins the conventions down exactly).
+    const bool foot = bone[1] == 10 || bone[1] == 11;
+    EXPECT_LT(mean[bone[1]], foot ? 20.0 : 6.0) << vmp::smpl_joint_names()[bone[1]];
+    EXPECT_LT(per_bone[bone[1]] - mean[bone[1]], foot ? 8.0 : 3.0) << vmp::smpl_joint_names()[bone[1]];
+  }
+  std::printf("ASF/AMC 02_01 vs the MotionBuilder BVH: limb bones within %.2f degrees over %zu frames\n", worst, a.frames.size());
+  EXPECT_LT(worst, 25.0) << "degrees, at the bone to " << vmp::smpl_joint_names()[worst_bone];
+}
+
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/model/prior_tools.h"
+#include "vmp/motion/asf_motion.h"
 #include "vmp/motion/gltf.h"
 #include "vmp/motion/rigs.h"
 #include "vmp/motion/smpl_bvh.h"
@@ -111,7 +112,9 @@ int run_interpolate(InterpolateArgs& a) {
 }
 
 struct ConvertArgs {
-  std::string input, out, bvh, gltf, body, rig;
+  std::vector<std::string> inputs;
+  std::string out, bvh, gltf, body, rig, asf;
+  double amc_fps = 120;
   double fps = 0;
 };
 
@@ -122,7 +125,22 @@ int run_convert(ConvertArgs& a) {
   c.body = a.body;
   const auto body = open_body(c);
   const std::optional<RigMap> rig = rig_option(a.rig);
-  MotionClip m = load_motion(a.input, *body, rig ? &*rig : nullptr);
+  // An .amc with its .asf: both given (either order), or --asf, or the .asf beside it.
+  std::string input, asf = a.asf;
+  for (const std::string& f : a.inputs) {
+    if (ends_with(f, ".asf")) {
+      if (!asf.empty()) VMP_FAIL("two .asf skeletons given: " + asf + " and " + f);
+      asf = f;
+    } else {
+      if (!input.empty()) VMP_FAIL("convert takes one motion (and, for an .amc, its .asf); given " + input + " and " + f);
+      input = f;
+    }
+  }
+  if (input.empty()) VMP_FAIL("no motion given: the .asf " + asf + " is a skeleton; add its .amc motion");
+  if (!asf.empty() && !ends_with(input, ".amc")) VMP_FAIL("an .asf skeleton goes with an .amc motion, not " + input);
+  MotionClip m = ends_with(input, ".amc")
+                     ? motion_from_asf_amc(asf.empty() ? asf_beside(input) : asf, input, *body, a.amc_fps)
+                     : load_motion(input, *body, rig ? &*rig : nullptr);
   if (a.fps > 0) m = resample(m, a.fps);
   save_motion_npz(a.out, m);
   std::printf("converted %u frames at %.2f fps -> %s\n", m.frames, m.fps, a.out.c_str());
@@ -184,7 +202,14 @@ Command add_interpolate(CLI::App& app) {
 
 Command add_convert(CLI::App& app) {
   auto a = std::make_shared<ConvertArgs>();
-  app.add_option("input", a->input, "a .bvh of a known rig or one --rig maps (retargeted onto the body), or an AMASS-style .npz")->required();
+  app.add_option("input", a->inputs,
+                 "the motion: a .bvh of a known rig or one --rig maps, an .amc (with its .asf skeleton before or after "
+                 "it, or --asf, or the .asf beside it), or an AMASS-style .npz; retargeted onto the body")
+      ->required()
+      ->expected(1, 2);
+  app.add_option("--asf", a->asf, "the ASF skeleton of an .amc motion (default: SS.asf beside SS_TT.amc)");
+  app.add_option("--amc-fps", a->amc_fps, "the frame rate of an .amc motion (the file does not say; CMU's is 120)")
+      ->capture_default_str();
   app.add_option("-o,--out", a->out, "the SMPL motion (.npz)")->required();
   app.add_option("--bvh", a->bvh, "also write it as a BVH of the SMPL skeleton");
   app.add_option("--gltf", a->gltf, kGltfHelp);

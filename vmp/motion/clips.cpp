@@ -10,6 +10,7 @@
 #include "vmp/io/npz.h"
 #include "vmp/math/geometry.h"
 #include "vmp/math/rotations.h"
+#include "vmp/motion/asf_motion.h"
 #include "vmp/motion/retarget.h"
 #include "vmp/motion/rigs.h"
 
@@ -71,7 +72,9 @@ MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const st
 MotionClip load_motion(const std::string& path, const BodyModel& body, const RigMap* rig) {
   if (ends_with(path, ".npz")) return motion_from_npz(NpzFile(path), path);
   if (ends_with(path, ".bvh")) return motion_from_bvh(load_bvh(path), body, path, rig);
-  VMP_FAIL(path + ": not a motion file vmp reads (.npz with SMPL poses, or a .bvh of a rig vmp knows or is given)");
+  if (ends_with(path, ".amc")) return motion_from_asf_amc(asf_beside(path), path, body);
+  VMP_FAIL(path + ": not a motion file vmp reads (.npz with SMPL poses, a .bvh of a rig vmp knows or is given, or "
+                  "an .amc with its .asf)");
 }
 
 void save_motion_npz(const std::string& path, const MotionClip& m) {

@@ -40,6 +40,13 @@ std::vector<RigMap> built_in_rigs() {
        {"hip", "lfemur", "rfemur", "lowerback", "ltibia", "rtibia", "upperback", "lfoot", "rfoot", "thorax", "ltoes",
         "rtoes", "upperneck", "lclavicle", "rclavicle", "head", "lhumerus", "rhumerus", "lradius", "rradius", "lwrist",
         "rwrist", "lhand", "rhand"}},
+      {"cmu-asf-amc",
+       "CMU's own ASF/AMC (vmp/motion/asf_motion.h makes a joint \"root\" and one per bone; the unit is the "
+       "ASF's, 0.0254 / 0.45 m in CMU's files)",
+       0.0254 / 0.45,
+       {"root", "lfemur", "rfemur", "lowerback", "ltibia", "rtibia", "upperback", "lfoot", "rfoot", "thorax", "ltoes",
+        "rtoes", "upperneck", "lclavicle", "rclavicle", "head", "lhumerus", "rhumerus", "lradius", "rradius", "lwrist",
+        "rwrist", "lhand", "rhand"}},
       {"bandai-namco",
        "Bandai Namco Research Motiondataset (22 joints, 6 channels each, centimetres)",
        0.01,
