@@ -51,6 +51,8 @@ if(VMP_FUZZ)
   vmp_fuzzer(fuzz_bvh vmp_io)
   vmp_fuzzer(fuzz_boxes vmp_io)
   vmp_fuzzer(fuzz_config vmp_model_config)
+  vmp_fuzzer(fuzz_asf_amc vmp_motion)
+  vmp_fuzzer(fuzz_rig_map vmp_motion)
 endif()
 vmp_test(test_conv2d test_conv2d.cpp)
 vmp_test(test_image_ops test_image_ops.cpp)
@@ -80,7 +82,7 @@ vmp_test(test_parser_errors test_parser_errors.cpp)
 # The fuzz targets' own entry points, built without libFuzzer, replay the inputs kept in
 # tests/fuzz/regressions/ in every build (and under the sanitizers in .ci/sanitize).
 vmp_test(test_fuzz_regressions test_fuzz_regressions.cpp fuzz/fuzz_safetensors.cpp fuzz/fuzz_npz.cpp fuzz/fuzz_bvh.cpp
-         fuzz/fuzz_boxes.cpp fuzz/fuzz_config.cpp)
+         fuzz/fuzz_boxes.cpp fuzz/fuzz_config.cpp fuzz/fuzz_asf_amc.cpp fuzz/fuzz_rig_map.cpp)
 target_compile_definitions(test_fuzz_regressions PRIVATE VMP_FUZZ_REPLAY VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_fuzz_regressions PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(test_motion_files PRIVATE ${OpenCV_LIBS})

@@ -25,6 +25,8 @@ std::string vmp_fuzz_npz(const uint8_t* data, size_t size);
 std::string vmp_fuzz_bvh(const uint8_t* data, size_t size);
 std::string vmp_fuzz_boxes(const uint8_t* data, size_t size);
 std::string vmp_fuzz_config(const uint8_t* data, size_t size);
+std::string vmp_fuzz_asf_amc(const uint8_t* data, size_t size);
+std::string vmp_fuzz_rig_map(const uint8_t* data, size_t size);
 
 namespace {
 
@@ -37,7 +39,9 @@ const std::map<std::string, Entry>& targets() {
                                                  {"npz", vmp_fuzz_npz},
                                                  {"bvh", vmp_fuzz_bvh},
                                                  {"boxes", vmp_fuzz_boxes},
-                                                 {"config", vmp_fuzz_config}};
+                                                 {"config", vmp_fuzz_config},
+                                                 {"asf_amc", vmp_fuzz_asf_amc},
+                                                 {"rig_map", vmp_fuzz_rig_map}};
   return t;
 }
 

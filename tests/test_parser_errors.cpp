@@ -11,6 +11,7 @@
 
 #include "engine/error.h"
 #include "tests/kernel_check.h"
+#include "vmp/io/asf_amc.h"
 #include "vmp/io/bvh.h"
 #include "vmp/io/npz.h"
 
@@ -229,3 +230,86 @@ TEST(BvhErrors, EachNamesTheLine) {
 }
 
 }  // namespace
+
+// ASF skeletons and AMC motions (vmp/io/asf_amc.h): every rejection names the line.
+namespace {
+
+const std::string kAsf = ":units\n  length 0.45\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n"
+                         ":bonedata\n  begin\n    name a\n    direction 0 1 0\n    length 2\n    axis 0 0 0 XYZ\n"
+                         "    dof rx rz\n  end\n:hierarchy\n  begin\n    root a\n  end\n";
+
+std::string asf_error(const std::string& text) {
+  return error_of([&] {
+    std::istringstream in(text);
+    vmp::parse_asf(in, "x.asf");
+  });
+}
+
+std::string amc_error(const std::string& text) {
+  std::istringstream a(kAsf);
+  const vmp::AsfSkeleton sk = vmp::parse_asf(a, "x.asf");
+  return error_of([&] {
+    std::istringstream in(text);
+    vmp::parse_amc(in, sk, "x.amc");
+  });
+}
+
+std::string with(const std::string& from, const std::string& to) {
+  std::string s = kAsf;
+  s.replace(s.find(from), from.size(), to);
+  return s;
+}
+
+}  // namespace
+
+TEST(AsfErrors, EachNamesTheLine) {
+  EXPECT_EQ(asf_error(kAsf), "");  // the baseline the cases below break
+  EXPECT_ERROR(error_of([] { vmp::load_asf("/nonexistent/vmp/x.asf"); }), "cannot open the ASF skeleton '/nonexistent/vmp/x.asf'");
+  EXPECT_ERROR(asf_error(with("length 0.45", "length 0")), "x.asf:2: the length unit must be positive");
+  EXPECT_ERROR(asf_error(with("length 0.45", "length half")), "x.asf:2: expected the length unit, found 'half'");
+  EXPECT_ERROR(asf_error(with("angle deg", "angle grad")), "x.asf:3: angle is deg or rad, not 'grad'");
+  EXPECT_ERROR(asf_error(with("order TX", "order QX")), "x.asf:5: the root's order takes TX TY TZ RX RY RZ, not 'QX'");
+  EXPECT_ERROR(asf_error(with("order TX TY", "order TX TX")), "x.asf:5: the root's order names TX twice");
+  EXPECT_ERROR(asf_error(with("  axis XYZ\n:bonedata", "  axis XQZ\n:bonedata")), "x.asf:6: the root's axis is an order like XYZ");
+  EXPECT_ERROR(asf_error(with("  axis XYZ\n:bonedata", "  axis XYX\n:bonedata")), "x.asf:6: the root's axis is an order like XYZ");
+  EXPECT_ERROR(asf_error(with("axis 0 0 0 XYZ", "axis 0 0 0 XXZ")), "x.asf:12: an axis order is three different letters");
+  EXPECT_ERROR(asf_error(with("axis 0 0 0 XYZ", "axis 0 zero 0 XYZ")), "x.asf:12: expected an axis angle, found 'zero'");
+  EXPECT_ERROR(asf_error(with("dof rx rz", "dof rx tx")), "x.asf:13: dof 'tx' is not supported");
+  EXPECT_ERROR(asf_error(with("dof rx rz", "dof rx rx")), "x.asf:13: dof rx twice");
+  EXPECT_ERROR(asf_error(with("direction 0 1 0", "direction 0 0 0")), "x.asf:14: bone a has no direction");
+  EXPECT_ERROR(asf_error(with("length 2", "length -2")), "x.asf:11: a negative bone length");
+  EXPECT_ERROR(asf_error(with("name a", "id 1")), "x.asf:14: a bone without a name");
+  EXPECT_ERROR(asf_error(with("name a", "name root")), "x.asf:14: a bone may not be called root");
+  EXPECT_ERROR(asf_error(with("  end\n:hierarchy", "  end\n  begin\n    name a\n    direction 1 0 0\n  end\n:hierarchy")),
+               "x.asf:18: a second bone called a");
+  EXPECT_ERROR(asf_error(with("  begin\n    name a", "  begin\n  begin\n    name a")), "x.asf:9: begin inside a bone");
+  EXPECT_ERROR(asf_error(with("    name a\n", "    name a\n:hierarchy\n")), "x.asf:10: a section starts inside a bone");
+  EXPECT_ERROR(asf_error(with(":bonedata\n  begin", ":bonedata\n  id 1\n  begin")), "x.asf:8: 'id' outside a bone's begin ... end");
+  EXPECT_ERROR(asf_error(with(":bonedata\n  begin", ":bonedata\n  end\n  begin")), "x.asf:8: end outside a bone");
+  EXPECT_ERROR(asf_error(kAsf.substr(0, kAsf.find("  end\n:hierarchy"))), "x.asf:13: the file ends inside a bone");
+  EXPECT_ERROR(asf_error(with("root a", "root b")), "x.asf: the hierarchy names b, which is no bone");
+  EXPECT_ERROR(asf_error(with("root a", "root a\n    root a")), "x.asf: the hierarchy places a twice");
+  EXPECT_ERROR(asf_error(with("root a", "")), "x.asf: bone a is not in the hierarchy under root");
+  EXPECT_ERROR(asf_error(with(":hierarchy", ":other")), "x.asf: an ASF skeleton needs :root, :bonedata and :hierarchy");
+  EXPECT_ERROR(asf_error(with("  order TX TY TZ RX RY RZ\n", "")), "x.asf: the root has no order");
+}
+
+TEST(AmcErrors, EachNamesTheLine) {
+  const std::string frame = "1\nroot 0 1 2 3 4 5\na 10 20\n";
+  EXPECT_EQ(amc_error(":FULLY-SPECIFIED\n:DEGREES\n" + frame), "");
+  EXPECT_ERROR(amc_error(""), "x.amc: the motion has no frames");
+  EXPECT_ERROR(amc_error("root 0 1 2 3 4 5\n"), "x.amc:1: 'root' before the first frame number");
+  EXPECT_ERROR(amc_error("2\nroot 0 1 2 3 4 5\na 1 2\n"), "x.amc:1: frame 2 where frame 1 was due");
+  EXPECT_ERROR(amc_error(frame + "3\n"), "x.amc:4: frame 3 where frame 2 was due");
+  EXPECT_ERROR(amc_error("1\na 1 2\n"), "x.amc:2: frame 1 gives no root");
+  EXPECT_ERROR(amc_error("1\nroot 0 1 2 3 4 5\n2\n"), "x.amc:3: frame 1 gives no values for bone a");
+  EXPECT_ERROR(amc_error("1\nroot 0 1 2 3 4 5\nroot 0 1 2 3 4 5\n"), "x.amc:3: the root twice in one frame");
+  EXPECT_ERROR(amc_error(frame + "a 1 2\n"), "x.amc:4: bone a twice in one frame");
+  EXPECT_ERROR(amc_error("1\nroot 0 1 2 3 4 5\nb 1 2\n"), "x.amc:3: 'b' is no bone of the skeleton");
+  EXPECT_ERROR(amc_error("1\nroot 0 1 2 3 4 5\na 1\n"), "x.amc:3: expected a value for a");
+  EXPECT_ERROR(amc_error("1\nroot 0 1 2 3 4 5\na 1 inf\n"), "x.amc:3: expected a value for a, found 'inf'");
+  EXPECT_ERROR(amc_error("1\nroot 0 1 2 3 4 5\na 1 2 3\n"), "x.amc:3: a has more values than its 2 degrees of freedom");
+  std::istringstream a(kAsf);
+  const vmp::AsfSkeleton sk = vmp::parse_asf(a, "x.asf");
+  EXPECT_ERROR(error_of([&] { vmp::load_amc("/nonexistent/vmp/x.amc", sk); }), "cannot open the AMC motion '/nonexistent/vmp/x.amc'");
+}

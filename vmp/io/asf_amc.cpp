@@ -103,12 +103,16 @@ AsfSkeleton parse_asf(std::istream& in, const std::string& what) {
           for (char& c : w) c = char(std::toupper(static_cast<unsigned char>(c)));
           if (w != "TX" && w != "TY" && w != "TZ" && w != "RX" && w != "RY" && w != "RZ")
             lines.fail("the root's order takes TX TY TZ RX RY RZ, not '" + w + "'");
+          for (const std::string& seen : sk.root_order)
+            if (seen == w) lines.fail("the root's order names " + w + " twice");
           sk.root_order.push_back(w);
         }
       } else if (key == "axis") {
         std::string order;
         s >> order;
-        if (order.size() != 3 || order.find_first_not_of("XYZ") != std::string::npos) lines.fail("the root's axis is an order like XYZ, not '" + order + "'");
+        if (order.size() != 3 || order.find_first_not_of("XYZ") != std::string::npos || order[0] == order[1] ||
+            order[1] == order[2] || order[0] == order[2])
+          lines.fail("the root's axis is an order like XYZ, not '" + order + "'");
         sk.root_axis_order = order;
       } else if (key == "orientation") {
         for (int k = 0; k < 3; ++k) sk.root_axis[k] = lines.number(s, "an orientation angle");

@@ -109,7 +109,11 @@ RigMap parse_rig_map(const std::string& text, const std::string& what) {
   }
   if (!j.is_object()) VMP_FAIL(what + ": a rig map is a JSON object with \"joints\" (and \"metres_per_unit\", \"name\")");
   RigMap rig;
-  rig.name = j.value("name", what);
+  rig.name = what;
+  if (j.contains("name")) {
+    if (!j["name"].is_string()) VMP_FAIL(what + ": \"name\" must be a string");
+    rig.name = j["name"].get<std::string>();
+  }
   rig.description = "the rig map " + what;
   if (j.contains("metres_per_unit")) {
     if (!j["metres_per_unit"].is_number() || !(j["metres_per_unit"].get<double>() > 0))
