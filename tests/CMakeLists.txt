@@ -68,6 +68,8 @@ endif()
 vmp_test(test_synthetic_body test_synthetic_body.cpp)
 vmp_test(test_cmu_retarget test_cmu_retarget.cpp)
 vmp_test(test_rigs test_rigs.cpp)
+vmp_test(test_dataset test_dataset.cpp)
+target_compile_definitions(test_dataset PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_cmu_retarget PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The SMPL pickle converter on a stand-in pickle with the official file's structure, then the C++

@@ -20,5 +20,6 @@ Command add_init_model(CLI::App& app);
 Command add_eval(CLI::App& app);
 Command add_synth(CLI::App& app);
 Command add_view(CLI::App& app);
+Command add_dataset(CLI::App& app);
 
 }  // namespace vmp::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add(vmp::cli::add_interpolate, "interpolate", "decode a path in latent space between two motions");
   add(vmp::cli::add_convert, "convert", "a motion capture .bvh (CMU, Bandai Namco, or any rig with --rig) or an AMASS .npz to an SMPL .npz (and .bvh, .glb)");
   add(vmp::cli::add_view, "view", "a page that plays motions on the body in a browser (side by side, with their errors against a reference)");
+  add(vmp::cli::add_dataset, "dataset", "a training set from folders of motion files: converted, split by take, summarised");
   add(vmp::cli::add_render, "render", "draw a motion's body mesh into a video or a folder of frames");
   add(vmp::cli::add_eval, "eval", "MPJPE, PA-MPJPE, MPVPE and acceleration error between motions (files or folders)");
   add(vmp::cli::add_synth, "synth", "labelled synthetic views of the body (crops, 2-D keypoints, SMPL in the camera frame) for training");

@@ -16,6 +16,12 @@ namespace {
 // parent (vmp/motion/retarget.h).
 std::vector<RigMap> built_in_rigs() {
   return {
+      {"smpl",
+       "vmp's own BVH (capture's motion.bvh, convert --bvh): SMPL's 24 joints by name, metres",
+       1.0,
+       {"pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee", "spine2", "left_ankle", "right_ankle",
+        "spine3", "left_foot", "right_foot", "neck", "left_collar", "right_collar", "head", "left_shoulder",
+        "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hand", "right_hand"}},
       {"cmu-3dsmax",
        "CMU in the 3dsMax-friendly BVH conversion (31 joints; ../shared/data/cmu, rescaled to metres)",
        1.0,
