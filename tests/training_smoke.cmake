@@ -31,6 +31,21 @@ if(at EQUAL -1)
   message(FATAL_ERROR "train_prior.py --resume did not continue from the checkpoint:\n${last_out}")
 endif()
 run(${VMP} rectify ${walk} -o ${OUT}/rectified.npz --model ${OUT}/prior -q)
+# From a `vmp dataset` folder: six takes (copies of the walk), about half held out; the validation
+# loss is reported and written to losses.csv at every check.
+foreach(take a b c d e f)
+  file(MAKE_DIRECTORY ${OUT}/data/${take})
+  file(COPY_FILE ${walk} ${OUT}/data/${take}/walk_${take}.npz)
+endforeach()
+run(${VMP} dataset ${OUT}/data -o ${OUT}/dataset --validation 0.5 -q)
+run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
+    --out ${OUT}/prior_ds --d-model 32 --layers 2 --ff 48 --steps 20 --batch 4 --save-every 10 --val-windows 8)
+string(FIND "${last_out}" "step 20: validation loss" at)
+file(STRINGS ${OUT}/prior_ds/losses.csv rows)
+list(LENGTH rows row_count)
+if(at EQUAL -1 OR NOT row_count EQUAL 3)
+  message(FATAL_ERROR "train_prior.py --dataset reported no validation loss, or losses.csv has not 2 checks:\n${last_out}")
+endif()
 # Coverage: a motion against itself is covered exactly (median nearest-frame distance 0).
 run(${python} ${SOURCE}/vmp/reference/motion_coverage.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --test ${walk} ${walk})
 string(FIND "${last_out}" "median 0.0 /" at)

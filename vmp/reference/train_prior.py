@@ -4,6 +4,11 @@
 
     /usr/bin/python3 vmp/reference/train_prior.py --vmp build/vmp/vmp --body BODY.safetensors \\
         --out models/prior ../shared/data/cmu/131_02_walk.bvh [more .bvh / .npz ...]
+    /usr/bin/python3 vmp/reference/train_prior.py --dataset DATASET --body BODY.safetensors --out models/prior
+
+With --dataset (a folder `vmp dataset` made): its training clips, already SMPL at 25 fps, and every
+--save-every steps the loss on a fixed set of windows of its validation clips (the same noise each
+time), both written to OUT/losses.csv; the dataset's summary and terms go into the metadata.
 
 Data: every file is converted to an SMPL motion at 25 fps by `vmp convert` (AMASS-style .npz, and
 CMU-skeleton .bvh retargeted onto the body: one implementation, the C++ one). Clips of --frames frames
@@ -60,6 +65,20 @@ def load_clip(vmp, path, tmp):
     subprocess.run([vmp, "convert", path, "-o", out, "--fps", "25"], check=True, stdout=subprocess.DEVNULL)
     d = np.load(out)
     return torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)
+
+
+def load_dataset(folder):
+    """(train clips, validation clips, the dataset's summary) of a `vmp dataset` folder: its .npz
+    clips (SMPL at the dataset's rate, which must be 25 fps) as (poses, trans)."""
+    with open(os.path.join(folder, "dataset.json")) as f:
+        doc = json.load(f)
+    if doc.get("fps") != 25:
+        sys.exit(f"train_prior: {folder} is at {doc.get('fps')} fps; the prior trains at 25 (vmp dataset --fps 25)")
+    split = {"train": [], "validation": []}
+    for c in doc["clips"]:
+        d = np.load(os.path.join(folder, c["file"]))
+        split[c["split"]].append((torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)))
+    return split["train"], split["validation"], doc["summary"]
 
 
 def rot6d(R):
@@ -175,7 +194,9 @@ def vmp_loss(body, pred, target, mu, logvar):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("clips", nargs="+", help="training motions: .bvh (CMU skeleton) or AMASS-style .npz")
+    ap.add_argument("clips", nargs="*", help="training motions: .bvh (any rig vmp knows), .amc or AMASS-style .npz")
+    ap.add_argument("--dataset", help="a `vmp dataset` folder: train on its training clips, report its validation loss")
+    ap.add_argument("--val-windows", type=int, default=256, help="validation windows drawn once (with --dataset)")
     ap.add_argument("--out", required=True, help="output model folder")
     ap.add_argument("--vmp", default="build/vmp/vmp", help="the vmp tool (converts the clips)")
     ap.add_argument("--body", required=True, help="SMPL-format body (.safetensors), e.g. from `vmp init-model`")
@@ -212,12 +233,54 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     cfg = {"features": FEATURES, "d_model": args.d_model, "heads": args.heads, "ff": args.ff, "layers": args.layers,
            "mapping_layers": 8, "dropout": args.dropout, "frames": args.frames}
-    with tempfile.TemporaryDirectory() as tmp:
-        clips = [load_clip(args.vmp, c, tmp) for c in args.clips]
+    if bool(args.dataset) == bool(args.clips):
+        sys.exit("train_prior: give motion files or --dataset, one of the two")
+    val_clips, summary = [], None
+    if args.dataset:
+        clips, val_clips, summary = load_dataset(args.dataset)
+        if not clips:
+            sys.exit(f"train_prior: {args.dataset} has no training clips")
+    else:
+        with tempfile.TemporaryDirectory() as tmp:
+            clips = [load_clip(args.vmp, c, tmp) for c in args.clips]
     print(f"train_prior: {len(clips)} clips, {sum(p.shape[0] for p, _ in clips)} frames at 25 fps; config {json.dumps(cfg)}",
           flush=True)
     body = Body(args.body)
     enc, gen = MotionEncoder(cfg), MotionGenerator(cfg)
+    # Validation: the same windows, noise and latent draws at every check (seeded once), so the curve
+    # moves only with the weights.
+    val_batches = []
+    if val_clips:
+        vrng, vgen = random.Random(12345), torch.Generator().manual_seed(12345)
+        for first in range(0, args.val_windows, args.batch):
+            n = min(args.batch, args.val_windows - first)
+            target = torch.stack([augmented_window(val_clips, args.frames, vrng) for _ in range(n)])
+            noisy = target.clone()
+            if args.noise_rot > 0:
+                noisy[..., 3:147] = rotation_noise(noisy[..., 3:147], args.noise_rot)
+            else:
+                noisy[..., 3:147] += args.noise * torch.randn(noisy[..., 3:147].shape, generator=vgen)
+            noisy[..., :3] += args.noise_trans * torch.randn(noisy[..., :3].shape, generator=vgen)
+            val_batches.append((target, noisy))
+        print(f"train_prior: validation: {len(val_clips)} clips, {args.val_windows} fixed windows", flush=True)
+
+    def validation_loss():
+        enc.eval(), gen.eval()
+        total, count = 0.0, 0
+        with torch.no_grad():
+            for target, noisy in val_batches:
+                valid_v = torch.ones(target.shape[0], target.shape[1], dtype=torch.bool)
+                mu, logvar = enc(noisy, valid_v)
+                pred, _ = gen(mu, valid_v)  # the mean, as rectify decodes it
+                loss_v, _ = vmp_loss(body, pred, target, mu, logvar)
+                total, count = total + loss_v.item() * target.shape[0], count + target.shape[0]
+        enc.train(), gen.train()
+        return total / count
+
+    losses_csv = os.path.join(args.out, "losses.csv")
+    if not (args.resume and os.path.exists(losses_csv)):
+        with open(losses_csv, "w") as f:
+            f.write("step,train_loss,validation_loss\n")
     # The mapping network stores its weights divided by lr_mult (StyleGAN's equalized learning rate),
     # so Adam moves it lr_mult times slower than the rest; --mapping-speed undoes that by that factor.
     mapping = list(gen.mapping.parameters())
@@ -265,11 +328,17 @@ def main():
                     f"verts {lvert.item():.5f} KL {kl.item():.1f})" + (f" {rate:.1f} steps/s" if rate else ""))
             print(("\r" + line) if tty else line, end="" if tty else "\n", file=sys.stderr, flush=True)
         if step % args.save_every == 0 or step == args.steps:
+            val = validation_loss() if val_batches else float("nan")
+            with open(losses_csv, "a") as f:
+                f.write(f"{step},{running:.6f},{val:.6f}\n")
+            if val_batches:
+                print(("\n" if tty else "") + f"step {step}: validation loss {val:.5f}", file=sys.stderr, flush=True)
             save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(),
                                    "optimizer": opt.state_dict(), "step": step, "seed": args.seed})
     if tty:
         print(file=sys.stderr)
-    meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips],
+    data = {"dataset": os.path.abspath(args.dataset), "summary": summary} if args.dataset else None
+    meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips], "data": data,
                               "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
                               "sample_scale": args.sample_scale,
                               "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
