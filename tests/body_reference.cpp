@@ -5,8 +5,23 @@
 
 #include "kernels/smpl.h"
 #include "vmp/math/rotations.h"
+#include "vmp/motion/clips.h"
 
 namespace vmp_test {
+
+vmp::SyntheticBody* SyntheticWalkTest::body_ = nullptr;
+vmp::MotionClip* SyntheticWalkTest::walk_ = nullptr;
+
+void SyntheticWalkTest::SetUpTestSuite() {
+  body_ = new vmp::SyntheticBody(vmp::make_synthetic_body());
+  walk_ = new vmp::MotionClip(vmp::load_motion(std::string(VMP_SOURCE_DIR) + "/vmp/data/walk_131_01.npz", body_->model));
+}
+
+void SyntheticWalkTest::TearDownTestSuite() {
+  delete body_;
+  delete walk_;
+  body_ = nullptr, walk_ = nullptr;
+}
 
 std::vector<float> reference_joints(const vmp::BodyModel& body, const vmp::MotionClip& m) {
   const kernels::SmplArrays& a = body.arrays;

@@ -24,7 +24,6 @@ namespace {
 
 using nlohmann::json;
 
-const std::string kWalk = std::string(VMP_SOURCE_DIR) + "/vmp/data/walk_131_01.npz";
 
 struct Glb {
   json doc;
@@ -69,22 +68,10 @@ Glb read_glb(const std::string& path) {
   return g;
 }
 
-class Gltf : public testing::Test {
+class Gltf : public vmp_test::SyntheticWalkTest {
  protected:
-  static void SetUpTestSuite() {
-    body_ = new vmp::SyntheticBody(vmp::make_synthetic_body());
-    walk_ = new vmp::MotionClip(vmp::load_motion(kWalk, body_->model));
-  }
-  static void TearDownTestSuite() {
-    delete body_;
-    delete walk_;
-  }
   static std::string path() { return testing::TempDir() + "/walk.glb"; }
-  static vmp::SyntheticBody* body_;
-  static vmp::MotionClip* walk_;
 };
-vmp::SyntheticBody* Gltf::body_ = nullptr;
-vmp::MotionClip* Gltf::walk_ = nullptr;
 
 TEST_F(Gltf, NodeTreeSkinAndAnimationAreTheMotions) {
   const vmp::MotionClip& m = *walk_;

@@ -18,6 +18,7 @@
 
 #include "engine/error.h"
 #include "kernels/smpl.h"
+#include "tests/kernel_check.h"
 #include "tests/skip.h"
 #include "vmp/body/synthetic_body.h"
 #include "vmp/capture/render.h"
@@ -192,14 +193,7 @@ vmp::BvhMotion parse(const std::string& text) {
   return vmp::parse_bvh(in, "made.bvh");
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const engine::Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using vmp_test::error_of;
 
 TEST(RigMaps, AUsersMapGivesWhatTheBuiltInTableGives) {
   const vmp::BvhMotion bvh = parse(bandai_like_bvh("Chest"));

@@ -25,7 +25,6 @@ namespace {
 
 using nlohmann::json;
 
-const std::string kWalk = std::string(VMP_SOURCE_DIR) + "/vmp/data/walk_131_01.npz";
 
 std::string slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -52,16 +51,8 @@ std::vector<uint8_t> unbase64(const std::string& s) {
   return out;
 }
 
-class ViewPage : public testing::Test {
+class ViewPage : public vmp_test::SyntheticWalkTest {
  protected:
-  static void SetUpTestSuite() {
-    body_ = new vmp::SyntheticBody(vmp::make_synthetic_body());
-    walk_ = new vmp::MotionClip(vmp::load_motion(kWalk, body_->model));
-  }
-  static void TearDownTestSuite() {
-    delete body_;
-    delete walk_;
-  }
   static const vmp::BodyModel& body() { return body_->model; }
   // The walk with every joint turned a little more each frame and the root moved: a motion unlike it.
   static vmp::MotionClip changed_walk() {
@@ -72,11 +63,7 @@ class ViewPage : public testing::Test {
     }
     return m;
   }
-  static vmp::SyntheticBody* body_;
-  static vmp::MotionClip* walk_;
 };
-vmp::SyntheticBody* ViewPage::body_ = nullptr;
-vmp::MotionClip* ViewPage::walk_ = nullptr;
 
 TEST_F(ViewPage, PosedJointsAreTheBodyLayers) {
   const vmp::MotionClip m = changed_walk();

@@ -77,6 +77,16 @@ class VmpTool : public vmp_test::DeviceTest {
     ASSERT_EQ(r.rc, 0) << r.err;
   }
 
+  // The command fails with exit status 1 and one "vmp: error: ..." line holding `message`, and leaves
+  // `output` unwritten.
+  static void expect_clear_error(const std::string& args, const std::string& message, const std::string& output) {
+    const ToolRun r = vmp(args);
+    EXPECT_EQ(r.rc, 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("vmp: error: "), std::string::npos) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(output)) << args;
+  }
+
   static bool has_partial_files(const std::string& folder) {
     std::error_code ec;
     for (const auto& e : fs::recursive_directory_iterator(folder, ec))
@@ -378,13 +388,7 @@ TEST_F(VmpTool, ViewerPagesAreWrittenOnRequest) {
       {"view " + kWalk + " " + kWalk + " --name one -o " + d + "/v2.html", "give one name per motion", d + "/v2.html"},
       {"view " + kWalk + " --reference " + d + "/text.mp4 -o " + d + "/v3.html", "not a motion file vmp reads", d + "/v3.html"},
   };
-  for (const auto& c : cases) {
-    const ToolRun r = vmp(c.args);
-    EXPECT_EQ(r.rc, 1) << c.args << "\n" << r.err;
-    EXPECT_NE(r.err.find("vmp: error: " ), std::string::npos) << c.args << "\n" << r.err;
-    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
-    EXPECT_FALSE(fs::exists(c.output)) << c.args;
-  }
+  for (const auto& c : cases) expect_clear_error(c.args, c.message, c.output);
   EXPECT_FALSE(has_partial_files(d));
 }
 
@@ -416,13 +420,7 @@ TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
       {"rectify " + kWalk + " -o " + d + "/r.json" + m, "must end in .npz", d + "/r.json"},
       {"capture " + video() + " -o " + d + "/o7 --boxes " + d + "/text.mp4" + m, "is not valid JSON", d + "/o7"},
   };
-  for (const auto& c : cases) {
-    const ToolRun r = vmp(c.args);
-    EXPECT_EQ(r.rc, 1) << c.args << "\n" << r.err;
-    EXPECT_NE(r.err.find("vmp: error: "), std::string::npos) << c.args << "\n" << r.err;
-    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
-    EXPECT_FALSE(fs::exists(c.output)) << c.args;
-  }
+  for (const auto& c : cases) expect_clear_error(c.args, c.message, c.output);
   EXPECT_FALSE(has_partial_files(d));
   // Nothing to capture, or batch options that do not fit together.
   const struct {

@@ -10,15 +10,8 @@ here="$(cd "$(dirname "$0")" && pwd)"
 vmp="$(realpath "$1")"
 work="$2"
 source_dir="$(cd "$here/../.." && pwd)"
-if ! command -v blender > /dev/null; then
-  reason="blender is not installed (Debian's blender; .ci/install-deps --with-blender)"
-  if [ -n "${VMP_REQUIRE_ALL:-}" ] && [ "${VMP_REQUIRE_ALL}" != 0 ] && [[ ",${VMP_ALLOW_SKIP:-}," != *",blender,"* ]]; then
-    echo "FAILED: would skip [blender] but VMP_REQUIRE_ALL=1 and VMP_ALLOW_SKIP does not declare it: $reason" >&2
-    exit 1
-  fi
-  echo "SKIPPED: [blender] $reason"
-  exit 0
-fi
+source "$here/../skip.sh"
+command -v blender > /dev/null || vmp_skip blender "blender is not installed (Debian's blender; .ci/install-deps --with-blender)"
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 walk="$source_dir/vmp/data/walk_131_01.npz"
 report=$("$vmp" convert "$walk" -o walk.npz --gltf walk.glb)

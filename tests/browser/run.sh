@@ -10,14 +10,8 @@ here="$(cd "$(dirname "$0")" && pwd)"
 script="$1"
 shift
 
-skip() {
-  if [ -n "${VMP_REQUIRE_ALL:-}" ] && [ "${VMP_REQUIRE_ALL}" != 0 ] && [[ ",${VMP_ALLOW_SKIP:-}," != *",browser,"* ]]; then
-    echo "FAILED: would skip [browser] but VMP_REQUIRE_ALL=1 and VMP_ALLOW_SKIP does not declare it: $1" >&2
-    exit 1
-  fi
-  echo "SKIPPED: [browser] $1"
-  exit 0
-}
+source "$here/../skip.sh"
+skip() { vmp_skip browser "$1"; }
 
 command -v node > /dev/null || skip "node is not installed (Debian's nodejs and npm; .ci/install-deps --with-browser)"
 [ -f "$here/node_modules/gltf-validator/package.json" ] && [ -f "$here/node_modules/pngjs/package.json" ] ||

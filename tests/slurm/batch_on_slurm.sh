@@ -14,16 +14,10 @@ set -euo pipefail
 vmp="$(realpath "$1")"
 work="$2"
 
+source "$(dirname "$0")/../skip.sh"
 for tool in munged mungekey slurmctld slurmd sbatch scontrol sinfo; do
-  if ! command -v "$tool" > /dev/null; then
-    reason="$tool is not installed (Debian's slurm-wlm and munge; .ci/install-deps installs them)"
-    if [ -n "${VMP_REQUIRE_ALL:-}" ] && [ "${VMP_REQUIRE_ALL}" != 0 ] && [[ ",${VMP_ALLOW_SKIP:-}," != *",slurm,"* ]]; then
-      echo "FAILED: would skip [slurm] but VMP_REQUIRE_ALL=1 and VMP_ALLOW_SKIP does not declare it: $reason" >&2
-      exit 1
-    fi
-    echo "SKIPPED: [slurm] $reason"
-    exit 0
-  fi
+  command -v "$tool" > /dev/null ||
+    vmp_skip slurm "$tool is not installed (Debian's slurm-wlm and munge; .ci/install-deps installs them)"
 done
 
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
