@@ -217,7 +217,7 @@ TEST(RigMaps, AnUnknownSkeletonNamesWhatItCannotPlace) {
   EXPECT_NE(e.find("--rig map.json"), std::string::npos) << e;
   // Mapped by hand, it converts.
   nlohmann::json joints;
-  const vmp::RigMap& bandai = *std::find_if(vmp::known_rigs().begin(), vmp::known_rigs().end(), [](const vmp::RigMap& r) { return r.name == "bandai-namco"; });
+  const vmp::RigMap& bandai = vmp::known_rig("bandai-namco");
   for (int j = 0; j < 24; ++j) joints[vmp::smpl_joint_names()[j]] = bandai.joints[j] == "Chest" ? "UpperChest" : bandai.joints[j];
   const vmp::RigMap user = vmp::parse_rig_map(nlohmann::json{{"metres_per_unit", 0.01}, {"joints", joints}}.dump(), "mine.json");
   EXPECT_EQ(vmp::motion_from_bvh(bvh, body(), "made.bvh", &user).frames, 2u);
@@ -341,7 +341,7 @@ TEST(AsfAmc, ForwardKinematicsPointsTheBonesAsTheMotionBuilderBvh) {
   const vmp::AsfSkeleton sk = vmp::load_asf(asf);
   const vmp::BvhMotion a = vmp::bvh_from_asf_amc(sk, vmp::load_amc(amc, sk), 120), b = vmp::load_bvh(mb);
   ASSERT_EQ(a.frames.size(), b.frames.size());
-  const vmp::RigMap& ra = *std::find_if(vmp::known_rigs().begin(), vmp::known_rigs().end(), [](const vmp::RigMap& r) { return r.name == "cmu-asf-amc"; });
+  const vmp::RigMap& ra = vmp::known_rig("cmu-asf-amc");
   const vmp::RigMap& rb = vmp::recognise_rig(b, mb);
   // Femurs, tibias, feet, upper and lower arms, and the lower and upper back.
   const int bones[][2] = {{1, 4}, {2, 5}, {4, 7}, {5, 8}, {7, 10}, {8, 11}, {16, 18}, {17, 19}, {18, 20}, {19, 21}, {3, 6}, {6, 9}};

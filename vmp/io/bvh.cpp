@@ -13,13 +13,6 @@ namespace vmp {
 namespace {
 
 using geo::Mat;
-// BVH channels turn about the joint's own axes, in the order the channels are listed.
-Mat axis_rotation(char axis, double degrees) {
-  const double t = glm::radians(degrees), c = std::cos(t), s = std::sin(t);
-  if (axis == 'X') return geo::rows({1, 0, 0}, {0, c, -s}, {0, s, c});
-  if (axis == 'Y') return geo::rows({c, 0, s}, {0, 1, 0}, {-s, 0, c});
-  return geo::rows({c, -s, 0}, {s, c, 0}, {0, 0, 1});
-}
 
 }  // namespace
 
@@ -43,7 +36,7 @@ std::vector<geo::Vec> BvhMotion::world_positions(size_t frame) const {
       if (ch.size() == 9 && ch.compare(1, 8, "position") == 0)
         t[ch[0] - 'X'] = v;  // the whole local translation: files that give every joint position channels repeat the offset there
       else
-        local = local * axis_rotation(ch[0], v);
+        local = local * geo::axis_rotation(ch[0], glm::radians(v));  // about the joint's own axes, in listed order
     }
     if (b.parent < 0) {
       R[j] = local;

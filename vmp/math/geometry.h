@@ -27,6 +27,13 @@ inline Vec unit(const Vec& a) {
   const double n = glm::length(a);
   return n > 1e-12 ? a / n : Vec(0);
 }
+// The rotation by `radians` about the x, y or z axis ('X' / 'x', ...): BVH channels and ASF dofs.
+inline Mat axis_rotation(char axis, double radians) {
+  const double c = std::cos(radians), s = std::sin(radians);
+  if (axis == 'X' || axis == 'x') return rows({1, 0, 0}, {0, c, -s}, {0, s, c});
+  if (axis == 'Y' || axis == 'y') return rows({c, 0, s}, {0, 1, 0}, {-s, 0, c});
+  return rows({c, -s, 0}, {s, c, 0}, {0, 0, 1});
+}
 // The rotation by `radians` about the vertical (+y), the axis the motions' heading turns about.
 inline Mat yaw_rotation(double radians) {
   const double c = std::cos(radians), s = std::sin(radians);

@@ -14,17 +14,10 @@ namespace {
 
 using geo::Mat;
 
-Mat about(char axis, double radians) {
-  const double c = std::cos(radians), s = std::sin(radians);
-  if (axis == 'X' || axis == 'x') return geo::rows({1, 0, 0}, {0, c, -s}, {0, s, c});
-  if (axis == 'Y' || axis == 'y') return geo::rows({c, 0, s}, {0, 1, 0}, {-s, 0, c});
-  return geo::rows({c, -s, 0}, {s, c, 0}, {0, 0, 1});
-}
-
 // Rotations about fixed axes applied in `order`: R = R(order[n-1]) ... R(order[0]).
 Mat fixed_axes(const std::string& order, const double* angles, double to_radians) {
   Mat r(1.0);
-  for (size_t k = 0; k < order.size(); ++k) r = about(order[k], angles[k] * to_radians) * r;
+  for (size_t k = 0; k < order.size(); ++k) r = geo::axis_rotation(order[k], angles[k] * to_radians) * r;
   return r;
 }
 
@@ -107,9 +100,7 @@ BvhMotion bvh_from_asf_amc(const AsfSkeleton& sk, const AmcMotion& amc, double f
 MotionClip motion_from_asf_amc(const std::string& asf_path, const std::string& amc_path, const BodyModel& body, double fps) {
   const AsfSkeleton sk = load_asf(asf_path);
   const AmcMotion amc = load_amc(amc_path, sk);
-  const auto& rigs = known_rigs();
-  const auto it = std::find_if(rigs.begin(), rigs.end(), [](const RigMap& r) { return r.name == "cmu-asf-amc"; });
-  RigMap rig = *it;
+  RigMap rig = known_rig("cmu-asf-amc");
   rig.metres_per_unit = sk.metres_per_unit();
   return motion_from_bvh(bvh_from_asf_amc(sk, amc, fps), body, amc_path, &rig);
 }

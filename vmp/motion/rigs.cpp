@@ -90,6 +90,12 @@ const std::vector<RigMap>& known_rigs() {
   return rigs;
 }
 
+const RigMap& known_rig(const std::string& name) {
+  for (const RigMap& rig : known_rigs())
+    if (rig.name == name) return rig;
+  VMP_FAIL("no built-in rig is called " + name);
+}
+
 const RigMap& recognise_rig(const BvhMotion& bvh, const std::string& what) {
   const RigMap* nearest = nullptr;
   std::vector<std::string> nearest_missing;

@@ -22,6 +22,8 @@ struct RigMap {
 };
 
 const std::vector<RigMap>& known_rigs();
+// The built-in rig of that name; throws engine::Error when there is none.
+const RigMap& known_rig(const std::string& name);
 
 // The built-in rig whose every mapped joint is in `bvh`. Throws engine::Error naming `what`, the
 // nearest rig and the SMPL joints it could not place (their rig joints missing) when none fits.
