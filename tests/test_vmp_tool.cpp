@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "tests/kernel_check.h"
@@ -390,6 +391,39 @@ TEST_F(VmpTool, ViewerPagesAreWrittenOnRequest) {
   };
   for (const auto& c : cases) expect_clear_error(c.args, c.message, c.output);
   EXPECT_FALSE(has_partial_files(d));
+}
+
+TEST_F(VmpTool, HeldOutEvalAndLossPlotWriteTheirReports) {
+  const std::string d = dir() + "/heldout";
+  fs::create_directories(d + "/root/src");
+  fs::copy_file(kWalk, d + "/root/src/walk.npz", fs::copy_options::overwrite_existing);
+  ASSERT_EQ(vmp("dataset " + d + "/root -o " + d + "/ds --validation 0.95 -q").rc, 0);
+  const ToolRun r = vmp("eval --dataset " + d + "/ds --model " + model() + " --samples 2 --report " + d + "/heldout.md --pictures " +
+                        d + "/pics -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("reconstruction (clean in)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nsrc "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nall "), std::string::npos) << r.out;
+  EXPECT_NE(slurp(d + "/heldout.md").find("| **all** | 1 | 0.1 |"), std::string::npos) << slurp(d + "/heldout.md");
+  EXPECT_FALSE(cv::imread(d + "/pics/samples.png").empty());
+  EXPECT_FALSE(cv::imread(d + "/pics/interpolation.png").empty());
+  std::ofstream(d + "/losses.csv") << "step,train_loss,validation_loss\n250,1.5,2\n500,0.9,1.2\n";
+  const ToolRun p = vmp("plot " + d + "/losses.csv -o " + d + "/losses.png --y-label loss");
+  ASSERT_EQ(p.rc, 0) << p.err;
+  EXPECT_NE(p.out.find("2 series, 4 points (log y)"), std::string::npos) << p.out;
+  EXPECT_EQ(cv::imread(d + "/losses.png").cols, 900);
+  const struct {
+    std::string args, message, output;
+  } cases[] = {
+      {"eval --dataset " + d + "/root -q --report " + d + "/x.md", "is '" + d + "/root' a folder `vmp dataset` made?", d + "/x.md"},
+      {"eval --dataset " + d + "/ds --split train --model " + model() + " -q --report " + d + "/y.md", "no clips in its 'train' split",
+       d + "/y.md"},
+      {"eval " + kWalk + " " + kWalk + " --dataset " + d + "/ds -q", "give no PRED or GT with it", ""},
+      {"eval " + kWalk, "give PRED and GT", ""},
+      {"plot " + d + "/losses.csv -o " + d + "/l.jpg", "must end in .png", d + "/l.jpg"},
+      {"plot " + d + "/nothing.csv -o " + d + "/l.png", "cannot be read", d + "/l.png"},
+  };
+  for (const auto& c : cases) expect_clear_error(c.args, c.message, c.output);
 }
 
 TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {

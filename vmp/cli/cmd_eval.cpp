@@ -1,13 +1,18 @@
 // SPDX-License-Identifier: MIT
 // vmp eval PRED GT: the metrics between two motion files, or between same-named files of two folders.
+// vmp eval --dataset DIR: the motion prior on a dataset's held-out clips, per source (vmp/model/prior_heldout.h).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
 #include "engine/error.h"
+#include "vmp/capture/motion_pictures.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
+#include "vmp/io/atomic_file.h"
 #include "vmp/model/prior_eval.h"
+#include "vmp/model/prior_heldout.h"
 #include "vmp/motion/clips.h"
 
 namespace vmp::cli {
@@ -17,6 +22,8 @@ namespace {
 struct EvalArgs {
   CommonOptions common;
   std::string pred, gt;
+  std::string dataset, report, pictures;
+  HeldoutOptions heldout;
 };
 
 void print_row(const std::string& name, const MotionErrors& e) {
@@ -24,8 +31,9 @@ void print_row(const std::string& name, const MotionErrors& e) {
               e.accel_error, e.accel_pred, e.accel_gt);
 }
 
-int run_eval(EvalArgs& a) {
+int run_pairs(EvalArgs& a) {
   namespace fs = std::filesystem;
+  if (a.pred.empty() || a.gt.empty()) VMP_FAIL("give PRED and GT (motion files or folders), or --dataset DIR");
   std::vector<std::pair<std::string, std::string>> pairs;
   std::error_code ec;
   if (fs::is_directory(a.pred, ec) && fs::is_directory(a.gt, ec)) {
@@ -46,20 +54,88 @@ int run_eval(EvalArgs& a) {
   model.set_body(open_body(a.common));
   std::printf("%-28s %6s %9s %9s %9s %9s %9s %9s\n", "motion (errors in mm)", "frames", "MPJPE", "PA-MPJPE", "MPVPE",
               "accel-err", "accel", "accel-gt");
-  MotionErrors sum;
+  std::vector<MotionErrors> all;
   for (const auto& [p, g] : pairs) {
-    const MotionErrors e = compare_motions(model, load_motion(p, *model.body()), load_motion(g, *model.body()));
-    print_row(fs::path(g).filename().string(), e);
-    for (auto [s, x] : {std::pair<double*, double>{&sum.mpjpe, e.mpjpe}, {&sum.pa_mpjpe, e.pa_mpjpe}, {&sum.mpvpe, e.mpvpe},
-                        {&sum.accel_error, e.accel_error}, {&sum.accel_pred, e.accel_pred}, {&sum.accel_gt, e.accel_gt}})
-      *s += x * e.frames;
-    sum.frames += e.frames;
+    all.push_back(compare_motions(model, load_motion(p, *model.body()), load_motion(g, *model.body())));
+    print_row(fs::path(g).filename().string(), all.back());
   }
-  if (pairs.size() > 1) {
-    for (double* s : {&sum.mpjpe, &sum.pa_mpjpe, &sum.mpvpe, &sum.accel_error, &sum.accel_pred, &sum.accel_gt}) *s /= sum.frames;
-    print_row("all (frame-weighted)", sum);
-  }
+  if (pairs.size() > 1) print_row("all (frame-weighted)", frame_weighted_mean(all));
   std::printf("joints: SMPL's 24, pelvis-aligned; MPVPE on meshes posed without translation; accel in mm/frame^2\n");
+  check_validation(*device);
+  return 0;
+}
+
+// The held-out report as a Markdown table (what the README carries).
+std::string markdown(const HeldoutReport& r, const EvalArgs& a) {
+  std::ostringstream s;
+  char buf[512];
+  s << "| source | clips | minutes | recon MPJPE | recon PA-MPJPE | recon MPVPE | noisy MPJPE | rectified MPJPE | "
+       "ratio | noisy accel err | rectified accel err | ratio |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const HeldoutRow& w : r.rows) {
+    std::snprintf(buf, sizeof buf, "| %s | %u | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.3f |\n",
+                  w.source == "all" ? "**all**" : w.source.c_str(), w.clips, w.minutes, w.reconstructed.mpjpe,
+                  w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe, w.rectified.mpjpe,
+                  w.rectified.mpjpe / w.noisy.mpjpe, w.noisy.accel_error, w.rectified.accel_error,
+                  w.rectified.accel_error / w.noisy.accel_error);
+    s << buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "\nNoise: %.3g rad on every axis-angle component, %.3g m on the translation (seed %llu). Samples: %u of %u "
+                "frames, APD %.2f m (held-out windows: %.2f m), mean |accel| %.1f mm/frame^2 (held-out: %.1f). "
+                "Interpolation %s -> %s, %zu steps: mean |accel| %.1f mm/frame^2 (its clean ends: %.1f).\n",
+                a.heldout.noise.rot, a.heldout.noise.trans, static_cast<unsigned long long>(a.heldout.noise.seed), a.heldout.samples,
+                r.samples.empty() ? 0u : r.samples[0].frames, r.apd_samples, r.apd_heldout, r.accel_samples, r.accel_heldout,
+                r.interpolation_from.c_str(), r.interpolation_to.c_str(), r.interpolation.size(), r.accel_interpolation,
+                r.accel_ends);
+  s << buf;
+  return s.str();
+}
+
+int run_heldout(EvalArgs& a) {
+  if (!a.pred.empty() || !a.gt.empty()) VMP_FAIL("--dataset evaluates the prior on the dataset: give no PRED or GT with it");
+  if (!a.pictures.empty()) check_output_folder(a.pictures);
+  auto device = open_device(a.common);
+  std::string describe;
+  auto model = open_model(*device, a.common, &describe, true);
+  if (!model->has_stage("motion_encoder") || !model->has_stage("motion_generator"))
+    VMP_FAIL("--dataset needs a motion prior (encoder and generator); the model folder '" + a.common.model + "' lacks it");
+  ProgressLine progress(a.common.quiet);
+  a.heldout.progress = [&](size_t done, size_t total) { progress.update("evaluating", done, total, "clips"); };
+  const HeldoutReport r = evaluate_prior_heldout(*model, a.dataset, a.heldout);
+  progress.done();
+  std::printf("%s on the '%s' split of %s (errors in mm against the clean clips; accel in mm/frame^2)\n", describe.c_str(),
+              a.heldout.split.c_str(), a.dataset.c_str());
+  std::printf("%-14s %5s %7s | %-27s | %-17s | %-17s | %-17s\n", "", "", "", "reconstruction (clean in)", "noisy input",
+              "rectified", "rectified/noisy");
+  std::printf("%-14s %5s %7s | %8s %9s %8s | %8s %8s | %8s %8s | %8s %8s\n", "source", "clips", "minutes", "MPJPE",
+              "PA-MPJPE", "MPVPE", "MPJPE", "accel", "MPJPE", "accel", "MPJPE", "accel");
+  for (const HeldoutRow& w : r.rows)
+    std::printf("%-14s %5u %7.1f | %8.1f %9.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f | %8.2f %8.3f\n", w.source.c_str(), w.clips,
+                w.minutes, w.reconstructed.mpjpe, w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe,
+                w.noisy.accel_error, w.rectified.mpjpe, w.rectified.accel_error, w.rectified.mpjpe / w.noisy.mpjpe,
+                w.rectified.accel_error / w.noisy.accel_error);
+  std::printf("samples: %u, APD %.2f m (as many held-out windows: %.2f m), mean |accel| %.1f (held-out: %.1f)\n",
+              uint32_t(r.samples.size()), r.apd_samples, r.apd_heldout, r.accel_samples, r.accel_heldout);
+  std::printf("interpolation %s -> %s (%zu steps): mean |accel| %.1f (its clean ends: %.1f)\n", r.interpolation_from.c_str(),
+              r.interpolation_to.c_str(), r.interpolation.size(), r.accel_interpolation, r.accel_ends);
+  if (!a.report.empty()) {
+    write_file_atomically(a.report, markdown(r, a));
+    std::printf("wrote %s\n", a.report.c_str());
+  }
+  if (!a.pictures.empty()) {
+    make_folder(a.pictures);
+    std::vector<std::string> sample_labels, steps;
+    for (size_t i = 0; i < r.samples.size(); ++i) sample_labels.push_back("sample " + std::to_string(i));
+    for (size_t i = 0; i < r.interpolation.size(); ++i)
+      steps.push_back(i == 0 ? r.interpolation_from : i + 1 == r.interpolation.size() ? r.interpolation_to
+                                                                                         : "step " + std::to_string(i));
+    steps.front() += " (held out, encoded and decoded)";
+    steps.back() += " (held out, encoded and decoded)";
+    MotionGridOptions g;
+    write_motion_grid(join(a.pictures, "samples.png"), *model, r.samples, sample_labels, g);
+    write_motion_grid(join(a.pictures, "interpolation.png"), *model, r.interpolation, steps, g);
+    std::printf("wrote %s/samples.png and %s/interpolation.png\n", a.pictures.c_str(), a.pictures.c_str());
+  }
   check_validation(*device);
   return 0;
 }
@@ -68,11 +144,26 @@ int run_eval(EvalArgs& a) {
 
 Command add_eval(CLI::App& app) {
   auto a = std::make_shared<EvalArgs>();
-  app.add_option("pred", a->pred, "the estimate: a motion file (.npz / .bvh), or a folder of them")->required();
-  app.add_option("gt", a->gt, "the ground truth: a motion file, or a folder with files of the same names")->required();
+  app.add_option("pred", a->pred, "the estimate: a motion file (.npz / .bvh), or a folder of them");
+  app.add_option("gt", a->gt, "the ground truth: a motion file, or a folder with files of the same names");
+  app.add_option("--dataset", a->dataset,
+                 "instead of PRED GT: measure the motion prior (--model, default the shipped one) on this `vmp dataset` "
+                 "folder's held-out clips, per source: clean reconstruction, rectify of a noisy copy, samples, interpolation");
+  app.add_option("--split", a->heldout.split, "with --dataset: which split")->capture_default_str();
+  app.add_option("--model", a->common.model, "with --dataset: the model folder with the prior (default: the shipped prior)");
+  app.add_option("--noise-rot", a->heldout.noise.rot, "with --dataset: noise std on every axis-angle component, radians")
+      ->capture_default_str();
+  app.add_option("--noise-trans", a->heldout.noise.trans, "with --dataset: noise std on the translation, metres")
+      ->capture_default_str();
+  app.add_option("--seed", a->heldout.noise.seed, "with --dataset: the noise's seed")->capture_default_str();
+  app.add_option("--samples", a->heldout.samples, "with --dataset: motions sampled for APD and the picture")
+      ->capture_default_str()
+      ->check(CLI::Range(2u, 256u));
+  app.add_option("--report", a->report, "with --dataset: also write the table as Markdown to this file");
+  app.add_option("--pictures", a->pictures, "with --dataset: write samples.png and interpolation.png into this folder");
   add_common_options(app, a->common, false);
   add_body_option(app, a->common.body);
-  return [a] { return run_eval(*a); };
+  return [a] { return a->dataset.empty() ? run_pairs(*a) : run_heldout(*a); };
 }
 
 }  // namespace vmp::cli

@@ -21,5 +21,6 @@ Command add_eval(CLI::App& app);
 Command add_synth(CLI::App& app);
 Command add_view(CLI::App& app);
 Command add_dataset(CLI::App& app);
+Command add_plot(CLI::App& app);
 
 }  // namespace vmp::cli

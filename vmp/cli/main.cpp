@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
   add(vmp::cli::add_view, "view", "a page that plays motions on the body in a browser (side by side, with their errors against a reference)");
   add(vmp::cli::add_dataset, "dataset", "a training set from folders of motion files: converted, split by take, summarised");
   add(vmp::cli::add_render, "render", "draw a motion's body mesh into a video or a folder of frames");
-  add(vmp::cli::add_eval, "eval", "MPJPE, PA-MPJPE, MPVPE and acceleration error between motions (files or folders)");
+  add(vmp::cli::add_eval, "eval", "MPJPE, PA-MPJPE, MPVPE and acceleration error between motions (files or folders), or of the prior on a dataset's held-out clips");
+  add(vmp::cli::add_plot, "plot", "a line chart (.png) of a CSV's columns, e.g. a training run's losses.csv");
   add(vmp::cli::add_synth, "synth", "labelled synthetic views of the body (crops, 2-D keypoints, SMPL in the camera frame) for training");
   add(vmp::cli::add_init_model, "init-model", "write a random-init model folder (base or tiny), for tests and as a template");
   CLI11_PARSE(app, argc, argv);

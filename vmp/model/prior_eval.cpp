@@ -18,6 +18,19 @@ void posed(Model& model, const MotionClip& m, std::vector<float>& joints, std::v
 
 }  // namespace
 
+MotionErrors frame_weighted_mean(const std::vector<MotionErrors>& errors) {
+  MotionErrors m;
+  for (const MotionErrors& e : errors) {
+    for (auto [s, x] : {std::pair<double*, double>{&m.mpjpe, e.mpjpe}, {&m.pa_mpjpe, e.pa_mpjpe}, {&m.mpvpe, e.mpvpe},
+                        {&m.accel_error, e.accel_error}, {&m.accel_pred, e.accel_pred}, {&m.accel_gt, e.accel_gt}})
+      *s += x * e.frames;
+    m.frames += e.frames;
+  }
+  if (m.frames)
+    for (double* s : {&m.mpjpe, &m.pa_mpjpe, &m.mpvpe, &m.accel_error, &m.accel_pred, &m.accel_gt}) *s /= m.frames;
+  return m;
+}
+
 MotionErrors compare_motions(Model& model, const MotionClip& pred_in, const MotionClip& gt) {
   if (!model.body()) VMP_FAIL("compare_motions: the model has no body");
   if (gt.frames == 0 || pred_in.frames == 0) VMP_FAIL("compare_motions: a motion has no frames");

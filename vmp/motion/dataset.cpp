@@ -67,6 +67,39 @@ std::string take_of(const std::string& group, const std::string& stem) {
   return group + "/" + stem;
 }
 
+DatasetIndex read_dataset_index(const std::string& dir, const std::string& remedy) {
+  const fs::path index = fs::path(dir) / "dataset.json";
+  std::ifstream in(index);
+  if (!in) VMP_FAIL("'" + index.string() + "' cannot be read: is '" + dir + "' a folder `vmp dataset` made?");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception& e) {
+    VMP_FAIL(index.string() + ": not valid JSON (" + e.what() + ")" + (remedy.empty() ? "" : "; remove it" + remedy));
+  }
+  DatasetIndex d;
+  try {
+    d.fps = j.value("fps", 0.0);
+    for (const json& c : j.value("clips", json::array())) {
+      DatasetClip x;
+      x.source = c.value("source", "");
+      x.group = c.value("group", "");
+      x.take = c.value("take", "");
+      x.file = c.value("file", "");
+      x.split = c.value("split", "train");
+      x.terms = c.value("terms", "");
+      x.frames = c.value("frames", 0u);
+      x.minutes = c.value("minutes", 0.0);
+      x.source_bytes = c.value("source_bytes", uint64_t(0));
+      x.source_mtime = c.value("source_mtime", int64_t(0));
+      d.clips.push_back(x);
+    }
+  } catch (const json::exception& e) {
+    VMP_FAIL(index.string() + ": not a vmp dataset index (" + e.what() + ")" + (remedy.empty() ? "" : "; remove it" + remedy));
+  }
+  return d;
+}
+
 DatasetReport build_dataset(const std::vector<std::string>& roots, const std::string& out, const BodyModel& body,
                             const DatasetOptions& o) {
   if (!(o.fps > 0)) VMP_FAIL("vmp dataset: the frame rate must be positive");
@@ -74,22 +107,16 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
   std::error_code ec;
   // What an earlier run made: its takes' sides and its cached conversions.
   std::map<std::string, std::string> side_of_take;
-  std::map<std::string, json> earlier;
+  std::map<std::string, DatasetClip> earlier;
   const fs::path index = fs::path(out) / "dataset.json";
   if (fs::exists(index, ec)) {
-    std::ifstream in(index);
-    json j;
-    try {
-      in >> j;
-    } catch (const json::exception& e) {
-      VMP_FAIL(index.string() + ": not valid JSON (" + e.what() + "); remove it to start the dataset afresh");
-    }
-    if (j.value("fps", 0.0) != o.fps)
-      VMP_FAIL(index.string() + " was made at " + std::to_string(j.value("fps", 0.0)) + " fps, not " + std::to_string(o.fps) +
+    const DatasetIndex was = read_dataset_index(out, " to start the dataset afresh");
+    if (was.fps != o.fps)
+      VMP_FAIL(index.string() + " was made at " + std::to_string(was.fps) + " fps, not " + std::to_string(o.fps) +
                ": use another output folder, or remove it");
-    for (const json& c : j.value("clips", json::array())) {
-      side_of_take[c.value("take", "")] = c.value("split", "train");
-      earlier[c.value("source", "")] = c;
+    for (const DatasetClip& c : was.clips) {
+      side_of_take[c.take] = c.split;
+      earlier[c.source] = c;
     }
   }
   // Every motion file under the roots, in a stable order.
@@ -136,11 +163,11 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
     struct stat st {};
     if (::stat(c.source.c_str(), &st) == 0) c.source_mtime = int64_t(st.st_mtime);
     const auto was = earlier.find(c.source);
-    const bool cached = was != earlier.end() && was->second.value("source_bytes", uint64_t(0)) == c.source_bytes &&
-                        was->second.value("source_mtime", int64_t(0)) == c.source_mtime &&
-                        was->second.value("file", "") == c.file && fs::exists(fs::path(out) / c.file, ec);
+    const bool cached = was != earlier.end() && was->second.source_bytes == c.source_bytes &&
+                        was->second.source_mtime == c.source_mtime && was->second.file == c.file &&
+                        fs::exists(fs::path(out) / c.file, ec);
     if (cached) {
-      c.frames = was->second.value("frames", 0u);
+      c.frames = was->second.frames;
       ++report.cached;
     } else {
       try {

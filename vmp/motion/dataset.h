@@ -44,6 +44,15 @@ struct DatasetReport {
 // the group and the file's stem.
 std::string take_of(const std::string& group, const std::string& stem);
 
+struct DatasetIndex {
+  double fps = 0;
+  std::vector<DatasetClip> clips;
+};
+
+// The dataset.json of a dataset folder. Throws engine::Error when it is missing or malformed (`remedy`
+// ends the message of a malformed one: what to do about it).
+DatasetIndex read_dataset_index(const std::string& dir, const std::string& remedy = "");
+
 // Walks `roots`, converts into `out`/clips/, keeps the split of takes already in `out`/dataset.json,
 // writes dataset.json (atomically). Throws engine::Error for a root that is not a folder or no motion
 // files at all; a file that fails is reported and left out.
