@@ -15,6 +15,7 @@
 #include "kernels/ops.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
+#include "vmp/model/model_folder.h"
 #include "vmp/model/motion_vae.h"
 #include "vmp/model/video_encoder.h"
 
@@ -86,6 +87,14 @@ TEST_F(MotionModelTest, TinyGeneratorMatchesTheReference) {
 }
 
 TEST_F(MotionModelTest, BaseGeneratorMatchesTheReferenceOnOneClip) { check_generator(dev(), "base", 8); }
+
+// The shipped prior's own weights (trained, so with the value ranges the random ones lack), at its window.
+TEST_F(MotionModelTest, ShippedPriorMatchesTheReference) {
+  const std::string prior = vmp::shipped_prior_folder();
+  ASSERT_FALSE(prior.empty()) << "vmp/data/prior is missing";
+  check_encoder(dev(), prior, 3);
+  check_generator(dev(), prior, 4);
+}
 
 TEST_F(MotionModelTest, SteBlockMatchesTheReference) {
   const unsigned seed = unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000);

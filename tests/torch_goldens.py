@@ -10,6 +10,7 @@ import json
 import os
 import sys
 
+import numpy as np
 import torch
 
 # The reference model: vmp/reference in the source tree; PREFIX/share/vmp/reference when installed
@@ -166,16 +167,32 @@ def smpl_on_body(out, body_path):
                         {"frames": B})
 
 
+def trained(module, path):
+    """The module with the weights of a trained stage file (e.g. the shipped prior's), and the config
+    in its metadata."""
+    tensors, meta = safetensors_io.load(path)
+    cfg = json.loads(meta["config"])
+    m = module(cfg).eval()
+    m.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()})
+    return m, cfg
+
+
 def motion_encoder(out, config="tiny", seed="1"):
-    """The motion encoder with fresh random weights and inputs (seeded), clips of different lengths."""
+    """The motion encoder with fresh random weights and inputs (seeded), clips of different lengths; or,
+    with config a model folder, its trained weights on two clips of its window (the second shorter)."""
     import model
 
-    cfg = model.TINY if config == "tiny" else model.BASE
     seed = int(seed)
     torch.manual_seed(seed)
-    enc = model.MotionEncoder(cfg).eval()
-    model.randomize(enc, seed)
-    B, T = (3, 11) if config == "tiny" else (1, 16)
+    if os.path.isdir(config):
+        enc, cfg = trained(model.MotionEncoder, os.path.join(config, "motion_encoder.safetensors"))
+        cfg = {k: v for k, v in cfg.items() if k != "trained" and k != "terms"}
+        B, T = 2, cfg["frames"]
+    else:
+        cfg = model.TINY if config == "tiny" else model.BASE
+        enc = model.MotionEncoder(cfg).eval()
+        model.randomize(enc, seed)
+        B, T = (3, 11) if config == "tiny" else (1, 16)
     x = torch.randn(B, T, cfg["features"])
     lengths = torch.tensor([T, max(1, T - 4), 1][:B])
     valid = torch.arange(T)[None, :] < lengths[:, None]
@@ -187,23 +204,29 @@ def motion_encoder(out, config="tiny", seed="1"):
 
 
 def motion_generator(out, config="tiny", seed="1"):
-    """The generator with fresh random weights (AdaIN affines randomised too) and latents."""
+    """The generator with fresh random weights (AdaIN affines randomised too) and latents; or, with
+    config a model folder, its trained weights on two latents (the second clip shorter)."""
     import model
 
-    cfg = dict(model.TINY if config == "tiny" else model.BASE)
-    if config == "tiny":
-        cfg["mapping_layers"] = 3
     seed = int(seed)
     torch.manual_seed(seed)
-    gen = model.MotionGenerator(cfg).eval()
-    model.randomize(gen, seed)
-    with torch.no_grad():  # StyleGAN's own init for the mapping: W ~ N(0, 1) / lr, stored
-        g = torch.Generator().manual_seed(seed + 1)
-        for i in range(cfg.get("mapping_layers", 8)):
-            fc = getattr(gen.mapping, f"fc{i}")
-            fc.weight.copy_(torch.randn(fc.weight.shape, generator=g) / 0.01)
-            fc.bias.copy_(torch.randn(fc.bias.shape, generator=g) * 10.0)  # used as bias * lr
-    B, T = (3, 9) if config == "tiny" else (1, 16)
+    if os.path.isdir(config):
+        gen, cfg = trained(model.MotionGenerator, os.path.join(config, "motion_generator.safetensors"))
+        cfg = {k: v for k, v in cfg.items() if k != "trained" and k != "terms"}
+        B, T = 2, cfg["frames"]
+    else:
+        cfg = dict(model.TINY if config == "tiny" else model.BASE)
+        if config == "tiny":
+            cfg["mapping_layers"] = 3
+        gen = model.MotionGenerator(cfg).eval()
+        model.randomize(gen, seed)
+        with torch.no_grad():  # StyleGAN's own init for the mapping: W ~ N(0, 1) / lr, stored
+            g = torch.Generator().manual_seed(seed + 1)
+            for i in range(cfg.get("mapping_layers", 8)):
+                fc = getattr(gen.mapping, f"fc{i}")
+                fc.weight.copy_(torch.randn(fc.weight.shape, generator=g) / 0.01)
+                fc.bias.copy_(torch.randn(fc.bias.shape, generator=g) * 10.0)  # used as bias * lr
+        B, T = (3, 9) if config == "tiny" else (1, 16)
     z = torch.randn(B, cfg["d_model"])
     lengths = torch.tensor([T, max(1, T - 3), 1][:B])
     valid = torch.arange(T)[None, :] < lengths[:, None]

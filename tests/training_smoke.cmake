@@ -37,6 +37,7 @@ foreach(take a b c d e f)
   file(MAKE_DIRECTORY ${OUT}/data/${take})
   file(COPY_FILE ${walk} ${OUT}/data/${take}/walk_${take}.npz)
 endforeach()
+file(WRITE ${OUT}/data/a/LICENSE "Attribution-NonCommercial 4.0 International\n")
 run(${VMP} dataset ${OUT}/data -o ${OUT}/dataset --validation 0.5 -q)
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
     --out ${OUT}/prior_ds --d-model 32 --layers 2 --ff 48 --steps 20 --batch 4 --save-every 10 --val-windows 8)
@@ -46,6 +47,17 @@ list(LENGTH rows row_count)
 if(at EQUAL -1 OR NOT row_count EQUAL 3)
   message(FATAL_ERROR "train_prior.py --dataset reported no validation loss, or losses.csv has not 2 checks:\n${last_out}")
 endif()
+# The data's terms travel with the weights; --resume at the last step only exports again (keeping the
+# last logged loss).
+run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
+    --out ${OUT}/prior_ds --d-model 32 --layers 2 --ff 48 --steps 20 --batch 4 --save-every 10 --val-windows 8 --resume)
+file(READ ${OUT}/prior_ds/motion_generator.safetensors header OFFSET 8 LIMIT 16384)
+foreach(want "non-commercial use only" "final_loss")
+  string(FIND "${header}" "${want}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "the dataset-trained weights' metadata lacks '${want}':\n${header}")
+  endif()
+endforeach()
 # Coverage: a motion against itself is covered exactly (median nearest-frame distance 0).
 run(${python} ${SOURCE}/vmp/reference/motion_coverage.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --test ${walk} ${walk})
 string(FIND "${last_out}" "median 0.0 /" at)

@@ -25,9 +25,10 @@ Loss (the seed paper's Sec. 4.3): L = L_3D + 100 L_limb + L_vertices + 1e-5 L_KL
   L_vertices mean squared error of every 10th mesh vertex (of the body given with --body),
   L_KL       ACTOR's -0.5 sum(1 + logvar - mu^2 - exp(logvar)), summed over batch and dimensions.
 AdamW at --lr (1e-4 as the paper; --weight-decay 0, the default, is plain Adam; --cosine decays it).
-Checkpoints every --save-every steps to OUT/checkpoint.pt (--resume continues from it); the result is
-exported to OUT/motion_encoder.safetensors and OUT/motion_generator.safetensors with the config (and the
-training settings) in the metadata.
+Checkpoints every --save-every steps to OUT/checkpoint.pt (--resume continues from it; with --steps at
+the saved step it only exports again); the result is exported to OUT/motion_encoder.safetensors and
+OUT/motion_generator.safetensors with the config, the training settings and (with --dataset) the data's
+terms (data_terms below) in the metadata.
 """
 import argparse
 import json
@@ -79,6 +80,28 @@ def load_dataset(folder):
         d = np.load(os.path.join(folder, c["file"]))
         split[c["split"]].append((torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)))
     return split["train"], split["validation"], doc["summary"]
+
+
+CMU_ACKNOWLEDGEMENT = ("The data used in this project was obtained from mocap.cs.cmu.edu. The database was created "
+                       "with funding from NSF EIA-0196217.")
+
+
+def data_terms(summary):
+    """What the weights inherit from their training data: each source's terms (the nearest LICENSE's
+    first line, from `vmp dataset`), whether any of them is non-commercial, the CMU acknowledgement when
+    CMU motion is in it, and one line saying so."""
+    terms = {group: s.get("terms", "") for group, s in summary.items()}
+    non_commercial = sorted(g for g, t in terms.items() if "noncommercial" in t.replace("-", "").replace(" ", "").lower())
+    cmu = sorted(g for g in terms if g.lower().startswith("cmu"))
+    note = []
+    if non_commercial:
+        t = terms[non_commercial[0]]
+        note.append(f"Trained in part on {', '.join(non_commercial)} ({'Creative Commons ' * t.startswith('Attribution')}{t}): "
+                    "these weights are for non-commercial use only.")
+    if cmu:
+        note.append(CMU_ACKNOWLEDGEMENT)
+    return {"sources": terms, "non_commercial": bool(non_commercial), "acknowledgement": CMU_ACKNOWLEDGEMENT if cmu else "",
+            "note": " ".join(note)}
 
 
 def rot6d(R):
@@ -344,6 +367,13 @@ def main():
                               "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
                               "weight_decay": args.weight_decay, "cosine": args.cosine,
                               "noise_trans": args.noise_trans})
+    if summary is not None:
+        meta["terms"] = data_terms(summary)
+    if running is None and os.path.exists(losses_csv):  # resumed at the end: the last logged loss
+        with open(losses_csv) as f:
+            rows = [r.split(",") for r in f.read().split("\n")[1:] if r]
+        if rows:
+            running = float(rows[-1][1])
     if running is not None:
         meta["trained"]["final_loss"] = round(running, 6)
     enc.eval(), gen.eval()
