@@ -58,6 +58,21 @@ foreach(want "non-commercial use only" "final_loss")
     message(FATAL_ERROR "the dataset-trained weights' metadata lacks '${want}':\n${header}")
   endif()
 endforeach()
+# --init starts from exported weights of the same config, and refuses another config.
+run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
+    --out ${OUT}/prior_init --d-model 32 --layers 2 --ff 48 --steps 2 --batch 4 --val-windows 4 --init ${OUT}/prior_ds)
+string(FIND "${last_out}" "starting from the weights in" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "train_prior.py --init did not start from the given weights:\n${last_out}")
+endif()
+execute_process(COMMAND ${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset
+                        --body ${OUT}/random/body.safetensors --out ${OUT}/prior_bad --d-model 16 --layers 2 --ff 48
+                        --steps 2 --batch 4 --init ${OUT}/prior_ds
+                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
+string(FIND "${err}" "has another config" at)
+if(rc EQUAL 0 OR at EQUAL -1)
+  message(FATAL_ERROR "train_prior.py --init with another config should fail naming it:\n${out}${err}")
+endif()
 # Coverage: a motion against itself is covered exactly (median nearest-frame distance 0).
 run(${python} ${SOURCE}/vmp/reference/motion_coverage.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --test ${walk} ${walk})
 string(FIND "${last_out}" "median 0.0 /" at)

@@ -247,6 +247,8 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
+    ap.add_argument("--init", help="start from the weights of an exported prior (a model folder, e.g. vmp/data/prior) "
+                                   "with a fresh optimizer; its config must be the one asked for")
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     args = ap.parse_args()
     if args.threads:
@@ -270,6 +272,15 @@ def main():
           flush=True)
     body = Body(args.body)
     enc, gen = MotionEncoder(cfg), MotionGenerator(cfg)
+    if args.init:
+        for module, name in ((enc, "motion_encoder"), (gen, "motion_generator")):
+            tensors, meta = safetensors_io.load(os.path.join(args.init, name + ".safetensors"))
+            theirs = json.loads(meta["config"])
+            differ = {k: (theirs.get(k), v) for k, v in cfg.items() if k != "dropout" and theirs.get(k) != v}
+            if differ:
+                sys.exit(f"train_prior: --init {args.init}: {name} has another config (theirs, asked): {differ}")
+            module.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()})
+        print(f"train_prior: starting from the weights in {args.init}", flush=True)
     # Validation: the same windows, noise and latent draws at every check (seeded once), so the curve
     # moves only with the weights.
     val_batches = []
@@ -363,7 +374,7 @@ def main():
     data = {"dataset": os.path.abspath(args.dataset), "summary": summary} if args.dataset else None
     meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips], "data": data,
                               "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
-                              "sample_scale": args.sample_scale,
+                              "sample_scale": args.sample_scale, "init": args.init,
                               "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
                               "weight_decay": args.weight_decay, "cosine": args.cosine,
                               "noise_trans": args.noise_trans})
