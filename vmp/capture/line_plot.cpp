@@ -72,10 +72,12 @@ void write_line_plot(const std::string& path, const std::vector<PlotSeries>& ser
     cv::putText(img, s, px(t, y0) + cv::Point(-4 * int(s.size()), 18), font, 0.42, ink, 1, cv::LINE_AA);
   }
   std::vector<double> yt;
-  if (o.log_y) {  // decades, with 2 and 5 between them when there are few
-    const bool fine = y1 - y0 < 3;
+  if (o.log_y) {  // decades, with 2 and 5 (or every digit) between them when there are few
+    const std::vector<double> marks = y1 - y0 < 1.2   ? std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9}
+                                      : y1 - y0 < 3 ? std::vector<double>{1, 2, 5}
+                                                    : std::vector<double>{1};
     for (int e = int(std::floor(y0)); e <= int(std::ceil(y1)); ++e)
-      for (double m : fine ? std::vector<double>{1, 2, 5} : std::vector<double>{1})
+      for (double m : marks)
         if (const double v = e + std::log10(m); v >= y0 && v <= y1) yt.push_back(v);
   } else {
     yt = linear_ticks(y0, y1, 6);
