@@ -223,10 +223,11 @@ TEST_F(VmpTool, RectifyKeepsFrameCountAndRateOfA120FpsClip) {
   expect_rectify_keeps_frames(clip, 1248);
 }
 
-TEST_F(VmpTool, TheShippedPriorSmoothsANoisyHeldOutWalk) {
-  // The bundled clip is CMU 131_01, which the shipped prior never saw (it was trained on 131_02).
-  // Today's prior removes the jitter (acceleration error down ~13x) but does not reconstruct an
-  // unseen clip's poses well (MPJPE up, see README "The shipped prior"): only the first is asserted.
+TEST_F(VmpTool, TheShippedPriorSmoothsANoisyWalk) {
+  // The bundled clip is CMU 131_01, a high-knee walk in the shipped prior's training split. The
+  // prior removes the jitter (acceleration error down ~15x) but reconstructs this rare style poorly
+  // (MPJPE up; the held-out figures are in the README, from `vmp eval --dataset`): only the
+  // smoothing is asserted here.
   const std::string prior = vmp::shipped_prior_folder();
   ASSERT_FALSE(prior.empty()) << "vmp/data/prior is missing";
   const vmp::BodyModel body = vmp::make_synthetic_body().model;

@@ -24,22 +24,22 @@ void write_motion_grid(const std::string& path, Model& model, const std::vector<
   for (size_t r = 0; r < motions.size(); ++r) {
     const MotionClip& m = motions[r];
     if (m.frames == 0) VMP_FAIL("write_motion_grid: a motion has no frames");
-    // Translation kept relative to the first frame's ground position, so that a jump or a crouch shows.
-    std::vector<float> f = posing_features(m, 0, m.frames, true);
-    for (uint32_t t = 1; t < m.frames; ++t)
-      for (int k : {0, 2}) f[size_t(t) * kMotionFeatures + k] -= f[k];
-    f[0] = f[2] = 0;
+    const std::vector<float> f = posing_features(m, 0, m.frames, true);
     std::vector<float> joints, verts;
     model.pose(f, m.frames, joints, verts);
     for (int c = 0; c < o.columns; ++c) {
       const uint32_t t = o.columns == 1 ? 0 : uint32_t((uint64_t(m.frames - 1) * c) / (o.columns - 1));
+      // Centred on the pelvis across the ground (x and z: the camera's turn brings depth on screen).
+      const float* pelvis = &joints[size_t(t) * 72];
+      std::vector<float> frame(verts.begin() + size_t(t) * V * 3, verts.begin() + size_t(t + 1) * V * 3);
+      for (size_t v = 0; v < V; ++v) frame[3 * v] -= pelvis[0], frame[3 * v + 2] -= pelvis[2];
       RenderOptions ro;
       ro.width = ro.height = o.cell;
       ro.view_height_m = 2.3f;
       ro.yaw_deg = o.yaw_deg;
-      ro.center_x = joints[size_t(t) * 72 + 0];
-      ro.center_y = joints[size_t(t) * 72 + 1];
-      const std::vector<uint8_t> px = render_mesh(&verts[size_t(t) * V * 3], V, model.body()->faces, ro);
+      ro.center_x = 0;
+      ro.center_y = pelvis[1];
+      const std::vector<uint8_t> px = render_mesh(frame.data(), V, model.body()->faces, ro);
       const cv::Mat cell(o.cell, o.cell, CV_8UC3, const_cast<uint8_t*>(px.data()));
       cell.copyTo(grid(cv::Rect(c * o.cell, int(r) * row_h + label_h, o.cell, o.cell)));
     }
