@@ -14,7 +14,6 @@
 #include <thread>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -31,6 +30,7 @@
 #include "vmp/io/npz.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/model/prior_eval.h"
+#include "vmp/model/prior_heldout.h"
 #include "vmp/motion/smpl_bvh.h"
 #include "vmp/view/view_page.h"
 
@@ -232,11 +232,7 @@ TEST_F(VmpTool, TheShippedPriorSmoothsANoisyWalk) {
   ASSERT_FALSE(prior.empty()) << "vmp/data/prior is missing";
   const vmp::BodyModel body = vmp::make_synthetic_body().model;
   const vmp::MotionClip clean = vmp::load_motion(kWalk, body);
-  vmp::MotionClip noisy = clean;
-  std::mt19937 rng(1);
-  std::normal_distribution<float> rot(0.f, 0.1f), move(0.f, 0.02f);
-  for (float& x : noisy.poses) x += rot(rng);
-  for (float& x : noisy.trans) x += move(rng);
+  const vmp::MotionClip noisy = vmp::with_noise(clean, {0.1, 0.02, 1});  // the README's noise
   vmp::save_motion_npz(dir() + "/noisy.npz", noisy);
   const ToolRun r = vmp("rectify " + dir() + "/noisy.npz -o " + dir() + "/cleaned.npz");  // the default model
   ASSERT_EQ(r.rc, 0) << r.err;

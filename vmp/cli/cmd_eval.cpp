@@ -97,8 +97,7 @@ int run_heldout(EvalArgs& a) {
   auto device = open_device(a.common);
   std::string describe;
   auto model = open_model(*device, a.common, &describe, true);
-  if (!model->has_stage("motion_encoder") || !model->has_stage("motion_generator"))
-    VMP_FAIL("--dataset needs a motion prior (encoder and generator); the model folder '" + a.common.model + "' lacks it");
+  require_prior(*model, a.common.model, true);
   ProgressLine progress(a.common.quiet);
   a.heldout.progress = [&](size_t done, size_t total) { progress.update("evaluating", done, total, "clips"); };
   const HeldoutReport r = evaluate_prior_heldout(*model, a.dataset, a.heldout);
@@ -126,11 +125,10 @@ int run_heldout(EvalArgs& a) {
     make_folder(a.pictures);
     std::vector<std::string> sample_labels, steps;
     for (size_t i = 0; i < r.samples.size(); ++i) sample_labels.push_back("sample " + std::to_string(i));
+    const std::string end = " (held out, encoded and decoded)";
     for (size_t i = 0; i < r.interpolation.size(); ++i)
-      steps.push_back(i == 0 ? r.interpolation_from : i + 1 == r.interpolation.size() ? r.interpolation_to
-                                                                                         : "step " + std::to_string(i));
-    steps.front() += " (held out, encoded and decoded)";
-    steps.back() += " (held out, encoded and decoded)";
+      steps.push_back(i == 0 ? r.interpolation_from + end
+                             : i + 1 == r.interpolation.size() ? r.interpolation_to + end : "step " + std::to_string(i));
     MotionGridOptions g;
     write_motion_grid(join(a.pictures, "samples.png"), *model, r.samples, sample_labels, g);
     write_motion_grid(join(a.pictures, "interpolation.png"), *model, r.interpolation, steps, g);

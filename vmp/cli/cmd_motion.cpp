@@ -29,12 +29,6 @@ void check_glb_output(const std::string& path) {
   if (!path.empty() && !ends_with(path, ".glb")) VMP_FAIL("the glTF output '" + path + "' must end in .glb");
 }
 
-void require_prior(const Model& m, const std::string& folder, bool encoder) {
-  if ((encoder && !m.has_stage("motion_encoder")) || !m.has_stage("motion_generator"))
-    VMP_FAIL("this command needs the motion " + std::string(encoder ? "encoder and generator" : "generator") +
-             "; the model folder '" + folder + "' lacks it");
-}
-
 // <stem>_000.npz, ... in dir; with a body, <stem>_000.glb, ... beside them.
 void write_motions(const std::vector<MotionClip>& clips, const std::string& dir, const char* stem, const BodyModel* gltf_body) {
   make_folder(dir);

@@ -67,6 +67,12 @@ std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& g
   return vmp::open_model(device, o.model, o.config, o.body, describe);
 }
 
+void require_prior(const Model& m, const std::string& folder, bool encoder) {
+  if ((encoder && !m.has_stage("motion_encoder")) || !m.has_stage("motion_generator"))
+    VMP_FAIL("this command needs the motion " + std::string(encoder ? "encoder and generator" : "generator") +
+             "; the model folder '" + folder + "' lacks it");
+}
+
 void check_validation(const engine::Device& device) {
   if (device.validation_enabled() && device.validation_messages() > 0)
     VMP_FAIL("the validation layer reported " + std::to_string(device.validation_messages()) +

@@ -40,6 +40,10 @@ std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& o
                                   bool prior_default = false);
 std::shared_ptr<const BodyModel> open_body(const CommonOptions& o);
 
+// Fails (engine::Error) unless the model has the motion generator and (encoder) the motion encoder,
+// naming the model folder they came from.
+void require_prior(const Model& m, const std::string& folder, bool encoder);
+
 // Fails (engine::Error) if validation is on and the layer reported anything.
 void check_validation(const engine::Device& device);
 

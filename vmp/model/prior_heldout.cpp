@@ -38,12 +38,11 @@ std::pair<double, double> diversity(Model& model, const std::vector<MotionClip>&
   std::vector<std::vector<float>> flat;
   double acc = 0;
   for (const MotionClip& c : clips) {
-    std::vector<float> j = aligned_joints_mm(model, c);
-    acc += accel(j, c.frames, 24);
-    for (float& x : j) x /= 1000.f;
-    flat.push_back(std::move(j));
+    flat.push_back(aligned_joints_mm(model, c));
+    acc += accel(flat.back(), c.frames, 24);
   }
-  return {clips.size() > 1 ? apd(flat) : 0.0, clips.empty() ? 0.0 : acc / double(clips.size())};
+  // APD is linear in the scale: the mm figure over 1000 is the metre one.
+  return {clips.size() > 1 ? apd(flat) / 1000 : 0.0, clips.empty() ? 0.0 : acc / double(clips.size())};
 }
 
 }  // namespace
