@@ -375,4 +375,28 @@ TEST(AsfAmc, ForwardKinematicsPointsTheBonesAsTheMotionBuilderBvh) {
 }
 
 
+// The same take's ASF/AMC and MotionBuilder BVH retargeted: the chest (spine3) and the collars turn
+// alike. CMU's ASF starts both clavicles at the top of the thorax, on the midline, where they fix no
+// turn about the spine: a chest aimed at them spun by 137 degrees on average, and the collars turned
+// it back (the ASF takes' local rotations then look like no other rig's to the prior).
+TEST(AsfAmc, TheChestTurnsAsInTheSameTakesBvh) {
+  const std::string asf = vmp_test::shared_data("cmu-asf-amc/02/02.asf"), amc = vmp_test::shared_data("cmu-asf-amc/02/02_01.amc"),
+                    mb = vmp_test::shared_data("cmu-mb/02_01.bvh");
+  if (asf.empty() || amc.empty() || mb.empty()) VMP_SKIP("shared-data", "../shared/data's CMU 02_01 is not beside the checkout");
+  const vmp::MotionClip a = vmp::motion_from_asf_amc(asf, amc, body()), b = vmp::motion_from_bvh(vmp::load_bvh(mb), body(), mb);
+  ASSERT_EQ(a.frames, b.frames);
+  auto mean_turn = [](const vmp::MotionClip& m, int j) {
+    double s = 0;
+    for (uint32_t t = 0; t < m.frames; ++t) s += glm::length(vmp::geo::vec3(&m.poses[size_t(t) * 72 + 3 * j])) * 180 / M_PI;
+    return s / m.frames;
+  };
+  for (int j : {9, 13, 14}) {
+    const double ta = mean_turn(a, j), tb = mean_turn(b, j);
+    std::printf("  %-12s turns %5.1f degrees on average from the ASF/AMC, %5.1f from the BVH\n", vmp::smpl_joint_names()[j], ta, tb);
+    EXPECT_LT(ta, 30.0) << vmp::smpl_joint_names()[j];
+    EXPECT_LT(std::fabs(ta - tb), 15.0) << vmp::smpl_joint_names()[j];
+  }
+}
+
+
 }  // namespace

@@ -26,6 +26,9 @@ Mat min_rotation(const Vec& a, const Vec& b) {
   return Mat(1.0) + s * K + (1 - c) * (K * K);
 }
 
+// SMPL's collars (13, 14): the joints a parent with several children aims past (see below).
+bool aims_past(int joint) { return joint == 13 || joint == 14; }
+
 }  // namespace
 
 SmplPose retarget_to_smpl(const std::vector<geo::Vec>& P, const std::vector<float>& rest,
@@ -48,9 +51,13 @@ SmplPose retarget_to_smpl(const std::vector<geo::Vec>& P, const std::vector<floa
     } else {
       std::vector<Vec> a, b;
       for (int c : children[j]) {
+        // The chest aims at the shoulders, past the collars: rigs put the collars' inner ends in
+        // different places (SMPL beside the sternum, CMU's ASF both at the top of the thorax, on the
+        // midline, where they fix no turn about the spine and the chest spins), but every rig puts
+        // the shoulders at the tops of the arms.
+        int t = aims_past(c) && children[c].size() == 1 ? children[c][0] : c;
         // A bone the other skeleton lacks (CMU's collars start where its chest ends) gives no
         // direction: aim at the next joint down that is apart from this one instead.
-        int t = c;
         while (glm::distance(P[t], P[j]) < 1e-2 && children[t].size() == 1) t = children[t][0];
         const Vec posed = P[t] - P[j];
         if (glm::length(posed) < 1e-6) continue;

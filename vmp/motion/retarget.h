@@ -2,7 +2,8 @@
 // From world joint positions of another skeleton (e.g. a CMU BVH clip) to SMPL joint rotations for a
 // given SMPL rest skeleton: each joint's global rotation turns its rest bone(s) onto the posed bone
 // directions (the smallest turn on top of its parent for one child; the best-fitting rotation, by
-// Horn's quaternion method, for the pelvis and the upper spine, which have several), and the root is
+// Horn's quaternion method, for the pelvis and the upper spine, which have several; the upper spine aims
+// at the shoulders, past the collars, whose inner ends rigs place differently), and the root is
 // translated onto the posed pelvis. Bone lengths are the SMPL skeleton's: only directions transfer.
 #pragma once
 #include <array>
