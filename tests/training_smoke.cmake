@@ -60,10 +60,17 @@ foreach(want "non-commercial use only" "final_loss")
 endforeach()
 # --init starts from exported weights of the same config, and refuses another config.
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
-    --out ${OUT}/prior_init --d-model 32 --layers 2 --ff 48 --steps 2 --batch 4 --val-windows 4 --init ${OUT}/prior_ds)
+    --out ${OUT}/prior_init --d-model 32 --layers 2 --ff 48 --steps 2 --batch 4 --val-windows 4 --init ${OUT}/prior_ds
+    --draw duration)
 string(FIND "${last_out}" "starting from the weights in" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "train_prior.py --init did not start from the given weights:\n${last_out}")
+endif()
+# (--draw duration, windows in proportion to the clips' lengths, is recorded with the weights.)
+file(READ ${OUT}/prior_init/motion_generator.safetensors header OFFSET 8 LIMIT 16384)
+string(FIND "${header}" "duration" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "train_prior.py --draw duration is not in the weights' metadata:\n${header}")
 endif()
 execute_process(COMMAND ${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset
                         --body ${OUT}/random/body.safetensors --out ${OUT}/prior_bad --d-model 16 --layers 2 --ff 48

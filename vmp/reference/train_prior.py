@@ -10,13 +10,14 @@ With --dataset (a folder `vmp dataset` made): its training clips, already SMPL a
 --save-every steps the loss on a fixed set of windows of its validation clips (the same noise each
 time), both written to OUT/losses.csv; the dataset's summary and terms go into the metadata.
 
-Data: every file is converted to an SMPL motion at 25 fps by `vmp convert` (AMASS-style .npz, and
-CMU-skeleton .bvh retargeted onto the body: one implementation, the C++ one). Clips of --frames frames
-are drawn at random, with augmentation: speed changes (x0.8 .. x1.25, by interpolation) and mirroring
-(left/right swapped, the reflection conjugating every rotation); each clip is then turned about the
-vertical to face +z at its first frame (canonical heading; rectify does the same and turns back).
-Gaussian noise is added to the encoder's input only (the rectifier learns to remove it): on the 6D
-components (--noise), or as a random rotation of every joint (--noise-rot, the noise of noisy_motion.py).
+Data: every file is converted to an SMPL motion at 25 fps by `vmp convert` (AMASS-style .npz, and CMU-
+skeleton .bvh retargeted onto the body: one implementation, the C++ one). Clips of --frames frames are
+drawn at random (from clips drawn uniformly, or with --draw duration in proportion to their length),
+with augmentation: speed changes (x0.8 .. x1.25, by interpolation) and mirroring (left/right swapped,
+the reflection conjugating every rotation); each clip is then turned about the vertical to face +z at
+its first frame (canonical heading; rectify does the same and turns back). Gaussian noise is added to
+the encoder's input only (the rectifier learns to remove it): on the 6D components (--noise), or as a
+random rotation of every joint (--noise-rot, the noise of noisy_motion.py).
 
 Loss (the seed paper's Sec. 4.3): L = L_3D + 100 L_limb + L_vertices + 1e-5 L_KL, where
   L_3D       mean squared error of the 24 SMPL joints (metres, translation relative to the clip start),
@@ -31,6 +32,8 @@ OUT/motion_generator.safetensors with the config, the training settings and (wit
 terms (data_terms below) in the metadata.
 """
 import argparse
+import bisect
+import itertools
 import json
 import math
 import os
@@ -142,9 +145,11 @@ class Body:
         return G_t + trans[:, None], verts
 
 
-def augmented_window(clips, T, rng):
-    """One training clip [T, 157] (translation relative to its first frame, betas 0)."""
-    poses, trans = clips[rng.randrange(len(clips))]
+def augmented_window(clips, T, rng, cumulative=None):
+    """One training clip [T, 157] (translation relative to its first frame, betas 0), from a clip drawn
+    uniformly, or with `cumulative` (running totals of the clips' weights) in proportion to its weight."""
+    pick = rng.randrange(len(clips)) if cumulative is None else bisect.bisect(cumulative, rng.random() * cumulative[-1])
+    poses, trans = clips[min(pick, len(clips) - 1)]
     speed = math.exp(rng.uniform(math.log(0.8), math.log(1.25)))
     span = (T - 1) * speed
     if poses.shape[0] - 1 < span:
@@ -244,6 +249,9 @@ def main():
     ap.add_argument("--weight-decay", type=float, default=0.0, help="AdamW's decoupled weight decay")
     ap.add_argument("--cosine", action="store_true", help="decay the learning rate to 0 over --steps (cosine)")
     ap.add_argument("--noise-trans", type=float, default=0.02, help="std of the noise on its translation, metres")
+    ap.add_argument("--draw", choices=["clip", "duration"], default="clip",
+                    help="training windows from clips drawn uniformly (clip), or in proportion to their length "
+                         "(duration: every second of motion as likely; long takes are not under-weighted)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
@@ -336,10 +344,11 @@ def main():
     sched = torch.optim.lr_scheduler.LambdaLR(opt, schedule, last_epoch=step - 1)
     enc.train(), gen.train()
     T, start, running = args.frames, time.time(), None
+    cumulative = list(itertools.accumulate(p.shape[0] for p, _ in clips)) if args.draw == "duration" else None
     valid = torch.ones(args.batch, T, dtype=torch.bool)
     tty = sys.stderr.isatty()
     while step < args.steps:
-        target = torch.stack([augmented_window(clips, T, rng) for _ in range(args.batch)])
+        target = torch.stack([augmented_window(clips, T, rng, cumulative) for _ in range(args.batch)])
         noisy = target.clone()
         if args.noise_rot > 0:
             noisy[..., 3:147] = rotation_noise(noisy[..., 3:147], args.noise_rot)
@@ -374,7 +383,7 @@ def main():
     data = {"dataset": os.path.abspath(args.dataset), "summary": summary} if args.dataset else None
     meta = dict(cfg, trained={"stage": "I (motion prior)", "clips": [os.path.basename(c) for c in args.clips], "data": data,
                               "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
-                              "sample_scale": args.sample_scale, "init": args.init,
+                              "sample_scale": args.sample_scale, "init": args.init, "draw": args.draw,
                               "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
                               "weight_decay": args.weight_decay, "cosine": args.cosine,
                               "noise_trans": args.noise_trans})
