@@ -25,7 +25,9 @@ struct Row {
   std::string note;       // why it FAILED
   bool verified = false;  // its output agreed with a reference before timing (Session::verify)
   std::string unverified_why;  // when it could not be checked (stage entries without torch: bench/stage_goldens.h)
-  double torch_ms = 0;    // the PyTorch CPU peer's median for the same entry, 0 if not measured
+  double torch_ms = 0;    // the PyTorch CPU peer's median for the same entry at its fastest, 0 if not measured
+  std::string torch_mode;  // which of the peer's modes that was (bench/torch_peer.py, MODES)
+  double torch_eager_ms = 0;  // the peer in eager NCHW (the peer vmp_bench compared against before), 0 if none
 
   double rate() const;    // GFLOP/s or GB/s
 };

@@ -72,10 +72,15 @@ void print_torch(const bench::TorchPeer& peer, const std::vector<bench::Row>& ro
   }
   std::printf(" (torch %s, %d threads, %s; BLAS %s)\n", peer.torch_version.c_str(), peer.threads,
               peer.interpreter.c_str(), peer.blas.c_str());
+  std::printf("  PyTorch at its fastest mode per entry (named); beside it eager NCHW, the peer vmp_bench used before\n");
   for (const bench::Row& r : rows)
-    if (r.ok && r.torch_ms > 0)
-      std::printf("  %-48s vmp %9.3f ms | PyTorch %9.3f ms | vmp speed %5.2fx PyTorch\n", r.name.c_str(),
-                  r.timing.best_estimate_ms(), r.torch_ms, r.torch_ms / r.timing.best_estimate_ms());
+    if (r.ok && r.torch_ms > 0) {
+      const double vmp_ms = r.timing.best_estimate_ms();
+      std::printf("  %-48s vmp %9.3f ms | PyTorch %9.3f ms, vmp speed %5.2fx (%s)", r.name.c_str(), vmp_ms, r.torch_ms,
+                  r.torch_ms / vmp_ms, r.torch_mode.empty() ? "one mode" : r.torch_mode.c_str());
+      if (r.torch_eager_ms > 0) std::printf(" | eager NCHW %9.3f ms, %5.2fx", r.torch_eager_ms, r.torch_eager_ms / vmp_ms);
+      std::printf("\n");
+    }
 }
 
 }  // namespace

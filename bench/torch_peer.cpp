@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "bench/torch_peer.h"
 
-#include <nlohmann/json.hpp>
-
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 
 namespace bench {
 namespace {
@@ -45,10 +45,18 @@ TorchPeer run_torch_peer(std::vector<Row>& rows, int repeat, const std::string& 
     peer.why_not = "no python3 that imports torch (Debian: apt-get install python3-torch libopenblas0-openmp)";
     return peer;
   }
-  // Fair settings from docs/CPU_PEERS.md: OpenBLAS picks its own kernel (no preset core type), and
-  // OpenMP threads sleep instead of spinning against the BLAS pool.
-  const std::string cmd = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE OMP_WAIT_POLICY=PASSIVE " + peer.interpreter +
-                          " '" + script + "' --repeat " + std::to_string(std::max(3, repeat)) + " --config " + config;
+  // The peer at its best (docs/CPU_PEERS.md): OpenBLAS picks its own kernel (no preset core type),
+  // the OpenMP build of OpenBLAS where it is installed (its pthread build busy-waits against torch's
+  // OpenMP pool on few cores), and OpenMP's wait policy as PyTorch leaves it.
+  std::string env = "env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE -u OMP_WAIT_POLICY";
+  for (const char* dir : {"/usr/lib/x86_64-linux-gnu/openblas-openmp", "/usr/lib/aarch64-linux-gnu/openblas-openmp"})
+    if (std::filesystem::is_directory(dir)) {
+      const char* old = std::getenv("LD_LIBRARY_PATH");
+      env += std::string(" LD_LIBRARY_PATH=") + dir + (old && *old ? std::string(":") + old : "");
+      break;
+    }
+  const std::string cmd = env + " " + peer.interpreter + " '" + script + "' --repeat " + std::to_string(std::max(3, repeat)) +
+                          " --config " + config;
   int status = 0;
   const std::string out = run_command(cmd + " 2>/dev/null", status);
   if (status != 0) {
@@ -62,7 +70,10 @@ TorchPeer run_torch_peer(std::vector<Row>& rows, int repeat, const std::string& 
     for (const auto& lib : j.at("blas")) peer.blas += (peer.blas.empty() ? "" : ", ") + lib.get<std::string>();
     for (Row& r : rows) {
       auto it = j.at("entries").find(r.name);
-      if (it != j.at("entries").end()) r.torch_ms = it->at("median_ms").get<double>();
+      if (it == j.at("entries").end()) continue;
+      r.torch_ms = it->at("median_ms").get<double>();
+      r.torch_mode = it->value("mode", "");
+      r.torch_eager_ms = it->value("eager_ms", 0.0);
     }
     peer.ran = true;
   } catch (const std::exception& e) {

@@ -1,13 +1,26 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
-"""PyTorch CPU peer for vmp_bench: times the same shapes vmp_bench runs, on the CPU, and prints one
-JSON object {"entries": {name: {"median_ms", "min_ms", "max_ms"}}, "threads", "torch", "blas"}.
+"""PyTorch CPU peer for vmp_bench: times the same shapes vmp_bench runs, on the CPU, in every mode a
+PyTorch user would pick, and prints one JSON object {"entries": {name: {"median_ms", "min_ms", "max_ms",
+"mode", "modes": {mode: median_ms}, "eager_ms"}}, "threads", "torch", "blas", "omp_wait_policy"}.
+
+Each entry is timed in each of MODES that applies to it and reported at its fastest, named in "mode":
+  eager                   no_grad, NCHW: the peer vmp_bench used to compare against ("eager_ms")
+  inference_mode          torch.inference_mode()
+  channels_last           module and input in channels_last (convolutional entries), inference mode
+  torchscript_frozen      torch.jit.trace, then torch.jit.freeze (BatchNorm folded into the convs)
+  optimize_for_inference  torch.jit.trace, then torch.jit.optimize_for_inference (freezes, folds, and
+                          runs convolutions and linears through oneDNN's blocked layout)
+The video encoder's backbone runs in chunks of frames: each mode-and-chunk pair HRNet was timed in
+(batch 1, batch 4, and the whole clip as one batch, as eager PyTorch does) is a candidate, the fastest per
+frame is used, and its name says which ("optimize_for_inference, backbone in chunks of 4").
 
 Run by `vmp_bench --torch` with an interpreter that imports torch (Debian's python3-torch runs on
-the system /usr/bin/python3). Medians over --repeat runs after 3 warm-ups, torch.set_num_threads =
-core count, eval mode, no_grad, dropout 0.
+the system /usr/bin/python3). Medians over --repeat runs after warm-ups, torch.set_num_threads =
+core count, eval mode, dropout 0, OpenMP's wait policy as PyTorch leaves it (vmp_bench sets none).
 """
 import argparse
+import copy
 import json
 import os
 import statistics
@@ -27,8 +40,8 @@ import hrnet  # noqa: E402
 import model  # noqa: E402
 
 
-def timed(fn, repeat, warmups=3):
-    with torch.no_grad():
+def timed(fn, repeat, warmups=3, grad_mode=torch.inference_mode):
+    with grad_mode():
         for _ in range(warmups):
             fn()
         times = []
@@ -37,6 +50,104 @@ def timed(fn, repeat, warmups=3):
             fn()
             times.append((time.perf_counter() - t0) * 1e3)
     return {"median_ms": statistics.median(times), "min_ms": min(times), "max_ms": max(times)}
+
+
+MODES = ("eager", "inference_mode", "channels_last", "torchscript_frozen", "optimize_for_inference")
+
+
+def prepared(module, inputs, mode):
+    """A callable running `module` on `inputs` as `mode` prepares it (see MODES), or None where the mode
+    does not apply (channels_last to an entry without 4-D inputs)."""
+    module = module.eval()
+    if mode in ("eager", "inference_mode"):
+        return lambda: module(*inputs)
+    if mode == "channels_last":
+        if not any(x.dim() == 4 for x in inputs):
+            return None
+        cl = copy.deepcopy(module).to(memory_format=torch.channels_last)
+        cl_in = [x.contiguous(memory_format=torch.channels_last) if x.dim() == 4 else x for x in inputs]
+        return lambda: cl(*cl_in)
+    with torch.no_grad():
+        traced = torch.jit.trace(module, tuple(inputs), check_trace=False)
+        script = torch.jit.freeze(traced) if mode == "torchscript_frozen" else torch.jit.optimize_for_inference(traced)
+    return lambda: script(*inputs)
+
+
+def best_of_modes(module, inputs, repeat, warmups=3, modes=MODES):
+    """The entry timed in every mode that applies: the fastest median, named, beside all of them."""
+    results = {}
+    for mode in modes:
+        try:
+            fn = prepared(module, inputs, mode)
+        except Exception as e:  # a mode a module cannot take (tracing) is left out, and said
+            print(f"torch_peer: {type(module).__name__}: {mode} not available: {e}", file=sys.stderr)
+            continue
+        if fn is not None:
+            results[mode] = timed(fn, repeat, warmups, torch.no_grad if mode == "eager" else torch.inference_mode)
+    return summarised(results)
+
+
+def summarised(results):
+    mode = min(results, key=lambda m: results[m]["median_ms"])
+    out = dict(results[mode], mode=mode, modes={m: r["median_ms"] for m, r in results.items()})
+    if "eager" in results:
+        out["eager_ms"] = results["eager"]["median_ms"]
+    return out
+
+
+class Fn(torch.nn.Module):
+    """A function as a module, so that it can be traced."""
+
+    def __init__(self, fn, *parts):
+        super().__init__()
+        self.parts = torch.nn.ModuleList(parts)
+        self.fn = fn
+
+    def forward(self, *xs):
+        return self.fn(*xs)
+
+
+class ChunkedBackbone(torch.nn.Module):
+    """HRNet over [N, 3, H, W] in chunks of `chunk` images through `run` (a prepared backbone), the
+    levels concatenated again: what a user does when one large batch runs slower than small ones."""
+
+    def __init__(self, run, chunk):
+        super().__init__()
+        self.run, self.chunk = run, chunk
+
+    def forward(self, images):
+        outs = [self.run(part) for part in images.split(self.chunk)]
+        return [torch.cat([o[i] for o in outs]) for i in range(len(outs[0]))]
+
+
+def prepared_backbone(backbone, size, mode, chunk):
+    """The backbone as `mode` prepares it for chunks of `chunk` images of size x size."""
+    example = torch.randn(chunk, 3, size, size)
+    if mode == "channels_last":
+        cl = copy.deepcopy(backbone).eval().to(memory_format=torch.channels_last)
+        return lambda x: cl(x.contiguous(memory_format=torch.channels_last))
+    if mode in ("eager", "inference_mode"):
+        return backbone.eval()
+    with torch.no_grad():
+        traced = torch.jit.trace(backbone.eval(), (example,), check_trace=False)
+        return torch.jit.freeze(traced) if mode == "torchscript_frozen" else torch.jit.optimize_for_inference(traced)
+
+
+def video_modes(venc, inputs, backbone_choice, repeat, warmups):
+    """The video encoder (or capture) in eager NCHW with the clip as one batch (the old peer), and in
+    inference mode with its backbone replaced by the fastest per-frame (mode, chunk) HRNet had."""
+    fn, mode, chunk = inputs
+    results = {"eager": timed(fn, repeat, warmups, torch.no_grad)}
+    original = venc.backbone
+    try:
+        run = prepared_backbone(original, backbone_choice["size"], mode, chunk)
+        venc.backbone = ChunkedBackbone(run, chunk)
+        results[f"{mode}, backbone in chunks of {chunk}"] = timed(fn, repeat, warmups)
+    except Exception as e:
+        print(f"torch_peer: the video encoder's backbone as {mode} in chunks of {chunk}: {e}", file=sys.stderr)
+    finally:
+        venc.backbone = original
+    return summarised(results)
 
 
 def loaded_blas():
@@ -60,29 +171,31 @@ def main():
     torch.set_num_threads(threads)
     torch.manual_seed(0)
     entries = {}
+    heavy = max(3, args.repeat // 3)
 
     m = 64 if args.config == "tiny" else 1024
     clips = 2 if args.config == "tiny" else 16
     for n, k in [(256, 256), (768, 256), (1024, 256), (256, 1024), (1024, 1024)]:
-        lin = torch.nn.Linear(k, n).eval()
-        x = torch.randn(m, k)
-        entries[f"linear M={m} N={n} K={k}"] = timed(lambda: lin(x), args.repeat)
+        entries[f"linear M={m} N={n} K={k}"] = best_of_modes(torch.nn.Linear(k, n), [torch.randn(m, k)], args.repeat)
 
-    q = torch.randn(clips, 4, 64, 64)
-    k = torch.randn(clips, 4, 64, 64)
-    v = torch.randn(clips, 4, 64, 64)
+    qkv = [torch.randn(clips, 4, 64, 64) for _ in range(3)]
+    attention = Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / 8.0, dim=-1) @ v)
+    entries[f"attention B={clips} H=4 L=64 dh=64"] = best_of_modes(attention, qkv, args.repeat)
 
-    def attention():
-        p = torch.softmax(q @ k.transpose(-1, -2) / 8.0, dim=-1)
-        return p @ v
+    # (T, B, C), batch_first=False as ACTOR uses it; batch_first=True (PyTorch's fused fast path in
+    # inference) is a mode of its own.
+    layer = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu")
+    name = f"TransformerEncoderLayer {clips}x64x256 ff1024"
+    entries[name] = best_of_modes(layer, [torch.randn(64, clips, 256)], args.repeat)
+    fast = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu", batch_first=True).eval()
+    fast.load_state_dict(layer.state_dict())
+    xb = torch.randn(clips, 64, 256)
+    r = timed(lambda: fast(xb), args.repeat)
+    if r["median_ms"] < entries[name]["median_ms"]:
+        entries[name].update(r, mode="batch_first fast path")
+    entries[name]["modes"]["batch_first fast path"] = r["median_ms"]
 
-    entries[f"attention B={clips} H=4 L=64 dh=64"] = timed(attention, args.repeat)
-
-    layer = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu").eval()
-    xs = torch.randn(64, clips, 256)  # (T, B, C), batch_first=False as ACTOR uses it
-    entries[f"TransformerEncoderLayer {clips}x64x256 ff1024"] = timed(lambda: layer(xs), args.repeat)
-
-    # Convolutions as vmp_bench names them: NCHW batch 1 through oneDNN, with bias and ReLU.
+    # Convolutions as vmp_bench names them: batch 1, with bias and ReLU.
     convs = ([("conv3x3 64->64 @14x14", 64, 64, 14, 3, 1), ("conv1x1 64->32 @14x14", 64, 32, 14, 1, 1),
               ("stem conv3x3 s2 3->64 @32x32", 3, 64, 32, 3, 2)] if args.config == "tiny" else
              [("conv3x3 256->256 @56x56", 256, 256, 56, 3, 1), ("conv3x3 32->32 @56x56", 32, 32, 56, 3, 1),
@@ -90,39 +203,50 @@ def main():
               ("conv3x3 256->256 @7x7", 256, 256, 7, 3, 1), ("conv1x1 256->64 @56x56", 256, 64, 56, 1, 1),
               ("stem conv3x3 s2 3->64 @224x224", 3, 64, 224, 3, 2)])
     for name, cin, cout, hw, k, stride in convs:
-        conv = torch.nn.Conv2d(cin, cout, k, stride=stride, padding=k // 2).eval()
-        x = torch.randn(1, cin, hw, hw)
-        entries[name] = timed(lambda: torch.relu(conv(x)), args.repeat)
+        conv = torch.nn.Sequential(torch.nn.Conv2d(cin, cout, k, stride=stride, padding=k // 2), torch.nn.ReLU())
+        entries[name] = best_of_modes(conv, [torch.randn(1, cin, hw, hw)], args.repeat)
 
-    # The image backbone, vmp/reference/hrnet.py (random weights; eval mode).
+    # The image backbone, vmp/reference/hrnet.py (random weights; eval mode). Per-frame times of each
+    # (mode, batch) pick the video encoder's backbone below.
     if args.config == "tiny":
-        net, size, tag = hrnet.HRNet(width=8, head=(8, 16, 32, 64)).eval(), 64, "HRNet-W8 64x64"
+        net, size, tag = hrnet.HRNet(width=8, head=(8, 16, 32, 64)), 64, "HRNet-W8 64x64"
     else:
-        net, size, tag = hrnet.HRNet().eval(), 224, "HRNet-W32 224x224"
+        net, size, tag = hrnet.HRNet(), 224, "HRNet-W32 224x224"
+    per_frame = {}
     for batch in (1, 4):
-        images = torch.randn(batch, 3, size, size)
-        entries[f"{tag} batch {batch}"] = timed(lambda: net(images), max(3, args.repeat // 3))
+        e = best_of_modes(net, [torch.randn(batch, 3, size, size)], heavy)
+        entries[f"{tag} batch {batch}"] = e
+        for mode, ms in e["modes"].items():
+            per_frame[(mode, batch)] = ms / batch
 
     # The motion VAE, batch 1, as vmp_bench names it.
     cfg = dict(model.TINY, mapping_layers=3) if args.config == "tiny" else model.BASE
     tag = args.config
     enc, gen = model.MotionEncoder(cfg).eval(), model.MotionGenerator(cfg).eval()
+    generate = Fn(lambda z, valid: gen.raw(z, valid), gen)
     for T in (16, 128):
         x = torch.randn(1, T, cfg["features"])
         valid = torch.ones(1, T, dtype=torch.bool)
         z = torch.randn(1, cfg["d_model"])
-        entries[f"motion encoder {tag} T={T}"] = timed(lambda: enc(x, valid), args.repeat)
-        entries[f"motion generator {tag} T={T}"] = timed(lambda: gen.raw(z, valid), args.repeat)
+        entries[f"motion encoder {tag} T={T}"] = best_of_modes(enc, [x, valid], args.repeat)
+        entries[f"motion generator {tag} T={T}"] = best_of_modes(generate, [z, valid], args.repeat)
 
-    # The video encoder on one clip, images [1, T, 3, S, S], every frame valid.
+    # The video encoder on one clip, images [1, T, 3, S, S], every frame valid; then four clips. The
+    # eager run pushes the whole clip through HRNet as one batch: its per-frame time is a candidate too.
     vcfg = model.VIDEO_TINY if args.config == "tiny" else model.VIDEO_BASE
     T = 8 if args.config == "tiny" else 16
     venc = model.VideoEncoder(vcfg).eval()
     clip = torch.randn(1, T, 3, vcfg["image"], vcfg["image"])
     valid = torch.ones(1, T, dtype=torch.bool)
-    entries[f"video encoder {tag} T={T}"] = timed(lambda: venc(clip, valid), max(3, args.repeat // 3))
+    with torch.no_grad():
+        one_batch = timed(lambda: venc.backbone(clip.flatten(0, 1)), 1, 1, torch.no_grad)["median_ms"]
+    per_frame[("eager", T)] = one_batch / T
+    mode, chunk = min(per_frame, key=per_frame.get)
+    choice = {"size": vcfg["image"]}
+    entries[f"video encoder {tag} T={T}"] = video_modes(venc, (lambda: venc(clip, valid), mode, chunk), choice, heavy, 2)
     clips4, valid4 = torch.randn(4, T, 3, vcfg["image"], vcfg["image"]), torch.ones(4, T, dtype=torch.bool)
-    entries[f"video encoder {tag} 4 clips T={T}"] = timed(lambda: venc(clips4, valid4), max(2, args.repeat // 3), 1)
+    entries[f"video encoder {tag} 4 clips T={T}"] = video_modes(venc, (lambda: venc(clips4, valid4), mode, chunk), choice,
+                                                               max(2, args.repeat // 5), 1)
 
     # The capture path: video encoder -> mu -> generator -> finished motion -> SMPL, with a random body
     # of SMPL's sizes (vmp_bench uses its synthetic body; the timing does not depend on the values).
@@ -142,7 +266,7 @@ def main():
         rot = smpl.rot6d_to_matrix(m[:, 3:147].reshape(-1, 24, 6))
         return smpl.smpl_forward(body, rot, m[:, 147:157], m[:, :3]), cam
 
-    entries[f"capture {tag} T={T}"] = timed(capture, max(3, args.repeat // 3))
+    entries[f"capture {tag} T={T}"] = video_modes(venc, (capture, mode, chunk), choice, heavy, 2)
 
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))

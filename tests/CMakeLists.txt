@@ -29,6 +29,11 @@ if(VMP_BUILD_BENCH)
            COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:vmp_bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke.cmake)
   set_tests_properties(vmp_bench_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600)
+  add_test(NAME vmp_bench_torch_peer
+           COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:vmp_bench> -DOUT=${CMAKE_CURRENT_BINARY_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/bench_torch_peer.cmake)
+  set_tests_properties(vmp_bench_torch_peer PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 900
+                       SKIP_REGULAR_EXPRESSION "SKIPPED:")
 endif()
 
 vmp_test(test_planner test_planner.cpp)
