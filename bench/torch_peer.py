@@ -55,22 +55,29 @@ def timed(fn, repeat, warmups=3, grad_mode=torch.inference_mode):
 MODES = ("eager", "inference_mode", "channels_last", "torchscript_frozen", "optimize_for_inference")
 
 
-def prepared(module, inputs, mode):
-    """A callable running `module` on `inputs` as `mode` prepares it (see MODES), or None where the mode
-    does not apply (channels_last to an entry without 4-D inputs)."""
+def prepared_module(module, example, mode):
+    """(run, to_input): `module` as `mode` prepares it (see MODES; the TorchScript modes trace it on the
+    `example` inputs), and what the mode does to each input before the call."""
     module = module.eval()
     if mode in ("eager", "inference_mode"):
-        return lambda: module(*inputs)
+        return module, lambda x: x
     if mode == "channels_last":
-        if not any(x.dim() == 4 for x in inputs):
-            return None
         cl = copy.deepcopy(module).to(memory_format=torch.channels_last)
-        cl_in = [x.contiguous(memory_format=torch.channels_last) if x.dim() == 4 else x for x in inputs]
-        return lambda: cl(*cl_in)
+        return cl, lambda x: x.contiguous(memory_format=torch.channels_last) if x.dim() == 4 else x
     with torch.no_grad():
-        traced = torch.jit.trace(module, tuple(inputs), check_trace=False)
+        traced = torch.jit.trace(module, tuple(example), check_trace=False)
         script = torch.jit.freeze(traced) if mode == "torchscript_frozen" else torch.jit.optimize_for_inference(traced)
-    return lambda: script(*inputs)
+    return script, lambda x: x
+
+
+def prepared(module, inputs, mode):
+    """A callable running `module` on `inputs` (converted once, outside the timing) as `mode` prepares
+    it, or None where the mode does not apply (channels_last to an entry without 4-D inputs)."""
+    if mode == "channels_last" and not any(x.dim() == 4 for x in inputs):
+        return None
+    run, to_input = prepared_module(module, inputs, mode)
+    xs = [to_input(x) for x in inputs]
+    return lambda: run(*xs)
 
 
 def best_of_modes(module, inputs, repeat, warmups=3, modes=MODES):
@@ -120,31 +127,21 @@ class ChunkedBackbone(torch.nn.Module):
         return [torch.cat([o[i] for o in outs]) for i in range(len(outs[0]))]
 
 
-def prepared_backbone(backbone, size, mode, chunk):
-    """The backbone as `mode` prepares it for chunks of `chunk` images of size x size."""
-    example = torch.randn(chunk, 3, size, size)
-    if mode == "channels_last":
-        cl = copy.deepcopy(backbone).eval().to(memory_format=torch.channels_last)
-        return lambda x: cl(x.contiguous(memory_format=torch.channels_last))
-    if mode in ("eager", "inference_mode"):
-        return backbone.eval()
-    with torch.no_grad():
-        traced = torch.jit.trace(backbone.eval(), (example,), check_trace=False)
-        return torch.jit.freeze(traced) if mode == "torchscript_frozen" else torch.jit.optimize_for_inference(traced)
+def chunked_backbone(backbone, size, mode, chunk):
+    """The backbone as `mode` prepares it for chunks of `chunk` images of size x size, each chunk's
+    input converted as the mode needs inside the call (a user's frames arrive in NCHW)."""
+    run, to_input = prepared_module(backbone, [torch.randn(chunk, 3, size, size)], mode)
+    return ChunkedBackbone(lambda x: run(to_input(x)), chunk)
 
 
-def video_modes(venc, inputs, backbone_choice, repeat, warmups):
-    """The video encoder (or capture) in eager NCHW with the clip as one batch (the old peer), and in
-    inference mode with its backbone replaced by the fastest per-frame (mode, chunk) HRNet had."""
-    fn, mode, chunk = inputs
+def video_modes(venc, fn, backbone, label, repeat, warmups):
+    """`fn` (the video encoder, or capture) in eager NCHW with each clip as one batch through HRNet (the
+    old peer), and in inference mode with venc's backbone replaced by `backbone`, named `label`."""
     results = {"eager": timed(fn, repeat, warmups, torch.no_grad)}
     original = venc.backbone
     try:
-        run = prepared_backbone(original, backbone_choice["size"], mode, chunk)
-        venc.backbone = ChunkedBackbone(run, chunk)
-        results[f"{mode}, backbone in chunks of {chunk}"] = timed(fn, repeat, warmups)
-    except Exception as e:
-        print(f"torch_peer: the video encoder's backbone as {mode} in chunks of {chunk}: {e}", file=sys.stderr)
+        venc.backbone = backbone
+        results[label] = timed(fn, repeat, warmups)
     finally:
         venc.backbone = original
     return summarised(results)
@@ -238,14 +235,14 @@ def main():
     venc = model.VideoEncoder(vcfg).eval()
     clip = torch.randn(1, T, 3, vcfg["image"], vcfg["image"])
     valid = torch.ones(1, T, dtype=torch.bool)
-    with torch.no_grad():
-        one_batch = timed(lambda: venc.backbone(clip.flatten(0, 1)), 1, 1, torch.no_grad)["median_ms"]
+    one_batch = timed(lambda: venc.backbone(clip.flatten(0, 1)), 1, 1, torch.no_grad)["median_ms"]
     per_frame[("eager", T)] = one_batch / T
+    # The fastest per frame, prepared once for the three entries below (HRNet ran in that mode above).
     mode, chunk = min(per_frame, key=per_frame.get)
-    choice = {"size": vcfg["image"]}
-    entries[f"video encoder {tag} T={T}"] = video_modes(venc, (lambda: venc(clip, valid), mode, chunk), choice, heavy, 2)
+    backbone, label = chunked_backbone(venc.backbone, vcfg["image"], mode, chunk), f"{mode}, backbone in chunks of {chunk}"
+    entries[f"video encoder {tag} T={T}"] = video_modes(venc, lambda: venc(clip, valid), backbone, label, heavy, 2)
     clips4, valid4 = torch.randn(4, T, 3, vcfg["image"], vcfg["image"]), torch.ones(4, T, dtype=torch.bool)
-    entries[f"video encoder {tag} 4 clips T={T}"] = video_modes(venc, (lambda: venc(clips4, valid4), mode, chunk), choice,
+    entries[f"video encoder {tag} 4 clips T={T}"] = video_modes(venc, lambda: venc(clips4, valid4), backbone, label,
                                                                max(2, args.repeat // 5), 1)
 
     # The capture path: video encoder -> mu -> generator -> finished motion -> SMPL, with a random body
@@ -266,7 +263,7 @@ def main():
         rot = smpl.rot6d_to_matrix(m[:, 3:147].reshape(-1, 24, 6))
         return smpl.smpl_forward(body, rot, m[:, 147:157], m[:, :3]), cam
 
-    entries[f"capture {tag} T={T}"] = video_modes(venc, (capture, mode, chunk), choice, heavy, 2)
+    entries[f"capture {tag} T={T}"] = video_modes(venc, capture, backbone, label, heavy, 2)
 
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))
