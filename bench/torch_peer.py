@@ -257,8 +257,8 @@ def main():
             "parents": torch.tensor([-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21])}
 
     def capture():
-        mu, _, cam, _ = venc(clip, valid)
-        motion, _ = gen(mu, valid)
+        mu, _, cam, _, orient = venc(clip, valid)
+        motion = model.to_camera(gen(mu, valid)[0], orient, valid)
         m = motion.flatten(0, 1)
         rot = smpl.rot6d_to_matrix(m[:, 3:147].reshape(-1, 24, 6))
         return smpl.smpl_forward(body, rot, m[:, 147:157], m[:, :3]), cam

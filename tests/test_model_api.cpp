@@ -48,6 +48,7 @@ TEST_F(ModelApiTest, EncodeVideoDecodeAndCaptureFromFiles) {
   EXPECT_TRUE(vmp_test::compare(code.z.mu, video.read_f32("mu"), vmp_test::model_tolerance(), "mu" + tag));
   EXPECT_TRUE(vmp_test::compare(code.z.logvar, video.read_f32("logvar"), vmp_test::model_tolerance(), "logvar" + tag));
   EXPECT_TRUE(vmp_test::compare(code.cam, video.read_f32("cam"), vmp_test::model_tolerance(), "cam" + tag));
+  EXPECT_TRUE(vmp_test::compare(code.orient, video.read_f32("orient"), vmp_test::model_tolerance(), "orient" + tag));
 
   // The short clip alone, 2 frames (padded to 4 inside): the same code as in the batch.
   const size_t frame = images.size() / (B * T);
@@ -65,11 +66,14 @@ TEST_F(ModelApiTest, EncodeVideoDecodeAndCaptureFromFiles) {
   const vmp::Clips gclips{GB, GT, lengths_of(gen.read_f32("valid"), GB, GT)};
   EXPECT_TRUE(vmp_test::compare(model.decode(gen.read_f32("z"), gclips), gen.read_f32("motion"), vmp_test::model_tolerance(), "motion" + tag));
 
-  // capture = decode(encode_video(images).mu), then the body posed by every frame's motion.
+  // capture = decode(encode_video(images).mu) turned to the camera, then the body posed by every
+  // frame's motion.
   const vmp::Capture cap = model.capture(images, clips);
-  const auto motion = model.decode(code.z.mu, clips);
+  auto motion = model.decode(code.z.mu, clips);
+  vmp::to_camera(motion, code.orient, clips);
   EXPECT_EQ(cap.motion, motion);
   EXPECT_EQ(cap.cam, code.cam);
+  EXPECT_EQ(cap.orient, code.orient);
   const kernels::SmplArrays& body = synthetic.model.arrays;
   ASSERT_EQ(cap.joints.size(), size_t(B) * T * 24 * 3);
   ASSERT_EQ(cap.vertices.size(), size_t(B) * T * body.V * 3);

@@ -15,6 +15,7 @@
 #include "kernels/ops.h"
 #include "tests/kernel_check.h"
 #include "tests/torch_golden.h"
+#include "vmp/model/model.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/model/motion_vae.h"
 #include "vmp/model/video_encoder.h"
@@ -135,7 +136,7 @@ void check_video_encoder(engine::Device& dev, const std::string& config, unsigne
   engine::TensorId valid = g.input("valid", {cfg.clips, cfg.frames});
   engine::TensorId kp = g.input("key_padding", {cfg.clips, cfg.frames});
   const vmp::VideoEncoderOutputs out = vmp::add_video_encoder(g, images, valid, kp, cfg);
-  for (engine::TensorId t : {out.mu, out.logvar, out.cam, out.embedding}) g.mark_output(t);
+  for (engine::TensorId t : {out.mu, out.logvar, out.cam, out.embedding, out.orient}) g.mark_output(t);
   engine::Executor ex(dev, g, vmp_test::ops(), engine::safetensors_weights(golden));
   for (const char* name : {"images", "valid", "key_padding"}) ex.set_input(name, golden.read_f32(name));
   ex.run();
@@ -145,6 +146,19 @@ void check_video_encoder(engine::Device& dev, const std::string& config, unsigne
   EXPECT_TRUE(vmp_test::compare(ex.output("mu"), golden.read_f32("mu"), tol, what + " mu"));
   EXPECT_TRUE(vmp_test::compare(ex.output("logvar"), golden.read_f32("logvar"), tol, what + " logvar"));
   EXPECT_TRUE(vmp_test::compare(ex.output("cam"), golden.read_f32("cam"), tol, what + " cam"));
+  EXPECT_TRUE(vmp_test::compare(ex.output("orient"), golden.read_f32("orient"), tol, what + " orient"));
+  // The clip rotation applied as the reference's to_camera does (on the reference's orient, so that
+  // only the turn itself is compared), the short clip's padded frames left zero.
+  std::vector<float> motion = golden.read_f32("motion");
+  const std::vector<float> frame_valid = golden.read_f32("valid");
+  vmp::Clips clips{cfg.clips, cfg.frames, {}};
+  for (uint32_t b = 0; b < cfg.clips; ++b) {
+    uint32_t n = 0;
+    for (uint32_t t = 0; t < cfg.frames; ++t) n += frame_valid[size_t(b) * cfg.frames + t] > 0.5f;
+    clips.lengths.push_back(n);
+  }
+  vmp::to_camera(motion, golden.read_f32("orient"), clips);
+  EXPECT_TRUE(vmp_test::compare(motion, golden.read_f32("motion_in_camera"), tol, what + " motion turned to the camera"));
   std::remove(path.c_str());
 }
 

@@ -28,6 +28,8 @@
 #include "vmp/capture/video_frames.h"
 #include "vmp/io/bvh.h"
 #include "vmp/io/npz.h"
+#include "vmp/math/geometry.h"
+#include "vmp/math/rotations.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/model/prior_eval.h"
 #include "vmp/model/prior_heldout.h"
@@ -35,6 +37,7 @@
 #include "vmp/view/view_page.h"
 
 namespace fs = std::filesystem;
+namespace geo = vmp::geo;
 
 namespace {
 
@@ -179,9 +182,56 @@ TEST_F(VmpTool, OneWindowIsExactlyTheModelsCapture) {
   const uint32_t W = m.video_config().max_frames;
   images.resize(size_t(W) * m.video_config().image * m.video_config().image * 3, 0.f);
   const vmp::Capture want = m.capture(images, vmp::Clips{1, W, {6}});
-  for (size_t i = 0; i < got.features.size(); ++i) ASSERT_NEAR(got.features[i], want.motion[i], 1e-5) << i;
+  // Model::capture's motion is in the camera frame; capture_video's in the upright world made from
+  // the window's clip rotation: its camera_rotation turns one into the other.
+  float R[9];
+  vmp::rot::rot6d_to_matrix(want.orient.data(), R);
+  const geo::Mat camera_from_world = glm::transpose(vmp::upright_world(geo::Vec(R[1], R[4], R[7])));
+  float to_camera[9];
+  geo::to_rows(camera_from_world, to_camera);
+  for (int k = 0; k < 9; ++k) ASSERT_NEAR(got.camera_rotation[k], to_camera[k], 1e-6) << k;
+  std::vector<float> seen(got.features);
+  vmp::rotate_features(seen.data(), 6, to_camera);
+  for (size_t i = 0; i < seen.size(); ++i) ASSERT_NEAR(seen[i], want.motion[i], 2e-5) << i;
   for (size_t i = 0; i < got.cam.size(); ++i) ASSERT_NEAR(got.cam[i], want.cam[i], 1e-6) << i;
-  for (size_t i = 0; i < got.joints.size(); ++i) ASSERT_NEAR(got.joints[i], want.joints[i], 1e-5) << i;
+  // Posed, the root turns about the rest pelvis: camera joints = M (world joints - pelvis) + pelvis.
+  const geo::Vec pelvis = geo::vec3(vmp::rest_joints_of(*m.body(), got.motion.betas).data());
+  for (size_t f = 0; f < 6; ++f)
+    for (int j = 0; j < 24; ++j) {
+      const geo::Vec x = camera_from_world * (geo::vec3(&got.joints[f * 72 + 3 * j]) - pelvis) + pelvis;
+      for (int k = 0; k < 3; ++k) ASSERT_NEAR(x[k], want.joints[f * 72 + 3 * j + k], 2e-5) << f << " " << j;
+      // The overlay's 2-D joints are the camera-frame joints (less the root translation) projected.
+      float X[72], xy[48];
+      for (int i = 0; i < 72; ++i) X[i] = want.joints[f * 72 + i] - want.motion[f * 157 + i % 3];
+      vmp::project_joints(X, &want.cam[f * 3], got.crops[f], xy);
+      for (int k = 0; k < 2; ++k) ASSERT_NEAR(got.joints_2d[f * 48 + 2 * j + k], xy[2 * j + k], 1e-3) << f << " " << j;
+    }
+}
+
+TEST(UprightWorld, IsTheCamerasLevelFrameAboutTheGivenUp) {
+  // A level camera: world x right, y up (the camera's -y), z towards the camera.
+  const geo::Mat level = vmp::upright_world(geo::Vec(0, -2, 0));
+  const geo::Mat want = geo::rows({1, 0, 0}, {0, -1, 0}, {0, 0, -1});
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(level[c][r], want[c][r], 1e-12);
+  // Pitched down 30 degrees and rolled 10: a rotation whose y row is the up given, x row level
+  // (no vertical part) and as close to the camera's right as that allows.
+  const geo::Mat tilt = geo::axis_rotation('z', glm::radians(10.0)) * geo::axis_rotation('x', glm::radians(-30.0));
+  const geo::Vec up = tilt * geo::Vec(0, -1, 0);
+  const geo::Mat W = vmp::upright_world(up);
+  EXPECT_NEAR(glm::determinant(W), 1.0, 1e-12);
+  const geo::Mat I = W * glm::transpose(W);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(I[c][r], r == c ? 1.0 : 0.0, 1e-12);
+  const geo::Vec y = glm::transpose(W) * geo::Vec(0, 1, 0);  // the world's y axis in camera coordinates
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(y[k], up[k], 1e-12);
+  EXPECT_NEAR(glm::dot(glm::transpose(W) * geo::Vec(1, 0, 0), up), 0.0, 1e-12);
+  EXPECT_GT((W * geo::Vec(1, 0, 0)).x, 0.9);  // the camera's right stays the world's +x
+  // No estimate (a zero up) falls back to the level camera; looking straight down is still a rotation.
+  const geo::Mat none = vmp::upright_world(geo::Vec(0.0));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(none[c][r], want[c][r], 1e-12);
+  EXPECT_NEAR(glm::determinant(vmp::upright_world(geo::Vec(1, 0, 0))), 1.0, 1e-12);
 }
 
 TEST_F(VmpTool, BoxFileGapsAreReportedAndInterpolated) {

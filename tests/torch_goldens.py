@@ -280,10 +280,14 @@ def video_encoder(out, seed="1", config="tiny"):
     images = torch.randn(B, T, 3, S, S)
     valid = torch.arange(T)[None, :] < torch.tensor([T, 2][:B])[:, None]
     with torch.no_grad():
-        mu, logvar, cam, e = enc(images, valid)
+        mu, logvar, cam, e, orient = enc(images, valid)
+        # A motion (random, as the generator's raw output can be) turned into the camera frame by orient.
+        motion = torch.randn(B, T, 157) * valid[..., None]
+        turned = model.to_camera(motion, orient, valid)
     tensors = {k: v for k, v in enc.state_dict().items() if not k.endswith("num_batches_tracked")}
     tensors.update({"images": images.flatten(0, 1).permute(0, 2, 3, 1).contiguous(), "valid": valid.float(),
-                    "key_padding": (~valid).float(), "mu": mu, "logvar": logvar, "cam": cam, "e": e})
+                    "key_padding": (~valid).float(), "mu": mu, "logvar": logvar, "cam": cam, "e": e, "orient": orient,
+                    "motion": motion, "motion_in_camera": turned})
     safetensors_io.save(out, tensors, {"config": json.dumps({**cfg, "batch": B, "frames": T, "seed": seed})})
 
 

@@ -114,6 +114,7 @@ static CaptureResult to_result(VideoMotion&& r) {
   CaptureResult c;
   c.motion = std::move(r.motion);
   c.camera = std::move(r.cam);
+  c.camera_rotation = r.camera_rotation;
   c.joints = std::move(r.joints);
   c.joints_2d = std::move(r.joints_2d);
   for (const Box& b : r.track.boxes) c.boxes.push_back({b.x, b.y, b.w, b.h});

@@ -18,6 +18,7 @@
 // The lower level, for running your own graphs of vmp's kernels: engine/executor.h, kernels/ops.h and
 // vmp/model/model.h (those headers do include Vulkan's); Session::model() hands out the vmp::Model inside.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -86,9 +87,11 @@ struct CaptureSettings {
 };
 
 struct CaptureResult {
-  MotionClip motion;              // at the frames' rate; translation relative to the first frame
+  // motion: at the frames' rate; translation relative to the first frame.
+  MotionClip motion;              // upright (y up; x the camera's right, level; z towards the camera)
   std::vector<float> camera;      // [T, 3]: weak-perspective [s, cx, cy] in crop coordinates
-  std::vector<float> joints;      // [T, 24, 3]: SMPL joints, metres
+  std::array<float, 9> camera_rotation{};  // world -> camera (x right, y down, z forward), row-major
+  std::vector<float> joints;      // [T, 24, 3]: SMPL joints, metres, in the motion's world
   std::vector<float> joints_2d;   // [T, 24, 2]: projected into the frames, pixels
   std::vector<PersonBox> boxes;   // [T]: the person's box used for each frame (filled, smoothed)
   std::vector<bool> person_found; // [T]: whether the detector (or the given boxes) had the person

@@ -8,6 +8,8 @@
 
 #include "engine/error.h"
 #include "vmp/capture/video_frames.h"
+#include "vmp/math/rotations.h"
+#include "vmp/motion/clips.h"
 #include "vmp/motion/clip_windows.h"
 
 namespace vmp {
@@ -19,6 +21,20 @@ constexpr uint32_t kWidth = kMotionFeatures + 3;  // blended per frame: the moti
 void report(const CaptureOptions& o, const char* stage, size_t done, size_t total) {
   if (o.progress) o.progress(stage, done, total);
 }
+
+}  // namespace
+
+geo::Mat upright_world(const geo::Vec& up_in_camera) {
+  // Level camera (or no estimate): the prior's y-up frame seen from the front, the camera's y down.
+  const geo::Vec y = glm::length(up_in_camera) > 1e-6 ? glm::normalize(up_in_camera) : geo::Vec(0, -1, 0);
+  geo::Vec x = geo::Vec(1, 0, 0) - y.x * y;
+  // Looking straight up or down: the camera's right is the vertical; its down gives the level axis.
+  if (glm::length(x) < 1e-3) x = glm::cross(y, geo::Vec(0, 1, 0));
+  x = glm::normalize(x);
+  return geo::rows(x, y, glm::cross(x, y));
+}
+
+namespace {
 
 }  // namespace
 
@@ -90,6 +106,7 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
   uint32_t decoded = 0;
   src.rewind();
   WindowBlender blend(T, kWidth, 0);
+  geo::Vec up(0.0);
   report(o, "capture", 0, T);
   for (const Window& w : windows) {
     while (decoded < w.first + w.length) {
@@ -102,7 +119,13 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
     for (uint32_t t = 0; t < w.length; ++t) std::copy(crops[w.first + t].begin(), crops[w.first + t].end(), images.begin() + t * frame_floats);
     const Clips clip{1, W, {w.length}};
     const VideoCode code = model.encode_video(images, clip);
-    const std::vector<float> motion = model.decode(code.z.mu, clip);
+    std::vector<float> motion = model.decode(code.z.mu, clip);
+    // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
+    // the (still) camera the windows agree, so they are blended there.
+    to_camera(motion, code.orient, clip);
+    float R[9];
+    rot::rot6d_to_matrix(code.orient.data(), R);
+    up += geo::Vec(R[1], R[4], R[7]) * double(w.length);  // the prior's up (+y) in the camera frame
     std::vector<float> rows(size_t(w.length) * kWidth);
     for (uint32_t t = 0; t < w.length; ++t) {
       std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
@@ -124,15 +147,27 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
     for (uint32_t t = 0; t < T; ++t) mean += r.features[size_t(t) * kMotionFeatures + k];
     for (uint32_t t = 0; t < T; ++t) r.features[size_t(t) * kMotionFeatures + k] = float(mean / T);
   }
+  // The files get an upright motion: in the world of upright_world(up), not the camera's.
+  const geo::Mat camera_from_world = glm::transpose(upright_world(up));
+  geo::to_rows(camera_from_world, r.camera_rotation.data());
+  float world_from_camera[9];
+  geo::to_rows(glm::transpose(camera_from_world), world_from_camera);
+  rotate_features(r.features.data(), T, world_from_camera);
   r.motion = motion_from_features(r.features, T, src.fps());
 
   std::vector<float> vertices;
   model.pose(r.features, T, r.joints, vertices);
   r.joints_2d.resize(size_t(T) * 48);
+  // The root turns about the rest pelvis, not the origin: the joints the camera-frame motion would
+  // pose without translation are camera_from_world (J - trans - pelvis) + pelvis.
+  const geo::Vec pelvis = geo::vec3(rest_joints_of(*model.body(), r.motion.betas).data());
   for (uint32_t t = 0; t < T; ++t) {
-    float X[72];
-    for (int j = 0; j < 24; ++j)
-      for (int k = 0; k < 3; ++k) X[3 * j + k] = r.joints[size_t(t) * 72 + 3 * j + k] - r.features[size_t(t) * kMotionFeatures + k];
+    const float* row = &r.features[size_t(t) * kMotionFeatures];
+    float X[72];  // the joints without root translation, in the camera frame
+    for (int j = 0; j < 24; ++j) {
+      const geo::Vec x = camera_from_world * (geo::vec3(&r.joints[size_t(t) * 72 + 3 * j]) - geo::vec3(row) - pelvis) + pelvis;
+      for (int k = 0; k < 3; ++k) X[3 * j + k] = float(x[k]);
+    }
     project_joints(X, &r.cam[size_t(t) * 3], r.crops[t], &r.joints_2d[size_t(t) * 48]);
   }
   return r;

@@ -3,6 +3,7 @@
 // followed (vmp/capture/person_track.h), cropped, run through the video encoder and the generator in
 // overlapping windows, blended, and posed with the body model; then the projected skeleton.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -10,6 +11,7 @@
 
 #include "vmp/capture/person_track.h"
 #include "vmp/capture/video_frames.h"
+#include "vmp/math/geometry.h"
 #include "vmp/model/model.h"
 #include "vmp/motion/clips.h"
 
@@ -32,7 +34,8 @@ struct VideoMotion {
   MotionClip motion;            // at the video's frame rate; trans relative to the first frame
   std::vector<float> features;  // [T, 157] as the generator gives them, blended
   std::vector<float> cam;       // [T, 3]: weak-perspective camera [s, cx, cy] in the crop
-  std::vector<float> joints;    // [T, 24, 3]: posed SMPL joints, metres
+  std::vector<float> joints;    // [T, 24, 3]: posed SMPL joints, metres, in the motion's upright world
+  std::array<float, 9> camera_rotation{};  // world -> camera (row-major; camera x right, y down, z forward)
   std::vector<float> joints_2d; // [T, 24, 2]: the joints projected into the frame, pixels
   PersonTrack track;
   std::vector<CropWindow> crops;
@@ -47,6 +50,12 @@ VideoMotion capture_video(Model& model, const std::string& input, const CaptureO
 // detector and options.boxes (one entry per frame, none: no person).
 VideoMotion capture_video(Model& model, FrameSource& frames, const CaptureOptions& options,
                           const std::vector<std::optional<Box>>& given_boxes = {});
+
+// The upright world the captured motion is written in, from the prior's up direction seen from the
+// camera (the video encoder's clip rotations applied to +y, averaged over the windows): its rows are
+// the world's axes in camera coordinates, y = up, x = the camera's right made level, z = x cross y
+// (towards the camera). A level camera gives diag(1, -1, -1): world x right, y up, z towards the camera.
+geo::Mat upright_world(const geo::Vec& up_in_camera);
 
 // The weak-perspective projection of docs/MODEL.md §6.5: x = s (X + cx), y = s (Y + cy) in crop
 // coordinates [-1, 1] (the joints without root translation), then into frame pixels.

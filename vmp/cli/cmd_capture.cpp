@@ -75,8 +75,13 @@ nlohmann::json capture_json(const CaptureArgs& a, const std::string& input, cons
           {"frames_without_person", missing},
           {"joint_names", std::vector<std::string>(names.begin(), names.end())},
           {"units", "joints_3d: metres, SMPL frame (y up, root translation included); joints_2d, box, crop: frame pixels"},
+          {"world", "y up; x the camera's right made level; z towards the camera (joints_3d, trans, motion files)"},
+          {"camera_rotation", {{r.camera_rotation[0], r.camera_rotation[1], r.camera_rotation[2]},
+                               {r.camera_rotation[3], r.camera_rotation[4], r.camera_rotation[5]},
+                               {r.camera_rotation[6], r.camera_rotation[7], r.camera_rotation[8]}}},
           {"camera_model", "weak perspective [s, cx, cy]: x = s (X + cx), y = s (Y + cy) in crop coordinates [-1, 1], "
-                           "X, Y of the joints without root translation; crop = [x0, y0, side] in pixels"},
+                           "X, Y, Z = camera_rotation (world -> camera: x right, y down, z forward) times the joint "
+                           "without root translation; crop = [x0, y0, side] in pixels"},
           {"per_frame", frames}};
 }
 

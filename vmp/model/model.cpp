@@ -11,6 +11,8 @@
 #include "kernels/gemm.h"
 #include "kernels/ops.h"
 #include "kernels/smpl.h"
+#include "vmp/math/rotations.h"
+#include "vmp/motion/clips.h"
 
 namespace vmp {
 
@@ -55,7 +57,7 @@ engine::Graph stage_graph(const std::string& kind, uint32_t B, uint32_t T, const
     vc.frames = T;
     const auto out = add_video_encoder(g, g.input("images", {B * T, vc.image, vc.image, 3}), g.input("valid", {B, T}),
                                        g.input("key_padding", {B, T}), vc);
-    for (engine::TensorId t : {out.mu, out.logvar, out.cam}) g.mark_output(t);
+    for (engine::TensorId t : {out.mu, out.logvar, out.cam, out.orient}) g.mark_output(t);
   } else {
     VMP_FAIL("unknown model stage '" + kind + "'");
   }
@@ -209,10 +211,9 @@ VideoCode Model::encode_video(const std::vector<float>& images, const Clips& c) 
     ex.set_input("valid", v);
     ex.set_input("key_padding", kp);
     ex.run();
-    for (const char* name : {"mu", "logvar"}) {
+    for (auto [name, dst] : {std::pair{"mu", &out.z.mu}, {"logvar", &out.z.logvar}, {"orient", &out.orient}}) {
       const std::vector<float> part = ex.output(name);
-      auto& dst = name == std::string("mu") ? out.z.mu : out.z.logvar;
-      dst.insert(dst.end(), part.begin(), part.end());
+      dst->insert(dst->end(), part.begin(), part.end());
     }
     const std::vector<float> cam = ex.output("cam");
     for (uint32_t b = 0; b < n; ++b)
@@ -252,11 +253,25 @@ void Model::pose(const std::vector<float>& motion, uint32_t frames, std::vector<
   device_.download(posing_->layer->vertices(), 0, vertices.data(), vertices.size() * 4);
 }
 
+void to_camera(std::vector<float>& motion, const std::vector<float>& orient, const Clips& c) {
+  const uint32_t F = kMotionFeatures;
+  if (motion.size() != size_t(c.count) * c.frames * F) VMP_FAIL("to_camera: motion must hold clips x frames x 157 floats");
+  if (orient.size() != size_t(c.count) * 6) VMP_FAIL("to_camera: orient must hold clips x 6 floats");
+  for (uint32_t b = 0; b < c.count; ++b) {
+    float R[9];
+    rot::rot6d_to_matrix(&orient[size_t(b) * 6], R);
+    const uint32_t length = c.lengths.empty() ? c.frames : c.lengths[b];
+    rotate_features(&motion[size_t(b) * c.frames * F], length, R);
+  }
+}
+
 Capture Model::capture(const std::vector<float>& images, const Clips& c) {
   Capture out;
   VideoCode code = encode_video(images, c);
   out.motion = decode(code.z.mu, c);
+  to_camera(out.motion, code.orient, c);
   out.cam = std::move(code.cam);
+  out.orient = std::move(code.orient);
   if (body_) pose(out.motion, c.count * c.frames, out.joints, out.vertices);
   return out;
 }

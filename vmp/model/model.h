@@ -53,12 +53,20 @@ struct Latent {
 
 struct VideoCode {
   Latent z;
-  std::vector<float> cam;  // [clips * frames, 3]: weak-perspective camera [s, cx, cy] per frame
+  std::vector<float> cam;     // [clips * frames, 3]: weak-perspective camera [s, cx, cy] per frame
+  std::vector<float> orient;  // [clips, 6]: each clip's camera rotation, 6D (docs/MODEL.md D11)
 };
 
+// The generator's motion [clips, frames, 157] (the prior's canonical heading, y up) as the camera sees
+// it: every valid frame's root rotation and translation turned by its clip's rotation
+// rot6d_to_matrix(orient[b]) (vmp/reference/model.py to_camera); padded frames are left zero.
+void to_camera(std::vector<float>& motion, const std::vector<float>& orient, const Clips& clips);
+
 struct Capture {
-  std::vector<float> motion;    // [clips, frames, 157]: [translation | 24 x 6D rotations | betas], padding zeroed
+  std::vector<float> motion;    // [clips, frames, 157] in the camera frame (x right, y down, z forward): to_camera
+                                // of the decoded video mu; [translation | 24 x 6D rotations | betas], padding zeroed
   std::vector<float> cam;       // [clips * frames, 3]
+  std::vector<float> orient;    // [clips, 6]
   std::vector<float> joints;    // [clips * frames, 24, 3] (empty without a body model)
   std::vector<float> vertices;  // [clips * frames, V, 3] (empty without a body model)
 };
@@ -90,7 +98,7 @@ class Model {
   std::vector<float> decode(const std::vector<float>& z, const Clips& clips);
   // images [clips * frames, image, image, 3] (normalised RGB, each clip's frames contiguous).
   VideoCode encode_video(const std::vector<float>& images, const Clips& clips);
-  // encode_video, decode its mu, and pose the body model with the motion.
+  // encode_video, decode its mu, turn it to the camera (to_camera), and pose the body model with it.
   Capture capture(const std::vector<float>& images, const Clips& clips);
   // Joints [frames, 24, 3] and vertices [frames, V, 3] for motion [frames, 157].
   void pose(const std::vector<float>& motion, uint32_t frames, std::vector<float>& joints, std::vector<float>& vertices);

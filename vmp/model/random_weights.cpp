@@ -27,6 +27,8 @@ std::vector<float> random_model_weight(const engine::TensorDesc& d) {
     for (float& x : v) x = u(rng) * scale;
   } else if (d.name == "cam.bias" && v.size() == 3) {  // the mean weak-perspective camera [s, cx, cy] (D8)
     v = {0.9f, 0.f, 0.f};
+  } else if (d.name == "orient.bias" && v.size() == 6) {  // the frontal camera rotation (docs/MODEL.md D11)
+    v = {1.f, 0.f, 0.f, 0.f, -1.f, 0.f};
   } else if (ends("running_var")) {
     for (float& x : v) x = 0.75f + 0.5f * std::fabs(u(rng));
   } else if (ends(".weight")) {  // batch-norm or layer-norm gain

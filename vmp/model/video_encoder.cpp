@@ -114,6 +114,8 @@ VideoEncoderOutputs add_video_encoder(engine::Graph& g, engine::TensorId images,
   g.add("linear", {mean, g.weight("mu.weight", {d, d}), g.weight("mu.bias", {d})}, {o.mu}, {}, "mu");
   g.add("linear", {mean, g.weight("logvar.weight", {d, d}), g.weight("logvar.bias", {d})}, {o.logvar}, {}, "logvar");
   g.add("linear", {o.embedding, g.weight("cam.weight", {3, d}), g.weight("cam.bias", {3})}, {o.cam}, {}, "cam");
+  o.orient = g.tensor("orient", {c.clips, 6});
+  g.add("linear", {mean, g.weight("orient.weight", {6, d}), g.weight("orient.bias", {6})}, {o.orient}, {}, "orient");
   return o;
 }
 

@@ -24,7 +24,8 @@ engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::
 
 // The whole video encoder (docs/MODEL.md §6.5, vmp/reference/model.py VideoEncoder): HRNet
 // features at 1/8, 1/16, 1/32 pooled to 7x7 and projected to d, a cls token in front (148 tokens
-// a frame), learned level/position/time embeddings, STE blocks, LayerNorm of the cls token.
+// a frame), learned level/position/time embeddings, STE blocks, LayerNorm of the cls token; from it
+// the clip's latent (mu, logvar) and camera rotation (orient), and each frame's camera.
 struct VideoEncoderConfig {
   uint32_t clips = 1, frames = 16, image = 224;  // B, T, square input side (a multiple of 32)
   uint32_t width = 32;                           // HRNet width
@@ -44,6 +45,7 @@ struct VideoEncoderOutputs {
   engine::TensorId mu, logvar;  // [B, d]: the clip's latent distribution
   engine::TensorId cam;         // [B*T, 3]: weak-perspective camera per frame
   engine::TensorId embedding;   // [B*T, 1, d]: the per-frame embedding e_t
+  engine::TensorId orient;      // [B, 6]: the clip's camera rotation in 6D (docs/MODEL.md D11)
 };
 
 // images [B*T, image, image, 3] (normalised RGB, a clip's frames contiguous); valid [B, T] (1 = a

@@ -109,17 +109,23 @@ double canonical_heading(const std::vector<float>& f) {
   return std::atan2(double(R[2]), double(R[8]));  // forward = R (0, 0, 1): its x and z
 }
 
-void turn_features(std::vector<float>& f, uint32_t frames, double yaw) {
-  const geo::Mat Ry = geo::yaw_rotation(yaw);
+void rotate_features(float* f, uint32_t frames, const float turn[9]) {
+  float root[9];
+  const geo::Mat M = geo::from_rows(turn);
   for (uint32_t t = 0; t < frames; ++t) {
-    float* row = &f[size_t(t) * kMotionFeatures];
-    float R[9];
-    rot::rot6d_to_matrix(row + 3, R);
-    geo::to_rows(Ry * geo::from_rows(R), R);
-    rot::matrix_to_rot6d(R, row + 3);
-    const geo::Vec x = Ry * geo::vec3(row);
+    float* row = f + size_t(t) * kMotionFeatures;
+    rot::rot6d_to_matrix(row + 3, root);
+    geo::to_rows(M * geo::from_rows(root), root);
+    rot::matrix_to_rot6d(root, row + 3);
+    const geo::Vec x = M * geo::vec3(row);
     for (int k = 0; k < 3; ++k) row[k] = float(x[k]);
   }
+}
+
+void turn_features(std::vector<float>& f, uint32_t frames, double yaw) {
+  float R[9];
+  geo::to_rows(geo::yaw_rotation(yaw), R);
+  rotate_features(f.data(), frames, R);
 }
 
 std::vector<float> posing_features(const MotionClip& m, uint32_t first, uint32_t count, bool with_translation) {

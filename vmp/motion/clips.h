@@ -51,6 +51,10 @@ std::vector<float> posing_features(const MotionClip& m, uint32_t first, uint32_t
 // turn_features(f, -canonical_heading(f)), as vmp/reference/train_prior.py trains it.
 double canonical_heading(const std::vector<float>& features);
 void turn_features(std::vector<float>& features, uint32_t frames, double yaw);
+// Every one of `frames` rows of features [.., 157] turned by the rotation R (row-major 3x3, through
+// the origin): the root's rotation becomes R times it (its 6D made a rotation first), the translation
+// R times it; the joints' own rotations and the betas stay.
+void rotate_features(float* features, uint32_t frames, const float R[9]);
 // Back from features [frames, 157] (translations taken as they are; betas: the frames' mean).
 MotionClip motion_from_features(const std::vector<float>& features, uint32_t frames, double fps);
 

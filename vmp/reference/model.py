@@ -221,6 +221,10 @@ class STEBlock(nn.Module):
         return x + self.mlp(self.norm2(x))
 
 
+# The camera rotation of a person facing a level camera: the prior's y-up, +z-facing frame seen from a
+# camera whose x is right, y down and z forward (the rows of diag(1, -1, -1), docs/MODEL.md D11).
+FRONT_6D = [1.0, 0.0, 0.0, 0.0, -1.0, 0.0]
+
 VIDEO_BASE = {"width": 32, "head": [32, 64, 128, 256], "d_model": 256, "heads": 8, "blocks": 4, "max_frames": 16,
               "image": 224}
 VIDEO_TINY = {"width": 8, "head": [8, 16, 32, 64], "d_model": 32, "heads": 4, "blocks": 2, "max_frames": 8, "image": 64}
@@ -234,8 +238,11 @@ class VideoEncoder(nn.Module):
     frame. Learned embeddings are added: cls gets temp_embed[t]; token 1 + 49 l + p gets
     level_embed[l] + pos_embed[p] + temp_embed[t]. STE blocks (parallel mode) follow; the per-frame
     embedding is e_t = LayerNorm(cls_t) (eps 1e-6); mu and logvar come from e averaged over the clip's
-    valid frames; cam_t = Linear(d, 3)(e_t) (the fixed mean camera of D8 lives in its bias).
+    valid frames; cam_t = Linear(d, 3)(e_t) (the fixed mean camera of D8 lives in its bias); orient =
+    Linear(d, 6)(e_mean) is the clip's camera rotation in 6D (D11: the prior's canonical, y-up frame seen
+    from the camera; to_camera applies it), its bias starting at the frontal view, FRONT_6D.
     Images are [B, T, 3, H, W], normalised RGB; valid [B, T] bool.
+    Returns (mu, logvar, cam [B*T, 3], e [B*T, d], orient [B, 6]).
     """
 
     def __init__(self, cfg):
@@ -255,6 +262,9 @@ class VideoEncoder(nn.Module):
         self.mu = nn.Linear(d, d)
         self.logvar = nn.Linear(d, d)
         self.cam = nn.Linear(d, 3)
+        self.orient = nn.Linear(d, 6)
+        with torch.no_grad():
+            self.orient.bias.copy_(torch.tensor(FRONT_6D))
 
     def forward(self, images, valid):
         B, T = valid.shape
@@ -271,4 +281,18 @@ class VideoEncoder(nn.Module):
         e = self.norm(x[:, 0])
         m = valid.reshape(B, T, 1).to(e.dtype)
         e_mean = (e.reshape(B, T, d) * m).sum(1) / m.sum(1)
-        return self.mu(e_mean), self.logvar(e_mean), self.cam(e), e
+        return self.mu(e_mean), self.logvar(e_mean), self.cam(e), e, self.orient(e_mean)
+
+
+def to_camera(motion, orient, valid):
+    """The prior's motion [B, T, 157] (canonical heading, y up) as the camera sees it (D11): every valid
+    frame's root rotation and translation turned by the clip's rotation R = rot6d_to_matrix(orient[b]);
+    joint rotations and betas as they are, padded frames zero. The root's 6D is made a rotation first
+    (as the body layer reads it), so the turned 6D is exactly R times what would be posed."""
+    from smpl import rot6d_to_matrix
+
+    R = rot6d_to_matrix(orient)[:, None]  # [B, 1, 3, 3]
+    root = R @ rot6d_to_matrix(motion[..., 3:9])
+    trans = (R @ motion[..., :3, None])[..., 0]
+    m = valid[..., None].to(motion.dtype)
+    return torch.cat([trans * m, root[..., :2, :].flatten(-2) * m, motion[..., 9:]], -1)

@@ -16,7 +16,9 @@ converter should: crop each frame around the person's box with `vmp`'s crop rule
 Loss (the seed paper's Sec. 4.3): L = L_vmp + 100 L_2D, where L_vmp is stage I's loss on the generated
 motion (3D joints + 100 limbs + vertices + 1e-5 KL, train_prior.vmp_loss) and L_2D the confidence-masked
 mean squared error of the joints projected by the predicted weak-perspective camera,
-x = s (X + [cx, cy]) (X: the joints posed without translation). The generator is frozen except for the
+x = s (X + [cx, cy]) (X: the joints posed without translation). The generated motion is at the prior's
+canonical heading; the encoder's clip rotation (orient, docs/MODEL.md D11) turns it into the camera
+frame of the labels before either loss (model.to_camera). The generator is frozen except for the
 last --finetune steps, at lr 1e-5. Checkpoints in OUT/checkpoint_video.pt (--resume); the result is a
 whole model folder: OUT/video_encoder.safetensors and the (possibly fine-tuned) prior beside it.
 """
@@ -34,7 +36,7 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export  # noqa: E402
+from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
 from train_prior import Body, rot6d, save_checkpoint, vmp_loss  # noqa: E402
@@ -85,8 +87,8 @@ def evaluate(enc, gen, body, views):
         for img, target, j2d, conf in views:
             T = img.shape[0]
             valid = torch.ones(1, T, dtype=torch.bool)
-            mu, _, cam, _ = enc(img[None], valid)
-            motion, _ = gen(mu, valid)
+            mu, _, cam, _, orient = enc(img[None], valid)
+            motion = to_camera(gen(mu, valid)[0], orient, valid)
             x2d, j = project(body, motion, cam.reshape(1, T, 3))
             _, jt = project(body, target[None], cam.reshape(1, T, 3))
             rel = lambda x: x - x[..., :1, :]  # noqa: E731
@@ -166,9 +168,9 @@ def main():
         target = torch.stack([b[1] for b in batch])
         j2d = torch.stack([b[2] for b in batch])
         conf = torch.stack([b[3] for b in batch])
-        mu, logvar, cam, _ = enc(img, valid)
+        mu, logvar, cam, _, orient = enc(img, valid)
         z = mu + torch.exp(0.5 * logvar) * torch.randn_like(mu)
-        motion, _ = gen(z, valid)
+        motion = to_camera(gen(z, valid)[0], orient, valid)
         l_vmp, (l3d, _, _, _) = vmp_loss(body, motion, target, mu, logvar)
         x2d, _ = project(body, motion, cam.reshape(args.batch, T, 3))
         mask = (conf > 0.5).float()[..., None]
