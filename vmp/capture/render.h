@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: MIT
 // A software mesh renderer (OpenCV, no display needed): flat-shaded triangles drawn back to front
-// from a fixed camera looking along -z at the body, so that any motion can be looked at.
+// from a camera looking along -z at the body, so that any motion can be looked at; orthographic by
+// default, or a pinhole camera at a distance. The look (background, colours per body part, light)
+// can be set, as the synthetic training views randomise it.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -10,10 +13,26 @@ namespace vmp {
 
 struct RenderOptions {
   int width = 512, height = 512;
-  float view_height_m = 2.0f;      // metres of the scene that fit the image height
-  float center_x = 0, center_y = 0.86f;  // scene point at the image centre
+  float view_height_m = 2.0f;      // metres of the scene that fit the image height (at the centre's depth)
+  float center_x = 0, center_y = 0.86f, center_z = 0;  // scene point at the image centre (and the pinhole's aim)
   float yaw_deg = 20;              // turn the body about the vertical axis for a 3/4 view
+  // 0: orthographic. Else a pinhole camera this far from the centre (along +z, looking along -z),
+  // its field of view such that view_height_m fits the image height at the centre's depth.
+  float camera_distance_m = 0;
+  std::vector<uint8_t> background;  // width x height x 3 BGR behind the body; empty: plain (245, 240, 235)
+  // A face's colour is part_colours[part] * shade + colour_floor (BGR), with shade = ambient +
+  // (1 - ambient) |n . light| (two-sided: the tube folds back on itself); face_parts gives each face's
+  // part (empty: every face part 0).
+  std::vector<uint8_t> face_parts;
+  std::vector<std::array<float, 3>> part_colours{{120, 150, 200}};
+  std::array<float, 3> colour_floor{40, 40, 30};
+  std::array<float, 3> light{-0.4f, 0.6f, 0.7f};  // towards the light, in the view (normalised when used)
+  float ambient = 0.25f;
 };
+
+// Where render_mesh puts a scene point (already turned by yaw_deg, relative to the centre): image
+// pixels, x right, y down.
+std::array<double, 2> project_to_image(const std::array<double, 3>& q, const RenderOptions& options);
 
 // verts [V, 3] (metres, y up); faces [F, 3]. Returns BGR pixels, row-major, width*height*3.
 std::vector<uint8_t> render_mesh(const float* verts, size_t vertex_count, const std::vector<uint32_t>& faces,

@@ -5,14 +5,18 @@
 // SMPL parameters in the camera's frame, and the true weak-perspective camera.
 //
 // Camera convention (docs/MODEL.md §6.5, SPIN/HMR): camera frame x right, y down, z away from the
-// camera, C = Rx(180 deg) Ry(yaw) from the world (y up). The crop is orthographic and centred on the
-// pelvis, so the joints X (camera frame, without root translation) land at s (X + [cx, cy]) in crop
-// coordinates [-1, 1], with s = 2 / view_height and [cx, cy] = -(the rest pelvis), where the pelvis of
-// a body posed (as the model does) without translation always is.
+// camera, C = Rx(180 deg) V from the world (y up), with the view V = Rz(roll) Rx(pitch) Ry(yaw). The
+// crop is centred on the pelvis (plus the box jitter o, view frame metres). Orthographic, the joints
+// X (camera frame, without root translation) land at s (X + [cx, cy]) in crop coordinates [-1, 1],
+// with s = 2 / view_height and [cx, cy] = -(the rest pelvis) - (o_x, -o_y), where the pelvis of a body
+// posed (as the model does) without translation always is; that weak-perspective camera is the `cam`
+// label. With a pinhole camera (camera_distance_m > 0) the pictures and joints_2d are in perspective
+// and `cam` is the weak-perspective camera at the pelvis's depth.
 #pragma once
 #include <cstdint>
 #include <vector>
 
+#include "vmp/capture/scene_random.h"
 #include "vmp/io/motion_clip.h"
 #include "vmp/model/model.h"
 
@@ -26,13 +30,13 @@ struct SyntheticView {
   MotionClip motion;             // in the camera frame: root rotation C R0, translation C trans
 };
 
-struct ViewOptions {
-  float yaw_deg = 0;           // the camera's turn about the vertical
-  float view_height_m = 2.2f;  // metres across the crop
-  uint32_t size = 64;          // crop side, pixels
+struct SyntheticViewOptions {
+  SceneCamera camera;               // yaw, pitch, roll, zoom, lens, box jitter (vmp/capture/scene_random.h)
+  uint32_t size = 64;               // crop side, pixels
+  const SceneLook* look = nullptr;  // background, colours, light, occluders; null: the plain look
 };
 
-// m: the frames to draw (any rate). `model` needs a body with faces.
-SyntheticView render_view(Model& model, const MotionClip& m, const ViewOptions& o);
+// m: the frames to draw (any rate), posed with its betas. `model` needs a body with faces.
+SyntheticView render_view(Model& model, const MotionClip& m, const SyntheticViewOptions& o);
 
 }  // namespace vmp

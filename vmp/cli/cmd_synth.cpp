@@ -20,6 +20,7 @@ struct SynthArgs {
   std::string out;
   uint32_t views = 100, frames = 8, size = 64;
   uint64_t seed = 0;
+  bool plain = false;
 };
 
 std::vector<double> as_double(const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); }
@@ -44,10 +45,18 @@ int run_synth(SynthArgs& a) {
     part.frames = a.frames, part.fps = 25, part.betas = m.betas;
     part.poses.assign(m.poses.begin() + size_t(first) * 72, m.poses.begin() + size_t(first + a.frames) * 72);
     part.trans.assign(m.trans.begin() + size_t(first) * 3, m.trans.begin() + size_t(first + a.frames) * 3);
-    ViewOptions o;
+    SyntheticViewOptions o;
     o.size = a.size;
-    o.yaw_deg = std::uniform_real_distribution<float>(0.f, 360.f)(rng);
-    o.view_height_m = std::uniform_real_distribution<float>(2.0f, 2.6f)(rng);
+    SceneLook look;
+    if (a.plain) {  // the look of the first synthetic views: a level camera turned about the body
+      o.camera.yaw_deg = std::uniform_real_distribution<float>(0.f, 360.f)(rng);
+      o.camera.view_height_m = std::uniform_real_distribution<float>(2.0f, 2.6f)(rng);
+    } else {
+      o.camera = random_camera(rng);
+      part.betas = random_betas(rng);
+      look = random_look(rng, int(a.size));
+      o.look = &look;
+    }
     const SyntheticView s = render_view(model, part, o);
     const uint64_t T = a.frames, S = a.size;
     char name[32];
@@ -59,7 +68,13 @@ int run_synth(SynthArgs& a) {
                                   {"trans", {{T, 3}, as_double(s.motion.trans)}},
                                   {"betas", {{10}, as_double(s.motion.betas)}},
                                   {"mocap_framerate", {{}, {25.0}}},
-                                  {"yaw_deg", {{}, {o.yaw_deg}}}});
+                                  {"yaw_deg", {{}, {o.camera.yaw_deg}}},
+                                  {"pitch_deg", {{}, {o.camera.pitch_deg}}},
+                                  {"roll_deg", {{}, {o.camera.roll_deg}}},
+                                  {"view_height_m", {{}, {o.camera.view_height_m}}},
+                                  {"camera_distance_m", {{}, {o.camera.camera_distance_m}}},
+                                  {"box_offset_m", {{2}, {o.camera.offset_x_m, o.camera.offset_y_m}}},
+                                  {"background", NpzArray::string(a.plain ? "plain (default)" : look.background_kind)}});
     progress.update("synth", v + 1, a.views, "views");
   }
   progress.done();
@@ -78,7 +93,15 @@ Command add_synth(CLI::App& app) {
   app.add_option("--views", a->views, "how many views")->capture_default_str();
   app.add_option("--frames", a->frames, "frames per view at 25 fps")->capture_default_str();
   app.add_option("--size", a->size, "crop side in pixels (the video encoder's image size)")->capture_default_str();
-  app.add_option("--seed", a->seed, "random seed (motion, start, viewpoint, zoom)")->capture_default_str();
+  app.add_option("--seed", a->seed, "random seed (motion, start, camera, body shape, look); a held-out set: another seed "
+                                    "(cameras and shapes are drawn from continuous ranges, so none repeats)")->capture_default_str();
+  app.add_flag("--plain", a->plain, "no domain randomisation: the motion's own body shape on a plain background, default "
+                                    "colours and light, a level orthographic camera turned about the body (yaw) at a random "
+                                    "zoom. Without it every view draws: body shape (betas ~ N(0, 1)), skin and clothing "
+                                    "colours, light direction and ambient, a background (plain, gradient, noise, stripes, "
+                                    "checker or blobs, sliding as the crop follows the person), camera yaw, pitch "
+                                    "(-15..35 degrees), roll, zoom, lens (orthographic, or a pinhole 2.5-10 m away), box "
+                                    "jitter, occluders and sensor noise");
   add_common_options(app, a->common, false);
   add_body_option(app, a->common.body);
   return [a] { return run_synth(*a); };
