@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "tests/kernel_check.h"
@@ -206,6 +207,47 @@ TEST_F(VmpTool, OneWindowIsExactlyTheModelsCapture) {
       vmp::project_joints(X, &want.cam[f * 3], got.crops[f], xy);
       for (int k = 0; k < 2; ++k) ASSERT_NEAR(got.joints_2d[f * 48 + 2 * j + k], xy[2 * j + k], 1e-3) << f << " " << j;
     }
+}
+
+TEST_F(VmpTool, SilhouetteBoxesFollowTheWholeBody) {
+  // The quick start's input (the walk as `vmp render` draws it by default, 640x480) on its plain
+  // background, so the body's true box is the bounding box of the pixels that differ from it.
+  const std::string clip = dir() + "/walk640.mp4";
+  ASSERT_EQ(vmp("render " + kWalk + " -o " + clip + " -q").rc, 0);
+  std::vector<cv::Rect> truth;
+  {
+    vmp::FrameSource src(clip);
+    cv::Mat f, diff, sum;
+    while (src.read(f)) {
+      cv::absdiff(f, cv::Scalar(245, 240, 235), diff);
+      cv::transform(diff, sum, cv::Matx13f(1, 1, 1));
+      truth.push_back(cv::boundingRect(sum > 40));
+    }
+  }
+  ASSERT_GT(truth.size(), 50u);
+  vmp::Model m(dev(), vmp::model_folder(model()));
+  auto quality = [&](bool silhouette, size_t& missing) {
+    vmp::CaptureOptions o;
+    o.silhouette = silhouette;
+    const vmp::VideoMotion r = vmp::capture_video(m, clip, o);
+    EXPECT_EQ(r.track.boxes.size(), truth.size());
+    missing = r.track.missing();
+    double iou = 0;
+    for (size_t t = 0; t < truth.size(); ++t) {
+      const vmp::Box& b = r.track.boxes[t];
+      const cv::Rect2f got(b.x, b.y, b.w, b.h), want(truth[t]);
+      const float inter = (got & want).area();
+      iou += inter / (got.area() + want.area() - inter);
+    }
+    return iou / truth.size();
+  };
+  size_t hog_missing = 0, missing = 0;
+  const double hog_iou = quality(false, hog_missing), iou = quality(true, missing);
+  std::printf("person boxes on the %zu-frame walk: HOG alone %zu frames missed, mean IoU with the true box %.3f; "
+              "with the silhouette %zu missed, %.3f\n", truth.size(), hog_missing, hog_iou, missing, iou);
+  EXPECT_EQ(missing, 0u);
+  EXPECT_GE(iou, 0.75);
+  EXPECT_GT(iou, hog_iou + 0.2);
 }
 
 TEST(UprightWorld, IsTheCamerasLevelFrameAboutTheGivenUp) {

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/error.h"
+#include "vmp/capture/foreground.h"
 #include "vmp/capture/video_frames.h"
 #include "vmp/math/rotations.h"
 #include "vmp/motion/clips.h"
@@ -65,21 +66,38 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
   r.width = src.width(), r.height = src.height();
   r.window = W, r.overlap = overlap;
 
-  // Pass 1: count the frames and find the person in each.
+  // Pass 1: count the frames and find the person in each; then, where the camera holds still, their
+  // silhouette's box (vmp/capture/foreground.h), which covers the whole body where the people
+  // detector finds only part of it, or nothing.
   std::vector<std::optional<Box>> raw;
   cv::Mat frame;
+  const bool detecting = o.boxes.empty() && given_boxes.empty();
   {
     std::optional<PersonDetector> detector;
-    if (o.boxes.empty() && given_boxes.empty()) detector.emplace();
+    std::optional<StillBackground> still;
+    if (detecting) detector.emplace(), still.emplace(r.width, r.height);
     std::optional<Box> previous;
-    report(o, detector ? "detect" : "count", 0, src.frames_hint());
+    report(o, detecting ? "detect" : "count", 0, src.frames_hint());
     while (src.read(frame)) {
       if (detector) {
+        still->offer(frame, raw.size());
         raw.push_back(detector->detect(frame, previous));
         if (raw.back()) previous = raw.back();
       }
-      report(o, detector ? "detect" : "count", raw.size() + (detector ? 0 : 1), src.frames_hint());
+      report(o, detecting ? "detect" : "count", raw.size() + (detector ? 0 : 1), src.frames_hint());
       if (!detector) raw.emplace_back();
+    }
+    if (still && o.silhouette) {
+      still->finish();
+      if (still->ready()) {
+        src.rewind();
+        previous.reset();
+        for (size_t t = 0; t < raw.size() && src.read(frame); ++t) {
+          const std::optional<Box> body = still->box(frame, raw[t] ? raw[t] : previous);
+          if (body) raw[t] = body, ++r.silhouette_boxes;
+          if (raw[t]) previous = raw[t];
+        }
+      }
     }
   }
   const uint32_t T = uint32_t(raw.size());

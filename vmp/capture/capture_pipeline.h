@@ -26,6 +26,7 @@ struct CaptureOptions {
   float context = 1.2f;  // crop side / the box's longer side
   int smooth_radius = 2; // boxes averaged over 2 r + 1 frames
   std::string boxes;     // a box file (vmp/capture/person_track.h); empty: the HOG people detector
+  bool silhouette = true; // with the detector: the still-camera silhouette's box where there is one
   double folder_fps = 25;
   Progress progress;
 };
@@ -40,6 +41,7 @@ struct VideoMotion {
   PersonTrack track;
   std::vector<CropWindow> crops;
   int width = 0, height = 0;
+  size_t silhouette_boxes = 0;  // frames whose box is the silhouette's (the rest: HOG, a box file, or filled)
   size_t windows = 0;
   uint32_t window = 0, overlap = 0;  // the sizes used (CaptureOptions' defaults resolved)
 };

@@ -71,7 +71,10 @@ nlohmann::json capture_json(const CaptureArgs& a, const std::string& input, cons
           {"window", r.window},
           {"overlap", r.overlap},
           {"windows", r.windows},
-          {"person_boxes", a.capture.boxes.empty() ? "OpenCV HOG people detector" : a.capture.boxes},
+          {"person_boxes", !a.capture.boxes.empty()  ? a.capture.boxes
+                           : a.capture.silhouette ? "OpenCV HOG people detector, then the still-camera silhouette's box"
+                                                  : "OpenCV HOG people detector"},
+          {"silhouette_boxes", r.silhouette_boxes},
           {"frames_without_person", missing},
           {"joint_names", std::vector<std::string>(names.begin(), names.end())},
           {"units", "joints_3d: metres, SMPL frame (y up, root translation included); joints_2d, box, crop: frame pixels"},
@@ -140,6 +143,9 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("captured %u frames (%dx%d, %.2f fps) in %zu windows of %u frames: %.1f s, %.2f frames/s\n", r.motion.frames,
               r.width, r.height, r.motion.fps, r.windows, r.window, c.seconds, r.motion.frames / c.seconds);
+  if (a.capture.boxes.empty())
+    std::printf("person boxes: %zu frames from the still-camera silhouette, %zu from the HOG detector alone, %zu filled in\n",
+                r.silhouette_boxes, r.motion.frames - r.silhouette_boxes - r.track.missing(), r.track.missing());
   return c;
 }
 
@@ -295,6 +301,9 @@ Command add_capture(CLI::App& app) {
                  "with --manifest: take every N-th video starting at I (I/N, 0 <= I < N), for N workers that share "
                  "nothing; default: the Slurm array task (SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT), else all");
   app.add_option("--boxes", a->capture.boxes, "person boxes instead of the HOG detector: a JSON list, per frame [x, y, w, h] or null");
+  app.add_flag("!--no-silhouette", a->capture.silhouette,
+               "boxes from the HOG detector alone: without this, where the camera holds still the box is the person's "
+               "silhouette against the video's median background (the detector's box, or the previous one, picks it)");
   app.add_option("--window", a->capture.window, "frames per window (default: the video encoder's max_frames)");
   app.add_option("--overlap", a->capture.overlap, "frames shared by neighbouring windows (default: a quarter of the window)");
   app.add_option("--context", a->capture.context, "crop side / the person box's longer side")->capture_default_str();
