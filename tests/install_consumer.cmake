@@ -12,7 +12,7 @@ if(WITH_BENCH)
   list(APPEND expected bin/vmp_bench share/vmp/bench/torch_peer.py share/vmp/bench/torch_goldens.py)
 endif()
 foreach(f ${expected} include/vmp/vmp/vmp.h include/vmp/vmp/version.h lib/cmake/vmp/vmpConfig.cmake
-          share/vmp/walk_131_01.npz share/vmp/walk.mp4 share/vmp/prior/motion_generator.safetensors
+          share/vmp/walk_131_01.npz share/vmp/walk.mp4 share/vmp/walk_labels.json share/vmp/prior/motion_generator.safetensors
           share/vmp/reference/model.py share/vmp/reference/train_prior.py)
   if(NOT EXISTS ${OUT}/prefix/${f})
     message(FATAL_ERROR "the install lacks ${f}")

@@ -250,6 +250,51 @@ TEST_F(VmpTool, SilhouetteBoxesFollowTheWholeBody) {
   EXPECT_GT(iou, hog_iou + 0.2);
 }
 
+TEST_F(VmpTool, CaptureAccuracyAgainstRenderLabels) {
+  // The labels `vmp render` writes, and a capture file made from them: exact (after a turn of the
+  // world by the capture's camera_rotation) gives zero error; 2-D joints moved by (3, 4) px give 5 px.
+  const std::string clip = dir() + "/labelled.avi", labels = dir() + "/labels.json";
+  ASSERT_EQ(vmp("render " + kWalk + " -o " + clip + " --seconds 0.4 --width 160 --height 120 --labels " + labels + " -q").rc, 0);
+  const nlohmann::json lab = nlohmann::json::parse(slurp(labels));
+  ASSERT_EQ(lab["format"], "vmp labels 1");
+  ASSERT_EQ(lab["per_frame"].size(), 10u);
+  // The 2-D labels are the 3-D ones seen by the video's camera: orthographic, so the pelvis-relative
+  // x and y scale alike (pixels per metre) and the 2-D y points down as the camera's y does.
+  const auto& f0 = lab["per_frame"][0];
+  const double sx = (f0["joints_2d"][15][0].get<double>() - f0["joints_2d"][0][0].get<double>()) /
+                    (f0["joints_3d_camera"][15][0].get<double>() - f0["joints_3d_camera"][0][0].get<double>());
+  const double sy = (f0["joints_2d"][15][1].get<double>() - f0["joints_2d"][0][1].get<double>()) /
+                    (f0["joints_3d_camera"][15][1].get<double>() - f0["joints_3d_camera"][0][1].get<double>());
+  EXPECT_GT(sx, 10);
+  EXPECT_NEAR(sx, sy, 1e-3 * sx);
+  auto capture_file = [&](double dx, double dy) {
+    const geo::Mat M = geo::axis_rotation('y', 0.7) * geo::axis_rotation('x', 2.9);  // any world -> camera
+    nlohmann::json cap = {{"format", "vmp capture 1"}, {"per_frame", nlohmann::json::array()}};
+    cap["camera_rotation"] = nlohmann::json::array();
+    for (int r = 0; r < 3; ++r) cap["camera_rotation"].push_back({M[0][r], M[1][r], M[2][r]});
+    for (const auto& f : lab["per_frame"]) {
+      nlohmann::json j3 = nlohmann::json::array(), j2 = nlohmann::json::array();
+      for (int j = 0; j < 24; ++j) {
+        const auto& c = f["joints_3d_camera"][j];
+        const geo::Vec w = glm::transpose(M) * geo::Vec(c[0].get<double>(), c[1].get<double>(), c[2].get<double>()) + geo::Vec(5, 1, -2);
+        j3.push_back({w.x, w.y, w.z});
+        j2.push_back({f["joints_2d"][j][0].get<double>() + dx, f["joints_2d"][j][1].get<double>() + dy});
+      }
+      cap["per_frame"].push_back({{"joints_3d", j3}, {"joints_2d", j2}});
+    }
+    const std::string path = dir() + "/fake_capture.json";
+    std::ofstream(path) << cap.dump();
+    return path;
+  };
+  ToolRun r = vmp("eval --capture " + capture_file(0, 0) + " --labels " + labels);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("MPJPE 0.0 mm (pelvis-aligned), PA-MPJPE 0.0 mm, 2-D 0.0 px"), std::string::npos) << r.out;
+  r = vmp("eval --capture " + capture_file(3, 4) + " --labels " + labels);
+  EXPECT_NE(r.out.find("2-D 5.0 px"), std::string::npos) << r.out;
+  expect_clear_error("eval --capture " + labels + " --labels " + labels, "is not a 'vmp capture 1' file", "");
+  expect_clear_error("eval --capture " + capture_file(0, 0), "give both --capture", "");
+}
+
 TEST(UprightWorld, IsTheCamerasLevelFrameAboutTheGivenUp) {
   // A level camera: world x right, y up (the camera's -y), z towards the camera.
   const geo::Mat level = vmp::upright_world(geo::Vec(0, -2, 0));

@@ -9,9 +9,10 @@ set_target_properties(vmp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_D
 # device at build time, lavapipe will do).
 set(data ${PROJECT_SOURCE_DIR}/vmp/data)
 set(VMP_DEMO_CLIP ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4)
-add_custom_command(OUTPUT ${VMP_DEMO_CLIP}
+set(VMP_DEMO_LABELS ${PROJECT_BINARY_DIR}/share/vmp/walk_labels.json)  # its true joints, for `vmp eval --capture`
+add_custom_command(OUTPUT ${VMP_DEMO_CLIP} ${VMP_DEMO_LABELS}
                    COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/share/vmp
-                   COMMAND vmp render ${data}/walk_131_01.npz -o ${VMP_DEMO_CLIP} --quiet
+                   COMMAND vmp render ${data}/walk_131_01.npz -o ${VMP_DEMO_CLIP} --labels ${VMP_DEMO_LABELS} --quiet
                    DEPENDS vmp ${data}/walk_131_01.npz
                    COMMENT "Rendering the bundled walk clip (share/vmp/walk.mp4)" VERBATIM)
 add_custom_target(vmp_demo_clip ALL DEPENDS ${VMP_DEMO_CLIP})

@@ -1,10 +1,15 @@
 // SPDX-License-Identifier: MIT
 // vmp eval PRED GT: the metrics between two motion files, or between same-named files of two folders.
 // vmp eval --dataset DIR: the motion prior on a dataset's held-out clips, per source (vmp/model/prior_heldout.h).
+// vmp eval --capture motion.json --labels LABELS.json: a capture against the true joints of its video.
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "engine/error.h"
 #include "vmp/capture/motion_pictures.h"
@@ -13,7 +18,9 @@
 #include "vmp/io/atomic_file.h"
 #include "vmp/model/prior_eval.h"
 #include "vmp/model/prior_heldout.h"
+#include "vmp/math/geometry.h"
 #include "vmp/motion/clips.h"
+#include "vmp/motion/metrics.h"
 
 namespace vmp::cli {
 
@@ -23,6 +30,7 @@ struct EvalArgs {
   CommonOptions common;
   std::string pred, gt;
   std::string dataset, report, pictures;
+  std::string capture, labels;
   HeldoutOptions heldout;
 };
 
@@ -62,6 +70,76 @@ int run_pairs(EvalArgs& a) {
   if (pairs.size() > 1) print_row("all (frame-weighted)", frame_weighted_mean(all));
   std::printf("joints: SMPL's 24, pelvis-aligned; MPVPE on meshes posed without translation; accel in mm/frame^2\n");
   check_validation(*device);
+  return 0;
+}
+
+nlohmann::json read_json(const std::string& path, const std::string& format) {
+  std::ifstream in(path);
+  if (!in) VMP_FAIL("cannot open '" + path + "'");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    VMP_FAIL("'" + path + "' is not valid JSON: " + e.what());
+  }
+  if (!j.is_object() || j.value("format", "") != format) VMP_FAIL("'" + path + "' is not a '" + format + "' file");
+  return j;
+}
+
+geo::Mat rotation_of(const nlohmann::json& rows, const std::string& what) {
+  if (!rows.is_array() || rows.size() != 3) VMP_FAIL(what + ": camera_rotation must be 3 rows of 3");
+  geo::Vec r[3];
+  for (int i = 0; i < 3; ++i) {
+    if (!rows[i].is_array() || rows[i].size() != 3) VMP_FAIL(what + ": camera_rotation must be 3 rows of 3");
+    r[i] = geo::Vec(rows[i][0].get<double>(), rows[i][1].get<double>(), rows[i][2].get<double>());
+  }
+  return geo::rows(r[0], r[1], r[2]);
+}
+
+// A frame's 24 points of `key` as [24 * dims] floats.
+void points_of(const nlohmann::json& frame, const char* key, int dims, const std::string& what, std::vector<float>& out) {
+  const auto& p = frame.at(key);
+  if (!p.is_array() || p.size() != 24) VMP_FAIL(what + ": '" + key + "' must hold 24 joints");
+  for (const auto& q : p) {
+    if (!q.is_array() || int(q.size()) != dims) VMP_FAIL(what + ": a joint of '" + key + "' must have " + std::to_string(dims) + " numbers");
+    for (int k = 0; k < dims; ++k) out.push_back(q[k].get<float>());
+  }
+}
+
+// vmp eval --capture OUT/motion.json --labels LABELS.json: a capture against the true joints of the
+// video it was made from (`vmp render --labels`), both in the camera frame.
+int run_capture_accuracy(const EvalArgs& a) {
+  if (!a.pred.empty() || !a.gt.empty() || !a.dataset.empty()) VMP_FAIL("--capture and --labels take no PRED, GT or --dataset");
+  if (a.capture.empty() || a.labels.empty()) VMP_FAIL("give both --capture (a capture's motion.json) and --labels");
+  try {
+    const nlohmann::json cap = read_json(a.capture, "vmp capture 1"), lab = read_json(a.labels, "vmp labels 1");
+    const size_t T = cap.at("per_frame").size();
+    if (lab.at("per_frame").size() != T)
+      VMP_FAIL("the capture has " + std::to_string(T) + " frames, the labels " + std::to_string(lab.at("per_frame").size()));
+    if (T == 0) VMP_FAIL("the capture has no frames");
+    const geo::Mat to_camera = rotation_of(cap.at("camera_rotation"), a.capture);
+    std::vector<float> got, want, got2, want2;
+    for (size_t t = 0; t < T; ++t) {
+      std::vector<float> world;
+      points_of(cap["per_frame"][t], "joints_3d", 3, a.capture, world);
+      for (int j = 0; j < 24; ++j) {  // the captured joints turned into the camera frame
+        const geo::Vec c = to_camera * geo::vec3(&world[3 * j]);
+        got.insert(got.end(), {float(c.x), float(c.y), float(c.z)});
+      }
+      points_of(lab["per_frame"][t], "joints_3d_camera", 3, a.labels, want);
+      points_of(cap["per_frame"][t], "joints_2d", 2, a.capture, got2);
+      points_of(lab["per_frame"][t], "joints_2d", 2, a.labels, want2);
+    }
+    double px = 0;
+    for (size_t i = 0; i < got2.size(); i += 2) px += std::hypot(got2[i] - want2[i], got2[i + 1] - want2[i + 1]);
+    px /= double(got2.size() / 2);
+    std::printf("capture %s against %s (%zu frames, SMPL's 24 joints in the camera frame):\n", a.capture.c_str(),
+                a.labels.c_str(), T);
+    std::printf("  MPJPE %.1f mm (pelvis-aligned), PA-MPJPE %.1f mm, 2-D %.1f px\n", 1000 * mpjpe(got, want, T, 24, {0}),
+                1000 * pa_mpjpe(got, want, T, 24), px);
+  } catch (const nlohmann::json::exception& e) {
+    VMP_FAIL(std::string("a capture or labels file lacks what it should hold: ") + e.what());
+  }
   return 0;
 }
 
@@ -159,9 +237,15 @@ Command add_eval(CLI::App& app) {
       ->check(CLI::Range(2u, 256u));
   app.add_option("--report", a->report, "with --dataset: also write the table as Markdown to this file");
   app.add_option("--pictures", a->pictures, "with --dataset: write samples.png and interpolation.png into this folder");
+  app.add_option("--capture", a->capture,
+                 "instead of PRED GT: a capture's motion.json, measured against --labels (MPJPE, PA-MPJPE, 2-D pixels)");
+  app.add_option("--labels", a->labels, "with --capture: the true joints of the video captured (`vmp render --labels`)");
   add_common_options(app, a->common, false);
   add_body_option(app, a->common.body);
-  return [a] { return a->dataset.empty() ? run_pairs(*a) : run_heldout(*a); };
+  return [a] {
+    if (!a->capture.empty() || !a->labels.empty()) return run_capture_accuracy(*a);
+    return a->dataset.empty() ? run_pairs(*a) : run_heldout(*a);
+  };
 }
 
 }  // namespace vmp::cli

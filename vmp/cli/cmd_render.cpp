@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include "engine/error.h"
@@ -11,8 +12,11 @@
 #include "vmp/capture/video_frames.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
+#include "vmp/io/atomic_file.h"
+#include "vmp/math/geometry.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/motion/clips.h"
+#include "vmp/motion/smpl_bvh.h"
 
 namespace vmp::cli {
 
@@ -23,8 +27,43 @@ struct RenderArgs {
   std::string input, out;
   int width = 640, height = 480;
   std::string yaw = "auto";
+  std::string labels;
   double start = 0, seconds = 0;
 };
+
+// The true joints of the rendered frames: in the camera frame (x right, y down, z forward: the view
+// turned by Rx(180)) and projected into the images, as `vmp eval --capture` compares a capture with.
+void write_labels(const std::string& path, const std::vector<float>& joints, uint32_t frames, double fps,
+                  const RenderOptions& o, const geo::Mat& view) {
+  using nlohmann::json;
+  const geo::Mat camera = geo::rows({1, 0, 0}, {0, -1, 0}, {0, 0, -1}) * view;
+  json per_frame = json::array();
+  for (uint32_t t = 0; t < frames; ++t) {
+    json j3 = json::array(), j2 = json::array();
+    for (int j = 0; j < 24; ++j) {
+      const geo::Vec w = geo::vec3(&joints[size_t(t) * 72 + 3 * j]);
+      const geo::Vec c = camera * w, q = view * w - geo::Vec(o.center_x, o.center_y, o.center_z);
+      const auto xy = project_to_image({q.x, q.y, q.z}, o);
+      j3.push_back({c.x, c.y, c.z});
+      j2.push_back({xy[0], xy[1]});
+    }
+    per_frame.push_back({{"frame", t}, {"joints_3d_camera", j3}, {"joints_2d", j2}});
+  }
+  float R[9];
+  geo::to_rows(camera, R);
+  const auto& names = smpl_joint_names();
+  const json doc = {{"format", "vmp labels 1"},
+                    {"fps", fps},
+                    {"frames", frames},
+                    {"width", o.width},
+                    {"height", o.height},
+                    {"joint_names", std::vector<std::string>(names.begin(), names.end())},
+                    {"camera_rotation", {{R[0], R[1], R[2]}, {R[3], R[4], R[5]}, {R[6], R[7], R[8]}}},
+                    {"units", "joints_3d_camera: metres, camera frame (x right, y down, z forward), world -> camera by "
+                              "camera_rotation; joints_2d: image pixels"},
+                    {"per_frame", per_frame}};
+  write_file_atomically(path, doc.dump(1) + "\n");
+}
 
 // Degrees about the vertical axis that show the walk mostly across the image, slightly towards the
 // camera; a motion that stays in place is shown three-quarters from the front.
@@ -93,6 +132,7 @@ int run_render(RenderArgs& a) {
   }
   progress.done();
   if (sink) sink->finish();
+  if (!a.labels.empty()) write_labels(a.labels, joints, count, m.fps, o, geo::yaw_rotation(yaw * M_PI / 180));
   check_validation(*device);
   std::printf("rendered %u frames (%.2f s at %.2f fps, %dx%d) -> %s\n", count, count / m.fps, m.fps, a.width, a.height, a.out.c_str());
   return 0;
@@ -114,6 +154,8 @@ Command add_render(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--start", a->start, "first second of the motion to draw")->capture_default_str();
   app.add_option("--seconds", a->seconds, "how many seconds to draw (default: to the end)");
+  app.add_option("--labels", a->labels, "also write the drawn body's true joints (3-D in the camera frame, 2-D in pixels) "
+                                        "to this JSON file, for `vmp eval --capture`");
   add_common_options(app, a->common, false);
   add_body_option(app, a->common.body);
   return [a] { return run_render(*a); };
