@@ -110,6 +110,25 @@ TEST_F(Dataset, SplitsByTakeKeepsItsSidesAndCaches) {
   EXPECT_EQ(now.size(), 16u);
   now.erase((root_ / "npz" / "more" / "new.npz").string());
   EXPECT_EQ(now, sides(doc));
+
+  // A take named to be held out goes to validation, every one of its files, even one an earlier run
+  // had in training; no other take moves.
+  std::string trained;
+  for (const json& c : doc["clips"])
+    if (c["split"] == "train") trained = c["take"];
+  ASSERT_FALSE(trained.empty());
+  vmp::DatasetOptions hold = options(0.5, 3);
+  hold.held_out_takes = {trained};
+  vmp::build_dataset({root_.string()}, out_.string(), body(), hold);
+  const json held = read_json(out_ / "dataset.json");
+  EXPECT_EQ(held["held_out_takes"], json::array({trained}));
+  for (const json& c : held["clips"]) {
+    if (c["take"] == trained) {
+      EXPECT_EQ(c["split"], "validation") << c["file"];
+    } else if (now.count(c["source"].get<std::string>())) {
+      EXPECT_EQ(c["split"], now.at(c["source"].get<std::string>())) << c["file"];
+    }
+  }
 }
 
 TEST_F(Dataset, TakesAndErrors) {

@@ -70,6 +70,9 @@ Command add_dataset(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.95));
   app.add_option("--seed", a->options.seed, "which takes are held out (a hash of seed and take)")->capture_default_str();
+  app.add_option("--hold-out", a->options.held_out_takes,
+                 "a take always held out, as dataset.json names it (e.g. \"cmu 131_01\", the quick start clip's motion); "
+                 "repeat for more");
   add_body_option(app, a->body);
   app.add_flag("-q,--quiet", a->quiet, "no progress line");
   return [a] { return run_dataset(*a); };

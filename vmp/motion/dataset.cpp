@@ -183,7 +183,9 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
     }
     c.minutes = c.frames / o.fps / 60;
     const auto side = side_of_take.find(c.take);
-    if (side != side_of_take.end()) {
+    if (std::find(o.held_out_takes.begin(), o.held_out_takes.end(), c.take) != o.held_out_takes.end()) {
+      c.split = side_of_take[c.take] = "validation";
+    } else if (side != side_of_take.end()) {
       c.split = side->second;
     } else {
       c.split = unit_hash(o.seed, c.take) < o.validation ? "validation" : "train";
@@ -214,8 +216,9 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
                     {"fps", o.fps},
                     {"validation_share", o.validation},
                     {"seed", o.seed},
-                    {"split_rule", "by take: a take is validation when a hash of (seed, take) is below the share; "
-                                   "takes already in this file keep their side"},
+                    {"split_rule", "by take: a take is validation when it is one of held_out_takes, or a hash of (seed, "
+                                   "take) is below the share; other takes already in this file keep their side"},
+                    {"held_out_takes", o.held_out_takes},
                     {"roots", roots},
                     {"summary", summary},
                     {"failures", report.failures},

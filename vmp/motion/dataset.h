@@ -31,6 +31,9 @@ struct DatasetOptions {
   double fps = 25;
   double validation = 0.1;  // the share of takes held out
   uint64_t seed = 0;        // which takes: a hash of (seed, take), so adding files moves no other take
+  // Takes always held out (e.g. "cmu 131_01", the quick start clip's motion), whatever the hash or an
+  // earlier run said.
+  std::vector<std::string> held_out_takes;
   std::function<void(size_t done, size_t total)> progress;
 };
 
