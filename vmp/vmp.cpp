@@ -130,7 +130,7 @@ static std::vector<std::optional<Box>> boxes_of(const CaptureSettings& s) {
 
 static CaptureOptions options_of(const CaptureSettings& s) {
   CaptureOptions o;
-  o.window = s.window, o.overlap = s.overlap, o.context = s.context;
+  o.window = s.window, o.overlap = s.overlap, o.context = s.context, o.silhouette = s.silhouette;
   return o;
 }
 

@@ -84,6 +84,7 @@ struct CaptureSettings {
   uint32_t overlap = 0;  // 0: a quarter of the window
   float context = 1.2f;  // crop side / the box's longer side
   std::vector<std::optional<PersonBox>> boxes;  // one per frame (none: no person); empty: HOG detector
+  bool silhouette = true;  // with the detector: the person's silhouette box where the camera holds still
 };
 
 struct CaptureResult {

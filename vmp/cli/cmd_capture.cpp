@@ -301,7 +301,7 @@ Command add_capture(CLI::App& app) {
                  "with --manifest: take every N-th video starting at I (I/N, 0 <= I < N), for N workers that share "
                  "nothing; default: the Slurm array task (SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT), else all");
   app.add_option("--boxes", a->capture.boxes, "person boxes instead of the HOG detector: a JSON list, per frame [x, y, w, h] or null");
-  app.add_flag("!--no-silhouette", a->capture.silhouette,
+  app.add_flag_callback("--no-silhouette", [a] { a->capture.silhouette = false; },
                "boxes from the HOG detector alone: without this, where the camera holds still the box is the person's "
                "silhouette against the video's median background (the detector's box, or the previous one, picks it)");
   app.add_option("--window", a->capture.window, "frames per window (default: the video encoder's max_frames)");
