@@ -586,7 +586,7 @@ TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
       {"capture " + video() + " -o " + d + "/o6 --model " + d + "/nowhere -q", "model folder '" + d + "/nowhere' does not exist", d + "/o6"},
       {"rectify " + d + "/text.mp4 -o " + d + "/r.npz" + m, "not a motion file vmp reads", d + "/r.npz"},
       {"rectify " + kWalk + " -o " + d + "/r.json" + m, "must end in .npz", d + "/r.json"},
-      {"capture " + video() + " -o " + d + "/o7 --boxes " + d + "/text.mp4" + m, "is not valid JSON", d + "/o7"},
+      {"capture " + video() + " -o " + d + "/o7 --boxes " + d + "/text.mp4" + m, ": not valid JSON", d + "/o7"},
   };
   for (const auto& c : cases) expect_clear_error(c.args, c.message, c.output);
   EXPECT_FALSE(has_partial_files(d));

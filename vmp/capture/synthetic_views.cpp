@@ -25,8 +25,7 @@ SyntheticView render_view(Model& model, const MotionClip& m, const SyntheticView
   const geo::Mat view = geo::axis_rotation('z', glm::radians(double(cam.roll_deg))) *
                         geo::axis_rotation('x', glm::radians(double(cam.pitch_deg))) *
                         geo::yaw_rotation(glm::radians(double(cam.yaw_deg)));
-  const geo::Mat Rx180 = geo::rows({1, 0, 0}, {0, -1, 0}, {0, 0, -1});
-  const geo::Mat C = Rx180 * view;  // world (y up) -> camera (y down)
+  const geo::Mat C = geo::camera_from_view() * view;  // world (y up) -> camera (y down)
   SyntheticView out;
   out.frames = T, out.size = S;
   out.images.resize(size_t(T) * S * S * 3);
@@ -41,7 +40,7 @@ SyntheticView render_view(Model& model, const MotionClip& m, const SyntheticView
   r.camera_distance_m = cam.camera_distance_m;
   r.yaw_deg = 0;
   if (o.look) {
-    r.face_parts = clothing_parts(*model.body());
+    r.face_parts = o.face_parts ? *o.face_parts : clothing_parts(*model.body());
     r.part_colours.assign(o.look->colours.begin(), o.look->colours.end());
     r.colour_floor = o.look->colour_floor;
     r.light = o.look->light;

@@ -34,6 +34,8 @@ struct SyntheticViewOptions {
   SceneCamera camera;               // yaw, pitch, roll, zoom, lens, box jitter (vmp/capture/scene_random.h)
   uint32_t size = 64;               // crop side, pixels
   const SceneLook* look = nullptr;  // background, colours, light, occluders; null: the plain look
+  // clothing_parts() of the model's body, for callers that draw many views; null: computed here.
+  const std::vector<uint8_t>* face_parts = nullptr;
 };
 
 // m: the frames to draw (any rate), posed with its betas. `model` needs a body with faces.

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +15,7 @@
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/io/atomic_file.h"
+#include "vmp/io/json_file.h"
 #include "vmp/model/prior_eval.h"
 #include "vmp/model/prior_heldout.h"
 #include "vmp/math/geometry.h"
@@ -74,14 +74,7 @@ int run_pairs(EvalArgs& a) {
 }
 
 nlohmann::json read_json(const std::string& path, const std::string& format) {
-  std::ifstream in(path);
-  if (!in) VMP_FAIL("cannot open '" + path + "'");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    VMP_FAIL("'" + path + "' is not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = parse_json(read_text_file(path, "'" + path + "'"), path);
   if (!j.is_object() || j.value("format", "") != format) VMP_FAIL("'" + path + "' is not a '" + format + "' file");
   return j;
 }

@@ -31,12 +31,12 @@ struct RenderArgs {
   double start = 0, seconds = 0;
 };
 
-// The true joints of the rendered frames: in the camera frame (x right, y down, z forward: the view
-// turned by Rx(180)) and projected into the images, as `vmp eval --capture` compares a capture with.
+// The true joints of the rendered frames: in the camera frame (geo::camera_from_view() of the view)
+// and projected into the images, as `vmp eval --capture` compares a capture with.
 void write_labels(const std::string& path, const std::vector<float>& joints, uint32_t frames, double fps,
                   const RenderOptions& o, const geo::Mat& view) {
   using nlohmann::json;
-  const geo::Mat camera = geo::rows({1, 0, 0}, {0, -1, 0}, {0, 0, -1}) * view;
+  const geo::Mat camera = geo::camera_from_view() * view;
   json per_frame = json::array();
   for (uint32_t t = 0; t < frames; ++t) {
     json j3 = json::array(), j2 = json::array();

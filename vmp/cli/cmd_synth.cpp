@@ -38,6 +38,7 @@ int run_synth(SynthArgs& a) {
   make_folder(a.out);
   std::mt19937_64 rng(a.seed);
   ProgressLine progress(a.common.quiet);
+  const std::vector<uint8_t> parts = clothing_parts(*model.body());
   for (uint32_t v = 0; v < a.views; ++v) {
     const MotionClip& m = clips[rng() % clips.size()];
     const uint32_t first = uint32_t(rng() % (m.frames - a.frames + 1));
@@ -47,6 +48,7 @@ int run_synth(SynthArgs& a) {
     part.trans.assign(m.trans.begin() + size_t(first) * 3, m.trans.begin() + size_t(first + a.frames) * 3);
     SyntheticViewOptions o;
     o.size = a.size;
+    o.face_parts = &parts;
     SceneLook look;
     if (a.plain) {  // the look of the first synthetic views: a level camera turned about the body
       o.camera.yaw_deg = std::uniform_real_distribution<float>(0.f, 360.f)(rng);

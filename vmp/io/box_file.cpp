@@ -3,30 +3,18 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "engine/error.h"
+#include "vmp/io/json_file.h"
 
 namespace vmp {
 
 std::vector<std::optional<Box>> load_boxes_json(const std::string& path, size_t frames) {
-  std::ifstream f(path);
-  if (!f) VMP_FAIL("box file '" + path + "' cannot be opened");
-  std::stringstream text;
-  text << f.rdbuf();
-  return parse_boxes_json(text.str(), path, frames);
+  return parse_boxes_json(read_text_file(path, "the box file '" + path + "'"), path, frames);
 }
 
 std::vector<std::optional<Box>> parse_boxes_json(const std::string& text, const std::string& path, size_t frames) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    VMP_FAIL("box file '" + path + "' is not valid JSON: " + e.what());
-  }
+  nlohmann::json j = parse_json(text, "box file '" + path + "'");
   if (j.is_object() && j.contains("boxes")) j = j["boxes"];
   if (!j.is_array()) VMP_FAIL("box file '" + path + "' must hold a list of [x, y, w, h] or null, one per frame");
   if (j.size() != frames)

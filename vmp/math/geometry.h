@@ -40,6 +40,10 @@ inline Mat yaw_rotation(double radians) {
   return rows({c, 0, s}, {0, 1, 0}, {-s, 0, c});
 }
 
+// From a view frame (x right, y up, looking down -z: the world's and the renderer's convention) to
+// the camera frame that capture and its labels use (x right, y down, z forward): a half turn about x.
+inline Mat camera_from_view() { return rows({1, 0, 0}, {0, -1, 0}, {0, 0, -1}); }
+
 // The proper rotation R minimising sum |R a_i - b_i|^2 (Horn's quaternion method: the eigenvector of
 // the largest eigenvalue of a symmetric 4x4 matrix, found by Jacobi rotations). Never a reflection.
 Mat best_rotation(const std::vector<Vec>& a, const std::vector<Vec>& b);

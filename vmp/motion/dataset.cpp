@@ -11,6 +11,7 @@
 
 #include "engine/error.h"
 #include "vmp/io/atomic_file.h"
+#include "vmp/io/json_file.h"
 #include "vmp/motion/clips.h"
 
 namespace vmp {
@@ -69,14 +70,9 @@ std::string take_of(const std::string& group, const std::string& stem) {
 
 DatasetIndex read_dataset_index(const std::string& dir, const std::string& remedy) {
   const fs::path index = fs::path(dir) / "dataset.json";
-  std::ifstream in(index);
-  if (!in) VMP_FAIL("'" + index.string() + "' cannot be read: is '" + dir + "' a folder `vmp dataset` made?");
-  json j;
-  try {
-    in >> j;
-  } catch (const json::exception& e) {
-    VMP_FAIL(index.string() + ": not valid JSON (" + e.what() + ")" + (remedy.empty() ? "" : "; remove it" + remedy));
-  }
+  const json j = parse_json(read_text_file(index.string(), "'" + index.string() + "'",
+                                           ": is '" + dir + "' a folder `vmp dataset` made?"),
+                            index.string(), remedy.empty() ? "" : "; remove it" + remedy);
   DatasetIndex d;
   try {
     d.fps = j.value("fps", 0.0);

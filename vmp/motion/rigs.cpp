@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: MIT
 #include "vmp/motion/rigs.h"
 
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "engine/error.h"
+#include "vmp/io/json_file.h"
 #include "vmp/motion/smpl_bvh.h"
 
 namespace vmp {
@@ -113,12 +112,7 @@ const RigMap& recognise_rig(const BvhMotion& bvh, const std::string& what) {
 
 RigMap parse_rig_map(const std::string& text, const std::string& what) {
   using nlohmann::json;
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    VMP_FAIL(what + ": not valid JSON (" + e.what() + ")");
-  }
+  const json j = parse_json(text, what);
   if (!j.is_object()) VMP_FAIL(what + ": a rig map is a JSON object with \"joints\" (and \"metres_per_unit\", \"name\")");
   RigMap rig;
   rig.name = what;
@@ -154,11 +148,7 @@ RigMap parse_rig_map(const std::string& text, const std::string& what) {
 }
 
 RigMap load_rig_map(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) VMP_FAIL("cannot open the rig map '" + path + "'");
-  std::stringstream s;
-  s << in.rdbuf();
-  return parse_rig_map(s.str(), path);
+  return parse_rig_map(read_text_file(path, "the rig map '" + path + "'"), path);
 }
 
 std::vector<geo::Vec> rig_positions_as_smpl(const BvhMotion& bvh, const RigMap& rig, size_t frame) {
