@@ -60,7 +60,7 @@ void print_header(const engine::Device& d, const Options& opt) {
 }
 
 void write_report(const std::string& path, const engine::Device& dev, const Options& opt, const Ceilings& c,
-                  const std::vector<Row>& rows, const TorchPeer& peer) {
+                  const std::vector<Row>& rows, const TorchPeer& peer, const json& vector_widths) {
   json j;
   j["vmp_bench"] = {{"revision", VMP_GIT_REVISION}, {"build_type", VMP_BUILD_TYPE}, {"config", opt.config},
                     {"repeat", opt.repeat}, {"filter", opt.filter}};
@@ -96,6 +96,7 @@ void write_report(const std::string& path, const engine::Device& dev, const Opti
   j["entries"] = entries;
   j["torch"] = {{"ran", peer.ran}, {"why_not", peer.why_not}, {"version", peer.torch_version},
                 {"threads", peer.threads}, {"blas", peer.blas}};
+  if (!vector_widths.is_null()) j["vector_widths"] = vector_widths;
   const std::string tmp = path + ".partial";
   {
     std::ofstream f(tmp);

@@ -13,6 +13,7 @@
 #include "bench/json_report.h"
 #include "bench/stage_goldens.h"
 #include "bench/torch_peer.h"
+#include "bench/vector_widths.h"
 #include "engine/device.h"
 #include "engine/error.h"
 #include "vmp/model/model_folder.h"
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
   CLI::App app{"vmp_bench: vmp's kernels on a Vulkan device, each figure beside the device's own measured ceiling"};
   std::string mode = "all", device_sel, json_path, torch_script = default_torch_script();
   std::vector<std::string> compare;
-  bool list = false, ceiling_only = false, torch = false;
+  bool list = false, ceiling_only = false, torch = false, vector_widths = false;
   bench::Options opt;
   app.add_option("mode", mode, "ceiling | kernels | stages | pipeline | all (default all)")
       ->check(CLI::IsMember({"ceiling", "kernels", "stages", "pipeline", "all"}));
@@ -107,6 +108,9 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_flag("--profile", opt.profile, "print per-node GPU times for graph entries (also VMP_PROFILE=1)");
   app.add_flag("--torch", torch, "also time the same entries with PyTorch on the CPU and print the ratios");
+  app.add_flag("--vector-widths", vector_widths,
+               "on lavapipe, also time the same entries at its other vector width (256 <-> 512 bits; a child "
+               "process) and print both");
   app.add_option("--torch-script", torch_script, "path of bench/torch_peer.py (default: the installed one, else the source tree's)")->group("");
   app.add_option("--break", opt.break_pattern, "test-only: corrupt matching entries' output before verification")
       ->group("");
@@ -150,8 +154,15 @@ int main(int argc, char** argv) {
       peer = bench::run_torch_peer(session.rows(), opt.repeat, opt.config, torch_script);
       print_torch(peer, session.rows());
     }
+    nlohmann::json widths;
+    if (vector_widths && !bench::Session::interrupted()) {
+      std::vector<std::string> child = {mode, "--config", opt.config, "--repeat", std::to_string(opt.repeat)};
+      if (!opt.filter.empty()) child.insert(child.end(), {"--filter", opt.filter});
+      if (!device_sel.empty()) child.insert(child.end(), {"--device", device_sel});
+      widths = bench::compare_vector_widths(dev, c, session.rows(), child);
+    }
     if (bench::Session::interrupted()) std::printf("\ninterrupted: the figures above are what was measured\n");
-    if (!json_path.empty()) bench::write_report(json_path, dev, opt, c, session.rows(), peer);
+    if (!json_path.empty()) bench::write_report(json_path, dev, opt, c, session.rows(), peer, widths);
     if (session.any_failed()) {
       std::printf("\nFAILED: at least one entry did not match its reference (CPU reference or PyTorch golden)\n");
       return 1;

@@ -14,6 +14,7 @@ add_library(vmp_engine STATIC
   caps.cpp
   device.cpp
   device_choice.cpp
+  driver_knobs.cpp
   executor.cpp
   graph.cpp
   instance.cpp

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "engine/device_setup.h"
+#include "engine/driver_knobs.h"
 #include "engine/log.h"
 #include "engine/vk_check.h"
 
@@ -83,9 +84,12 @@ Device::Device(const DeviceOptions& options) {
     if (options.log_choice) {
       log_info("device " + std::to_string(index_) + ": " + caps_.summary() +
                (validation ? (validation == 2 ? " | validation+sync on" : " | validation on") : ""));
-      if (caps_.type == DeviceType::cpu)
+      if (caps_.type == DeviceType::cpu) {
         log_info("device " + std::to_string(index_) +
                  " is a CPU implementation: correct, but far slower than a GPU");
+        if (caps_.name.find("llvmpipe") != std::string::npos)
+          log_info("device " + std::to_string(index_) + ": " + apply_lavapipe_vector_width().why);
+      }
     }
   } catch (...) {
     release();

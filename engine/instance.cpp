@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "engine/device_setup.h"
+#include "engine/driver_knobs.h"
 #include "engine/log.h"
 #include "engine/vk_check.h"
 
@@ -54,6 +55,7 @@ int validation_mode(int requested) {
 }
 
 VkInstance create_instance(int validation, Device* user, VkDebugUtilsMessengerEXT* messenger) {
+  apply_lavapipe_vector_width();  // before the loader can load lavapipe, which reads it once
   uint32_t loader_version = VK_API_VERSION_1_0;
   vkEnumerateInstanceVersion(&loader_version);
   if (loader_version < VK_API_VERSION_1_1)

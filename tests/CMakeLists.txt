@@ -16,6 +16,14 @@ function(vmp_test name)
                        SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
+# On AVX-512 hosts vmp runs lavapipe at 512 bits, 16-lane subgroups (engine/driver_knobs.h); this runs
+# a kernel test again at Mesa's default 256 bits, 8-lane subgroups, so both kernel variants stay tested.
+function(vmp_test_at_256_bits name)
+  add_test(NAME ${name}_256bit COMMAND ${name})
+  set_tests_properties(${name}_256bit PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn;LP_NATIVE_VECTOR_WIDTH=256"
+                       TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endfunction()
+
 vmp_test(test_device test_device.cpp)
 vmp_test(test_buffer test_buffer.cpp)
 vmp_test(test_elementwise test_elementwise.cpp)
@@ -23,6 +31,9 @@ vmp_test(test_gemm test_gemm.cpp)
 vmp_test(test_attention test_attention.cpp)
 vmp_test(test_layernorm test_layernorm.cpp)
 vmp_test(test_sequence_ops test_sequence_ops.cpp)
+foreach(kernel_test test_device test_gemm test_attention test_layernorm test_sequence_ops)
+  vmp_test_at_256_bits(${kernel_test})
+endforeach()
 
 if(VMP_BUILD_BENCH)
   add_test(NAME vmp_bench_smoke
@@ -64,6 +75,9 @@ vmp_test(test_image_ops test_image_ops.cpp)
 vmp_test(test_hrnet test_hrnet.cpp)
 vmp_test(test_rotation_smpl test_rotation_smpl.cpp)
 vmp_test(test_smpl_model test_smpl_model.cpp)
+foreach(kernel_test test_ops test_transformer_graph test_conv2d test_image_ops test_hrnet test_rotation_smpl)
+  vmp_test_at_256_bits(${kernel_test})
+endforeach()
 
 if(VMP_BUILD_BENCH)
   add_test(NAME vmp_bench_errors

@@ -68,4 +68,25 @@ endfunction()
 expect_failed(kernels "linear M=64 N=256 K=256" "linear" "FAILED")
 # A stage entry, which is verified on a PyTorch golden rather than a CPU reference.
 expect_failed(stages "motion generator tiny T=16" "motion generator" "FAILED: raw motion disagrees with the PyTorch reference")
-message(STATUS "vmp_bench smoke: ${n} entries verified and reported; the broken kernel and stage entries were FAILED")
+
+# --vector-widths on lavapipe: the same entry timed again at the other width, in a child process.
+execute_process(COMMAND "${BENCH}" kernels --config tiny --repeat 1 --filter "^linear M=64 N=256 K=256$" --vector-widths
+                        --json "${OUT}/widths.json"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "vmp_bench --vector-widths exited with ${rc}\n${out}\n${err}")
+endif()
+file(READ "${OUT}/widths.json" widths)
+string(JSON ran GET "${widths}" vector_widths ran)
+if(ran)
+  string(JSON here GET "${widths}" vector_widths this_run_bits)
+  string(JSON there GET "${widths}" vector_widths child_bits)
+  string(JSON timed LENGTH "${widths}" vector_widths entries)
+  if(here EQUAL there OR NOT timed EQUAL 1 OR NOT out MATCHES "linear M=64 N=256 K=256 +[0-9.]+ ms +[0-9.]+ ms")
+    message(FATAL_ERROR "--vector-widths did not time the entry at both widths (${here}, ${there} bits):\n${out}")
+  endif()
+elseif(NOT out MATCHES "vector widths: not compared: ")
+  message(FATAL_ERROR "--vector-widths neither ran nor said why:\n${out}")
+endif()
+message(STATUS "vmp_bench smoke: ${n} entries verified and reported; the broken kernel and stage entries were FAILED; "
+               "--vector-widths: ${ran}")

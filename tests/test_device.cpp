@@ -5,6 +5,7 @@
 #include <string>
 
 #include "engine/device.h"
+#include "engine/driver_knobs.h"
 #include "engine/error.h"
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
@@ -122,6 +123,35 @@ TEST_F(CapsTest, LavapipeCapsAreQueried) {
   EXPECT_FALSE(c.summary().empty());
   if (c.type == DeviceType::cpu && c.name.find("llvmpipe") != std::string::npos) {
     EXPECT_TRUE(c.texel_rgba32f);  // the read path every kernel takes on lavapipe (docs/LAVAPIPE.md §3)
+  }
+}
+
+TEST(VectorWidth, VmpChoosesOnlyWhatTheUserLeftUnset) {
+  const engine::VectorWidthChoice avx512 = engine::choose_lavapipe_vector_width(nullptr, true);
+  EXPECT_EQ(avx512.value, "512");
+  EXPECT_TRUE(avx512.set_by_vmp);
+  EXPECT_NE(avx512.why.find("=256"), std::string::npos) << "the log line says how to undo it: " << avx512.why;
+  const engine::VectorWidthChoice plain = engine::choose_lavapipe_vector_width(nullptr, false);
+  EXPECT_EQ(plain.value, "");
+  EXPECT_FALSE(plain.set_by_vmp);
+  for (const char* user : {"256", "128", "512", ""}) {
+    const engine::VectorWidthChoice kept = engine::choose_lavapipe_vector_width(user, true);
+    EXPECT_EQ(kept.value, user);
+    EXPECT_FALSE(kept.set_by_vmp);
+  }
+}
+
+TEST_F(CapsTest, LavapipeRunsAtTheChosenVectorWidth) {
+  const engine::Caps& c = dev().caps();
+  if (c.name.find("llvmpipe") == std::string::npos) VMP_SKIP("device", "not lavapipe: " + c.name);
+  const engine::VectorWidthChoice& choice = engine::apply_lavapipe_vector_width();
+  if (choice.set_by_vmp) {
+    EXPECT_EQ(std::getenv("LP_NATIVE_VECTOR_WIDTH"), std::string("512"));
+  }
+  if (choice.value == "512" || choice.value == "256") {
+    // lavapipe names its width ("llvmpipe (LLVM 15.0.6, 256 bits)") and sizes subgroups by it (32-bit lanes).
+    EXPECT_NE(c.name.find(choice.value + " bits"), std::string::npos) << c.name;
+    EXPECT_EQ(c.subgroup_size, uint32_t(std::stoi(choice.value) / 32));
   }
 }
 
