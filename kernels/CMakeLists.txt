@@ -54,12 +54,15 @@ vmp_kernel(attention GRAPH_OPS)  # GEMM and softmax launchers, no shader of its 
 vmp_kernel(layernorm GRAPH_OPS SHADERS layernorm)
 vmp_kernel(sequence GRAPH_OPS SHADERS add_broadcast reparameterize masked_mean copy_rows gate_mix)
 
-# conv2d: the GEMM core with an implicit im2col A, by subgroup size x ragged input channels.
+# conv2d: the GEMM core with an implicit im2col A, by subgroup size x ragged input channels x narrow
+# output (Cout <= 2 * SGS: two half-subgroups on their own pixels).
 foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
   list(GET sgs_tm 0 sgs)
   list(GET sgs_tm 1 tm)
   vmp_shader(NAME conv2d_sg${sgs} SOURCE ${VMP_SHADER_DIR}/conv2d.comp DEFINES SGS=${sgs} TM=${tm} C_RAGGED=0u)
   vmp_shader(NAME conv2d_sg${sgs}_ragged SOURCE ${VMP_SHADER_DIR}/conv2d.comp DEFINES SGS=${sgs} TM=${tm} C_RAGGED=1u)
+  vmp_shader(NAME conv2d_sg${sgs}_narrow SOURCE ${VMP_SHADER_DIR}/conv2d.comp DEFINES SGS=${sgs} TM=${tm} C_RAGGED=0u NARROW=1u)
+  vmp_shader(NAME conv2d_sg${sgs}_narrow_ragged SOURCE ${VMP_SHADER_DIR}/conv2d.comp DEFINES SGS=${sgs} TM=${tm} C_RAGGED=1u NARROW=1u)
 endforeach()
 vmp_kernel(conv2d GRAPH_OPS SHADERS conv2d_simple)
 

@@ -40,6 +40,7 @@ void fold_batchnorm(std::vector<float>& weight, std::vector<float>& bias, const 
 }
 
 Conv2d::Conv2d(engine::Device& device, Variant variant) : device_(device), variant_(variant) {
+  if (variant_ == Variant::subgroup_full_width) variant_ = Variant::subgroup, narrow_ = false;
   if (variant_ == Variant::automatic) variant_ = subgroup_core_fits(device.caps()) ? Variant::subgroup : Variant::simple;
   if (variant_ == Variant::subgroup) {
     if (!subgroup_core_fits(device.caps())) VMP_FAIL("conv2d: the subgroup variant needs shuffles and subgroups of 8, 16 or 32");
@@ -70,11 +71,17 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   engine::Groups g;
   if (variant_ == Variant::subgroup) {
     const bool ragged = sh.Cin % 4 != 0;
-    // The variants kernels/CMakeLists.txt declares: by subgroup size and ragged input channels.
-    const std::string name = "conv2d_sg" + std::to_string(sgs_) + (ragged ? "_ragged" : "");
+    const bool narrow = narrow_ && sh.Cout <= 2 * sgs_;
+    // The variants kernels/CMakeLists.txt declares: by subgroup size, narrow output, ragged input channels.
+    const std::string name =
+        "conv2d_sg" + std::to_string(sgs_) + (narrow ? "_narrow" : "") + (ragged ? "_ragged" : "");
     desc.spirv = shaders::find(name);
     if (!desc.spirv) VMP_FAIL("conv2d: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
-    const SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout);
+    SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout);
+    if (narrow) {  // one half-subgroup spans every channel; a subgroup takes twice the pixels
+      const uint64_t tile_rows = uint64_t(kLocalSize / sgs_) * 2 * subgroup_rows(sgs_);
+      t = {1, kLocalSize / sgs_, 1, (M + tile_rows - 1) / tile_rows};
+    }
     p.wn = t.wn;
     if (t.groups_y > device_.caps().max_group_count[1]) VMP_FAIL("conv2d: too many output pixels for one dispatch");
     g = {t.groups_x, static_cast<uint32_t>(t.groups_y), 1};

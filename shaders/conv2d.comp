@@ -18,7 +18,16 @@
 #ifndef TM
 #define TM 16
 #endif
-#define AF (TM / SGS)
+#ifndef NARROW
+#define NARROW 0u    // 1: Cout <= 2*SGS; the subgroup splits into two halves (below)
+#endif
+// NARROW: with Cout <= 2*SGS, half the lanes of a full-width subgroup would own no channel (HRNet's
+// 32-channel branch at 16-lane subgroups). Instead each half of the subgroup owns 4*SGS/2 channels
+// of its own TM pixels: the subgroup takes 2*TM pixels, each lane fetches twice the A texels, and
+// a row's A value comes by two shuffles from the same constant lane (one per half) and a select.
+#define HALVES (NARROW != 0u ? 2u : 1u)
+#define HALF_LANES (SGS / HALVES)
+#define AF (HALVES * TM / SGS)
 #ifndef C_RAGGED
 #define C_RAGGED 0u  // Cin % 4 != 0: the last channel quad is masked (its padding may hold anything)
 #endif
@@ -44,10 +53,12 @@ void main() {
   const uint M = pc.N * pc.Ho * pc.Wo, Cout = pc.Cout;
   const uint WM = gl_WorkGroupSize.x / (SGS * WN);
   const uint sg = gl_SubgroupID, lane = gl_SubgroupInvocationID;
-  const uint col_base = (gl_WorkGroupID.x * WN + sg % WN) * (4u * SGS);
-  const uint m0 = (gl_WorkGroupID.y * WM + sg / WN) * TM;
+  const uint col_base = (gl_WorkGroupID.x * WN + sg % WN) * (4u * HALF_LANES);
+  const uint m0 = (gl_WorkGroupID.y * WM + sg / WN) * (HALVES * TM);
   if (col_base >= Cout || m0 >= M) return;  // whole subgroups only
-  const uint n0 = col_base + 4u * lane;
+  const uint half_index = lane / HALF_LANES;  // 0 unless NARROW
+  const bvec4 upper = bvec4(half_index != 0u);
+  const uint n0 = col_base + 4u * (lane % HALF_LANES);
 
   const uint H = pc.H, W = pc.W, cq_count = pc.Cp >> 2, KW = pc.KW, taps = pc.KH * pc.KW;
   // Per A row this lane fetches: image base texel and the top-left input coordinate.
@@ -93,7 +104,8 @@ void main() {
       const vec4 b3 = texelFetch(w_tex, b_row + 3 * b_step);
       b_row += 4 * b_step;
       [[unroll]] for (uint i = 0; i < TM; ++i) {
-        const vec4 a = subgroupShuffle(av[i / SGS], i % SGS);
+        vec4 a = subgroupShuffle(av[i / SGS], i % SGS);
+        if (NARROW != 0u) a = mix(a, subgroupShuffle(av[TM / SGS + i / SGS], i % SGS), upper);
         acc[i] += a.x * b0 + a.y * b1 + a.z * b2 + a.w * b3;
       }
     }
@@ -105,7 +117,7 @@ void main() {
   const vec4 bias = (flags & 1u) != 0u ? texelFetch(bias_tex, int(n0 >> 2)) : vec4(0.0);
   const bool full = n0 + 4u <= Cout;
   [[unroll]] for (uint i = 0; i < TM; ++i) {
-    const uint m = m0 + i;
+    const uint m = m0 + half_index * TM + i;
     if (m < M) {
       const uint at = m * ldo + n0;
       vec4 v = acc[i] + bias;

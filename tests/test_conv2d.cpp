@@ -19,9 +19,9 @@ class Conv2dTest : public vmp_test::DeviceTest, public ::testing::WithParamInter
  protected:
   void SetUp() override {
     DeviceTest::SetUp();
-    if (GetParam() == Conv2d::Variant::subgroup) {
+    if (GetParam() != Conv2d::Variant::simple) {
       try {
-        Conv2d c(dev(), Conv2d::Variant::subgroup);
+        Conv2d c(dev(), GetParam());
       } catch (const std::exception& e) {
         VMP_SKIP("device", "no subgroup conv2d variant here: " << e.what());
       }
@@ -87,7 +87,10 @@ TEST_P(Conv2dTest, AwkwardShapes) {
   uint32_t seed = 1;
   for (const Conv2dShape& s : {shape(1, 1, 1, 3, 5, 3, 1), shape(1, 1, 1, 8, 8, 1, 1), shape(1, 7, 7, 32, 32, 3, 1),
                                shape(3, 13, 9, 6, 10, 3, 2), shape(2, 13, 9, 64, 64, 1, 1), shape(1, 9, 11, 3, 64, 3, 2),
-                               shape(1, 7, 7, 256, 40, 3, 1), shape(1, 5, 5, 4, 4, 1, 2), shape(3, 8, 6, 36, 70, 3, 2)})
+                               shape(1, 7, 7, 256, 40, 3, 1), shape(1, 5, 5, 4, 4, 1, 2), shape(3, 8, 6, 36, 70, 3, 2),
+                               // around the narrow kernel's bound, Cout <= 2 * subgroup size (16, 32 or 64)
+                               shape(1, 23, 19, 32, 32, 3, 1), shape(2, 9, 7, 12, 17, 3, 1), shape(1, 6, 5, 8, 1, 3, 1),
+                               shape(1, 11, 3, 20, 16, 1, 1), shape(1, 5, 13, 16, 33, 3, 1), shape(1, 4, 4, 8, 63, 3, 1)})
     check(s, true, false, kernels::Activation::none, GetParam(), seed += 10);
 }
 
@@ -135,9 +138,13 @@ TEST_P(Conv2dTest, FoldedBatchNormMatchesConvThenBatchNorm) {
   EXPECT_TRUE(r);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, Conv2dTest, ::testing::Values(Conv2d::Variant::subgroup, Conv2d::Variant::simple),
+INSTANTIATE_TEST_SUITE_P(Variants, Conv2dTest,
+                         ::testing::Values(Conv2d::Variant::subgroup, Conv2d::Variant::subgroup_full_width,
+                                           Conv2d::Variant::simple),
                          [](const auto& p) {
-                           return std::string(p.param == Conv2d::Variant::subgroup ? "subgroup" : "simple");
+                           return std::string(p.param == Conv2d::Variant::subgroup            ? "subgroup"
+                                              : p.param == Conv2d::Variant::subgroup_full_width ? "subgroup_full_width"
+                                                                                                : "simple");
                          });
 
 }  // namespace
