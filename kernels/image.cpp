@@ -24,7 +24,7 @@ void UpsampleAdd::record(engine::Stream& s, const engine::Binding& a, const engi
   require_floats("upsample_add", "out", out, quads * 4);
   require_floats("upsample_add", "b", b, quads * 4 / (uint64_t(factor) * factor));
   s.dispatch(pipeline_, {a, b, out}, UpsampleAddPush{N, H, W, round_up4(C) / 4, factor, static_cast<uint32_t>(act)},
-             engine::grid_1d(device_, quads, kLocalSize));
+             engine::grid_1d(device_, uint64_t(N) * H * W, kLocalSize));
 }
 
 AdaptiveAvgPool::AdaptiveAvgPool(engine::Device& d)
