@@ -17,16 +17,11 @@ set(expected
   "motion encoder tiny T=16" "motion generator tiny T=16" "motion encoder tiny T=128" "motion generator tiny T=128"
   "video encoder tiny T=8" "video encoder tiny 4 clips T=8" "capture tiny T=8")
 
-file(REMOVE "${OUT}/bench.json")
-execute_process(COMMAND "${BENCH}" all --config tiny --repeat 1 --json "${OUT}/bench.json"
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "vmp_bench exited with ${rc}\n${out}\n${err}")
-endif()
+include(${CMAKE_CURRENT_LIST_DIR}/run_bench.cmake)
+run_bench("${OUT}/bench.json" all --config tiny --repeat 1)
 if(err MATCHES "validation:")
   message(FATAL_ERROR "the validation layer reported problems during vmp_bench:\n${err}")
 endif()
-file(READ "${OUT}/bench.json" report)
 string(JSON n LENGTH "${report}" entries)
 string(JSON gflops GET "${report}" ceilings gflops)
 if(gflops LESS_EQUAL 0)
@@ -70,13 +65,8 @@ expect_failed(kernels "linear M=64 N=256 K=256" "linear" "FAILED")
 expect_failed(stages "motion generator tiny T=16" "motion generator" "FAILED: raw motion disagrees with the PyTorch reference")
 
 # --vector-widths on lavapipe: the same entry timed again at the other width, in a child process.
-execute_process(COMMAND "${BENCH}" kernels --config tiny --repeat 1 --filter "^linear M=64 N=256 K=256$" --vector-widths
-                        --json "${OUT}/widths.json"
-                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "vmp_bench --vector-widths exited with ${rc}\n${out}\n${err}")
-endif()
-file(READ "${OUT}/widths.json" widths)
+run_bench("${OUT}/widths.json" kernels --config tiny --repeat 1 --filter "^linear M=64 N=256 K=256$" --vector-widths)
+set(widths "${report}")
 string(JSON ran GET "${widths}" vector_widths ran)
 if(ran)
   string(JSON here GET "${widths}" vector_widths this_run_bits)
