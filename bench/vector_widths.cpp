@@ -5,7 +5,6 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -19,15 +18,6 @@ namespace bench {
 namespace {
 
 using nlohmann::json;
-
-// lavapipe names its width: "llvmpipe (LLVM 15.0.6, 256 bits)". 0 when it does not.
-int width_in_name(const std::string& name) {
-  const size_t bits = name.rfind(" bits)");
-  if (bits == std::string::npos) return 0;
-  size_t start = bits;
-  while (start > 0 && std::isdigit(static_cast<unsigned char>(name[start - 1]))) --start;
-  return start < bits ? std::atoi(name.substr(start, bits - start).c_str()) : 0;
-}
 
 // Runs /proc/self/exe with args and LP_NATIVE_VECTOR_WIDTH=width, its stdout discarded; the exit status.
 int run_child(const std::vector<std::string>& args, int width) {
@@ -64,8 +54,9 @@ json not_run(const std::string& why) {
 json compare_vector_widths(const engine::Device& dev, const Ceilings& c, const std::vector<Row>& rows,
                            const std::vector<std::string>& child_args) {
   const std::string& name = dev.caps().name;
-  const int here = width_in_name(name);
-  if (name.find("llvmpipe") == std::string::npos || here == 0) return not_run("the device is not lavapipe (" + name + ")");
+  if (name.find("llvmpipe") == std::string::npos) return not_run("the device is not lavapipe (" + name + ")");
+  // lavapipe's subgroups are its vector width in 32-bit lanes (test CapsTest.LavapipeRunsAtTheChosenVectorWidth).
+  const int here = int(dev.caps().subgroup_size) * 32;
   const int other = here == 512 ? 256 : 512;
   if (other == 512 && !engine::host_has_avx512()) return not_run("this host has no AVX-512");
 

@@ -56,9 +56,11 @@ void main() {
   const uint col_base = (gl_WorkGroupID.x * WN + sg % WN) * (4u * HALF_LANES);
   const uint m0 = (gl_WorkGroupID.y * WM + sg / WN) * (HALVES * TM);
   if (col_base >= Cout || m0 >= M) return;  // whole subgroups only
-  const uint half_index = lane / HALF_LANES;  // 0 unless NARROW
+  // Which half of the subgroup this lane is in, and its channel quad there; 0 and the lane itself
+  // unless NARROW (written so that the full-width kernels compute nothing extra).
+  const uint half_index = NARROW != 0u ? lane / HALF_LANES : 0u;
   const bvec4 upper = bvec4(half_index != 0u);
-  const uint n0 = col_base + 4u * (lane % HALF_LANES);
+  const uint n0 = col_base + 4u * (NARROW != 0u ? lane % HALF_LANES : lane);
 
   const uint H = pc.H, W = pc.W, cq_count = pc.Cp >> 2, KW = pc.KW, taps = pc.KH * pc.KW;
   // Per A row this lane fetches: image base texel and the top-left input coordinate.
