@@ -25,6 +25,7 @@ whole model folder: OUT/video_encoder.safetensors and the (possibly fine-tuned) 
 import argparse
 import glob
 import json
+import math
 import os
 import random
 import shutil
@@ -53,14 +54,20 @@ def load_views(folder):
     for f in files:
         d = np.load(f)
         T = d["poses"].shape[0]
-        img = torch.tensor(d["images"][..., ::-1].copy()).permute(0, 3, 1, 2).float() / 255  # BGR -> RGB
+        img = torch.tensor(d["images"][..., ::-1].copy()).permute(0, 3, 1, 2).contiguous()  # BGR -> RGB, uint8
         R = axis_angle_to_matrix(torch.tensor(d["poses"], dtype=torch.float32).reshape(T, 24, 3))
         tr = torch.tensor(d["trans"], dtype=torch.float32)
         betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
         target = torch.cat([tr - tr[0], rot6d(R).reshape(T, 144), betas.expand(T, 10)], 1)
         conf = torch.tensor(d["conf"], dtype=torch.float32) if "conf" in d.files else torch.ones(T, 24)
-        views.append(((img - MEAN) / STD, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf))
+        # Pictures stay uint8 until a batch needs them: 8000 views of 8 frames at 128x128 are 3 GB so, 12 GB as floats.
+        views.append((img, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf))
     return views
+
+
+def normalized(img):
+    """uint8 RGB [..., 3, S, S] -> the float input HRNet was made for (ImageNet mean and deviation)."""
+    return (img.float() / 255 - MEAN) / STD
 
 
 def load_module(module, path):
@@ -78,18 +85,28 @@ def project(body, motion, cam):
     return cam[..., None, :1] * (j[..., :2] + cam[..., None, 1:]), j
 
 
+def stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf):
+    """L_vmp + 100 L_2D, and L_vmp's 3-D term and L_2D for the log."""
+    l_vmp, (l3d, _, _, _) = vmp_loss(body, motion, target, mu, logvar)
+    mask = (conf > 0.5).float()[..., None]
+    l2d = (((x2d - j2d) ** 2) * mask).sum() / mask.sum().clamp(min=1) / 2
+    return l_vmp + 100 * l2d, l3d, l2d
+
+
 def evaluate(enc, gen, body, views):
     """Mean per-joint errors on held-out clips with z = mu: 3-D pelvis-aligned (mm), PA (mm: per-frame
-    similarity transform, so a wrong global orientation does not count), 2-D (crop px)."""
+    similarity transform, so a wrong global orientation does not count), 2-D (crop px), and the mean
+    stage II loss (as trained, but with z = mu)."""
     enc.eval(), gen.eval()
-    e3, pa, e2, n = 0.0, 0.0, 0.0, 0
+    e3, pa, e2, n, total = 0.0, 0.0, 0.0, 0, 0.0
     with torch.no_grad():
         for img, target, j2d, conf in views:
             T = img.shape[0]
             valid = torch.ones(1, T, dtype=torch.bool)
-            mu, _, cam, _, orient = enc(img[None], valid)
+            mu, logvar, cam, _, orient = enc(normalized(img[None]), valid)
             motion = to_camera(gen(mu, valid)[0], orient, valid)
             x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            total += stage_ii_loss(body, motion, target[None], mu, logvar, x2d, j2d[None], conf[None])[0].item()
             _, jt = project(body, target[None], cam.reshape(1, T, 3))
             rel = lambda x: x - x[..., :1, :]  # noqa: E731
             e3 += (rel(j) - rel(jt)).norm(dim=-1).mean().item() * 1000
@@ -98,7 +115,7 @@ def evaluate(enc, gen, body, views):
             e2 += ((x2d[0] - j2d).norm(dim=-1) * size / 2).mean().item()
             n += 1
     enc.train()
-    return e3 / n, pa / n, e2 / n
+    return e3 / n, pa / n, e2 / n, total / n
 
 
 def main():
@@ -112,11 +129,16 @@ def main():
     ap.add_argument("--finetune", type=int, default=100, help="last steps that also train the generator (lr 1e-5)")
     ap.add_argument("--batch", type=int, default=4)
     ap.add_argument("--lr", type=float, default=1e-4)
+    ap.add_argument("--cosine", action="store_true", help="decay the learning rate to 0 over --steps (cosine)")
     ap.add_argument("--width", type=int, default=VIDEO_TINY["width"], help="HRNet width (32: HRNet-W32)")
     ap.add_argument("--blocks", type=int, default=VIDEO_TINY["blocks"])
+    ap.add_argument("--init", help="start the video encoder from this model folder's video_encoder.safetensors "
+                    "(same config; e.g. one trained against another prior): the backbone's features carry over")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--save-every", type=int, default=200)
-    ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--save-every", type=int, default=200,
+                    help="steps between checkpoints; each also scores --eval-views held-out clips into OUT/heldout.csv")
+    ap.add_argument("--eval-views", type=int, default=50, help="held-out clips scored at each checkpoint (all at the end)")
+    ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint_video.pt")
     ap.add_argument("--threads", type=int, default=0)
     args = ap.parse_args()
     if args.threads:
@@ -137,6 +159,13 @@ def main():
     enc = VideoEncoder(vcfg)
     with torch.no_grad():  # start at the mean camera of D8: s = 0.9, centred
         enc.cam.bias.copy_(torch.tensor([0.9, 0.0, 0.0]))
+    if args.init:
+        path = os.path.join(args.init, "video_encoder.safetensors")
+        theirs = load_module(enc, path)
+        differ = {k: (theirs.get(k), v) for k, v in vcfg.items() if theirs.get(k) != v}
+        if differ:
+            sys.exit(f"train_video: --init {args.init}: another video config (theirs, asked): {differ}")
+        print(f"train_video: starting the video encoder from {path}", flush=True)
     body = Body(args.body)
     print(f"train_video: {len(views)} clips of {T} frames ({S}x{S}), {len(held)} held out; video config {json.dumps(vcfg)}",
           flush=True)
@@ -145,17 +174,46 @@ def main():
     opt = torch.optim.Adam(enc.parameters(), lr=args.lr)
     step, ckpt = 0, os.path.join(args.out, "checkpoint_video.pt")
     os.makedirs(args.out, exist_ok=True)
+    losses_csv, heldout_csv = os.path.join(args.out, "losses.csv"), os.path.join(args.out, "heldout.csv")
+    tuning = False
     if args.resume and os.path.exists(ckpt):
         state = torch.load(ckpt)
         enc.load_state_dict(state["encoder"]), gen.load_state_dict(state["generator"])
         step = state["step"]
+        if state.get("tuning"):  # the optimizer saved had the generator's group too
+            tuning = True
+            for p in gen.parameters():
+                p.requires_grad_(True)
+            opt.add_param_group({"params": list(gen.parameters()), "lr": 1e-5})
+        if "optimizer" in state:
+            opt.load_state_dict(state["optimizer"])
         rng = random.Random(args.seed + step)
         print(f"train_video: resumed at step {step}", flush=True)
-    if held:
-        print("train_video: held-out before training: MPJPE %.1f mm, PA-MPJPE %.1f mm, 2-D %.2f px"
-              % evaluate(enc, gen, body, held), flush=True)
+    else:
+        with open(losses_csv, "w") as f:
+            f.write("step,train_loss,heldout_loss\n")
+        with open(heldout_csv, "w") as f:
+            f.write("step,heldout_mpjpe_mm,heldout_pa_mpjpe_mm,heldout_2d_px\n")
+    # Held-out clips scored at each checkpoint: a fixed subset, so the curve moves only with the weights.
+    probe = held[:args.eval_views]
+
+    def record(at, train_loss):
+        if not probe:
+            return
+        mpjpe, pa, px, loss = evaluate(enc, gen, body, probe)
+        with open(losses_csv, "a") as f:
+            f.write(f"{at},{'' if train_loss is None else f'{train_loss:.6f}'},{loss:.6f}\n")
+        with open(heldout_csv, "a") as f:
+            f.write(f"{at},{mpjpe:.2f},{pa:.2f},{px:.3f}\n")
+        print(f"step {at}: {len(probe)} held-out clips: loss {loss:.4f}, MPJPE {mpjpe:.1f} mm, PA-MPJPE {pa:.1f} mm, "
+              f"2-D {px:.2f} px", file=sys.stderr, flush=True)
+
+    if held and step == 0:
+        record(0, None)
+    # lr(step) = lr * schedule(step); on --resume the schedule continues at the saved step.
+    schedule = (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, args.steps) / args.steps))) if args.cosine else (lambda s: 1.0)
     enc.train(), gen.eval()
-    tuning, start, running = False, time.time(), None
+    start, start_step, running = time.time(), step, None
     valid = torch.ones(args.batch, T, dtype=torch.bool)
     while step < args.steps:
         if not tuning and step >= args.steps - args.finetune:
@@ -163,39 +221,41 @@ def main():
             for p in gen.parameters():
                 p.requires_grad_(True)
             opt.add_param_group({"params": list(gen.parameters()), "lr": 1e-5})
+        opt.param_groups[0]["lr"] = args.lr * schedule(step)
         batch = [views[rng.randrange(len(views))] for _ in range(args.batch)]
-        img = torch.stack([b[0] for b in batch])
+        img = normalized(torch.stack([b[0] for b in batch]))
         target = torch.stack([b[1] for b in batch])
         j2d = torch.stack([b[2] for b in batch])
         conf = torch.stack([b[3] for b in batch])
         mu, logvar, cam, _, orient = enc(img, valid)
         z = mu + torch.exp(0.5 * logvar) * torch.randn_like(mu)
         motion = to_camera(gen(z, valid)[0], orient, valid)
-        l_vmp, (l3d, _, _, _) = vmp_loss(body, motion, target, mu, logvar)
         x2d, _ = project(body, motion, cam.reshape(args.batch, T, 3))
-        mask = (conf > 0.5).float()[..., None]
-        l2d = (((x2d - j2d) ** 2) * mask).sum() / mask.sum().clamp(min=1) / 2
-        loss = l_vmp + 100 * l2d
+        loss, l3d, l2d = stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf)
         opt.zero_grad()
         loss.backward()
         opt.step()
         step += 1
         running = loss.item() if running is None else 0.95 * running + 0.05 * loss.item()
         if step % 10 == 0 or step == args.steps:
-            rate = step / max(1e-9, time.time() - start)
+            rate = (step - start_step) / max(1e-9, time.time() - start)
             print(f"step {step}/{args.steps} loss {running:.4f} (3D {l3d.item():.4f} 2D {l2d.item():.5f}) {rate:.2f} steps/s"
                   + (" [generator tuning]" if tuning else ""), file=sys.stderr, flush=True)
         if step % args.save_every == 0 or step == args.steps:
-            save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(), "step": step})
+            record(step, running)
+            save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(),
+                                   "optimizer": opt.state_dict(), "step": step, "tuning": tuning})
     result = {}
     if held:
-        mpjpe, pa, px = evaluate(enc, gen, body, held)
-        result = {"heldout_mpjpe_mm": round(mpjpe, 1), "heldout_pa_mpjpe_mm": round(pa, 1), "heldout_2d_px": round(px, 2)}
-        print("train_video: held-out after training: MPJPE %.1f mm, PA-MPJPE %.1f mm, 2-D %.2f px" % (mpjpe, pa, px),
-              flush=True)
+        mpjpe, pa, px, _ = evaluate(enc, gen, body, held)
+        result = {"heldout_mpjpe_mm": round(mpjpe, 1), "heldout_pa_mpjpe_mm": round(pa, 1), "heldout_2d_px": round(px, 2),
+                  "heldout_views": len(held)}
+        print("train_video: held-out after training: MPJPE %.1f mm, PA-MPJPE %.1f mm, 2-D %.2f px (%d clips)"
+              % (mpjpe, pa, px, len(held)), flush=True)
     enc.eval(), gen.eval()
     meta = dict(vcfg, trained={"stage": "II (video encoder)", "views": len(views), "steps": step, "batch": args.batch,
-                               "lr": args.lr, "finetune": args.finetune, **result})
+                               "lr": args.lr, "cosine": args.cosine, "init": args.init, "finetune": args.finetune,
+                               **result})
     export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta)
     export(gen, os.path.join(args.out, "motion_generator.safetensors"), dict(gcfg, stage_ii_finetuned=args.finetune))
     enc_src = os.path.join(args.prior, "motion_encoder.safetensors")
