@@ -260,25 +260,34 @@ def ste_block(out, seed="1"):
 
 def video_encoder(out, seed="1", config="tiny"):
     """The video encoder with random weights and BN statistics: tiny (every op of the base one), two
-    clips of 4 frames, the second with 2 valid frames; or base, one full clip of 4 frames."""
+    clips of 4 frames, the second with 2 valid frames; or base, one full clip of 4 frames; or, with
+    config a model folder, its trained weights on two clips of its window (the second shorter) of
+    pictures with the value range of real ones (ImageNet-normalised uniform pixels)."""
     import hrnet
     import model
 
     seed = int(seed)
     torch.manual_seed(seed)
-    cfg = model.VIDEO_TINY if config == "tiny" else model.VIDEO_BASE
-    enc = model.VideoEncoder(cfg).eval()
-    backbone = {k: v.clone() for k, v in enc.backbone.state_dict().items()}
-    model.randomize(enc, seed)  # everything but the backbone, which keeps PyTorch's conv init
-    enc.backbone.load_state_dict(backbone)
-    hrnet.randomize_batchnorm(enc.backbone, seed + 1)
-    with torch.no_grad():
-        for m in enc.modules():
-            if isinstance(m, torch.nn.LayerNorm):
-                m.weight.uniform_(0.5, 1.5)
-    B, T, S = (2, 4, cfg["image"]) if config == "tiny" else (1, 4, cfg["image"])
-    images = torch.randn(B, T, 3, S, S)
-    valid = torch.arange(T)[None, :] < torch.tensor([T, 2][:B])[:, None]
+    if os.path.isdir(config):
+        enc, cfg = trained(model.VideoEncoder, os.path.join(config, "video_encoder.safetensors"))
+        cfg = {k: v for k, v in cfg.items() if k != "trained"}
+        B, T, S = 2, cfg["max_frames"], cfg["image"]
+        mean, std = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1), torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
+        images = (torch.rand(B, T, 3, S, S) - mean) / std
+    else:
+        cfg = model.VIDEO_TINY if config == "tiny" else model.VIDEO_BASE
+        enc = model.VideoEncoder(cfg).eval()
+        backbone = {k: v.clone() for k, v in enc.backbone.state_dict().items()}
+        model.randomize(enc, seed)  # everything but the backbone, which keeps PyTorch's conv init
+        enc.backbone.load_state_dict(backbone)
+        hrnet.randomize_batchnorm(enc.backbone, seed + 1)
+        with torch.no_grad():
+            for m in enc.modules():
+                if isinstance(m, torch.nn.LayerNorm):
+                    m.weight.uniform_(0.5, 1.5)
+        B, T, S = (2, 4, cfg["image"]) if config == "tiny" else (1, 4, cfg["image"])
+        images = torch.randn(B, T, 3, S, S)
+    valid = torch.arange(T)[None, :] < torch.tensor([T, max(1, T // 2)][:B])[:, None]
     with torch.no_grad():
         mu, logvar, cam, e, orient = enc(images, valid)
         # A motion (random, as the generator's raw output can be) turned into the camera frame by orient.

@@ -157,7 +157,7 @@ void print_weights_note(const std::string& weights) {
 }
 
 std::unique_ptr<Model> open_capture_model(engine::Device& device, const CaptureArgs& a, std::string* weights) {
-  auto model = open_model(device, a.common, weights);
+  auto model = open_model(device, a.common, weights, DefaultModel::capture);
   if (!model->has_stage("video_encoder") || !model->has_stage("motion_generator"))
     VMP_FAIL("capture needs the video encoder and the motion generator; '" + a.common.model + "' lacks one of them");
   return model;

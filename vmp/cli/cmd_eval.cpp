@@ -167,7 +167,7 @@ int run_heldout(EvalArgs& a) {
   if (!a.pictures.empty()) check_output_folder(a.pictures);
   auto device = open_device(a.common);
   std::string describe;
-  auto model = open_model(*device, a.common, &describe, true);
+  auto model = open_model(*device, a.common, &describe, DefaultModel::prior);
   require_prior(*model, a.common.model, true);
   ProgressLine progress(a.common.quiet);
   a.heldout.progress = [&](size_t done, size_t total) { progress.update("evaluating", done, total, "clips"); };

@@ -52,7 +52,7 @@ int run_rectify(RectifyArgs& a) {
   check_npz_output(a.out);
   check_glb_output(a.gltf);
   auto device = open_device(a.common);
-  auto model = open_model(*device, a.common, nullptr, true);
+  auto model = open_model(*device, a.common, nullptr, DefaultModel::prior);
   require_prior(*model, a.common.model, true);
   const std::optional<RigMap> rig = rig_option(a.rig);
   const MotionClip in = load_motion(a.input, *model->body(), rig ? &*rig : nullptr);
@@ -76,7 +76,7 @@ struct SampleArgs {
 int run_sample(SampleArgs& a) {
   check_output_folder(a.out);
   auto device = open_device(a.common);
-  auto model = open_model(*device, a.common, nullptr, true);
+  auto model = open_model(*device, a.common, nullptr, DefaultModel::prior);
   require_prior(*model, a.common.model, false);
   const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;
   const auto clips = sample_motions(*model, a.n, frames, a.seed);
@@ -95,7 +95,7 @@ struct InterpolateArgs {
 int run_interpolate(InterpolateArgs& a) {
   check_output_folder(a.out);
   auto device = open_device(a.common);
-  auto model = open_model(*device, a.common, nullptr, true);
+  auto model = open_model(*device, a.common, nullptr, DefaultModel::prior);
   require_prior(*model, a.common.model, true);
   const MotionClip ma = load_motion(a.a, *model->body()), mb = load_motion(a.b, *model->body());
   const uint32_t frames = a.frames ? a.frames : model->motion_config().frames;

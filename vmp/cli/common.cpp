@@ -18,10 +18,12 @@ void add_common_options(CLI::App& sub, CommonOptions& o, bool with_model) {
   if (!with_model) return;
   sub.add_option("--model", o.model,
                  "model folder (motion_encoder / motion_generator / video_encoder .safetensors, optional body.safetensors); "
-                 "default: the shipped motion prior (vmp/data/prior) for rectify, sample and interpolate; "
-                 "otherwise built-in random-init weights (NOT trained)");
-  sub.add_option("--config", o.config, "config of the built-in random-init weights when no --model is given")
+                 "default: the shipped motion prior (vmp/data/prior) for rectify, sample, interpolate and eval, the "
+                 "shipped capture model (vmp/data/capture) for capture; otherwise built-in random-init weights (NOT trained)");
+  sub.add_option("--config", o.config, "use the built-in random-init weights (NOT trained) of this config instead of "
+                                       "a model folder")
       ->check(CLI::IsMember({"base", "tiny"}))
+      ->each([&o](const std::string&) { o.config_given = true; })
       ->capture_default_str();
   sub.add_option("--body", o.body, "SMPL-format body model (.safetensors or .npz; see vmp/reference/convert_smpl.py); "
                                    "default: the model folder's body.safetensors, else the synthetic stand-in body");
@@ -53,11 +55,13 @@ std::unique_ptr<engine::Device> open_device(const CommonOptions& o) {
 std::shared_ptr<const BodyModel> open_body(const CommonOptions& o) { return vmp::open_body(o.body, o.model); }
 
 std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& given, std::string* describe,
-                                  bool prior_default) {
+                                  DefaultModel fallback) {
   CommonOptions o = given;
-  if (o.model.empty() && prior_default) {
-    o.model = shipped_prior_folder();
-    if (!o.model.empty() && !o.quiet) std::fprintf(stderr, "vmp: using the shipped motion prior %s\n", o.model.c_str());
+  if (o.model.empty() && !o.config_given && fallback != DefaultModel::random_init) {
+    const bool prior = fallback == DefaultModel::prior;
+    o.model = prior ? shipped_prior_folder() : shipped_capture_folder();
+    if (!o.model.empty() && !o.quiet)
+      std::fprintf(stderr, "vmp: using the shipped %s %s\n", prior ? "motion prior" : "capture model", o.model.c_str());
   }
   if (o.model.empty())
     std::fprintf(stderr,

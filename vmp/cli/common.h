@@ -20,6 +20,7 @@ struct CommonOptions {
   bool validate = false;
   std::string model;   // a model folder; empty: the built-in random-init weights
   std::string config = "base";  // the built-in weights' config
+  bool config_given = false;     // --config was on the command line: the random-init weights were asked for
   std::string body;    // an SMPL-format body file; empty: the model folder's, else the synthetic body
   bool quiet = false;
 };
@@ -35,9 +36,11 @@ std::unique_ptr<engine::Device> open_device(const CommonOptions& o);
 // The model folder, or the random-init weights with a note on stderr; the body from --body, the
 // folder, or the synthetic stand-in. `describe` receives a one-line description of where the weights
 // came from (for the outputs' metadata).
-// prior_default: without --model, use the shipped motion prior (rectify, sample, interpolate).
+// Without --model (and without --config, which asks for the random-init weights): the shipped model
+// of that kind, the motion prior (rectify, sample, interpolate, eval) or the capture model (capture).
+enum class DefaultModel { random_init, prior, capture };
 std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& o, std::string* describe,
-                                  bool prior_default = false);
+                                  DefaultModel fallback = DefaultModel::random_init);
 std::shared_ptr<const BodyModel> open_body(const CommonOptions& o);
 
 // Fails (engine::Error) unless the model has the motion generator and (encoder) the motion encoder,

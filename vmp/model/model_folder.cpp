@@ -53,18 +53,27 @@ std::string installed_share_dir() {
   return ec ? std::string() : (exe.parent_path() / ".." / "share" / "vmp").string();
 }
 
-std::string shipped_prior_folder() {
+namespace {
+
+// vmp/data/NAME beside the running program (as installed) or in the source tree, if it holds `file`.
+std::string shipped_folder(const char* name, const char* file) {
   std::error_code ec;
   std::vector<fs::path> candidates;
   const std::string share = installed_share_dir();
-  if (!share.empty()) candidates.push_back(fs::path(share) / "prior");
+  if (!share.empty()) candidates.push_back(fs::path(share) / name);
 #ifdef VMP_SOURCE_DATA_DIR
-  candidates.push_back(fs::path(VMP_SOURCE_DATA_DIR) / "prior");
+  candidates.push_back(fs::path(VMP_SOURCE_DATA_DIR) / name);
 #endif
   for (const fs::path& c : candidates)
-    if (fs::is_regular_file(c / "motion_generator.safetensors", ec)) return fs::weakly_canonical(c, ec).string();
+    if (fs::is_regular_file(c / file, ec)) return fs::weakly_canonical(c, ec).string();
   return "";
 }
+
+}  // namespace
+
+std::string shipped_prior_folder() { return shipped_folder("prior", "motion_generator.safetensors"); }
+
+std::string shipped_capture_folder() { return shipped_folder("capture", "video_encoder.safetensors"); }
 
 ModelSources random_model(const std::string& config) {
   ModelSources s;

@@ -25,6 +25,11 @@ std::string installed_share_dir();
 // as installed) or in the source tree it was built from. Empty if neither is there.
 std::string shipped_prior_folder();
 
+// The capture model that ships with vmp (vmp/data/capture: a video encoder trained by
+// vmp/reference/train_video.py and the motion generator it was trained with), found as the prior is.
+// Empty if it is not there.
+std::string shipped_capture_folder();
+
 // Random-init weights (vmp/model/random_weights.h) of a named config, "base" (the paper's sizes) or "tiny"
 // (every op, small), with the synthetic body (vmp/body/synthetic_body.h).
 ModelSources random_model(const std::string& config);

@@ -46,7 +46,9 @@ MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
 STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
 
 
-def load_views(folder):
+def load_views(folder, size=0):
+    """The clips of a folder; size > 0 shrinks the crops to size x size (area average, so a crop drawn at 128 and
+    shrunk to 64 is the same picture as one drawn at 64, up to the drawing's own filtering)."""
     files = sorted(glob.glob(os.path.join(folder, "*.npz")))
     if not files:
         sys.exit(f"train_video: no .npz clips in {folder}")
@@ -55,6 +57,10 @@ def load_views(folder):
         d = np.load(f)
         T = d["poses"].shape[0]
         img = torch.tensor(d["images"][..., ::-1].copy()).permute(0, 3, 1, 2).contiguous()  # BGR -> RGB, uint8
+        if size and img.shape[-1] != size:
+            if img.shape[-1] < size:
+                sys.exit(f"train_video: {f} has {img.shape[-1]}-pixel crops, fewer than --image {size}")
+            img = torch.nn.functional.interpolate(img.float(), size=(size, size), mode="area").round().to(torch.uint8)
         R = axis_angle_to_matrix(torch.tensor(d["poses"], dtype=torch.float32).reshape(T, 24, 3))
         tr = torch.tensor(d["trans"], dtype=torch.float32)
         betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
@@ -132,6 +138,7 @@ def main():
     ap.add_argument("--cosine", action="store_true", help="decay the learning rate to 0 over --steps (cosine)")
     ap.add_argument("--width", type=int, default=VIDEO_TINY["width"], help="HRNet width (32: HRNet-W32)")
     ap.add_argument("--blocks", type=int, default=VIDEO_TINY["blocks"])
+    ap.add_argument("--image", type=int, default=0, help="train at this crop size, shrinking larger crops (0: as stored)")
     ap.add_argument("--init", help="start the video encoder from this model folder's video_encoder.safetensors "
                     "(same config; e.g. one trained against another prior): the backbone's features carry over")
     ap.add_argument("--seed", type=int, default=0)
@@ -145,8 +152,8 @@ def main():
         torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
     rng = random.Random(args.seed)
-    views = load_views(args.views)
-    held = load_views(args.holdout) if args.holdout else []
+    views = load_views(args.views, args.image)
+    held = load_views(args.holdout, args.image) if args.holdout else []
     T, S = views[0][0].shape[0], views[0][0].shape[-1]
     gcfg_path = os.path.join(args.prior, "motion_generator.safetensors")
     _, gmeta = safetensors_io.load(gcfg_path)
