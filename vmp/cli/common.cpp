@@ -57,18 +57,21 @@ std::shared_ptr<const BodyModel> open_body(const CommonOptions& o) { return vmp:
 std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& given, std::string* describe,
                                   DefaultModel fallback) {
   CommonOptions o = given;
+  std::string shipped;  // "motion prior" or "capture model" when the default folder is used
   if (o.model.empty() && !o.config_given && fallback != DefaultModel::random_init) {
     const bool prior = fallback == DefaultModel::prior;
     o.model = prior ? shipped_prior_folder() : shipped_capture_folder();
-    if (!o.model.empty() && !o.quiet)
-      std::fprintf(stderr, "vmp: using the shipped %s %s\n", prior ? "motion prior" : "capture model", o.model.c_str());
+    if (!o.model.empty()) shipped = prior ? "motion prior" : "capture model";
+    if (!o.model.empty() && !o.quiet) std::fprintf(stderr, "vmp: using the shipped %s %s\n", shipped.c_str(), o.model.c_str());
   }
   if (o.model.empty())
     std::fprintf(stderr,
                  "vmp: NOTE: no --model given, running the built-in random-init '%s' weights: the model is NOT trained, "
                  "so its motions are not meaningful (they exercise the whole pipeline). Pass --model DIR for real weights.\n",
                  o.config.c_str());
-  return vmp::open_model(device, o.model, o.config, o.body, describe);
+  auto model = vmp::open_model(device, o.model, o.config, o.body, describe);
+  if (describe && !shipped.empty()) *describe = "the shipped " + shipped + " (" + o.model + ")";
+  return model;
 }
 
 void require_prior(const Model& m, const std::string& folder, bool encoder) {
