@@ -248,6 +248,8 @@ def main():
     ap.add_argument("--dropout", type=float, default=0.1, help="dropout of the transformer layers")
     ap.add_argument("--weight-decay", type=float, default=0.0, help="AdamW's decoupled weight decay")
     ap.add_argument("--cosine", action="store_true", help="decay the learning rate to 0 over --steps (cosine)")
+    ap.add_argument("--cosine-steps", type=int, default=0,
+                    help="the cosine's length when not --steps (e.g. a run stopped early, then resumed with a shorter one)")
     ap.add_argument("--noise-trans", type=float, default=0.02, help="std of the noise on its translation, metres")
     ap.add_argument("--draw", choices=["clip", "duration"], default="clip",
                     help="training windows from clips drawn uniformly (clip), or in proportion to their length "
@@ -330,7 +332,8 @@ def main():
     opt = torch.optim.AdamW([{"params": others, "lr": args.lr}, {"params": mapping, "lr": args.lr * args.mapping_speed}],
                             weight_decay=args.weight_decay)
     # On --resume the schedule restarts at the saved step (last_epoch below), not at 0.
-    schedule = (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, args.steps) / args.steps))) if args.cosine else (lambda s: 1.0)
+    horizon = args.cosine_steps or args.steps
+    schedule = (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, horizon) / horizon))) if args.cosine else (lambda s: 1.0)
     step, ckpt = 0, os.path.join(args.out, "checkpoint.pt")
     if args.resume and os.path.exists(ckpt):
         state = torch.load(ckpt)
@@ -385,7 +388,7 @@ def main():
                               "steps": step, "batch": args.batch, "lr": args.lr, "mapping_speed": args.mapping_speed,
                               "sample_scale": args.sample_scale, "init": args.init, "draw": args.draw,
                               "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
-                              "weight_decay": args.weight_decay, "cosine": args.cosine,
+                              "weight_decay": args.weight_decay, "cosine": args.cosine, "cosine_steps": horizon,
                               "noise_trans": args.noise_trans})
     if summary is not None:
         meta["terms"] = data_terms(summary)
