@@ -253,7 +253,10 @@ class VideoEncoder(nn.Module):
         self.cfg = cfg
         self.backbone = hrnet.HRNet(width=cfg["width"], head=tuple(cfg["head"]))
         self.proj = nn.ModuleList(nn.Conv2d(cfg["head"][i + 1] * 4, d, 1) for i in range(3))
-        self.cls_token = nn.Parameter(torch.randn(d))
+        # ViT's scale for the class token (0.02): at unit scale its constant dominates the residual stream it
+        # shares with the image tokens, and a stage II run so started learnt the same embedding for every
+        # clip (the mean motion; 0.04 apart across clips after LayerNorm).
+        self.cls_token = nn.Parameter(torch.randn(d) * 0.02)
         self.level_embed = nn.Parameter(torch.randn(3, d) * 0.02)
         self.pos_embed = nn.Parameter(torch.randn(49, d) * 0.02)
         self.temp_embed = nn.Parameter(torch.randn(cfg["max_frames"], d) * 0.02)

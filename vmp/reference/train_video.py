@@ -91,6 +91,33 @@ def project(body, motion, cam):
     return cam[..., None, :1] * (j[..., :2] + cam[..., None, 1:]), j
 
 
+class KeypointHeatmaps(torch.nn.Module):
+    """A training-only head on HRNet's 1/4-resolution branch: one heatmap per SMPL joint. Its loss gives the
+    backbone a dense, per-pixel signal of where the joints are from the first step (HRNet's own task),
+    where L_vmp and L_2D reach it only through one latent per clip and the frozen generator. Not exported:
+    the engine's video encoder is unchanged."""
+
+    def __init__(self, backbone, channels, joints=24):
+        super().__init__()
+        self.conv = torch.nn.Conv2d(channels, joints, 1)
+        torch.nn.init.zeros_(self.conv.weight)  # starts at all-zero maps: loss 1000 mean(target^2), about 12
+        torch.nn.init.zeros_(self.conv.bias)
+        self.branch = None
+        backbone.stage4.register_forward_hook(lambda _m, _i, out: setattr(self, "branch", out[0]))
+
+    def loss(self, j2d, conf):
+        """Mean squared error against Gaussians (one cell wide) at the joints, x1000; j2d [N, 24, 2] in [-1, 1]."""
+        maps = self.conv(self.branch)  # [N, 24, H, W], the last backbone pass
+        N, J, H, W = maps.shape
+        u = ((j2d[..., 0] + 1) * W / 2 - 0.5)[..., None, None]
+        v = ((j2d[..., 1] + 1) * H / 2 - 0.5)[..., None, None]
+        xs = torch.arange(W, dtype=torch.float32).view(1, 1, 1, W)
+        ys = torch.arange(H, dtype=torch.float32).view(1, 1, H, 1)
+        target = torch.exp(-((xs - u) ** 2 + (ys - v) ** 2) / 2)
+        mask = (conf > 0.5).float()[..., None, None]
+        return 1000 * (((maps - target) ** 2) * mask).mean()
+
+
 def stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf):
     """L_vmp + 100 L_2D, and L_vmp's 3-D term and L_2D for the log."""
     l_vmp, (l3d, _, _, _) = vmp_loss(body, motion, target, mu, logvar)
@@ -141,6 +168,10 @@ def main():
     ap.add_argument("--image", type=int, default=0, help="train at this crop size, shrinking larger crops (0: as stored)")
     ap.add_argument("--init", help="start the video encoder from this model folder's video_encoder.safetensors "
                     "(same config; e.g. one trained against another prior): the backbone's features carry over")
+    ap.add_argument("--heatmap", type=float, default=0.0,
+                    help="weight of an auxiliary 2-D keypoint heatmap loss on the backbone (0: the paper's loss alone)")
+    ap.add_argument("--logvar-init", type=float, default=-4.0,
+                    help="a new run's posterior log-variance (the logvar head starts constant at it; also after --init)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--save-every", type=int, default=200,
                     help="steps between checkpoints; each also scores --eval-views held-out clips into OUT/heldout.csv")
@@ -173,12 +204,22 @@ def main():
         if differ:
             sys.exit(f"train_video: --init {args.init}: another video config (theirs, asked): {differ}")
         print(f"train_video: starting the video encoder from {path}", flush=True)
+    if not args.resume:
+        # z = mu + sigma * eps: at PyTorch's init sigma is about 1 in every latent dimension, as wide as the prior
+        # N(0, I) itself, so the decoded motion hardly depends on mu and the encoder learns only the mean motion
+        # (a run so started gave every clip nearly the same mu, 0.02 apart against a sigma of 0.56, at step
+        # 1000). Starting narrow lets the images steer the motion from the first step; the KL term widens what
+        # the pictures cannot tell.
+        with torch.no_grad():
+            enc.logvar.weight.zero_()
+            enc.logvar.bias.fill_(args.logvar_init)
     body = Body(args.body)
     print(f"train_video: {len(views)} clips of {T} frames ({S}x{S}), {len(held)} held out; video config {json.dumps(vcfg)}",
           flush=True)
     for p in gen.parameters():
         p.requires_grad_(False)
-    opt = torch.optim.Adam(enc.parameters(), lr=args.lr)
+    heatmaps = KeypointHeatmaps(enc.backbone, w) if args.heatmap > 0 else None
+    opt = torch.optim.Adam(list(enc.parameters()) + (list(heatmaps.parameters()) if heatmaps else []), lr=args.lr)
     step, ckpt = 0, os.path.join(args.out, "checkpoint_video.pt")
     os.makedirs(args.out, exist_ok=True)
     losses_csv, heldout_csv = os.path.join(args.out, "losses.csv"), os.path.join(args.out, "heldout.csv")
@@ -187,6 +228,8 @@ def main():
         state = torch.load(ckpt)
         enc.load_state_dict(state["encoder"]), gen.load_state_dict(state["generator"])
         step = state["step"]
+        if heatmaps and state.get("heatmaps"):
+            heatmaps.load_state_dict(state["heatmaps"])
         if state.get("tuning"):  # the optimizer saved had the generator's group too
             tuning = True
             for p in gen.parameters():
@@ -239,6 +282,9 @@ def main():
         motion = to_camera(gen(z, valid)[0], orient, valid)
         x2d, _ = project(body, motion, cam.reshape(args.batch, T, 3))
         loss, l3d, l2d = stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf)
+        lmap = heatmaps.loss(j2d.flatten(0, 1), conf.flatten(0, 1)) if heatmaps else None
+        if lmap is not None:
+            loss = loss + args.heatmap * lmap
         opt.zero_grad()
         loss.backward()
         opt.step()
@@ -246,12 +292,14 @@ def main():
         running = loss.item() if running is None else 0.95 * running + 0.05 * loss.item()
         if step % 10 == 0 or step == args.steps:
             rate = (step - start_step) / max(1e-9, time.time() - start)
-            print(f"step {step}/{args.steps} loss {running:.4f} (3D {l3d.item():.4f} 2D {l2d.item():.5f}) {rate:.2f} steps/s"
+            print(f"step {step}/{args.steps} loss {running:.4f} (3D {l3d.item():.4f} 2D {l2d.item():.5f}"
+                  + (f" heatmaps {lmap.item():.4f}" if lmap is not None else "") + f") {rate:.2f} steps/s"
                   + (" [generator tuning]" if tuning else ""), file=sys.stderr, flush=True)
         if step % args.save_every == 0 or step == args.steps:
             record(step, running)
             save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(),
-                                   "optimizer": opt.state_dict(), "step": step, "tuning": tuning})
+                                   "optimizer": opt.state_dict(), "step": step, "tuning": tuning,
+                                   "heatmaps": heatmaps.state_dict() if heatmaps else None})
     result = {}
     if held:
         mpjpe, pa, px, _ = evaluate(enc, gen, body, held)
@@ -261,7 +309,8 @@ def main():
               % (mpjpe, pa, px, len(held)), flush=True)
     enc.eval(), gen.eval()
     meta = dict(vcfg, trained={"stage": "II (video encoder)", "views": len(views), "steps": step, "batch": args.batch,
-                               "lr": args.lr, "cosine": args.cosine, "init": args.init, "finetune": args.finetune,
+                               "lr": args.lr, "cosine": args.cosine, "init": args.init, "logvar_init": args.logvar_init, "heatmap": args.heatmap,
+                               "finetune": args.finetune,
                                **result})
     export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta)
     export(gen, os.path.join(args.out, "motion_generator.safetensors"), dict(gcfg, stage_ii_finetuned=args.finetune))
