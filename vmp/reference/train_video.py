@@ -168,6 +168,7 @@ def main():
     ap.add_argument("--image", type=int, default=0, help="train at this crop size, shrinking larger crops (0: as stored)")
     ap.add_argument("--init", help="start the video encoder from this model folder's video_encoder.safetensors "
                     "(same config; e.g. one trained against another prior): the backbone's features carry over")
+    ap.add_argument("--head-lr", type=float, default=1.0, help="the output heads' learning rate, times --lr")
     ap.add_argument("--heatmap", type=float, default=0.0,
                     help="weight of an auxiliary 2-D keypoint heatmap loss on the backbone (0: the paper's loss alone)")
     ap.add_argument("--logvar-init", type=float, default=-4.0,
@@ -219,7 +220,13 @@ def main():
     for p in gen.parameters():
         p.requires_grad_(False)
     heatmaps = KeypointHeatmaps(enc.backbone, w) if args.heatmap > 0 else None
-    opt = torch.optim.Adam(list(enc.parameters()) + (list(heatmaps.parameters()) if heatmaps else []), lr=args.lr)
+    # The output heads (mu, logvar, cam, orient) may learn faster than the rest: mu must grow from
+    # PyTorch's init gain to the prior's spread of latents (std ~0.9 across windows) on an embedding that
+    # at first hardly differs between clips, a product of two small factors that Adam's fixed step size
+    # escapes slowly.
+    heads = [p for m in (enc.mu, enc.logvar, enc.cam, enc.orient) for p in m.parameters()]
+    rest = [p for p in enc.parameters() if all(p is not q for q in heads)] + (list(heatmaps.parameters()) if heatmaps else [])
+    opt = torch.optim.Adam([{"params": rest, "lr": args.lr}, {"params": heads, "lr": args.lr * args.head_lr}])
     step, ckpt = 0, os.path.join(args.out, "checkpoint_video.pt")
     os.makedirs(args.out, exist_ok=True)
     losses_csv, heldout_csv = os.path.join(args.out, "losses.csv"), os.path.join(args.out, "heldout.csv")
@@ -272,6 +279,7 @@ def main():
                 p.requires_grad_(True)
             opt.add_param_group({"params": list(gen.parameters()), "lr": 1e-5})
         opt.param_groups[0]["lr"] = args.lr * schedule(step)
+        opt.param_groups[1]["lr"] = args.lr * args.head_lr * schedule(step)
         batch = [views[rng.randrange(len(views))] for _ in range(args.batch)]
         img = normalized(torch.stack([b[0] for b in batch]))
         target = torch.stack([b[1] for b in batch])
@@ -309,7 +317,7 @@ def main():
               % (mpjpe, pa, px, len(held)), flush=True)
     enc.eval(), gen.eval()
     meta = dict(vcfg, trained={"stage": "II (video encoder)", "views": len(views), "steps": step, "batch": args.batch,
-                               "lr": args.lr, "cosine": args.cosine, "init": args.init, "logvar_init": args.logvar_init, "heatmap": args.heatmap,
+                               "lr": args.lr, "cosine": args.cosine, "init": args.init, "logvar_init": args.logvar_init, "heatmap": args.heatmap, "head_lr": args.head_lr,
                                "finetune": args.finetune,
                                **result})
     export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta)
