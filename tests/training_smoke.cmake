@@ -20,6 +20,15 @@ function(run)
   endif()
   set(last_out "${out}${err}" PARENT_SCOPE)
 endfunction()
+# The last run printed `text`, and `csv` has `count` lines (its header included).
+function(expect_said_and_rows text csv count what)
+  string(FIND "${last_out}" "${text}" at)
+  file(STRINGS ${csv} rows)
+  list(LENGTH rows n)
+  if(at EQUAL -1 OR NOT n EQUAL ${count})
+    message(FATAL_ERROR "${what}: expected it to print '${text}' and ${csv} to have ${count} lines, got ${n}:\n${last_out}")
+  endif()
+endfunction()
 set(walk ${SOURCE}/vmp/data/walk_131_01.npz)
 run(${VMP} init-model --config tiny -o ${OUT}/random)
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --out ${OUT}/prior
@@ -41,12 +50,7 @@ file(WRITE ${OUT}/data/a/LICENSE "Attribution-NonCommercial 4.0 International\n"
 run(${VMP} dataset ${OUT}/data -o ${OUT}/dataset --validation 0.5 -q)
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
     --out ${OUT}/prior_ds --d-model 32 --layers 2 --ff 48 --steps 20 --batch 4 --save-every 10 --val-windows 8)
-string(FIND "${last_out}" "step 20: validation loss" at)
-file(STRINGS ${OUT}/prior_ds/losses.csv rows)
-list(LENGTH rows row_count)
-if(at EQUAL -1 OR NOT row_count EQUAL 3)
-  message(FATAL_ERROR "train_prior.py --dataset reported no validation loss, or losses.csv has not 2 checks:\n${last_out}")
-endif()
+expect_said_and_rows("step 20: validation loss" ${OUT}/prior_ds/losses.csv 3 "train_prior.py --dataset (2 checks)")
 # The data's terms travel with the weights; --resume at the last step only exports again (keeping the
 # last logged loss).
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
@@ -97,12 +101,7 @@ endif()
 # Held-out figures at steps 0, 2 and 4; a resumed run appends to them; --init starts a new run from the weights.
 run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
     --out ${OUT}/capture --holdout ${OUT}/held --steps 6 --finetune 2 --batch 2 --save-every 2 --cosine --resume)
-string(FIND "${last_out}" "resumed at step 4" at)
-file(STRINGS ${OUT}/capture/heldout.csv rows)
-list(LENGTH rows n)
-if(at EQUAL -1 OR NOT n EQUAL 5)
-  message(FATAL_ERROR "train_video.py --resume: expected to resume at step 4 and held-out rows for steps 0-6, got ${n} rows:\n${last_out}")
-endif()
+expect_said_and_rows("resumed at step 4" ${OUT}/capture/heldout.csv 5 "train_video.py --resume (held-out rows for steps 0-6)")
 run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
     --out ${OUT}/capture_init --init ${OUT}/capture --steps 2 --finetune 0 --batch 2)
 string(FIND "${last_out}" "starting the video encoder from" at)
