@@ -360,6 +360,14 @@ TEST_F(VmpTool, RectifyKeepsFrameCountAndRateOfA120FpsClip) {
   expect_rectify_keeps_frames(clip, 1248);
 }
 
+TEST_F(VmpTool, ConfigAsksForRandomWeightsOverTheShippedPrior) {
+  ASSERT_FALSE(vmp::shipped_prior_folder().empty()) << "vmp/data/prior is missing";
+  const ToolRun r = vmp("rectify " + kWalk + " -o " + dir() + "/random.npz --config tiny");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err.find("using the shipped motion prior"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("random-init 'tiny' weights"), std::string::npos) << r.err;
+}
+
 TEST_F(VmpTool, TheShippedPriorSmoothsANoisyWalk) {
   // The bundled clip is CMU 131_01, a high-knee walk in the shipped prior's training split. The
   // prior removes the jitter (acceleration error down ~15x) but reconstructs this rare style poorly
