@@ -193,6 +193,11 @@ def rotation_noise(d6, std):
     return rot6d(R @ E).reshape(d6.shape)
 
 
+def cosine_schedule(horizon, on=True):
+    """The learning rate's factor at a step: a cosine from 1 to 0 over `horizon` steps, then 0 (1 throughout if not on)."""
+    return (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, horizon) / horizon))) if on else (lambda s: 1.0)
+
+
 def save_checkpoint(path, state):
     """torch.save through a temporary file and a rename: an interrupted run keeps the last whole one."""
     torch.save(state, path + ".partial")
@@ -333,7 +338,7 @@ def main():
                             weight_decay=args.weight_decay)
     # On --resume the schedule restarts at the saved step (last_epoch below), not at 0.
     horizon = args.cosine_steps or args.steps
-    schedule = (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, horizon) / horizon))) if args.cosine else (lambda s: 1.0)
+    schedule = cosine_schedule(horizon, args.cosine)
     step, ckpt = 0, os.path.join(args.out, "checkpoint.pt")
     if args.resume and os.path.exists(ckpt):
         state = torch.load(ckpt)

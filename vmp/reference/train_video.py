@@ -25,7 +25,6 @@ whole model folder: OUT/video_encoder.safetensors and the (possibly fine-tuned) 
 import argparse
 import glob
 import json
-import math
 import os
 import random
 import shutil
@@ -40,7 +39,7 @@ import safetensors_io  # noqa: E402
 from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
-from train_prior import Body, rot6d, save_checkpoint, vmp_loss  # noqa: E402
+from train_prior import Body, cosine_schedule, rot6d, save_checkpoint, vmp_loss  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
 STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
@@ -231,6 +230,13 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     losses_csv, heldout_csv = os.path.join(args.out, "losses.csv"), os.path.join(args.out, "heldout.csv")
     tuning = False
+
+    def start_tuning():  # the last --finetune steps also train the generator, at lr 1e-5
+        for p in gen.parameters():
+            p.requires_grad_(True)
+        opt.add_param_group({"params": list(gen.parameters()), "lr": 1e-5})
+        return True
+
     if args.resume and os.path.exists(ckpt):
         state = torch.load(ckpt)
         enc.load_state_dict(state["encoder"]), gen.load_state_dict(state["generator"])
@@ -238,10 +244,7 @@ def main():
         if heatmaps and state.get("heatmaps"):
             heatmaps.load_state_dict(state["heatmaps"])
         if state.get("tuning"):  # the optimizer saved had the generator's group too
-            tuning = True
-            for p in gen.parameters():
-                p.requires_grad_(True)
-            opt.add_param_group({"params": list(gen.parameters()), "lr": 1e-5})
+            tuning = start_tuning()
         if "optimizer" in state:
             opt.load_state_dict(state["optimizer"])
         rng = random.Random(args.seed + step)
@@ -268,16 +271,13 @@ def main():
     if held and step == 0:
         record(0, None)
     # lr(step) = lr * schedule(step); on --resume the schedule continues at the saved step.
-    schedule = (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, args.steps) / args.steps))) if args.cosine else (lambda s: 1.0)
+    schedule = cosine_schedule(args.steps, args.cosine)
     enc.train(), gen.eval()
     start, start_step, running = time.time(), step, None
     valid = torch.ones(args.batch, T, dtype=torch.bool)
     while step < args.steps:
         if not tuning and step >= args.steps - args.finetune:
-            tuning = True
-            for p in gen.parameters():
-                p.requires_grad_(True)
-            opt.add_param_group({"params": list(gen.parameters()), "lr": 1e-5})
+            tuning = start_tuning()
         opt.param_groups[0]["lr"] = args.lr * schedule(step)
         opt.param_groups[1]["lr"] = args.lr * args.head_lr * schedule(step)
         batch = [views[rng.randrange(len(views))] for _ in range(args.batch)]
