@@ -108,6 +108,20 @@ string(FIND "${last_out}" "starting the video encoder from" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "train_video.py --init did not start from the given weights:\n${last_out}")
 endif()
+# Stage 0, the backbone alone on keypoint heatmaps: held-out rows at steps 0, 2 and 4, --resume appends; its
+# export starts stage II's backbone and, with --heatmap, stage II's heatmap head.
+run(${python} ${SOURCE}/vmp/reference/train_keypoints.py ${OUT}/views --holdout ${OUT}/held --out ${OUT}/keypoints
+    --steps 4 --batch 4 --save-every 2)
+expect_said_and_rows("step 4: 2 held-out clips" ${OUT}/keypoints/heldout.csv 4 "train_keypoints.py (held-out rows for steps 0-4)")
+run(${python} ${SOURCE}/vmp/reference/train_keypoints.py ${OUT}/views --holdout ${OUT}/held --out ${OUT}/keypoints
+    --steps 6 --batch 4 --save-every 2 --resume)
+expect_said_and_rows("resumed at step 4" ${OUT}/keypoints/heldout.csv 5 "train_keypoints.py --resume (held-out rows for steps 0-6)")
+run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
+    --out ${OUT}/capture_kp --backbone ${OUT}/keypoints --heatmap 1 --steps 2 --finetune 0 --batch 2)
+string(FIND "${last_out}" "starting the backbone from" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "train_video.py --backbone did not start from the keypoint-trained backbone:\n${last_out}")
+endif()
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured --model ${OUT}/capture -q)
 foreach(f prior/motion_encoder.safetensors prior/motion_generator.safetensors capture/video_encoder.safetensors

@@ -111,13 +111,18 @@ class HRNet(nn.Module):
             nn.Sequential(nn.Conv2d(head[i] * 4, head[i + 1] * 4, 3, 2, 1, bias=True), _bn(head[i + 1] * 4), nn.ReLU())
             for i in range(3))
 
-    def forward(self, x):
+    def branches(self, x):
+        """The four parallel branches after stage 4, at 1/4, 1/8, 1/16 and 1/32 of the input (w, 2w, 4w, 8w
+        channels): what a keypoint-heatmap head reads (train_keypoints.py), before the classification head."""
         x = torch.relu(self.bn1(self.conv1(x)))
         x = torch.relu(self.bn2(self.conv2(x)))
         x = self.layer1(x)
         ys = self.stage2([t(x) for t in self.transition1])
         ys = self.stage3(ys + [self.transition2[2](ys[-1])])
-        ys = self.stage4(ys + [self.transition3[3](ys[-1])])
+        return self.stage4(ys + [self.transition3[3](ys[-1])])
+
+    def forward(self, x):
+        ys = self.branches(x)
         y = self.incre_modules[0](ys[0])
         feats = []
         for i in range(3):

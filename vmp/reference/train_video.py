@@ -40,6 +40,7 @@ from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, to_camera  
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, save_checkpoint, vmp_loss  # noqa: E402
+from train_keypoints import heatmap_loss  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
 STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
@@ -105,16 +106,8 @@ class KeypointHeatmaps(torch.nn.Module):
         backbone.stage4.register_forward_hook(lambda _m, _i, out: setattr(self, "branch", out[0]))
 
     def loss(self, j2d, conf):
-        """Mean squared error against Gaussians (one cell wide) at the joints, x1000; j2d [N, 24, 2] in [-1, 1]."""
-        maps = self.conv(self.branch)  # [N, 24, H, W], the last backbone pass
-        N, J, H, W = maps.shape
-        u = ((j2d[..., 0] + 1) * W / 2 - 0.5)[..., None, None]
-        v = ((j2d[..., 1] + 1) * H / 2 - 0.5)[..., None, None]
-        xs = torch.arange(W, dtype=torch.float32).view(1, 1, 1, W)
-        ys = torch.arange(H, dtype=torch.float32).view(1, 1, H, 1)
-        target = torch.exp(-((xs - u) ** 2 + (ys - v) ** 2) / 2)
-        mask = (conf > 0.5).float()[..., None, None]
-        return 1000 * (((maps - target) ** 2) * mask).mean()
+        """train_keypoints.heatmap_loss of the last backbone pass; j2d [N, 24, 2] in [-1, 1]."""
+        return heatmap_loss(self.conv(self.branch), j2d, conf)
 
 
 def stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf):
@@ -167,6 +160,9 @@ def main():
     ap.add_argument("--image", type=int, default=0, help="train at this crop size, shrinking larger crops (0: as stored)")
     ap.add_argument("--init", help="start the video encoder from this model folder's video_encoder.safetensors "
                     "(same config; e.g. one trained against another prior): the backbone's features carry over")
+    ap.add_argument("--backbone", help="start the backbone from a train_keypoints.py folder (its backbone.safetensors; "
+                    "with --heatmap, its keypoint head too): HRNet pretrained on 2-D keypoints, as the paper starts from "
+                    "a pretrained HRNet")
     ap.add_argument("--head-lr", type=float, default=1.0, help="the output heads' learning rate, times --lr")
     ap.add_argument("--heatmap", type=float, default=0.0,
                     help="weight of an auxiliary 2-D keypoint heatmap loss on the backbone (0: the paper's loss alone)")
@@ -204,6 +200,12 @@ def main():
         if differ:
             sys.exit(f"train_video: --init {args.init}: another video config (theirs, asked): {differ}")
         print(f"train_video: starting the video encoder from {path}", flush=True)
+    if args.backbone:
+        theirs = load_module(enc.backbone, os.path.join(args.backbone, "backbone.safetensors"))
+        if theirs.get("width") != w:
+            sys.exit(f"train_video: --backbone {args.backbone} is HRNet-W{theirs.get('width')}, not W{w}")
+        print(f"train_video: starting the backbone from {args.backbone} (held-out 2-D "
+              f"{theirs.get('trained', {}).get('heldout_2d_px', '?')} px)", flush=True)
     if not args.resume:
         # z = mu + sigma * eps: at PyTorch's init sigma is about 1 in every latent dimension, as wide as the prior
         # N(0, I) itself, so the decoded motion hardly depends on mu and the encoder learns only the mean motion
@@ -219,6 +221,8 @@ def main():
     for p in gen.parameters():
         p.requires_grad_(False)
     heatmaps = KeypointHeatmaps(enc.backbone, w) if args.heatmap > 0 else None
+    if heatmaps and args.backbone and not args.resume:
+        load_module(heatmaps.conv, os.path.join(args.backbone, "keypoint_head.safetensors"))
     # The output heads (mu, logvar, cam, orient) may learn faster than the rest: mu must grow from
     # PyTorch's init gain to the prior's spread of latents (std ~0.9 across windows) on an embedding that
     # at first hardly differs between clips, a product of two small factors that Adam's fixed step size
@@ -317,7 +321,7 @@ def main():
               % (mpjpe, pa, px, len(held)), flush=True)
     enc.eval(), gen.eval()
     meta = dict(vcfg, trained={"stage": "II (video encoder)", "views": len(views), "steps": step, "batch": args.batch,
-                               "lr": args.lr, "cosine": args.cosine, "init": args.init, "logvar_init": args.logvar_init, "heatmap": args.heatmap, "head_lr": args.head_lr,
+                               "lr": args.lr, "cosine": args.cosine, "init": args.init, "backbone": args.backbone, "logvar_init": args.logvar_init, "heatmap": args.heatmap, "head_lr": args.head_lr,
                                "finetune": args.finetune,
                                **result})
     export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta)
