@@ -55,33 +55,97 @@ def heatmap_loss(maps, j2d, conf):
 
 
 def heatmap_joints(maps):
-    """Each map's peak, moved a quarter cell towards its higher neighbour (the usual sub-cell refinement), in
-    crop coordinates [-1, 1]: [N, J, 2]."""
+    """Each map's peak, moved a quarter cell towards its higher neighbour (the usual sub-cell refinement; not at the
+    border), in crop coordinates [-1, 1]: [N, J, 2]."""
     N, J, H, W = maps.shape
     flat = maps.flatten(2)
     idx = flat.argmax(-1)
     x, y = (idx % W).float(), (idx // W).float()
+
     def neighbour(dx, dy):
         xi = (x + dx).clamp(0, W - 1).long()
         yi = (y + dy).clamp(0, H - 1).long()
         return flat.gather(-1, (yi * W + xi)[..., None])[..., 0]
-    x = x + 0.25 * torch.sign(neighbour(1, 0) - neighbour(-1, 0))
-    y = y + 0.25 * torch.sign(neighbour(0, 1) - neighbour(0, -1))
+
+    # Only between two neighbours: at the border the missing one would be the peak itself, pushing it outwards.
+    x = x + 0.25 * torch.sign(neighbour(1, 0) - neighbour(-1, 0)) * ((x > 0) & (x < W - 1))
+    y = y + 0.25 * torch.sign(neighbour(0, 1) - neighbour(0, -1)) * ((y > 0) & (y < H - 1))
     return torch.stack([(x + 0.5) / W * 2 - 1, (y + 0.5) / H * 2 - 1], -1)
 
 
+class KeypointHead(torch.nn.Module):
+    """HRNetV2's pose head: the four branches of stage 4 brought to the 1/4 branch's size (bilinear) and
+    concatenated (15 w channels), a 1x1 convolution, BatchNorm and ReLU, then one map per joint. At the widths
+    that train on this machine (w = 8) the 1/4 branch alone has 8 channels, too few for 24 sharp maps: a run
+    reading it alone stalled at 4.1 px (mean pose 6.3) after 64k frames."""
+
+    NAME = "hrnetv2"
+
+    def __init__(self, width, joints=24):
+        super().__init__()
+        c = 15 * width
+        self.fuse = torch.nn.Sequential(torch.nn.Conv2d(c, c, 1), torch.nn.BatchNorm2d(c), torch.nn.ReLU())
+        self.out = torch.nn.Conv2d(c, joints, 1)
+        torch.nn.init.normal_(self.out.weight, std=1e-3)
+        torch.nn.init.zeros_(self.out.bias)
+
+    def forward(self, branches):
+        size = branches[0].shape[-2:]
+        up = [branches[0]] + [torch.nn.functional.interpolate(b, size=size, mode="bilinear", align_corners=False)
+                              for b in branches[1:]]
+        return self.out(self.fuse(torch.cat(up, 1)))
+
+
 class KeypointNet(torch.nn.Module):
-    """HRNet (the video encoder's config) and a 1x1 convolution from its 1/4 branch to one map per joint."""
+    """HRNet (the video encoder's config) and the keypoint head on its stage-4 branches."""
 
     def __init__(self, width, joints=24):
         super().__init__()
         self.backbone = hrnet.HRNet(width=width, head=(width, 2 * width, 4 * width, 8 * width))
-        self.head = torch.nn.Conv2d(width, joints, 1)
-        torch.nn.init.normal_(self.head.weight, std=1e-3)
-        torch.nn.init.zeros_(self.head.bias)
+        self.head = KeypointHead(width, joints)
 
     def forward(self, images):
-        return self.head(self.backbone.branches(images)[0])
+        return self.head(self.backbone.branches(images))
+
+
+def self_check():
+    """The heatmap geometry: each map's peak refined lands within a quarter cell (plus the refinement's own
+    quarter) of the joint it was drawn at, and a mirrored crop's targets are the mirrored targets. Raises on a
+    failure; tests/training_smoke.cmake runs it."""
+    g = torch.Generator().manual_seed(3)
+    for H, W in ((16, 16), (7, 13)):
+        j = torch.rand(5, 24, 2, generator=g) * 1.8 - 0.9
+        got = heatmap_joints(heatmap_targets(j, H, W))
+        err = ((got - j) * torch.tensor([W / 2.0, H / 2.0])).abs().max().item()  # in cells
+        assert err <= 0.5 + 1e-4, f"heatmap peak {err:.3f} cells from its joint ({H}x{W})"
+        mirrored = heatmap_targets(j * torch.tensor([-1.0, 1.0]), H, W)
+        assert torch.allclose(mirrored, heatmap_targets(j, H, W).flip(-1), atol=1e-5), "a mirrored crop's heatmaps"
+    assert [MIRROR[MIRROR[i]] for i in range(24)] == list(range(24)) and MIRROR[1] == 2 and MIRROR[0] == 0
+    print("train_keypoints self-check: ok")
+
+
+# The classification head's modules: no keypoint loss reaches them, so they are left out of backbone.safetensors.
+UNTRAINED = ("incre_modules.", "downsamp_modules.")
+
+
+def export_backbone(backbone, path, config):
+    """What stage 0 trains of the backbone (all but UNTRAINED), as float16: half the size in the repository, and
+    a starting point for further training, which runs in float32."""
+    tensors = {k: v.half() for k, v in backbone.state_dict().items()
+               if not k.startswith(UNTRAINED) and not k.endswith("num_batches_tracked")}
+    safetensors_io.save(path, tensors, {"config": json.dumps(config)})
+
+
+def load_backbone(backbone, path):
+    """export_backbone's file into an HRNet of the same width (the classification head's modules keep their
+    weights); its config."""
+    tensors, meta = safetensors_io.load(path)
+    missing, unexpected = backbone.load_state_dict({k: torch.tensor(np.array(v), dtype=torch.float32)
+                                                    for k, v in tensors.items()}, strict=False)
+    missing = [k for k in missing if not k.startswith(UNTRAINED) and not k.endswith("num_batches_tracked")]
+    if missing or unexpected:
+        sys.exit(f"{path}: not a backbone of this HRNet (missing {missing[:3]}, unexpected {unexpected[:3]})")
+    return json.loads(meta["config"])
 
 
 def frames_of(views):
@@ -148,14 +212,16 @@ def main():
     size = views[0][0].shape[-1]
     samples = frames_of(views)
     net = KeypointNet(args.width)
-    config = {"width": args.width, "image": size}
+    config = {"width": args.width, "image": size, "head": KeypointHead.NAME}
     if args.init:
-        for name, module in (("backbone", net.backbone), ("keypoint_head", net.head)):
-            tensors, meta = safetensors_io.load(os.path.join(args.init, name + ".safetensors"))
-            theirs = json.loads(meta["config"])
-            if theirs.get("width") != args.width:
-                sys.exit(f"train_keypoints: --init {args.init} has width {theirs.get('width')}, not {args.width}")
-            module.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()}, strict=True)
+        theirs = load_backbone(net.backbone, os.path.join(args.init, "backbone.safetensors"))
+        if theirs.get("width") != args.width:
+            sys.exit(f"train_keypoints: --init {args.init} has width {theirs.get('width')}, not {args.width}")
+        if theirs.get("head") == KeypointHead.NAME:
+            tensors, _ = safetensors_io.load(os.path.join(args.init, "keypoint_head.safetensors"))
+            net.head.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()}, strict=True)
+        else:
+            print(f"train_keypoints: --init {args.init}: its keypoint head is another kind; a new one starts", flush=True)
         print(f"train_keypoints: starting from {args.init}", flush=True)
     opt = torch.optim.Adam(net.parameters(), lr=args.lr)
     os.makedirs(args.out, exist_ok=True)
@@ -197,7 +263,7 @@ def main():
             if px is not None else {}
         meta = dict(config, trained={"stage": "0 (keypoint heatmaps)", "clips": len(views), "steps": at,
                                      "batch": args.batch, "lr": args.lr, "cosine": args.cosine, "init": args.init, **result})
-        export(net.backbone, os.path.join(args.out, "backbone.safetensors"), meta)
+        export_backbone(net.backbone, os.path.join(args.out, "backbone.safetensors"), meta)
         export(net.head, os.path.join(args.out, "keypoint_head.safetensors"), meta)
 
     if step == 0:

@@ -40,7 +40,7 @@ from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, to_camera  
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, save_checkpoint, vmp_loss  # noqa: E402
-from train_keypoints import heatmap_loss  # noqa: E402
+from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
 STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
@@ -92,22 +92,20 @@ def project(body, motion, cam):
 
 
 class KeypointHeatmaps(torch.nn.Module):
-    """A training-only head on HRNet's 1/4-resolution branch: one heatmap per SMPL joint. Its loss gives the
-    backbone a dense, per-pixel signal of where the joints are from the first step (HRNet's own task),
-    where L_vmp and L_2D reach it only through one latent per clip and the frozen generator. Not exported:
-    the engine's video encoder is unchanged."""
+    """A training-only head on HRNet's stage-4 branches (train_keypoints.KeypointHead): one heatmap per SMPL
+    joint. Its loss gives the backbone a dense, per-pixel signal of where the joints are from the first step
+    (HRNet's own task), where L_vmp and L_2D reach it only through one latent per clip and the frozen
+    generator. Not exported: the engine's video encoder is unchanged."""
 
-    def __init__(self, backbone, channels, joints=24):
+    def __init__(self, backbone, width, joints=24):
         super().__init__()
-        self.conv = torch.nn.Conv2d(channels, joints, 1)
-        torch.nn.init.zeros_(self.conv.weight)  # starts at all-zero maps: loss 1000 mean(target^2), about 12
-        torch.nn.init.zeros_(self.conv.bias)
-        self.branch = None
-        backbone.stage4.register_forward_hook(lambda _m, _i, out: setattr(self, "branch", out[0]))
+        self.head = KeypointHead(width, joints)
+        self.branches = None
+        backbone.stage4.register_forward_hook(lambda _m, _i, out: setattr(self, "branches", out))
 
     def loss(self, j2d, conf):
         """train_keypoints.heatmap_loss of the last backbone pass; j2d [N, 24, 2] in [-1, 1]."""
-        return heatmap_loss(self.conv(self.branch), j2d, conf)
+        return heatmap_loss(self.head(self.branches), j2d, conf)
 
 
 def stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf):
@@ -201,7 +199,7 @@ def main():
             sys.exit(f"train_video: --init {args.init}: another video config (theirs, asked): {differ}")
         print(f"train_video: starting the video encoder from {path}", flush=True)
     if args.backbone:
-        theirs = load_module(enc.backbone, os.path.join(args.backbone, "backbone.safetensors"))
+        theirs = load_backbone(enc.backbone, os.path.join(args.backbone, "backbone.safetensors"))
         if theirs.get("width") != w:
             sys.exit(f"train_video: --backbone {args.backbone} is HRNet-W{theirs.get('width')}, not W{w}")
         print(f"train_video: starting the backbone from {args.backbone} (held-out 2-D "
@@ -222,7 +220,7 @@ def main():
         p.requires_grad_(False)
     heatmaps = KeypointHeatmaps(enc.backbone, w) if args.heatmap > 0 else None
     if heatmaps and args.backbone and not args.resume:
-        load_module(heatmaps.conv, os.path.join(args.backbone, "keypoint_head.safetensors"))
+        load_module(heatmaps.head, os.path.join(args.backbone, "keypoint_head.safetensors"))
     # The output heads (mu, logvar, cam, orient) may learn faster than the rest: mu must grow from
     # PyTorch's init gain to the prior's spread of latents (std ~0.9 across windows) on an embedding that
     # at first hardly differs between clips, a product of two small factors that Adam's fixed step size
