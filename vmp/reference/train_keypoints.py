@@ -32,7 +32,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hrnet  # noqa: E402
 import safetensors_io  # noqa: E402
 from model import export  # noqa: E402
-from train_prior import cosine_schedule, save_checkpoint  # noqa: E402
+from train_prior import cosine_schedule, save_checkpoint, start_logs  # noqa: E402
 
 # SMPL's 24 joints with their mirror images (left <-> right), for a horizontally flipped crop.
 MIRROR = [0, 2, 1, 3, 5, 4, 6, 8, 7, 9, 11, 10, 12, 14, 13, 15, 17, 16, 19, 18, 21, 20, 23, 22]
@@ -234,10 +234,7 @@ def main():
         step = state["step"]
         print(f"train_keypoints: resumed at step {step}", flush=True)
     else:
-        with open(losses_csv, "w") as f:
-            f.write("step,train_loss,heldout_loss\n")
-        with open(heldout_csv, "w") as f:
-            f.write("step,heldout_2d_px\n")
+        start_logs(args.out, "heldout_2d_px")
     rng = random.Random(args.seed + step)
     base = 0.0
     if probe:  # the training frames' mean pose placed in every held-out crop: what a backbone that learnt nothing scores

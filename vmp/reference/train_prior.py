@@ -198,6 +198,16 @@ def cosine_schedule(horizon, on=True):
     return (lambda s: 0.5 * (1 + math.cos(math.pi * min(s, horizon) / horizon))) if on else (lambda s: 1.0)
 
 
+def start_logs(out, heldout_columns):
+    """A new run's OUT/losses.csv (step, training and held-out loss) and OUT/heldout.csv (step and the given
+    held-out metrics), header only: what the held-out scoring of train_video.py and train_keypoints.py appends
+    to."""
+    losses_csv, heldout_csv = os.path.join(out, "losses.csv"), os.path.join(out, "heldout.csv")
+    for path, header in ((losses_csv, "step,train_loss,heldout_loss"), (heldout_csv, "step," + heldout_columns)):
+        with open(path, "w") as f:
+            f.write(header + "\n")
+
+
 def save_checkpoint(path, state):
     """torch.save through a temporary file and a rename: an interrupted run keeps the last whole one."""
     torch.save(state, path + ".partial")

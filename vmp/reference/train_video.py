@@ -39,7 +39,7 @@ import safetensors_io  # noqa: E402
 from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
-from train_prior import Body, cosine_schedule, rot6d, save_checkpoint, vmp_loss  # noqa: E402
+from train_prior import Body, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
@@ -252,10 +252,7 @@ def main():
         rng = random.Random(args.seed + step)
         print(f"train_video: resumed at step {step}", flush=True)
     else:
-        with open(losses_csv, "w") as f:
-            f.write("step,train_loss,heldout_loss\n")
-        with open(heldout_csv, "w") as f:
-            f.write("step,heldout_mpjpe_mm,heldout_pa_mpjpe_mm,heldout_2d_px\n")
+        start_logs(args.out, "heldout_mpjpe_mm,heldout_pa_mpjpe_mm,heldout_2d_px")
     # Held-out clips scored at each checkpoint: a fixed subset, so the curve moves only with the weights.
     probe = held[:args.eval_views]
 
