@@ -90,10 +90,14 @@ async function testPage(browser, name, page, colours, errorsShown) {
     if (previous) check(m.changed > 0.002 * m.total, `${name} frame ${f}: the picture changed from the previous frame`);
     previous = image;
   }
-  // Playback runs: a second of play moves the frame on.
+  // Playback runs: play moves the frame on. Waited for (up to 20 s), not timed: on a loaded 2-core
+  // machine SwiftShader drew no new frame within a fixed 1.5 s.
   await tab.evaluate('window.vmpView.setFrame(0), window.vmpView.play()');
-  await new Promise((r) => setTimeout(r, 1500));
-  const playing = await tab.evaluate('window.vmpView.state()');
+  let playing = await tab.evaluate('window.vmpView.state()');
+  for (const t0 = Date.now(); playing.frame === 0 && Date.now() - t0 < 20000;) {
+    await new Promise((r) => setTimeout(r, 250));
+    playing = await tab.evaluate('window.vmpView.state()');
+  }
   await tab.evaluate('window.vmpView.pause()');
   check(playing.playing && playing.frame > 0, `${name}: playing moved to frame ${playing.frame + 1}`);
   const bad = tab.messages.filter((m) => m.level === 'error' || m.level === 'warning');
