@@ -77,6 +77,16 @@ def export(module, path, config, extra=None):
     safetensors_io.save(path, tensors, {"config": json.dumps(config)})
 
 
+def load_exported(module, path):
+    """export's file back into a module of the same shape (every tensor, strictly); the config it was saved with."""
+    import numpy as np
+    import safetensors_io
+
+    tensors, meta = safetensors_io.load(path)
+    module.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()}, strict=True)
+    return json.loads(meta["config"])
+
+
 class FullyConnected(nn.Module):
     """StyleGAN2-ADA's FullyConnectedLayer with lrelu: W ~ N(0,1)/lr stored, used as W*lr/sqrt(in)."""
 

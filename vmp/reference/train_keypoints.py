@@ -31,7 +31,7 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hrnet  # noqa: E402
 import safetensors_io  # noqa: E402
-from model import export  # noqa: E402
+from model import export, load_exported  # noqa: E402
 from train_prior import cosine_schedule, save_checkpoint, start_logs  # noqa: E402
 
 # SMPL's 24 joints with their mirror images (left <-> right), for a horizontally flipped crop.
@@ -218,8 +218,7 @@ def main():
         if theirs.get("width") != args.width:
             sys.exit(f"train_keypoints: --init {args.init} has width {theirs.get('width')}, not {args.width}")
         if theirs.get("head") == KeypointHead.NAME:
-            tensors, _ = safetensors_io.load(os.path.join(args.init, "keypoint_head.safetensors"))
-            net.head.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()}, strict=True)
+            load_exported(net.head, os.path.join(args.init, "keypoint_head.safetensors"))
         else:
             print(f"train_keypoints: --init {args.init}: its keypoint head is another kind; a new one starts", flush=True)
         print(f"train_keypoints: starting from {args.init}", flush=True)

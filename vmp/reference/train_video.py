@@ -36,7 +36,7 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, to_camera  # noqa: E402
+from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, load_exported, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
@@ -74,12 +74,6 @@ def load_views(folder, size=0):
 def normalized(img):
     """uint8 RGB [..., 3, S, S] -> the float input HRNet was made for (ImageNet mean and deviation)."""
     return (img.float() / 255 - MEAN) / STD
-
-
-def load_module(module, path):
-    tensors, meta = safetensors_io.load(path)
-    module.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()}, strict=True)
-    return json.loads(meta["config"])
 
 
 def project(body, motion, cam):
@@ -184,7 +178,7 @@ def main():
     _, gmeta = safetensors_io.load(gcfg_path)
     gcfg = json.loads(gmeta["config"])
     gen = MotionGenerator(gcfg)
-    load_module(gen, gcfg_path)
+    load_exported(gen, gcfg_path)
     w = args.width
     vcfg = dict(VIDEO_TINY, width=w, head=[w, 2 * w, 4 * w, 8 * w], d_model=gcfg["d_model"], blocks=args.blocks,
                 max_frames=max(T, 8), image=S)
@@ -193,7 +187,7 @@ def main():
         enc.cam.bias.copy_(torch.tensor([0.9, 0.0, 0.0]))
     if args.init:
         path = os.path.join(args.init, "video_encoder.safetensors")
-        theirs = load_module(enc, path)
+        theirs = load_exported(enc, path)
         differ = {k: (theirs.get(k), v) for k, v in vcfg.items() if theirs.get(k) != v}
         if differ:
             sys.exit(f"train_video: --init {args.init}: another video config (theirs, asked): {differ}")
@@ -220,7 +214,7 @@ def main():
         p.requires_grad_(False)
     heatmaps = KeypointHeatmaps(enc.backbone, w) if args.heatmap > 0 else None
     if heatmaps and args.backbone and not args.resume:
-        load_module(heatmaps.head, os.path.join(args.backbone, "keypoint_head.safetensors"))
+        load_exported(heatmaps.head, os.path.join(args.backbone, "keypoint_head.safetensors"))
     # The output heads (mu, logvar, cam, orient) may learn faster than the rest: mu must grow from
     # PyTorch's init gain to the prior's spread of latents (std ~0.9 across windows) on an embedding that
     # at first hardly differs between clips, a product of two small factors that Adam's fixed step size
