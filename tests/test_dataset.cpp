@@ -137,6 +137,7 @@ TEST_F(Dataset, TakesAndErrors) {
   EXPECT_EQ(vmp::take_of("cmu-asf-amc", "2_1"), "cmu 02_01");
   EXPECT_EQ(vmp::take_of("bandai", "dataset-1_walk_normal_001"), "bandai/dataset-1_walk_normal_001");
   EXPECT_EQ(vmp::take_of("x", "12_"), "x/12_");
+  EXPECT_EQ(vmp::take_of("x", "99999999999_01"), "x/99999999999_01");  // too long for a CMU number (and for stoi)
   EXPECT_THROW(vmp::build_dataset({(root_ / "nowhere").string()}, out_.string(), body(), options(0.1, 0)), engine::Error);
   fs::create_directories(root_ / "empty");
   EXPECT_THROW(vmp::build_dataset({(root_ / "empty").string()}, out_.string(), body(), options(0.1, 0)), engine::Error);

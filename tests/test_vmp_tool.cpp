@@ -595,6 +595,7 @@ TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
       {"rectify " + d + "/text.mp4 -o " + d + "/r.npz" + m, "not a motion file vmp reads", d + "/r.npz"},
       {"rectify " + kWalk + " -o " + d + "/r.json" + m, "must end in .npz", d + "/r.json"},
       {"capture " + video() + " -o " + d + "/o7 --boxes " + d + "/text.mp4" + m, ": not valid JSON", d + "/o7"},
+      {"render " + kWalk + " -o " + d + "/y.avi --yaw 30x --seconds 0.1 -q", "--yaw takes degrees or auto, not '30x'", d + "/y.avi"},
   };
   for (const auto& c : cases) expect_clear_error(c.args, c.message, c.output);
   EXPECT_FALSE(has_partial_files(d));

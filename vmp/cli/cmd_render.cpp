@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -67,6 +68,14 @@ void write_labels(const std::string& path, const std::vector<float>& joints, uin
 
 // Degrees about the vertical axis that show the walk mostly across the image, slightly towards the
 // camera; a motion that stays in place is shown three-quarters from the front.
+// --yaw's number, whole (std::stod would take "30x" as 30 and say only "stod" for "x").
+double yaw_degrees(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v)) VMP_FAIL("--yaw takes degrees or auto, not '" + text + "'");
+  return v;
+}
+
 double auto_yaw(const MotionClip& m) {
   const float dx = m.trans[3 * (m.frames - 1)] - m.trans[0], dz = m.trans[3 * (m.frames - 1) + 2] - m.trans[2];
   if (std::hypot(dx, dz) < 0.5) return 20;
@@ -92,7 +101,7 @@ int run_render(RenderArgs& a) {
   MotionClip part = m;
   part.frames = count;
   part.trans.assign(m.trans.begin() + size_t(first) * 3, m.trans.begin() + size_t(first + count) * 3);
-  const double yaw = a.yaw == "auto" ? auto_yaw(part) : std::stod(a.yaw);
+  const double yaw = a.yaw == "auto" ? auto_yaw(part) : yaw_degrees(a.yaw);
   const double c = std::cos(yaw * M_PI / 180), s = std::sin(yaw * M_PI / 180);
   float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
   for (size_t v = 0; v < size_t(count) * V; ++v) {

@@ -11,7 +11,8 @@
 namespace vmp {
 namespace {
 
-// Lines with '#' comments cut, each with its 1-based number, blank ones skipped.
+// Lines with '#' comments cut, each with its 1-based number, blank ones skipped. Blank means only the
+// characters `>>` skips (a line of a lone \v or \f too), so every line returned has a first word.
 class Lines {
  public:
   Lines(std::istream& in, std::string what) : in_(in), what_(std::move(what)) {}
@@ -21,7 +22,7 @@ class Lines {
       if (line.size() > 100000) fail("a line of over 100000 characters");
       const size_t hash = line.find('#');
       if (hash != std::string::npos) line.resize(hash);
-      if (line.find_first_not_of(" \t\r") != std::string::npos) return true;
+      if (line.find_first_not_of(" \t\r\n\v\f") != std::string::npos) return true;
     }
     return false;
   }

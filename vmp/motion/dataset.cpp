@@ -58,7 +58,7 @@ std::string take_of(const std::string& group, const std::string& stem) {
   if (digits > 0 && digits < stem.size() && stem[digits] == '_') {
     size_t end = digits + 1;
     while (end < stem.size() && std::isdigit(static_cast<unsigned char>(stem[end]))) ++end;
-    if (end > digits + 1) {
+    if (end > digits + 1 && digits <= 6 && end - digits - 1 <= 6) {  // CMU numbers; longer ones would overflow stoi
       const int subject = std::stoi(stem.substr(0, digits)), trial = std::stoi(stem.substr(digits + 1, end - digits - 1));
       char buf[32];
       std::snprintf(buf, sizeof buf, "cmu %02d_%02d", subject, trial);
