@@ -117,14 +117,24 @@ expect_said_and_rows("step 4: 2 held-out clips" ${OUT}/keypoints/heldout.csv 4 "
 run(${python} ${SOURCE}/vmp/reference/train_keypoints.py ${OUT}/views --holdout ${OUT}/held --out ${OUT}/keypoints
     --steps 6 --batch 4 --save-every 2 --resume)
 expect_said_and_rows("resumed at step 4" ${OUT}/keypoints/heldout.csv 5 "train_keypoints.py --resume (held-out rows for steps 0-6)")
+# ... with the teacher terms (which first score the teacher itself) and a float16 export, which vmp captures with.
 run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
-    --out ${OUT}/capture_kp --backbone ${OUT}/keypoints --heatmap 1 --steps 2 --finetune 0 --batch 2)
-string(FIND "${last_out}" "starting the backbone from" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_video.py --backbone did not start from the keypoint-trained backbone:\n${last_out}")
-endif()
+    --out ${OUT}/capture_kp --holdout ${OUT}/held --backbone ${OUT}/keypoints --heatmap 1 --latent 1 --orient 1 --half
+    --steps 2 --finetune 0 --batch 2)
+foreach(said "starting the backbone from" "the teacher's own held-out errors")
+  string(FIND "${last_out}" "${said}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "train_video.py --backbone --latent --orient did not say '${said}':\n${last_out}")
+  endif()
+endforeach()
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
-run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured --model ${OUT}/capture -q)
+run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured --model ${OUT}/capture_kp -q)
+# Views longer than every motion: a clear error, no folder.
+execute_process(COMMAND ${VMP} synth ${walk} -o ${OUT}/too_long --frames 100000 -q RESULT_VARIABLE rc ERROR_VARIABLE err)
+string(FIND "${err}" "every motion is shorter than --frames 100000" at)
+if(rc EQUAL 0 OR at EQUAL -1 OR EXISTS ${OUT}/too_long)
+  message(FATAL_ERROR "vmp synth --frames 100000 on a 3-s walk: expected a clear error and no folder, got ${rc}:\n${err}")
+endif()
 foreach(f prior/motion_encoder.safetensors prior/motion_generator.safetensors capture/video_encoder.safetensors
           capture/motion_generator.safetensors captured/motion.npz rectified.npz)
   if(NOT EXISTS ${OUT}/${f})

@@ -30,11 +30,21 @@ int run_synth(SynthArgs& a) {
   auto device = open_device(a.common);
   Model model(*device, ModelSources{});
   model.set_body(open_body(a.common));
+  // Motions shorter than a view are left out (a dataset's short takes need not stop a long run), said once.
   std::vector<MotionClip> clips;
+  std::vector<std::string> too_short;
   for (const std::string& p : a.inputs) {
-    clips.push_back(resample(load_motion(p, *model.body()), 25));
-    if (clips.back().frames < a.frames) VMP_FAIL("'" + p + "' is shorter than --frames at 25 fps");
+    MotionClip m = resample(load_motion(p, *model.body()), 25);
+    if (m.frames < a.frames)
+      too_short.push_back(p);
+    else
+      clips.push_back(std::move(m));
   }
+  if (clips.empty())
+    VMP_FAIL("every motion is shorter than --frames " + std::to_string(a.frames) + " at 25 fps (e.g. '" + too_short[0] + "')");
+  if (!too_short.empty())
+    std::fprintf(stderr, "synth: leaving out %zu of %zu motions shorter than %u frames at 25 fps (e.g. '%s')\n",
+                 too_short.size(), a.inputs.size(), a.frames, too_short[0].c_str());
   make_folder(a.out);
   std::mt19937_64 rng(a.seed);
   ProgressLine progress(a.common.quiet);

@@ -68,11 +68,13 @@ def randomize(module, seed):
                 p.copy_(torch.randn(p.shape, generator=g) * 0.1)
 
 
-def export(module, path, config, extra=None):
-    """The module's state_dict (+ extra tensors) to safetensors, the config as JSON in __metadata__."""
+def export(module, path, config, extra=None, half=False):
+    """The module's state_dict (+ extra tensors) to safetensors, the config as JSON in __metadata__; with
+    half, its floating-point tensors as float16 (the engine widens them to float32 as it loads)."""
     import safetensors_io
 
-    tensors = {k: v for k, v in module.state_dict().items() if not k.endswith("num_batches_tracked")}
+    tensors = {k: v.half() if half and v.is_floating_point() else v
+               for k, v in module.state_dict().items() if not k.endswith("num_batches_tracked")}
     tensors.update(extra or {})
     safetensors_io.save(path, tensors, {"config": json.dumps(config)})
 

@@ -159,7 +159,7 @@ def batch_of(views, picks, rng=None):
     from train_video import normalized
     imgs, joints, confs = [], [], []
     for c, t in picks:
-        img, _, j2d, conf = views[c]
+        img, _, j2d, conf, _ = views[c]
         im, j, cf = img[t], j2d[t].clone(), conf[t]
         if rng is not None and rng.random() < 0.5:
             im, j, cf = im.flip(-1), j[MIRROR] * torch.tensor([-1.0, 1.0]), cf[MIRROR]

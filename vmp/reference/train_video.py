@@ -25,6 +25,7 @@ whole model folder: OUT/video_encoder.safetensors and the (possibly fine-tuned) 
 import argparse
 import glob
 import json
+import math
 import os
 import random
 import shutil
@@ -36,10 +37,10 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from model import VIDEO_TINY, MotionGenerator, VideoEncoder, export, load_exported, to_camera  # noqa: E402
+from model import VIDEO_TINY, MotionEncoder, MotionGenerator, VideoEncoder, export, load_exported, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
-from train_prior import Body, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
+from train_prior import Body, canonical, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
 
 MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
@@ -66,9 +67,60 @@ def load_views(folder, size=0):
         betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
         target = torch.cat([tr - tr[0], rot6d(R).reshape(T, 144), betas.expand(T, 10)], 1)
         conf = torch.tensor(d["conf"], dtype=torch.float32) if "conf" in d.files else torch.ones(T, 24)
+        # `vmp synth` clips say where their camera looked from (other datasets need not): the world's up in them.
+        camera = camera_from_world(*(float(d[k]) for k in ("yaw_deg", "pitch_deg", "roll_deg"))) \
+            if all(k in d.files for k in ("yaw_deg", "pitch_deg", "roll_deg")) else None
         # Pictures stay uint8 until a batch needs them: 8000 views of 8 frames at 128x128 are 3 GB so, 12 GB as floats.
-        views.append((img, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf))
+        views.append((img, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf, camera))
     return views
+
+
+def axis_rotation(axis, degrees):
+    """geo::axis_rotation (vmp/math/geometry.h) for x, y or z."""
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    return torch.tensor({"x": [[1, 0, 0], [0, c, -s], [0, s, c]], "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+                         "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis], dtype=torch.float32)
+
+
+def camera_from_world(yaw_deg, pitch_deg, roll_deg):
+    """The rotation `vmp synth` turned the world (y up) into its camera frame (y down) with
+    (vmp/capture/synthetic_views.cpp): diag(1, -1, -1) Rz(roll) Rx(pitch) Ry(yaw)."""
+    return torch.diag(torch.tensor([1.0, -1.0, -1.0])) @ axis_rotation("z", roll_deg) @ axis_rotation("x", pitch_deg) \
+        @ axis_rotation("y", yaw_deg)
+
+
+def canonical_motion(target, camera):
+    """A clip's camera-frame label [T, 157] as the prior sees motion: in the world (camera^T), turned about
+    the vertical so its first frame faces +z (train_prior.canonical), betas 0; and the clip rotation that
+    turns it back into the camera (D11's orient, exactly)."""
+    T = target.shape[0]
+    R = rot6d_to_matrix(target[:, 3:147].reshape(T, 24, 6))
+    world_root = camera.T @ R[:, 0]
+    tr = target[:, :3] @ camera  # camera^T applied to each row
+    R = torch.cat([world_root[:, None], R[:, 1:]], 1)
+    R, tr = canonical(R, tr)
+    turn = camera @ world_root[0] @ R[0, 0].T  # canonical -> camera: camera Ry(yaw)
+    return torch.cat([tr, rot6d(R).reshape(T, 144), torch.zeros(T, 10)], 1), turn
+
+
+def teacher_targets(views, prior, batch=256):
+    """What a perfect encoder would say of each clip: the prior's own motion encoder's mu on its true motion
+    (canonical_motion) and the true clip rotation, [N, d] and [N, 3, 3]."""
+    if any(v[4] is None for v in views):
+        sys.exit("train_video: --latent and --orient need clips that say their camera (yaw_deg, pitch_deg, roll_deg)")
+    path = os.path.join(prior, "motion_encoder.safetensors")
+    if not os.path.exists(path):
+        sys.exit(f"train_video: --latent needs the prior's motion encoder, {path}")
+    _, meta = safetensors_io.load(path)
+    encoder = MotionEncoder(json.loads(meta["config"])).eval()
+    load_exported(encoder, path)
+    canon = [canonical_motion(v[1], v[4]) for v in views]
+    mus = []
+    with torch.no_grad():
+        for i in range(0, len(canon), batch):
+            x = torch.stack([c[0] for c in canon[i:i + batch]])
+            mus.append(encoder(x, torch.ones(x.shape[:2], dtype=torch.bool))[0])
+    return torch.cat(mus), torch.stack([c[1] for c in canon])
 
 
 def normalized(img):
@@ -110,17 +162,20 @@ def stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf):
     return l_vmp + 100 * l2d, l3d, l2d
 
 
-def evaluate(enc, gen, body, views):
+def evaluate(enc, gen, body, views, teacher=None):
     """Mean per-joint errors on held-out clips with z = mu: 3-D pelvis-aligned (mm), PA (mm: per-frame
     similarity transform, so a wrong global orientation does not count), 2-D (crop px), and the mean
-    stage II loss (as trained, but with z = mu)."""
+    stage II loss (as trained, but with z = mu). With teacher (teacher_targets of the views), its mu and
+    clip rotation replace the encoder's: the errors a perfect encoder would have with this generator."""
     enc.eval(), gen.eval()
     e3, pa, e2, n, total = 0.0, 0.0, 0.0, 0, 0.0
     with torch.no_grad():
-        for img, target, j2d, conf in views:
+        for i, (img, target, j2d, conf, _) in enumerate(views):
             T = img.shape[0]
             valid = torch.ones(1, T, dtype=torch.bool)
             mu, logvar, cam, _, orient = enc(normalized(img[None]), valid)
+            if teacher is not None:
+                mu, orient = teacher[0][i:i + 1], rot6d(teacher[1][i:i + 1])
             motion = to_camera(gen(mu, valid)[0], orient, valid)
             x2d, j = project(body, motion, cam.reshape(1, T, 3))
             total += stage_ii_loss(body, motion, target[None], mu, logvar, x2d, j2d[None], conf[None])[0].item()
@@ -165,6 +220,15 @@ def main():
                     help="steps between checkpoints; each also scores --eval-views held-out clips into OUT/heldout.csv")
     ap.add_argument("--eval-views", type=int, default=50, help="held-out clips scored at each checkpoint (all at the end)")
     ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint_video.pt")
+    ap.add_argument("--latent", type=float, default=0.0,
+                    help="weight of a teacher term: the squared distance of mu to the prior's own motion encoder's mu "
+                         "on the clip's true motion (synth clips only); 0: the paper's loss alone")
+    ap.add_argument("--orient", type=float, default=0.0,
+                    help="weight of a teacher term on the clip rotation: the squared distance of its matrix to the "
+                         "true one (synth clips only)")
+    ap.add_argument("--half", action="store_true",
+                    help="export float16 weights (half the size in a repository); the final held-out figures are "
+                         "measured on the weights so rounded")
     ap.add_argument("--threads", type=int, default=0)
     args = ap.parse_args()
     if args.threads:
@@ -208,6 +272,11 @@ def main():
             enc.logvar.weight.zero_()
             enc.logvar.bias.fill_(args.logvar_init)
     body = Body(args.body)
+    teacher = teacher_targets(views, args.prior) if args.latent > 0 or args.orient > 0 else None
+    if teacher is not None and held:
+        mpjpe, pa, px, _ = evaluate(enc, gen, body, held[:args.eval_views], teacher_targets(held[:args.eval_views], args.prior))
+        print(f"train_video: the teacher's own held-out errors (its mu and clip rotation through this generator): "
+              f"MPJPE {mpjpe:.1f} mm, PA-MPJPE {pa:.1f} mm", flush=True)
     print(f"train_video: {len(views)} clips of {T} frames ({S}x{S}), {len(held)} held out; video config {json.dumps(vcfg)}",
           flush=True)
     for p in gen.parameters():
@@ -273,7 +342,8 @@ def main():
             tuning = start_tuning()
         opt.param_groups[0]["lr"] = args.lr * schedule(step)
         opt.param_groups[1]["lr"] = args.lr * args.head_lr * schedule(step)
-        batch = [views[rng.randrange(len(views))] for _ in range(args.batch)]
+        picks = [rng.randrange(len(views)) for _ in range(args.batch)]
+        batch = [views[i] for i in picks]
         img = normalized(torch.stack([b[0] for b in batch]))
         target = torch.stack([b[1] for b in batch])
         j2d = torch.stack([b[2] for b in batch])
@@ -286,6 +356,10 @@ def main():
         lmap = heatmaps.loss(j2d.flatten(0, 1), conf.flatten(0, 1)) if heatmaps else None
         if lmap is not None:
             loss = loss + args.heatmap * lmap
+        if args.latent > 0:
+            loss = loss + args.latent * ((mu - teacher[0][picks]) ** 2).mean()
+        if args.orient > 0:
+            loss = loss + args.orient * ((rot6d_to_matrix(orient) - teacher[1][picks]) ** 2).sum((-2, -1)).mean()
         opt.zero_grad()
         loss.backward()
         opt.step()
@@ -301,6 +375,11 @@ def main():
             save_checkpoint(ckpt, {"encoder": enc.state_dict(), "generator": gen.state_dict(),
                                    "optimizer": opt.state_dict(), "step": step, "tuning": tuning,
                                    "heatmaps": heatmaps.state_dict() if heatmaps else None})
+    if args.half:  # what is scored below is what is stored
+        with torch.no_grad():
+            for t in list(enc.state_dict().values()) + list(gen.state_dict().values()):
+                if t.is_floating_point():
+                    t.copy_(t.half().float())
     result = {}
     if held:
         mpjpe, pa, px, _ = evaluate(enc, gen, body, held)
@@ -311,10 +390,12 @@ def main():
     enc.eval(), gen.eval()
     meta = dict(vcfg, trained={"stage": "II (video encoder)", "views": len(views), "steps": step, "batch": args.batch,
                                "lr": args.lr, "cosine": args.cosine, "init": args.init, "backbone": args.backbone, "logvar_init": args.logvar_init, "heatmap": args.heatmap, "head_lr": args.head_lr,
-                               "finetune": args.finetune,
+                               "latent": args.latent, "orient": args.orient,
+                               "finetune": args.finetune, "float16": args.half,
                                **result})
-    export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta)
-    export(gen, os.path.join(args.out, "motion_generator.safetensors"), dict(gcfg, stage_ii_finetuned=args.finetune))
+    export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta, half=args.half)
+    export(gen, os.path.join(args.out, "motion_generator.safetensors"), dict(gcfg, stage_ii_finetuned=args.finetune),
+           half=args.half)
     enc_src = os.path.join(args.prior, "motion_encoder.safetensors")
     if os.path.exists(enc_src) and os.path.abspath(args.prior) != os.path.abspath(args.out):
         shutil.copyfile(enc_src, os.path.join(args.out, "motion_encoder.safetensors"))
