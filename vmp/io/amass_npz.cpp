@@ -13,9 +13,21 @@ void check_finite(const std::vector<float>& v, const std::string& what) {
     if (!std::isfinite(v[i])) VMP_FAIL(what + ": value " + std::to_string(i) + " is not finite");
 }
 
+namespace {
+
+// The array by name, which must hold numbers (a string array of the right shape has none).
+const NpyArray& numeric(const NpzFile& f, const char* name, const std::string& path) {
+  const NpyArray& a = f.get(name);
+  if (a.values.size() != a.elements())
+    VMP_FAIL(path + ": '" + name + "' holds " + a.dtype + ", not numbers");
+  return a;
+}
+
+}  // namespace
+
 MotionClip motion_from_npz(const NpzFile& f, const std::string& path) {
   MotionClip m;
-  const NpyArray& poses = f.get("poses");
+  const NpyArray& poses = numeric(f, "poses", path);
   if (poses.shape.size() != 2 || !(poses.shape[1] == 72 || poses.shape[1] == 156 || poses.shape[1] == 165))
     VMP_FAIL(path + ": 'poses' must be [frames, 72] (SMPL) or [frames, 156 / 165] (SMPL-H / SMPL-X)");
   if (poses.shape[0] > 100000000) VMP_FAIL(path + ": 'poses' has more frames than any motion (" + std::to_string(poses.shape[0]) + ")");
@@ -26,7 +38,7 @@ MotionClip motion_from_npz(const NpzFile& f, const std::string& path) {
   for (uint32_t t = 0; t < m.frames; ++t)
     for (size_t k = 0; k < (width == 72 ? 72 : 66); ++k) m.poses[size_t(t) * 72 + k] = float(poses.values[t * width + k]);
   if (f.has("trans")) {
-    const NpyArray& tr = f.get("trans");
+    const NpyArray& tr = numeric(f, "trans", path);
     if (tr.shape != std::vector<uint64_t>{m.frames, 3}) VMP_FAIL(path + ": 'trans' must be [frames, 3] like 'poses'");
     m.trans.assign(tr.values.begin(), tr.values.end());
   } else {
