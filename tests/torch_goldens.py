@@ -272,8 +272,7 @@ def video_encoder(out, seed="1", config="tiny"):
         enc, cfg = trained(model.VideoEncoder, os.path.join(config, "video_encoder.safetensors"))
         cfg = {k: v for k, v in cfg.items() if k != "trained"}
         B, T, S = 2, cfg["max_frames"], cfg["image"]
-        mean, std = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1), torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
-        images = (torch.rand(B, T, 3, S, S) - mean) / std
+        images = (torch.rand(B, T, 3, S, S) - model.IMAGENET_MEAN) / model.IMAGENET_STD
     else:
         cfg = model.VIDEO_TINY if config == "tiny" else model.VIDEO_BASE
         enc = model.VideoEncoder(cfg).eval()

@@ -110,7 +110,7 @@ if(at EQUAL -1)
 endif()
 # Stage 0, the backbone alone on keypoint heatmaps: held-out rows at steps 0, 2 and 4, --resume appends; its
 # export starts stage II's backbone and, with --heatmap, stage II's heatmap head.
-run(${python} -c "import sys; sys.path.insert(0, '${SOURCE}/vmp/reference'); import train_keypoints; train_keypoints.self_check()")
+run(${python} -c "import sys; sys.path.insert(0, '${SOURCE}/vmp/reference'); import train_keypoints, train_video; train_keypoints.self_check(); train_video.self_check()")
 run(${python} ${SOURCE}/vmp/reference/train_keypoints.py ${OUT}/views --holdout ${OUT}/held --out ${OUT}/keypoints
     --steps 4 --batch 4 --save-every 2)
 expect_said_and_rows("step 4: 2 held-out clips" ${OUT}/keypoints/heldout.csv 4 "train_keypoints.py (held-out rows for steps 0-4)")

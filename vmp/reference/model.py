@@ -237,6 +237,10 @@ class STEBlock(nn.Module):
 # camera whose x is right, y down and z forward (the rows of diag(1, -1, -1), docs/MODEL.md D11).
 FRONT_6D = [1.0, 0.0, 0.0, 0.0, -1.0, 0.0]
 
+# ImageNet's per-channel mean and deviation (RGB), which HRNet's input is normalised by (kernels/image.h).
+IMAGENET_MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
+IMAGENET_STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
+
 VIDEO_BASE = {"width": 32, "head": [32, 64, 128, 256], "d_model": 256, "heads": 8, "blocks": 4, "max_frames": 16,
               "image": 224}
 VIDEO_TINY = {"width": 8, "head": [8, 16, 32, 64], "d_model": 32, "heads": 4, "blocks": 2, "max_frames": 8, "image": 64}

@@ -37,14 +37,13 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from model import VIDEO_TINY, MotionEncoder, MotionGenerator, VideoEncoder, export, load_exported, to_camera  # noqa: E402
+from model import (IMAGENET_MEAN, IMAGENET_STD, VIDEO_TINY, MotionEncoder, MotionGenerator, VideoEncoder,  # noqa: E402
+                   export, load_exported, to_camera)
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
 from train_prior import Body, canonical, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
 
-MEAN = torch.tensor([0.485, 0.456, 0.406]).view(3, 1, 1)
-STD = torch.tensor([0.229, 0.224, 0.225]).view(3, 1, 1)
 
 
 def load_views(folder, size=0):
@@ -103,6 +102,31 @@ def canonical_motion(target, camera):
     return torch.cat([tr, rot6d(R).reshape(T, 144), torch.zeros(T, 10)], 1), turn
 
 
+def self_check():
+    """canonical_motion undoes what `vmp synth` does to a world motion (camera C: root rotations and translations
+    turned by C), up to the heading: its turn maps the canonical clip onto the camera's exactly, and the canonical
+    first frame faces +z. Raises AssertionError otherwise."""
+    g = torch.Generator().manual_seed(3)
+    T = 5
+    world = axis_angle_to_matrix(torch.randn(T, 24, 3, generator=g))
+    tr = torch.randn(T, 3, generator=g)
+    assert torch.allclose(camera_from_world(0, 0, 0) @ torch.tensor([0.0, 1.0, 0.0]), torch.tensor([0.0, -1.0, 0.0]))
+    for yaw, pitch, roll in ((0, 0, 0), (130, 25, -7), (-75, -15, 12)):
+        C = camera_from_world(yaw, pitch, roll)
+        cam = world.clone()
+        cam[:, 0] = C @ world[:, 0]
+        label = torch.cat([(tr - tr[0]) @ C.T, rot6d(cam).reshape(T, 144), torch.zeros(T, 10)], 1)
+        canon, turn = canonical_motion(label, C)
+        R = rot6d_to_matrix(canon[:, 3:9])
+        assert torch.allclose(turn @ R, cam[:, 0], atol=1e-5), (yaw, pitch, roll)
+        assert torch.allclose(canon[:, :3] @ turn.T, label[:, :3], atol=1e-5), (yaw, pitch, roll)
+        assert torch.allclose(canon[:, 9:147], label[:, 9:147], atol=1e-5), "the joints' own rotations stay as they are"
+        forward = R[0] @ torch.tensor([0.0, 0.0, 1.0])
+        assert abs(forward[0].item()) < 1e-5 and forward[2].item() > 0, forward
+        assert abs(torch.det(turn).item() - 1) < 1e-5
+    print("train_video.self_check: canonical_motion inverts synth's camera up to the heading")
+
+
 def teacher_targets(views, prior, batch=256):
     """What a perfect encoder would say of each clip: the prior's own motion encoder's mu on its true motion
     (canonical_motion) and the true clip rotation, [N, d] and [N, 3, 3]."""
@@ -125,7 +149,7 @@ def teacher_targets(views, prior, batch=256):
 
 def normalized(img):
     """uint8 RGB [..., 3, S, S] -> the float input HRNet was made for (ImageNet mean and deviation)."""
-    return (img.float() / 255 - MEAN) / STD
+    return (img.float() / 255 - IMAGENET_MEAN) / IMAGENET_STD
 
 
 def project(body, motion, cam):
