@@ -105,6 +105,7 @@ target_link_libraries(vmp_load_body PRIVATE vmp_body vmp_warnings)
 add_test(NAME convert_smpl_pickle
          COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.npz")
 vmp_test(test_motion_model test_motion_model.cpp)
+target_compile_definitions(test_motion_model PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmp_test(test_motion_files test_motion_files.cpp)
 vmp_test(test_parser_errors test_parser_errors.cpp)
 # The fuzz targets' own entry points, built without libFuzzer, replay the inputs kept in

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 #include "engine/error.h"
 #include "engine/executor.h"
@@ -167,6 +168,17 @@ TEST_F(MotionModelTest, TinyVideoEncoderMatchesTheReference) {
 }
 
 TEST_F(MotionModelTest, BaseVideoEncoderMatchesTheReferenceOnOneClip) { check_video_encoder(dev(), "base", 11); }
+
+// A trained capture model (weights and BatchNorm statistics with the ranges training gives them, stored as
+// float16) and the generator it was trained against: the shipped one where there is one, else the stage II
+// snapshot under vmp/data/training.
+TEST_F(MotionModelTest, TrainedCaptureModelMatchesTheReference) {
+  std::string folder = vmp::shipped_capture_folder();
+  if (folder.empty()) folder = std::string(VMP_SOURCE_DIR) + "/vmp/data/training/capture_w8";
+  ASSERT_TRUE(std::ifstream(folder + "/video_encoder.safetensors").good()) << folder << " has no video encoder";
+  check_video_encoder(dev(), folder, 5);
+  check_generator(dev(), folder, 6);
+}
 
 TEST_F(MotionModelTest, WeightsOfAnotherConfigAreAClearError) {
   VMP_TORCH_GOLDEN(path, "motion_encoder", "tiny 3");

@@ -286,7 +286,7 @@ def main():
             sys.exit(f"train_video: --backbone {args.backbone} is HRNet-W{theirs.get('width')}, not W{w}")
         print(f"train_video: starting the backbone from {args.backbone} (held-out 2-D "
               f"{theirs.get('trained', {}).get('heldout_2d_px', '?')} px)", flush=True)
-    if not args.resume:
+    if not args.resume and not args.init:  # a run from --init keeps the logvar it learnt
         # z = mu + sigma * eps: at PyTorch's init sigma is about 1 in every latent dimension, as wide as the prior
         # N(0, I) itself, so the decoded motion hardly depends on mu and the encoder learns only the mean motion
         # (a run so started gave every clip nearly the same mu, 0.02 apart against a sigma of 0.56, at step
@@ -306,8 +306,10 @@ def main():
     for p in gen.parameters():
         p.requires_grad_(False)
     heatmaps = KeypointHeatmaps(enc.backbone, w) if args.heatmap > 0 else None
-    if heatmaps and args.backbone and not args.resume:
-        load_exported(heatmaps.head, os.path.join(args.backbone, "keypoint_head.safetensors"))
+    if heatmaps and not args.resume:  # the head of the run the backbone came from, if it kept one
+        source = args.backbone or args.init
+        if source and os.path.exists(os.path.join(source, "keypoint_head.safetensors")):
+            load_exported(heatmaps.head, os.path.join(source, "keypoint_head.safetensors"))
     # The output heads (mu, logvar, cam, orient) may learn faster than the rest: mu must grow from
     # PyTorch's init gain to the prior's spread of latents (std ~0.9 across windows) on an embedding that
     # at first hardly differs between clips, a product of two small factors that Adam's fixed step size
@@ -418,6 +420,8 @@ def main():
                                "finetune": args.finetune, "float16": args.half,
                                **result})
     export(enc, os.path.join(args.out, "video_encoder.safetensors"), meta, half=args.half)
+    if heatmaps:  # training-only, for --init: a later run's heatmap loss starts where this one stopped
+        export(heatmaps.head, os.path.join(args.out, "keypoint_head.safetensors"), meta, half=args.half)
     export(gen, os.path.join(args.out, "motion_generator.safetensors"), dict(gcfg, stage_ii_finetuned=args.finetune),
            half=args.half)
     enc_src = os.path.join(args.prior, "motion_encoder.safetensors")
