@@ -19,7 +19,9 @@ mean squared error of the joints projected by the predicted weak-perspective cam
 x = s (X + [cx, cy]) (X: the joints posed without translation). The generated motion is at the prior's
 canonical heading; the encoder's clip rotation (orient, docs/MODEL.md D11) turns it into the camera
 frame of the labels before either loss (model.to_camera). The generator is frozen except for the
-last --finetune steps, at lr 1e-5. Checkpoints in OUT/checkpoint_video.pt (--resume); the result is a
+last --finetune steps, at lr 1e-5. --latent and --orient add teacher terms (not the paper's): mu against
+the prior's own motion encoder on the clip's true motion, the clip rotation against the true one; the
+teacher's own held-out errors, printed first, are the floor this generator allows. Checkpoints in OUT/checkpoint_video.pt (--resume); the result is a
 whole model folder: OUT/video_encoder.safetensors and the (possibly fine-tuned) prior beside it.
 """
 import argparse
@@ -43,7 +45,6 @@ from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
 from train_prior import Body, canonical, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
-
 
 
 def load_views(folder, size=0):
