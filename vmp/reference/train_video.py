@@ -21,8 +21,9 @@ canonical heading; the encoder's clip rotation (orient, docs/MODEL.md D11) turns
 frame of the labels before either loss (model.to_camera). The generator is frozen except for the
 last --finetune steps, at lr 1e-5. --latent and --orient add teacher terms (not the paper's): mu against
 the prior's own motion encoder on the clip's true motion, the clip rotation against the true one; the
-teacher's own held-out errors, printed first, are the floor this generator allows. Checkpoints in OUT/checkpoint_video.pt (--resume); the result is a
-whole model folder: OUT/video_encoder.safetensors and the (possibly fine-tuned) prior beside it.
+teacher's own held-out errors, printed first, are the floor this generator allows. Checkpoints in
+OUT/checkpoint_video.pt (--resume); the result is a whole model folder: OUT/video_encoder.safetensors and
+the (possibly fine-tuned) prior beside it.
 """
 import argparse
 import glob
