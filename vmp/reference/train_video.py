@@ -282,7 +282,7 @@ def main():
         if differ:
             sys.exit(f"train_video: --init {args.init}: another video config (theirs, asked): {differ}")
         print(f"train_video: starting the video encoder from {path}", flush=True)
-    if args.backbone:
+    if args.backbone and not args.resume:  # on --resume the checkpoint holds the whole encoder
         theirs = load_backbone(enc.backbone, os.path.join(args.backbone, "backbone.safetensors"))
         if theirs.get("width") != w:
             sys.exit(f"train_video: --backbone {args.backbone} is HRNet-W{theirs.get('width')}, not W{w}")
