@@ -76,18 +76,13 @@ def load_views(folder, size=0):
     return views
 
 
-def axis_rotation(axis, degrees):
-    """geo::axis_rotation (vmp/math/geometry.h) for x, y or z."""
-    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
-    return torch.tensor({"x": [[1, 0, 0], [0, c, -s], [0, s, c]], "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
-                         "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis], dtype=torch.float32)
-
-
 def camera_from_world(yaw_deg, pitch_deg, roll_deg):
     """The rotation `vmp synth` turned the world (y up) into its camera frame (y down) with
     (vmp/capture/synthetic_views.cpp): diag(1, -1, -1) Rz(roll) Rx(pitch) Ry(yaw)."""
-    return torch.diag(torch.tensor([1.0, -1.0, -1.0])) @ axis_rotation("z", roll_deg) @ axis_rotation("x", pitch_deg) \
-        @ axis_rotation("y", yaw_deg)
+    def about(axis, degrees):  # axis 0, 1, 2: x, y, z
+        return axis_angle_to_matrix(torch.eye(3)[axis] * math.radians(degrees))
+
+    return torch.diag(torch.tensor([1.0, -1.0, -1.0])) @ about(2, roll_deg) @ about(0, pitch_deg) @ about(1, yaw_deg)
 
 
 def canonical_motion(target, camera):
@@ -129,17 +124,22 @@ def self_check():
     print("train_video.self_check: canonical_motion inverts synth's camera up to the heading")
 
 
-def teacher_targets(views, prior, batch=256):
-    """What a perfect encoder would say of each clip: the prior's own motion encoder's mu on its true motion
-    (canonical_motion) and the true clip rotation, [N, d] and [N, 3, 3]."""
-    if any(v[4] is None for v in views):
-        sys.exit("train_video: --latent and --orient need clips that say their camera (yaw_deg, pitch_deg, roll_deg)")
+def prior_encoder(prior):
+    """The prior's own motion encoder (the teacher of --latent)."""
     path = os.path.join(prior, "motion_encoder.safetensors")
     if not os.path.exists(path):
         sys.exit(f"train_video: --latent needs the prior's motion encoder, {path}")
     _, meta = safetensors_io.load(path)
     encoder = MotionEncoder(json.loads(meta["config"])).eval()
     load_exported(encoder, path)
+    return encoder
+
+
+def teacher_targets(views, encoder, batch=256):
+    """What a perfect encoder would say of each clip: the prior's motion encoder's mu on its true motion
+    (canonical_motion) and the true clip rotation, [N, d] and [N, 3, 3]."""
+    if any(v[4] is None for v in views):
+        sys.exit("train_video: --latent and --orient need clips that say their camera (yaw_deg, pitch_deg, roll_deg)")
     canon = [canonical_motion(v[1], v[4]) for v in views]
     mus = []
     with torch.no_grad():
@@ -298,9 +298,11 @@ def main():
             enc.logvar.weight.zero_()
             enc.logvar.bias.fill_(args.logvar_init)
     body = Body(args.body)
-    teacher = teacher_targets(views, args.prior) if args.latent > 0 or args.orient > 0 else None
+    teacher_encoder = prior_encoder(args.prior) if args.latent > 0 or args.orient > 0 else None
+    teacher = teacher_targets(views, teacher_encoder) if teacher_encoder else None
     if teacher is not None and held:
-        mpjpe, pa, px, _ = evaluate(enc, gen, body, held[:args.eval_views], teacher_targets(held[:args.eval_views], args.prior))
+        probe = held[:args.eval_views]
+        mpjpe, pa, px, _ = evaluate(enc, gen, body, probe, teacher_targets(probe, teacher_encoder))
         print(f"train_video: the teacher's own held-out errors (its mu and clip rotation through this generator): "
               f"MPJPE {mpjpe:.1f} mm, PA-MPJPE {pa:.1f} mm", flush=True)
     print(f"train_video: {len(views)} clips of {T} frames ({S}x{S}), {len(held)} held out; video config {json.dumps(vcfg)}",
