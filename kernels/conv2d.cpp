@@ -7,6 +7,7 @@
 #include "engine/error.h"
 #include "kernels/launch.h"
 #include "kernels/op_adapter.h"
+#include "kernels/winograd.h"
 #include "vmp_shaders.h"
 
 namespace kernels {
@@ -102,7 +103,8 @@ using namespace adapter;
 
 // conv2d (x [N, H, W, Cin], weight [Cout, Cin, KH, KW] [, bias [Cout]] [, bn gamma, beta, mean, var]
 // [, residual [N, Ho, Wo, Cout]]) -> [N, Ho, Wo, Cout]; attrs stride, pad, act, act_after_residual,
-// bias, bn, eps, residual. Batch-norm is folded and the weight packed once, at compile time.
+// bias, bn, eps, residual. Batch-norm is folded and the weight packed once, at compile time. 3x3
+// stride-1 layers that Winograd runs faster (kernels::winograd_preferred) go through it instead.
 class Conv2dOp : public engine::OpKernel {
  public:
   Conv2dOp(engine::Device& d, const Graph& g, const Node& n) : conv_(d), e_(epilogue_of(n)) {
@@ -119,7 +121,10 @@ class Conv2dOp : public engine::OpKernel {
     if (has_res_) expect_same(in_desc(g, n, want - 1), y);
     e_.act_after_residual = n.attrs.number("act_after_residual", 0) != 0;
     eps_ = static_cast<float>(n.attrs.number("eps", 1e-5));
+    if (winograd_preferred(d.caps(), s_)) winograd_ = std::make_unique<WinogradConv3x3>(d);
   }
+  uint64_t scratch_bytes() const override { return winograd_ ? WinogradConv3x3::scratch_bytes(s_) : 0; }
+  void set_scratch(const engine::Binding& b) override { scratch_ = b; }
   bool owns_weights() const override { return true; }
   void load_weights(engine::Device& d, const std::function<std::vector<float>(size_t)>& fetch) override {
     std::vector<float> w = fetch(1), b;
@@ -134,7 +139,7 @@ class Conv2dOp : public engine::OpKernel {
       bn.eps = eps_;
       fold_batchnorm(w, b, bn, s_.Cout);
     }
-    const std::vector<float> packed = pack_conv_weight(w.data(), s_);
+    const std::vector<float> packed = winograd_ ? pack_winograd_weight(w.data(), s_) : pack_conv_weight(w.data(), s_);
     weight_ = std::make_unique<engine::Buffer>(d, packed.size() * 4, engine::MemoryKind::device, "conv weight");
     d.upload(*weight_, 0, packed.data(), packed.size() * 4);
     if (!b.empty()) {
@@ -145,6 +150,11 @@ class Conv2dOp : public engine::OpKernel {
   }
   void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
     const engine::Binding bias = bias_ ? bias_->all() : engine::Binding{};
+    if (winograd_) {
+      winograd_->record(s, s_, in[0].binding, weight_->all(), bias_ ? &bias : nullptr,
+                        has_res_ ? &in.back().binding : nullptr, out[0].binding, scratch_, e_);
+      return;
+    }
     conv_.record(s, s_, in[0].binding, weight_->all(), bias_ ? &bias : nullptr, has_res_ ? &in.back().binding : nullptr,
                  out[0].binding, e_);
   }
@@ -157,6 +167,8 @@ class Conv2dOp : public engine::OpKernel {
   float eps_ = 1e-5f;
   bool has_bias_ = false, has_bn_ = false, has_res_ = false;
   std::unique_ptr<engine::Buffer> weight_, bias_;
+  std::unique_ptr<WinogradConv3x3> winograd_;
+  engine::Binding scratch_;
 };
 
 }  // namespace
