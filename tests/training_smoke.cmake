@@ -127,6 +127,14 @@ foreach(said "starting the backbone from" "the teacher's own held-out errors")
     message(FATAL_ERROR "train_video.py --backbone --latent --orient did not say '${said}':\n${last_out}")
   endif()
 endforeach()
+# The keypoint-lifting encoder's stage II on stage 0's backbone and heatmaps: held-out rows at steps 2 and 4,
+# the teacher's floor first, a whole model folder at the end.
+run(${python} ${SOURCE}/vmp/reference/train_lifter.py ${OUT}/views --holdout ${OUT}/held --keypoints ${OUT}/keypoints
+    --prior ${OUT}/prior --body ${OUT}/random/body.safetensors --out ${OUT}/lifter --steps 4 --batch 2 --save-every 2 --half)
+expect_said_and_rows("the teacher's own held-out errors" ${OUT}/lifter/heldout.csv 3 "train_lifter.py (held-out rows for steps 2 and 4)")
+if(NOT EXISTS ${OUT}/lifter/video_encoder.safetensors OR NOT EXISTS ${OUT}/lifter/motion_generator.safetensors)
+  message(FATAL_ERROR "train_lifter.py wrote no model folder:\n${last_out}")
+endif()
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured --model ${OUT}/capture_kp -q)
 # Views longer than every motion: a clear error, no folder.

@@ -303,6 +303,101 @@ class VideoEncoder(nn.Module):
         return self.mu(e_mean), self.logvar(e_mean), self.cam(e), e, self.orient(e_mean)
 
 
+class KeypointHead(nn.Module):
+    """HRNetV2's pose head: the four branches of stage 4 brought to the 1/4 branch's size (bilinear) and
+    concatenated (15 w channels), a 1x1 convolution, BatchNorm and ReLU, then one map per joint. At the widths
+    that train on this machine (w = 8) the 1/4 branch alone has 8 channels, too few for 24 sharp maps: a run
+    reading it alone stalled at 4.1 px (mean pose 6.3) after 64k frames."""
+
+    NAME = "hrnetv2"
+
+    def __init__(self, width, joints=24):
+        super().__init__()
+        c = 15 * width
+        self.fuse = nn.Sequential(nn.Conv2d(c, c, 1), nn.BatchNorm2d(c), nn.ReLU())
+        self.out = nn.Conv2d(c, joints, 1)
+        nn.init.normal_(self.out.weight, std=1e-3)
+        nn.init.zeros_(self.out.bias)
+
+    def forward(self, branches):
+        size = branches[0].shape[-2:]
+        up = [branches[0]] + [nn.functional.interpolate(b, size=size, mode="bilinear", align_corners=False)
+                              for b in branches[1:]]
+        return self.out(self.fuse(torch.cat(up, 1)))
+
+
+def soft_argmax(maps, beta):
+    """Each heatmap's expected cell centre under softmax(beta * map), in crop coordinates [-1, 1] (x right, y
+    down): [N, J, H, W] -> [N, J, 2]. Smooth, unlike the peak: at beta 20 the trained keypoints_w8 maps give
+    2.69 px on held-out views against 2.70 for the refined peak (train_keypoints.heatmap_joints)."""
+    N, J, H, W = maps.shape
+    p = (maps.flatten(2) * beta).softmax(-1).reshape(N, J, H, W)
+    xs = (torch.arange(W, dtype=maps.dtype) + 0.5) / W * 2 - 1
+    ys = (torch.arange(H, dtype=maps.dtype) + 0.5) / H * 2 - 1
+    return torch.stack([(p.sum(2) * xs).sum(-1), (p.sum(3) * ys).sum(-1)], -1)
+
+
+VIDEO_KEYPOINTS = {"kind": "keypoints", "width": 8, "head": [8, 16, 32, 64], "joints": 24, "beta": 20.0,
+                   "d_model": 128, "heads": 4, "blocks": 3, "max_frames": 32, "image": 64}
+
+
+class KeypointVideoEncoder(nn.Module):
+    """A video encoder that lifts 2-D keypoints (config kind "keypoints"; README, "Stage II so far"): HRNet's
+    stage-4 branches, KeypointHead's heatmaps and their soft_argmax give each frame's 24 joints j in the crop;
+    a frame's token is embed(j_1..23 - j_0, j_0) (Linear 48 -> d, GELU, Linear d -> d) plus temp_embed[t];
+    STE blocks (one token a frame, so the spatial attention passes each token's value through and the
+    temporal one does the work) follow, then what VideoEncoder does with its cls tokens: e_t = LayerNorm, mu,
+    logvar and orient from e averaged over the valid frames, cam_t = Linear(d, 3)(e_t). Same inputs and
+    outputs as VideoEncoder."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        import hrnet
+
+        d, w = cfg["d_model"], cfg["width"]
+        self.cfg = cfg
+        self.backbone = hrnet.HRNet(width=w, head=tuple(cfg["head"]))
+        self.keypoints = KeypointHead(w, cfg["joints"])
+        self.embed = nn.Sequential()
+        self.embed.fc1 = nn.Linear(2 * cfg["joints"], d)
+        self.embed.act = nn.GELU()
+        self.embed.fc2 = nn.Linear(d, d)
+        self.temp_embed = nn.Parameter(torch.randn(cfg["max_frames"], d) * 0.02)
+        self.blocks = nn.ModuleList(STEBlock(d, cfg["heads"]) for _ in range(cfg["blocks"]))
+        self.norm = nn.LayerNorm(d, eps=1e-6)
+        self.mu = nn.Linear(d, d)
+        self.logvar = nn.Linear(d, d)
+        self.cam = nn.Linear(d, 3)
+        self.orient = nn.Linear(d, 6)
+        with torch.no_grad():
+            self.orient.bias.copy_(torch.tensor(FRONT_6D))
+
+    def joints_2d(self, images):
+        """[F, 3, S, S] normalised RGB -> the soft_argmax joints [F, J, 2]."""
+        return soft_argmax(self.keypoints(self.backbone.branches(images)), self.cfg["beta"])
+
+    def lift(self, j, valid):
+        """Joints [B*T, J, 2] of B clips -> (mu, logvar, cam, e, orient) as forward."""
+        B, T = valid.shape
+        d = self.cfg["d_model"]
+        x = torch.cat([j[:, 1:] - j[:, :1], j[:, :1]], 1).flatten(1)
+        x = (self.embed(x) + self.temp_embed[:T].repeat(B, 1))[:, None]
+        for block in self.blocks:
+            x = block(x, T, valid)
+        e = self.norm(x[:, 0])
+        m = valid.reshape(B, T, 1).to(e.dtype)
+        e_mean = (e.reshape(B, T, d) * m).sum(1) / m.sum(1)
+        return self.mu(e_mean), self.logvar(e_mean), self.cam(e), e, self.orient(e_mean)
+
+    def forward(self, images, valid):
+        return self.lift(self.joints_2d(images.flatten(0, 1)), valid)
+
+
+def video_encoder(cfg):
+    """The video encoder a config describes: KeypointVideoEncoder for kind "keypoints", else VideoEncoder."""
+    return KeypointVideoEncoder(cfg) if cfg.get("kind") == "keypoints" else VideoEncoder(cfg)
+
+
 def to_camera(motion, orient, valid):
     """The prior's motion [B, T, 157] (canonical heading, y up) as the camera sees it (D11): every valid
     frame's root rotation and translation turned by the clip's rotation R = rot6d_to_matrix(orient[b]);

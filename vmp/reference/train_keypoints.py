@@ -31,7 +31,7 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hrnet  # noqa: E402
 import safetensors_io  # noqa: E402
-from model import export, load_exported  # noqa: E402
+from model import KeypointHead, export, load_exported  # noqa: E402
 from train_prior import cosine_schedule, save_checkpoint, start_logs  # noqa: E402
 
 # SMPL's 24 joints with their mirror images (left <-> right), for a horizontally flipped crop.
@@ -71,29 +71,6 @@ def heatmap_joints(maps):
     x = x + 0.25 * torch.sign(neighbour(1, 0) - neighbour(-1, 0)) * ((x > 0) & (x < W - 1))
     y = y + 0.25 * torch.sign(neighbour(0, 1) - neighbour(0, -1)) * ((y > 0) & (y < H - 1))
     return torch.stack([(x + 0.5) / W * 2 - 1, (y + 0.5) / H * 2 - 1], -1)
-
-
-class KeypointHead(torch.nn.Module):
-    """HRNetV2's pose head: the four branches of stage 4 brought to the 1/4 branch's size (bilinear) and
-    concatenated (15 w channels), a 1x1 convolution, BatchNorm and ReLU, then one map per joint. At the widths
-    that train on this machine (w = 8) the 1/4 branch alone has 8 channels, too few for 24 sharp maps: a run
-    reading it alone stalled at 4.1 px (mean pose 6.3) after 64k frames."""
-
-    NAME = "hrnetv2"
-
-    def __init__(self, width, joints=24):
-        super().__init__()
-        c = 15 * width
-        self.fuse = torch.nn.Sequential(torch.nn.Conv2d(c, c, 1), torch.nn.BatchNorm2d(c), torch.nn.ReLU())
-        self.out = torch.nn.Conv2d(c, joints, 1)
-        torch.nn.init.normal_(self.out.weight, std=1e-3)
-        torch.nn.init.zeros_(self.out.bias)
-
-    def forward(self, branches):
-        size = branches[0].shape[-2:]
-        up = [branches[0]] + [torch.nn.functional.interpolate(b, size=size, mode="bilinear", align_corners=False)
-                              for b in branches[1:]]
-        return self.out(self.fuse(torch.cat(up, 1)))
 
 
 class KeypointNet(torch.nn.Module):

@@ -1,0 +1,242 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""Stage II for the keypoint-lifting video encoder (model.KeypointVideoEncoder, config kind "keypoints").
+
+    /usr/bin/python3 vmp/reference/train_lifter.py VIEWS/ --holdout VIEWS_HELD_OUT/ \\
+        --keypoints vmp/data/training/keypoints_w8 --prior vmp/data/training/prior_without_131_01 \\
+        --body BODY.safetensors --out models/lifter --steps 3000
+
+The backbone and heatmap head come from a stage 0 folder (train_keypoints.py: backbone.safetensors,
+keypoint_head.safetensors) and stay frozen: every view's 2-D joints are computed once (soft_argmax of the
+heatmaps) and cached in OUT/. The lifter (embedding, STE blocks, heads) then trains on them alone, which
+costs milliseconds a clip where the image encoder's stage II cost seconds (README, "Stage II so far"):
+  - mu against the prior's own motion encoder on the clip's true motion (train_video.teacher_targets),
+  - the clip rotation (orient, 6D) against the true one (mean squared error of the rotation matrices),
+  - 100 L_2D for the camera head: the true joints (posed without translation) projected by cam_t against
+    the labelled 2-D joints (train_video.stage_ii_loss's L_2D),
+with Gaussian noise of --noise-px on the training keypoints. logvar is not trained (capture decodes mu).
+Held-out figures (every --save-every steps and at the end, all clips): the whole model of record on the
+held-out views' cached keypoints, z = mu, through the prior's generator (train_video.evaluate's metrics),
+beside the teacher's floor. OUT gets a model folder: video_encoder.safetensors (the whole encoder, its
+config in the metadata), the prior's motion_generator.safetensors, losses.csv and heldout.csv.
+"""
+import argparse
+import glob
+import json
+import os
+import shutil
+import sys
+import time
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import safetensors_io  # noqa: E402
+from metrics import pa_mpjpe  # noqa: E402
+from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, MotionGenerator, export, load_exported, to_camera  # noqa: E402
+from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
+from train_keypoints import load_backbone  # noqa: E402
+from train_prior import Body, cosine_schedule, rot6d, start_logs  # noqa: E402
+from train_video import camera_from_world, normalized, prior_encoder, project, teacher_targets  # noqa: E402
+
+
+def load_labels(folder):
+    """The clips' labels without their pictures: (None, target [T, 157], joints_2d, conf, camera), train_video's
+    view tuple, and the files."""
+    files = sorted(glob.glob(os.path.join(folder, "*.npz")))
+    if not files:
+        sys.exit(f"train_lifter: no .npz clips in {folder}")
+    views = []
+    for f in files:
+        d = np.load(f)
+        T = d["poses"].shape[0]
+        R = axis_angle_to_matrix(torch.tensor(d["poses"], dtype=torch.float32).reshape(T, 24, 3))
+        tr = torch.tensor(d["trans"], dtype=torch.float32)
+        betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
+        target = torch.cat([tr - tr[0], rot6d(R).reshape(T, 144), betas.expand(T, 10)], 1)
+        conf = torch.tensor(d["conf"], dtype=torch.float32) if "conf" in d.files else torch.ones(T, 24)
+        if not all(k in d.files for k in ("yaw_deg", "pitch_deg", "roll_deg")):
+            sys.exit(f"train_lifter: {f} does not say its camera (yaw_deg, pitch_deg, roll_deg); the teacher needs it")
+        camera = camera_from_world(*(float(d[k]) for k in ("yaw_deg", "pitch_deg", "roll_deg")))
+        views.append((None, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf, camera))
+    return views, files
+
+
+def cached_keypoints(enc, files, cache, image):
+    """soft_argmax joints [N, T, J, 2] of every clip's frames, computed once per (files, keypoint weights)."""
+    if os.path.exists(cache):
+        c = torch.load(cache)
+        if c["files"] == files:
+            return c["j2d"]
+    out, t0 = [], time.time()
+    with torch.no_grad():
+        for i, f in enumerate(files):
+            img = torch.tensor(np.load(f)["images"][..., ::-1].copy()).permute(0, 3, 1, 2).contiguous()
+            if img.shape[-1] != image:
+                img = torch.nn.functional.interpolate(img.float(), size=(image, image), mode="area").round().to(torch.uint8)
+            out.append(enc.joints_2d(normalized(img)))
+            if i % 250 == 0:
+                print(f"train_lifter: keypoints of clip {i}/{len(files)} ({time.time() - t0:.0f} s)", flush=True)
+    j2d = torch.stack(out)
+    torch.save({"files": files, "j2d": j2d}, cache + ".tmp")
+    os.replace(cache + ".tmp", cache)
+    return j2d
+
+
+def true_joints(body, views):
+    """Each clip's true joints posed without translation [N, T, 24, 3] (what cam_t projects)."""
+    out = []
+    with torch.no_grad():
+        for v in views:
+            T = v[1].shape[0]
+            out.append(project(body, v[1][None], torch.zeros(1, T, 3))[1][0])
+    return torch.stack(out)
+
+
+def evaluate(enc, gen, body, views, j2d, teacher=None):
+    """Mean held-out errors of the whole model with z = mu: 3-D pelvis-aligned and PA (mm), 2-D (crop px), the
+    clip rotation's median error (degrees); with teacher, its mu and rotation instead (the floor)."""
+    enc.eval()
+    e3 = pa = e2 = 0.0
+    angles = []
+    size = None
+    with torch.no_grad():
+        for i, (_, target, jt2, _, _) in enumerate(views):
+            T = target.shape[0]
+            valid = torch.ones(1, T, dtype=torch.bool)
+            mu, _, cam, _, orient = enc.lift(j2d[i], valid)
+            if teacher is not None:
+                mu, orient = teacher[0][i:i + 1], rot6d(teacher[1][i:i + 1])
+            motion = to_camera(gen(mu, valid)[0], orient, valid)
+            x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            _, jt = project(body, target[None], cam.reshape(1, T, 3))
+            rel = lambda x: x - x[..., :1, :]  # noqa: E731
+            e3 += (rel(j) - rel(jt)).norm(dim=-1).mean().item() * 1000
+            pa += pa_mpjpe(j[0].double(), jt[0].double()).item() * 1000
+            size = size or enc.cfg["image"]
+            e2 += ((x2d[0] - jt2).norm(dim=-1) * size / 2).mean().item()
+            c = ((rot6d_to_matrix(orient)[0].T @ teacher_rotation(i)).diagonal().sum().item() - 1) / 2
+            angles.append(float(np.degrees(np.arccos(np.clip(c, -1, 1)))))
+    enc.train()
+    n = len(views)
+    return e3 / n, pa / n, e2 / n, float(np.median(angles))
+
+
+teacher_rotation = None  # set in main: the held-out clips' true rotations, for evaluate's angle
+
+
+def main():
+    global teacher_rotation
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("views", help="folder of training clips (train_video.py's format, with their cameras)")
+    ap.add_argument("--holdout", required=True, help="folder of held-out clips")
+    ap.add_argument("--keypoints", required=True, help="stage 0 folder: backbone.safetensors, keypoint_head.safetensors")
+    ap.add_argument("--prior", required=True, help="model folder with motion_encoder and motion_generator")
+    ap.add_argument("--body", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--noise-px", type=float, default=1.5, help="Gaussian noise on the training keypoints (crop px)")
+    ap.add_argument("--blocks", type=int, default=VIDEO_KEYPOINTS["blocks"])
+    ap.add_argument("--save-every", type=int, default=500)
+    ap.add_argument("--half", action="store_true", help="export float16 (scored after rounding)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads", type=int, default=0)
+    args = ap.parse_args()
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    os.makedirs(args.out, exist_ok=True)
+
+    gen_path = os.path.join(args.prior, "motion_generator.safetensors")
+    gen_cfg = json.loads(safetensors_io.load(gen_path)[1]["config"])
+    gen = MotionGenerator(gen_cfg).eval()
+    load_exported(gen, gen_path)
+    for p in gen.parameters():
+        p.requires_grad_(False)
+    body = Body(args.body)
+    kp_cfg = json.loads(safetensors_io.load(os.path.join(args.keypoints, "backbone.safetensors"))[1]["config"])
+    cfg = dict(VIDEO_KEYPOINTS, width=kp_cfg["width"], image=kp_cfg["image"], blocks=args.blocks,
+               head=[kp_cfg["width"] * k for k in (1, 2, 4, 8)], d_model=gen_cfg["d_model"])
+    enc = KeypointVideoEncoder(cfg)
+    load_backbone(enc.backbone, os.path.join(args.keypoints, "backbone.safetensors"))
+    load_exported(enc.keypoints, os.path.join(args.keypoints, "keypoint_head.safetensors"))
+    enc.backbone.eval(), enc.keypoints.eval()
+    for p in list(enc.backbone.parameters()) + list(enc.keypoints.parameters()):
+        p.requires_grad_(False)
+
+    train, train_files = load_labels(args.views)
+    held, held_files = load_labels(args.holdout)
+    T = train[0][1].shape[0]
+    if T > cfg["max_frames"]:
+        sys.exit(f"train_lifter: {T}-frame clips, more than max_frames {cfg['max_frames']}")
+    j_train = cached_keypoints(enc, train_files, os.path.join(args.out, "keypoints_train.pt"), cfg["image"])
+    j_held = cached_keypoints(enc, held_files, os.path.join(args.out, "keypoints_heldout.pt"), cfg["image"])
+    size = cfg["image"]
+    for name, views, j in (("training", train, j_train), ("held-out", held, j_held)):
+        err = ((j - torch.stack([v[2] for v in views])).norm(dim=-1) * size / 2).mean().item()
+        print(f"train_lifter: {len(views)} {name} clips of {T} frames, their keypoints {err:.2f} px from the labels")
+    encoder = prior_encoder(args.prior)
+    mu_t, R_t = teacher_targets(train, encoder)
+    teacher_held = teacher_targets(held, encoder)
+    teacher_rotation = lambda i: teacher_held[1][i]  # noqa: E731
+    X_t = true_joints(body, train)
+    j2d_t = torch.stack([v[2] for v in train])
+    conf_t = torch.stack([v[3] for v in train])
+    floor = evaluate(enc, gen, body, held, j_held, teacher_held)
+    print(f"train_lifter: the teacher's own held-out errors: MPJPE {floor[0]:.1f} mm, PA-MPJPE {floor[1]:.1f} mm")
+
+    trained = [p for p in enc.parameters() if p.requires_grad]
+    opt = torch.optim.AdamW(trained, lr=args.lr, weight_decay=1e-4)
+    schedule = cosine_schedule(args.steps, True)
+    start_logs(args.out, "heldout_mpjpe_mm,heldout_pa_mpjpe_mm,heldout_2d_px,heldout_rotation_deg")
+    losses_csv = open(os.path.join(args.out, "losses.csv"), "a")
+    heldout_csv = open(os.path.join(args.out, "heldout.csv"), "a")
+    valid = torch.ones(args.batch, T, dtype=torch.bool)
+    px = 2.0 / size
+    t0 = time.time()
+    for step in range(1, args.steps + 1):
+        for g in opt.param_groups:
+            g["lr"] = args.lr * schedule(step)
+        idx = torch.randint(0, len(train), (args.batch,))
+        j = j_train[idx] + torch.randn(args.batch, T, 24, 2) * args.noise_px * px
+        mu, _, cam, _, orient = enc.lift(j.flatten(0, 1), valid)
+        l_mu = ((mu - mu_t[idx]) ** 2).mean()
+        l_rot = ((rot6d_to_matrix(orient) - R_t[idx]) ** 2).mean()
+        c = cam.reshape(args.batch, T, 1, 3)
+        x2d = c[..., :1] * (X_t[idx][..., :2] + c[..., 1:])
+        mask = (conf_t[idx] > 0.5).float()[..., None]
+        l2d = (((x2d - j2d_t[idx]) ** 2) * mask).sum() / mask.sum().clamp(min=1) / 2
+        loss = l_mu + l_rot + 100 * l2d
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses_csv.write(f"{step},{loss.item():.6f},\n")
+        if step % 100 == 0:
+            print(f"step {step}/{args.steps} loss {loss.item():.4f} (mu {l_mu.item():.4f} rotation {l_rot.item():.4f} "
+                  f"2D {l2d.item():.5f}) {step / (time.time() - t0):.1f} steps/s", flush=True)
+        if step % args.save_every == 0 or step == args.steps:
+            e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held)
+            heldout_csv.write(f"{step},{e3:.2f},{pa:.2f},{e2:.3f},{ang:.2f}\n")
+            heldout_csv.flush(), losses_csv.flush()
+            print(f"step {step}: {len(held)} held-out clips: MPJPE {e3:.1f} mm, PA-MPJPE {pa:.1f} mm, 2-D {e2:.2f} px, "
+                  f"rotation {ang:.1f} deg (median)", flush=True)
+
+    if args.half:  # what the float16 file holds is what is scored
+        with torch.no_grad():
+            for p in enc.parameters():
+                p.copy_(p.half().float())
+        e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held)
+        print(f"train_lifter: float16 weights: MPJPE {e3:.1f} mm, PA-MPJPE {pa:.1f} mm, 2-D {e2:.2f} px, rotation {ang:.1f} deg")
+    meta = dict(cfg, trained={"steps": args.steps, "views": args.views, "keypoints": args.keypoints, "prior": args.prior,
+                              "noise_px": args.noise_px})
+    export(enc, os.path.join(args.out, "video_encoder.safetensors.tmp"), meta, half=args.half)
+    os.replace(os.path.join(args.out, "video_encoder.safetensors.tmp"), os.path.join(args.out, "video_encoder.safetensors"))
+    shutil.copy(gen_path, os.path.join(args.out, "motion_generator.safetensors"))
+    print(f"train_lifter: wrote {args.out}/video_encoder.safetensors")
+
+
+if __name__ == "__main__":
+    main()
