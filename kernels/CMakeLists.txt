@@ -65,6 +65,7 @@ foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
   vmp_shader(NAME conv2d_sg${sgs}_narrow_ragged SOURCE ${VMP_SHADER_DIR}/conv2d.comp DEFINES SGS=${sgs} TM=${tm} C_RAGGED=1u NARROW=1u)
 endforeach()
 vmp_kernel(winograd SHADERS winograd_input winograd_output)
+vmp_kernel(resize GRAPH_OPS SHADERS upsample_bilinear)
 vmp_kernel(conv2d GRAPH_OPS SHADERS conv2d_simple)
 
 vmp_kernel(image GRAPH_OPS SHADERS upsample_add avgpool layout_convert image_to_tensor)

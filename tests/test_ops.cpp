@@ -254,6 +254,28 @@ std::vector<OpCase> cases() {
                    return o;
                  }});
   }
+  v.push_back({"upsample_bilinear", "[2, 3, 2, 5] -> [2, 6, 8, 5]", {{{2, 3, 2, 5}}}, {2, 6, 8, 5}, {}, [](const Values& in) {
+                 Dense o(2 * 6 * 8 * 5);
+                 // PyTorch's align_corners=False source coordinate, clamped at 0 and at the last row / column.
+                 auto tap = [](uint32_t dst, uint32_t from, uint32_t to, uint32_t& i0, uint32_t& i1, double& f) {
+                   const double src = std::max((dst + 0.5) * from / to - 0.5, 0.0);
+                   i0 = std::min(uint32_t(src), from - 1), i1 = std::min(i0 + 1, from - 1), f = src - i0;
+                 };
+                 for (uint32_t n = 0; n < 2; ++n)
+                   for (uint32_t y = 0; y < 6; ++y)
+                     for (uint32_t x = 0; x < 8; ++x) {
+                       uint32_t y0, y1, x0, x1;
+                       double fy, fx;
+                       tap(y, 3, 6, y0, y1, fy);
+                       tap(x, 2, 8, x0, x1, fx);
+                       for (uint32_t c = 0; c < 5; ++c) {
+                         auto at = [&](uint32_t yy, uint32_t xx) { return double(in[0][((n * 3 + yy) * 2 + xx) * 5 + c]); };
+                         o[((n * 6 + y) * 8 + x) * 5 + c] =
+                             (at(y0, x0) * (1 - fx) + at(y0, x1) * fx) * (1 - fy) + (at(y1, x0) * (1 - fx) + at(y1, x1) * fx) * fy;
+                       }
+                     }
+                 return o;
+               }});
   v.push_back({"upsample_add", "[2, 6, 4, 5] + 2x [2, 3, 2, 5], relu", {{{2, 6, 4, 5}}, {{2, 3, 2, 5}}}, {2, 6, 4, 5},
                numbers({}, {{"act", "relu"}}), [](const Values& in) {
                  Dense o(2 * 6 * 4 * 5);
