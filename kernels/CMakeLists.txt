@@ -66,6 +66,7 @@ foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
 endforeach()
 vmp_kernel(winograd SHADERS winograd_input winograd_output)
 vmp_kernel(resize GRAPH_OPS SHADERS upsample_bilinear)
+vmp_kernel(keypoints GRAPH_OPS SHADERS heatmap_keypoints)
 vmp_kernel(conv2d GRAPH_OPS SHADERS conv2d_simple)
 
 vmp_kernel(image GRAPH_OPS SHADERS upsample_add avgpool layout_convert image_to_tensor)

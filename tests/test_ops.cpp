@@ -254,6 +254,26 @@ std::vector<OpCase> cases() {
                    return o;
                  }});
   }
+  v.push_back({"heatmap_keypoints", "[2, 3, 4, 5] maps, beta 3, relative", {{{2, 3, 4, 5}}}, {2, 10},
+               numbers({{"beta", 3}, {"relative", 1}}), [](const Values& in) {
+                 Dense o(20);
+                 for (uint32_t f = 0; f < 2; ++f) {
+                   double xy[5][2];
+                   for (uint32_t j = 0; j < 5; ++j) {
+                     double peak = -1e300, total = 0, x = 0, y = 0;
+                     for (uint32_t c = 0; c < 12; ++c) peak = std::max(peak, double(in[0][(f * 12 + c) * 5 + j]));
+                     for (uint32_t c = 0; c < 12; ++c) {
+                       const double e = std::exp(3 * (in[0][(f * 12 + c) * 5 + j] - peak));
+                       total += e, x += e * ((c % 4 + 0.5) / 4 * 2 - 1), y += e * ((c / 4 + 0.5) / 3 * 2 - 1);
+                     }
+                     xy[j][0] = x / total, xy[j][1] = y / total;
+                   }
+                   for (uint32_t j = 1; j < 5; ++j)
+                     for (uint32_t k = 0; k < 2; ++k) o[f * 10 + 2 * (j - 1) + k] = xy[j][k] - xy[0][k];
+                   o[f * 10 + 8] = xy[0][0], o[f * 10 + 9] = xy[0][1];
+                 }
+                 return o;
+               }});
   v.push_back({"upsample_bilinear", "[2, 3, 2, 5] -> [2, 6, 8, 5]", {{{2, 3, 2, 5}}}, {2, 6, 8, 5}, {}, [](const Values& in) {
                  Dense o(2 * 6 * 8 * 5);
                  // PyTorch's align_corners=False source coordinate, clamped at 0 and at the last row / column.
