@@ -167,6 +167,10 @@ TEST_F(MotionModelTest, TinyVideoEncoderMatchesTheReference) {
   check_video_encoder(dev(), "tiny", unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000));
 }
 
+TEST_F(MotionModelTest, KeypointLiftingVideoEncoderMatchesTheReference) {
+  check_video_encoder(dev(), "keypoints", unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000));
+}
+
 TEST_F(MotionModelTest, BaseVideoEncoderMatchesTheReferenceOnOneClip) { check_video_encoder(dev(), "base", 11); }
 
 // A trained capture model (weights and BatchNorm statistics with the ranges training gives them, stored as

@@ -260,7 +260,8 @@ def ste_block(out, seed="1"):
 
 def video_encoder(out, seed="1", config="tiny"):
     """The video encoder with random weights and BN statistics: tiny (every op of the base one), two
-    clips of 4 frames, the second with 2 valid frames; or base, one full clip of 4 frames; or, with
+    clips of 4 frames, the second with 2 valid frames; keypoints (the keypoint lifter, tiny sizes), the
+    same clips; or base, one full clip of 4 frames; or, with
     config a model folder, its trained weights on two clips of its window (the second shorter) of
     pictures with the value range of real ones (ImageNet-normalised uniform pixels)."""
     import hrnet
@@ -269,13 +270,15 @@ def video_encoder(out, seed="1", config="tiny"):
     seed = int(seed)
     torch.manual_seed(seed)
     if os.path.isdir(config):
-        enc, cfg = trained(model.VideoEncoder, os.path.join(config, "video_encoder.safetensors"))
+        enc, cfg = trained(model.video_encoder, os.path.join(config, "video_encoder.safetensors"))
         cfg = {k: v for k, v in cfg.items() if k != "trained"}
         B, T, S = 2, cfg["max_frames"], cfg["image"]
         images = (torch.rand(B, T, 3, S, S) - model.IMAGENET_MEAN) / model.IMAGENET_STD
     else:
-        cfg = model.VIDEO_TINY if config == "tiny" else model.VIDEO_BASE
-        enc = model.VideoEncoder(cfg).eval()
+        # "keypoints": the keypoint lifter (model.KeypointVideoEncoder) at the tiny sizes.
+        cfg = {"tiny": model.VIDEO_TINY, "base": model.VIDEO_BASE,
+               "keypoints": dict(model.VIDEO_KEYPOINTS, d_model=32, blocks=2, max_frames=8)}[config]
+        enc = model.video_encoder(cfg).eval()
         backbone = {k: v.clone() for k, v in enc.backbone.state_dict().items()}
         model.randomize(enc, seed)  # everything but the backbone, which keeps PyTorch's conv init
         enc.backbone.load_state_dict(backbone)
@@ -284,7 +287,7 @@ def video_encoder(out, seed="1", config="tiny"):
             for m in enc.modules():
                 if isinstance(m, torch.nn.LayerNorm):
                     m.weight.uniform_(0.5, 1.5)
-        B, T, S = (2, 4, cfg["image"]) if config == "tiny" else (1, 4, cfg["image"])
+        B, T, S = (1, 4, cfg["image"]) if config == "base" else (2, 4, cfg["image"])
         images = torch.randn(B, T, 3, S, S)
     valid = torch.arange(T)[None, :] < torch.tensor([T, max(1, T // 2)][:B])[:, None]
     with torch.no_grad():

@@ -64,6 +64,12 @@ VideoEncoderConfig VideoEncoderConfig::tiny() {
 VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
   VideoEncoderConfig c;
   const ConfigJson j(text, "video encoder config");
+  j.get("kind", c.kind);
+  if (c.kind != "image" && c.kind != "keypoints")
+    VMP_FAIL("video encoder config: kind must be image or keypoints, not '" + c.kind + "'");
+  j.get("joints", c.joints);
+  j.get("beta", c.beta);
+  if (c.joints == 0 || !(c.beta > 0)) VMP_FAIL("video encoder config: joints and beta must be positive");
   j.get("image", c.image);
   j.get("width", c.width);
   j.get("d_model", c.d_model);
@@ -81,9 +87,10 @@ VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
 }
 
 std::string VideoEncoderConfig::to_json() const {
-  return nlohmann::json{{"image", image},   {"width", width},   {"head", head},
-                        {"d_model", d_model}, {"heads", heads}, {"blocks", blocks}, {"max_frames", max_frames}}
-      .dump();
+  nlohmann::json j{{"image", image},     {"width", width}, {"head", head},          {"d_model", d_model},
+                   {"heads", heads},     {"blocks", blocks}, {"max_frames", max_frames}};
+  if (kind != "image") j.update({{"kind", kind}, {"joints", joints}, {"beta", beta}});
+  return j.dump();
 }
 
 }  // namespace vmp

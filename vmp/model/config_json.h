@@ -29,6 +29,16 @@ class ConfigJson {
     if (!j_[key].is_number_unsigned()) VMP_FAIL(what_ + ": '" + key + "' must be a non-negative integer");
     v = j_[key].get<uint32_t>();
   }
+  void get(const char* key, float& v) const {
+    if (!j_.contains(key)) return;
+    if (!j_[key].is_number()) VMP_FAIL(what_ + ": '" + key + "' must be a number");
+    v = j_[key].get<float>();
+  }
+  void get(const char* key, std::string& v) const {
+    if (!j_.contains(key)) return;
+    if (!j_[key].is_string()) VMP_FAIL(what_ + ": '" + key + "' must be a string");
+    v = j_[key].get<std::string>();
+  }
   void get(const char* key, std::vector<uint32_t>& v) const {
     if (!j_.contains(key)) return;
     const auto& a = j_[key];

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "vmp/model/hrnet.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "engine/error.h"
@@ -149,6 +150,12 @@ HrnetFeatures build(engine::Graph& g, engine::TensorId images, const HrnetConfig
   for (uint32_t m = 0; m < c.modules[1]; ++m) ys = b.module(ys, "stage3." + std::to_string(m), {w[0], w[1], w[2]});
   ys.push_back(b.conv(ys.back(), "transition3.3.0.0", "transition3.3.0.1", w[3], 3, 2, true));
   for (uint32_t m = 0; m < c.modules[2]; ++m) ys = b.module(ys, "stage4." + std::to_string(m), w);
+  HrnetFeatures out;
+  std::copy(ys.begin(), ys.end(), out.branches.begin());
+  if (c.branches_only) {
+    if (flops) *flops = b.flops;
+    return out;
+  }
   // Head: y = incre0(b0); y = incre_{i+1}(b_{i+1}) + downsamp_i(y), the last fused as a residual.
   engine::TensorId y = b.bottleneck(ys[0], "incre_modules.0.0", c.head[0]);
   std::vector<engine::TensorId> feats;
@@ -159,7 +166,8 @@ HrnetFeatures build(engine::Graph& g, engine::TensorId images, const HrnetConfig
     feats.push_back(y);
   }
   if (flops) *flops = b.flops;
-  return HrnetFeatures{feats[0], feats[1], feats[2]};
+  out.f8 = feats[0], out.f16 = feats[1], out.f32 = feats[2];
+  return out;
 }
 
 }  // namespace vmp

@@ -60,6 +60,7 @@ engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::
 
 HrnetConfig VideoEncoderConfig::backbone() const {
   HrnetConfig h;
+  h.branches_only = kind == "keypoints";
   h.batch = clips * frames;
   h.height = h.width_px = image;
   h.width = width;
@@ -68,15 +69,66 @@ HrnetConfig VideoEncoderConfig::backbone() const {
   return h;
 }
 
+namespace {
+
+// The keypoint lifter's token a frame (model.KeypointVideoEncoder): KeypointHead's heatmaps from stage 4's
+// branches, their soft-argmax joints relative to the pelvis, embedded: [F, 1, d].
+engine::TensorId add_keypoint_token(engine::Graph& g, const HrnetFeatures& f, const VideoEncoderConfig& c) {
+  const uint32_t F = c.clips * c.frames, d = c.d_model, J = c.joints;
+  const auto& b0 = g.desc(f.branches[0]);
+  const uint32_t H = b0.shape[1], W = b0.shape[2];
+  engine::TensorId cat = f.branches[0];
+  uint32_t channels = b0.shape[3];
+  for (int i = 1; i < 4; ++i) {
+    const uint32_t ci = g.desc(f.branches[i]).shape[3];
+    const engine::TensorId up = g.tensor("keypoints.up" + std::to_string(i), {F, H, W, ci});
+    g.add("upsample_bilinear", {f.branches[i]}, {up}, {}, "keypoints.up" + std::to_string(i));
+    const engine::TensorId joined = g.tensor("keypoints.cat" + std::to_string(i), {F, H, W, channels + ci});
+    g.add("concat_last", {cat, up}, {joined}, {}, "keypoints.cat" + std::to_string(i));
+    cat = joined;
+    channels += ci;
+  }
+  engine::Attributes fuse;
+  fuse.numbers = {{"stride", 1}, {"pad", 0}, {"bias", 1}, {"bn", 1}};
+  fuse.strings["act"] = "relu";
+  const engine::TensorId fused = g.tensor("keypoints.fused", {F, H, W, channels});
+  std::vector<engine::TensorId> in = {cat, g.weight("keypoints.fuse.0.weight", {channels, channels, 1, 1}),
+                                      g.weight("keypoints.fuse.0.bias", {channels})};
+  for (const char* p : {".weight", ".bias", ".running_mean", ".running_var"})
+    in.push_back(g.weight(std::string("keypoints.fuse.1") + p, {channels}));
+  g.add("conv2d", in, {fused}, fuse, "keypoints.fuse");
+  engine::Attributes out;
+  out.numbers = {{"stride", 1}, {"pad", 0}, {"bias", 1}};
+  const engine::TensorId maps = g.tensor("keypoints.maps", {F, H, W, J});
+  g.add("conv2d", {fused, g.weight("keypoints.out.weight", {J, channels, 1, 1}), g.weight("keypoints.out.bias", {J})},
+        {maps}, out, "keypoints.out");
+  engine::Attributes soft;
+  soft.numbers = {{"beta", c.beta}, {"relative", 1}};
+  const engine::TensorId joints = g.tensor("keypoints.joints", {F, 2 * J});
+  g.add("heatmap_keypoints", {maps}, {joints}, soft, "keypoints.joints");
+  engine::Attributes gelu;
+  gelu.strings["act"] = "gelu";
+  const engine::TensorId hidden = g.tensor("embed.hidden", {F, d});
+  g.add("linear", {joints, g.weight("embed.fc1.weight", {d, 2 * J}), g.weight("embed.fc1.bias", {d})}, {hidden}, gelu,
+        "embed.fc1");
+  const engine::TensorId token = g.tensor("embed.token", {F, 1, d});
+  g.add("linear", {hidden, g.weight("embed.fc2.weight", {d, d}), g.weight("embed.fc2.bias", {d})}, {token}, {}, "embed.fc2");
+  return token;
+}
+
+}  // namespace
+
 VideoEncoderOutputs add_video_encoder(engine::Graph& g, engine::TensorId images, engine::TensorId valid,
                                       engine::TensorId key_padding, const VideoEncoderConfig& c) {
   if (c.frames == 0 || c.frames > c.max_frames) VMP_FAIL("video encoder: frames must be 1..max_frames");
   if (c.frames % 4) VMP_FAIL("video encoder: frames must be a multiple of 4 (pad the clip and mark the padding invalid)");
-  const uint32_t F = c.clips * c.frames, d = c.d_model, P = 49;
+  const bool keypoints = c.kind == "keypoints";
+  const uint32_t F = c.clips * c.frames, d = c.d_model, P = keypoints ? 1 : 49, levels_n = keypoints ? 1 : 3;
   const HrnetFeatures f = add_hrnet(g, images, c.backbone());
-  const engine::TensorId levels[3] = {f.f8, f.f16, f.f32};
   std::vector<engine::TensorId> parts = {g.weight("cls_token", {d})};
-  for (int i = 0; i < 3; ++i) {
+  if (keypoints) parts.push_back(add_keypoint_token(g, f, c));
+  const engine::TensorId levels[3] = {f.f8, f.f16, f.f32};
+  for (int i = 0; i < 3 && !keypoints; ++i) {
     const std::string p = "proj." + std::to_string(i);
     const uint32_t cl = c.head[i + 1] * 4;
     const engine::TensorId pooled = g.tensor(p + ".pooled", {F, 7, 7, cl});
@@ -87,13 +139,13 @@ VideoEncoderOutputs add_video_encoder(engine::Graph& g, engine::TensorId images,
     g.add("conv2d", {pooled, g.weight(p + ".weight", {d, cl, 1, 1}), g.weight(p + ".bias", {d})}, {tokens}, a, p);
     parts.push_back(tokens);
   }
-  const engine::TensorId x0 = g.tensor("video.tokens", {F, 1 + 3 * P, d});
+  const engine::TensorId x0 = g.tensor("video.tokens", {F, 1 + levels_n * P, d});
   g.add("concat_tokens", parts, {x0}, {}, "video.tokens");
   engine::Attributes frames;
   frames.numbers["frames"] = c.frames;
-  engine::TensorId x = g.tensor("video.embedded", {F, 1 + 3 * P, d});
+  engine::TensorId x = g.tensor("video.embedded", {F, 1 + levels_n * P, d});
   g.add("add_video_embeddings",
-        {x0, g.weight("level_embed", {3, d}), g.weight("pos_embed", {P, d}), g.weight("temp_embed", {c.max_frames, d})},
+        {x0, g.weight("level_embed", {levels_n, d}), g.weight("pos_embed", {P, d}), g.weight("temp_embed", {c.max_frames, d})},
         {x}, frames, "video.embeddings");
   SteBlockConfig sc;
   sc.frames = c.frames;

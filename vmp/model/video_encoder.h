@@ -26,7 +26,16 @@ engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::
 // features at 1/8, 1/16, 1/32 pooled to 7x7 and projected to d, a cls token in front (148 tokens
 // a frame), learned level/position/time embeddings, STE blocks, LayerNorm of the cls token; from it
 // the clip's latent (mu, logvar) and camera rotation (orient), and each frame's camera.
+//
+// kind "keypoints" (vmp/reference/model.py KeypointVideoEncoder) has the same outputs from one token a
+// frame instead of 147: HRNet's stage-4 branches through HRNetV2's pose head (bilinear to the finest
+// branch, concatenated, 1x1 conv + BN + ReLU, 1x1 conv to one map per joint), soft-argmax joints
+// relative to the pelvis, embedded (Linear, GELU, Linear); then the same cls token, embeddings, STE
+// blocks and heads.
 struct VideoEncoderConfig {
+  std::string kind = "image";                    // "image" (MAED's tokens) or "keypoints" (the lifter)
+  uint32_t joints = 24;                          // keypoints: heatmaps, one per SMPL joint
+  float beta = 20.f;                             // keypoints: soft-argmax sharpness
   uint32_t clips = 1, frames = 16, image = 224;  // B, T, square input side (a multiple of 32)
   uint32_t width = 32;                           // HRNet width
   std::array<uint32_t, 4> head{32, 64, 128, 256};

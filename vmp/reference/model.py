@@ -344,11 +344,12 @@ VIDEO_KEYPOINTS = {"kind": "keypoints", "width": 8, "head": [8, 16, 32, 64], "jo
 class KeypointVideoEncoder(nn.Module):
     """A video encoder that lifts 2-D keypoints (config kind "keypoints"; README, "Stage II so far"): HRNet's
     stage-4 branches, KeypointHead's heatmaps and their soft_argmax give each frame's 24 joints j in the crop;
-    a frame's token is embed(j_1..23 - j_0, j_0) (Linear 48 -> d, GELU, Linear d -> d) plus temp_embed[t];
-    STE blocks (one token a frame, so the spatial attention passes each token's value through and the
-    temporal one does the work) follow, then what VideoEncoder does with its cls tokens: e_t = LayerNorm, mu,
-    logvar and orient from e averaged over the valid frames, cam_t = Linear(d, 3)(e_t). Same inputs and
-    outputs as VideoEncoder."""
+    the frame's keypoint token is embed(j_1..23 - j_0, j_0) (Linear 48 -> d, GELU, Linear d -> d). From there
+    it is VideoEncoder with one image token instead of 147: a learned cls token in front (2 tokens a frame),
+    the embeddings added as VideoEncoder adds them (cls: temp_embed[t]; the keypoint token: level_embed[0] +
+    pos_embed[0] + temp_embed[t]), STE blocks, e_t = LayerNorm(cls_t), mu, logvar and orient from e averaged
+    over the valid frames, cam_t = Linear(d, 3)(e_t). Same inputs and outputs as VideoEncoder, and in the
+    engine the same graph after the keypoints (vmp/model/video_encoder.cpp)."""
 
     def __init__(self, cfg):
         super().__init__()
@@ -362,6 +363,9 @@ class KeypointVideoEncoder(nn.Module):
         self.embed.fc1 = nn.Linear(2 * cfg["joints"], d)
         self.embed.act = nn.GELU()
         self.embed.fc2 = nn.Linear(d, d)
+        self.cls_token = nn.Parameter(torch.randn(d) * 0.02)
+        self.level_embed = nn.Parameter(torch.randn(1, d) * 0.02)
+        self.pos_embed = nn.Parameter(torch.randn(1, d) * 0.02)
         self.temp_embed = nn.Parameter(torch.randn(cfg["max_frames"], d) * 0.02)
         self.blocks = nn.ModuleList(STEBlock(d, cfg["heads"]) for _ in range(cfg["blocks"]))
         self.norm = nn.LayerNorm(d, eps=1e-6)
@@ -380,8 +384,10 @@ class KeypointVideoEncoder(nn.Module):
         """Joints [B*T, J, 2] of B clips -> (mu, logvar, cam, e, orient) as forward."""
         B, T = valid.shape
         d = self.cfg["d_model"]
-        x = torch.cat([j[:, 1:] - j[:, :1], j[:, :1]], 1).flatten(1)
-        x = (self.embed(x) + self.temp_embed[:T].repeat(B, 1))[:, None]
+        tokens = self.embed(torch.cat([j[:, 1:] - j[:, :1], j[:, :1]], 1).flatten(1))
+        x = torch.cat([self.cls_token.expand(B * T, 1, d), tokens[:, None]], 1)
+        emb = torch.cat([torch.zeros(1, d), self.level_embed + self.pos_embed])
+        x = x + emb[None] + self.temp_embed[:T].repeat(B, 1)[:, None]
         for block in self.blocks:
             x = block(x, T, valid)
         e = self.norm(x[:, 0])
