@@ -136,6 +136,10 @@ if(NOT EXISTS ${OUT}/lifter/video_encoder.safetensors OR NOT EXISTS ${OUT}/lifte
   message(FATAL_ERROR "train_lifter.py wrote no model folder:\n${last_out}")
 endif()
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
+run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_lifter --model ${OUT}/lifter -q)
+if(NOT EXISTS ${OUT}/captured_lifter/motion.npz)
+  message(FATAL_ERROR "vmp capture with the keypoint lifter wrote no motion:\n${last_out}")
+endif()
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured --model ${OUT}/capture_kp -q)
 # Views longer than every motion: a clear error, no folder.
 execute_process(COMMAND ${VMP} synth ${walk} -o ${OUT}/too_long --frames 100000 -q RESULT_VARIABLE rc ERROR_VARIABLE err)
