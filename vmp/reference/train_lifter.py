@@ -14,7 +14,8 @@ costs milliseconds a clip where the image encoder's stage II cost seconds (READM
   - the clip rotation (orient, 6D) against the true one (mean squared error of the rotation matrices),
   - 100 L_2D for the camera head: the true joints (posed without translation) projected by cam_t against
     the labelled 2-D joints (train_video.stage_ii_loss's L_2D),
-with Gaussian noise of --noise-px on the training keypoints. logvar is not trained (capture decodes mu).
+on the training clips' labelled 2-D joints with Gaussian noise of --noise-px (or, --train-on predicted, the net's
+own keypoints); held-out clips are always scored on the net's keypoints. logvar is not trained (capture decodes mu).
 Held-out figures (every --save-every steps and at the end, all clips): the whole model of record on the
 held-out views' cached keypoints, z = mu, through the prior's generator (train_video.evaluate's metrics),
 beside the teacher's floor. OUT gets a model folder: video_encoder.safetensors (the whole encoder, its
@@ -138,7 +139,11 @@ def main():
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--lr", type=float, default=1e-3)
-    ap.add_argument("--noise-px", type=float, default=1.5, help="Gaussian noise on the training keypoints (crop px)")
+    ap.add_argument("--warmup", type=int, default=150, help="steps of linear learning-rate warm-up before the cosine")
+    ap.add_argument("--noise-px", type=float, default=2.5, help="Gaussian noise on the training keypoints (crop px)")
+    ap.add_argument("--train-on", choices=("labels", "predicted"), default="labels",
+                    help="the training clips' 2-D joints: the labels plus --noise-px (default), or the stage 0 net's "
+                         "predictions (their errors are the net's own, correlated over a clip)")
     ap.add_argument("--blocks", type=int, default=VIDEO_KEYPOINTS["blocks"])
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--half", action="store_true", help="export float16 (scored after rounding)")
@@ -172,12 +177,17 @@ def main():
     T = train[0][1].shape[0]
     if T > cfg["max_frames"]:
         sys.exit(f"train_lifter: {T}-frame clips, more than max_frames {cfg['max_frames']}")
-    j_train = cached_keypoints(enc, train_files, os.path.join(args.out, "keypoints_train.pt"), cfg["image"])
+    # The training clips' own keypoints only when the lifter trains on them (computing them costs minutes).
+    j_train = cached_keypoints(enc, train_files, os.path.join(args.out, "keypoints_train.pt"), cfg["image"]) \
+        if args.train_on == "predicted" else None
     j_held = cached_keypoints(enc, held_files, os.path.join(args.out, "keypoints_heldout.pt"), cfg["image"])
     size = cfg["image"]
+    print(f"train_lifter: {len(train)} training clips of {T} frames, trained on their "
+          f"{'labelled 2-D joints' if args.train_on == 'labels' else 'predicted keypoints'}")
     for name, views, j in (("training", train, j_train), ("held-out", held, j_held)):
-        err = ((j - torch.stack([v[2] for v in views])).norm(dim=-1) * size / 2).mean().item()
-        print(f"train_lifter: {len(views)} {name} clips of {T} frames, their keypoints {err:.2f} px from the labels")
+        if j is not None:
+            err = ((j - torch.stack([v[2] for v in views])).norm(dim=-1) * size / 2).mean().item()
+            print(f"train_lifter: the {name} clips' predicted keypoints are {err:.2f} px from the labels")
     encoder = prior_encoder(args.prior)
     mu_t, R_t = teacher_targets(train, encoder)
     teacher_held = teacher_targets(held, encoder)
@@ -199,9 +209,9 @@ def main():
     t0 = time.time()
     for step in range(1, args.steps + 1):
         for g in opt.param_groups:
-            g["lr"] = args.lr * schedule(step)
+            g["lr"] = args.lr * schedule(step) * min(1.0, step / max(1, args.warmup))
         idx = torch.randint(0, len(train), (args.batch,))
-        j = j_train[idx] + torch.randn(args.batch, T, 24, 2) * args.noise_px * px
+        j = (j2d_t[idx] if args.train_on == "labels" else j_train[idx]) + torch.randn(args.batch, T, 24, 2) * args.noise_px * px
         mu, _, cam, _, orient = enc.lift(j.flatten(0, 1), valid)
         l_mu = ((mu - mu_t[idx]) ** 2).mean()
         l_rot = ((rot6d_to_matrix(orient) - R_t[idx]) ** 2).mean()
