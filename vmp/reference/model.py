@@ -246,6 +246,39 @@ VIDEO_BASE = {"width": 32, "head": [32, 64, 128, 256], "d_model": 256, "heads": 
 VIDEO_TINY = {"width": 8, "head": [8, 16, 32, 64], "d_model": 32, "heads": 4, "blocks": 2, "max_frames": 8, "image": 64}
 
 
+def add_token_stack(m, cfg, levels, positions):
+    """What both video encoders have after their tokens: the cls token, the level, position and time
+    embeddings, the STE blocks, the final LayerNorm and the heads (mu, logvar, cam, orient; orient's bias at
+    the frontal view, FRONT_6D), as attributes of m."""
+    d = cfg["d_model"]
+    # ViT's scale for the class token (0.02): at unit scale its constant dominates the residual stream it
+    # shares with the image tokens, and a stage II run so started learnt the same embedding for every
+    # clip (the mean motion; 0.04 apart across clips after LayerNorm).
+    m.cls_token = nn.Parameter(torch.randn(d) * 0.02)
+    m.level_embed = nn.Parameter(torch.randn(levels, d) * 0.02)
+    m.pos_embed = nn.Parameter(torch.randn(positions, d) * 0.02)
+    m.temp_embed = nn.Parameter(torch.randn(cfg["max_frames"], d) * 0.02)
+    m.blocks = nn.ModuleList(STEBlock(d, cfg["heads"]) for _ in range(cfg["blocks"]))
+    m.norm = nn.LayerNorm(d, eps=1e-6)
+    m.mu = nn.Linear(d, d)
+    m.logvar = nn.Linear(d, d)
+    m.cam = nn.Linear(d, 3)
+    m.orient = nn.Linear(d, 6)
+    with torch.no_grad():
+        m.orient.bias.copy_(torch.tensor(FRONT_6D))
+
+
+def token_stack_outputs(m, x, valid):
+    """x [B*T, N, d] (cls first, embeddings added) through m's STE blocks and heads: (mu, logvar, cam, e, orient)."""
+    B, T = valid.shape
+    for block in m.blocks:
+        x = block(x, T, valid)
+    e = m.norm(x[:, 0])
+    w = valid.reshape(B, T, 1).to(e.dtype)
+    e_mean = (e.reshape(B, T, -1) * w).sum(1) / w.sum(1)
+    return m.mu(e_mean), m.logvar(e_mean), m.cam(e), e, m.orient(e_mean)
+
+
 class VideoEncoder(nn.Module):
     """Frames -> (mu, logvar) of the clip and a per-frame camera (docs/MODEL.md §6.5, D7-D8).
 
@@ -269,21 +302,7 @@ class VideoEncoder(nn.Module):
         self.cfg = cfg
         self.backbone = hrnet.HRNet(width=cfg["width"], head=tuple(cfg["head"]))
         self.proj = nn.ModuleList(nn.Conv2d(cfg["head"][i + 1] * 4, d, 1) for i in range(3))
-        # ViT's scale for the class token (0.02): at unit scale its constant dominates the residual stream it
-        # shares with the image tokens, and a stage II run so started learnt the same embedding for every
-        # clip (the mean motion; 0.04 apart across clips after LayerNorm).
-        self.cls_token = nn.Parameter(torch.randn(d) * 0.02)
-        self.level_embed = nn.Parameter(torch.randn(3, d) * 0.02)
-        self.pos_embed = nn.Parameter(torch.randn(49, d) * 0.02)
-        self.temp_embed = nn.Parameter(torch.randn(cfg["max_frames"], d) * 0.02)
-        self.blocks = nn.ModuleList(STEBlock(d, cfg["heads"]) for _ in range(cfg["blocks"]))
-        self.norm = nn.LayerNorm(d, eps=1e-6)
-        self.mu = nn.Linear(d, d)
-        self.logvar = nn.Linear(d, d)
-        self.cam = nn.Linear(d, 3)
-        self.orient = nn.Linear(d, 6)
-        with torch.no_grad():
-            self.orient.bias.copy_(torch.tensor(FRONT_6D))
+        add_token_stack(self, cfg, levels=3, positions=49)
 
     def forward(self, images, valid):
         B, T = valid.shape
@@ -295,12 +314,7 @@ class VideoEncoder(nn.Module):
         x = torch.cat(tokens, 1)
         emb = torch.cat([torch.zeros(1, d), (self.level_embed[:, None] + self.pos_embed[None]).reshape(147, d)])
         x = x + emb[None] + self.temp_embed[:T].repeat(B, 1)[:, None]
-        for block in self.blocks:
-            x = block(x, T, valid)
-        e = self.norm(x[:, 0])
-        m = valid.reshape(B, T, 1).to(e.dtype)
-        e_mean = (e.reshape(B, T, d) * m).sum(1) / m.sum(1)
-        return self.mu(e_mean), self.logvar(e_mean), self.cam(e), e, self.orient(e_mean)
+        return token_stack_outputs(self, x, valid)
 
 
 class KeypointHead(nn.Module):
@@ -363,18 +377,7 @@ class KeypointVideoEncoder(nn.Module):
         self.embed.fc1 = nn.Linear(2 * cfg["joints"], d)
         self.embed.act = nn.GELU()
         self.embed.fc2 = nn.Linear(d, d)
-        self.cls_token = nn.Parameter(torch.randn(d) * 0.02)
-        self.level_embed = nn.Parameter(torch.randn(1, d) * 0.02)
-        self.pos_embed = nn.Parameter(torch.randn(1, d) * 0.02)
-        self.temp_embed = nn.Parameter(torch.randn(cfg["max_frames"], d) * 0.02)
-        self.blocks = nn.ModuleList(STEBlock(d, cfg["heads"]) for _ in range(cfg["blocks"]))
-        self.norm = nn.LayerNorm(d, eps=1e-6)
-        self.mu = nn.Linear(d, d)
-        self.logvar = nn.Linear(d, d)
-        self.cam = nn.Linear(d, 3)
-        self.orient = nn.Linear(d, 6)
-        with torch.no_grad():
-            self.orient.bias.copy_(torch.tensor(FRONT_6D))
+        add_token_stack(self, cfg, levels=1, positions=1)
 
     def joints_2d(self, images):
         """[F, 3, S, S] normalised RGB -> the soft_argmax joints [F, J, 2]."""
@@ -388,12 +391,7 @@ class KeypointVideoEncoder(nn.Module):
         x = torch.cat([self.cls_token.expand(B * T, 1, d), tokens[:, None]], 1)
         emb = torch.cat([torch.zeros(1, d), self.level_embed + self.pos_embed])
         x = x + emb[None] + self.temp_embed[:T].repeat(B, 1)[:, None]
-        for block in self.blocks:
-            x = block(x, T, valid)
-        e = self.norm(x[:, 0])
-        m = valid.reshape(B, T, 1).to(e.dtype)
-        e_mean = (e.reshape(B, T, d) * m).sum(1) / m.sum(1)
-        return self.mu(e_mean), self.logvar(e_mean), self.cam(e), e, self.orient(e_mean)
+        return token_stack_outputs(self, x, valid)
 
     def forward(self, images, valid):
         return self.lift(self.joints_2d(images.flatten(0, 1)), valid)

@@ -36,32 +36,19 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
 from metrics import pa_mpjpe  # noqa: E402
 from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, MotionGenerator, export, load_exported, to_camera  # noqa: E402
-from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
+from smpl import rot6d_to_matrix  # noqa: E402
 from train_keypoints import load_backbone  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, start_logs  # noqa: E402
-from train_video import camera_from_world, normalized, prior_encoder, project, teacher_targets  # noqa: E402
+from train_video import load_views, normalized, prior_encoder, project, teacher_targets  # noqa: E402
 
 
 def load_labels(folder):
-    """The clips' labels without their pictures: (None, target [T, 157], joints_2d, conf, camera), train_video's
-    view tuple, and the files."""
-    files = sorted(glob.glob(os.path.join(folder, "*.npz")))
-    if not files:
-        sys.exit(f"train_lifter: no .npz clips in {folder}")
-    views = []
-    for f in files:
-        d = np.load(f)
-        T = d["poses"].shape[0]
-        R = axis_angle_to_matrix(torch.tensor(d["poses"], dtype=torch.float32).reshape(T, 24, 3))
-        tr = torch.tensor(d["trans"], dtype=torch.float32)
-        betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
-        target = torch.cat([tr - tr[0], rot6d(R).reshape(T, 144), betas.expand(T, 10)], 1)
-        conf = torch.tensor(d["conf"], dtype=torch.float32) if "conf" in d.files else torch.ones(T, 24)
-        if not all(k in d.files for k in ("yaw_deg", "pitch_deg", "roll_deg")):
-            sys.exit(f"train_lifter: {f} does not say its camera (yaw_deg, pitch_deg, roll_deg); the teacher needs it")
-        camera = camera_from_world(*(float(d[k]) for k in ("yaw_deg", "pitch_deg", "roll_deg")))
-        views.append((None, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf, camera))
-    return views, files
+    """The clips' labels without their pictures (train_video.load_views without images), and the files; every
+    clip must say its camera (the teacher needs it)."""
+    views = load_views(folder, images=False)
+    if any(v[4] is None for v in views):
+        sys.exit(f"train_lifter: a clip in {folder} does not say its camera (yaw_deg, pitch_deg, roll_deg)")
+    return views, sorted(glob.glob(os.path.join(folder, "*.npz")))
 
 
 def cached_keypoints(enc, files, cache, image):

@@ -48,9 +48,10 @@ from train_prior import Body, canonical, cosine_schedule, rot6d, save_checkpoint
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
 
 
-def load_views(folder, size=0):
+def load_views(folder, size=0, images=True):
     """The clips of a folder; size > 0 shrinks the crops to size x size (area average, so a crop drawn at 128 and
-    shrunk to 64 is the same picture as one drawn at 64, up to the drawing's own filtering)."""
+    shrunk to 64 is the same picture as one drawn at 64, up to the drawing's own filtering). Without images, each
+    view's picture is None (the labels alone load in seconds)."""
     files = sorted(glob.glob(os.path.join(folder, "*.npz")))
     if not files:
         sys.exit(f"train_video: no .npz clips in {folder}")
@@ -58,8 +59,8 @@ def load_views(folder, size=0):
     for f in files:
         d = np.load(f)
         T = d["poses"].shape[0]
-        img = torch.tensor(d["images"][..., ::-1].copy()).permute(0, 3, 1, 2).contiguous()  # BGR -> RGB, uint8
-        if size and img.shape[-1] != size:
+        img = torch.tensor(d["images"][..., ::-1].copy()).permute(0, 3, 1, 2).contiguous() if images else None  # RGB
+        if img is not None and size and img.shape[-1] != size:
             if img.shape[-1] < size:
                 sys.exit(f"train_video: {f} has {img.shape[-1]}-pixel crops, fewer than --image {size}")
             img = torch.nn.functional.interpolate(img.float(), size=(size, size), mode="area").round().to(torch.uint8)
