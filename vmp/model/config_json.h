@@ -2,6 +2,7 @@
 // The model configs that travel as JSON in a safetensors file's __metadata__["config"]: parsing and
 // reading keys with errors that say which config and which key (never a bare nlohmann exception).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -32,7 +33,10 @@ class ConfigJson {
   void get(const char* key, float& v) const {
     if (!j_.contains(key)) return;
     if (!j_[key].is_number()) VMP_FAIL(what_ + ": '" + key + "' must be a number");
-    v = j_[key].get<float>();
+    const double d = j_[key].get<double>();
+    // Checked in double: a value past float's range would make the conversion undefined.
+    if (!(std::fabs(d) <= 3.0e38)) VMP_FAIL(what_ + ": '" + key + "' is out of range");
+    v = static_cast<float>(d);
   }
   void get(const char* key, std::string& v) const {
     if (!j_.contains(key)) return;
