@@ -23,6 +23,7 @@ config in the metadata), the prior's motion_generator.safetensors, losses.csv an
 """
 import argparse
 import glob
+import hashlib
 import json
 import os
 import shutil
@@ -34,12 +35,11 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from metrics import pa_mpjpe  # noqa: E402
 from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, MotionGenerator, export, load_exported, to_camera  # noqa: E402
 from smpl import rot6d_to_matrix  # noqa: E402
 from train_keypoints import load_backbone  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, start_logs  # noqa: E402
-from train_video import load_views, normalized, prior_encoder, project, teacher_targets  # noqa: E402
+from train_video import clip_errors, load_views, normalized, prior_encoder, project, teacher_targets  # noqa: E402
 
 
 def load_labels(folder):
@@ -51,11 +51,12 @@ def load_labels(folder):
     return views, sorted(glob.glob(os.path.join(folder, "*.npz")))
 
 
-def cached_keypoints(enc, files, cache, image):
-    """soft_argmax joints [N, T, J, 2] of every clip's frames, computed once per (files, keypoint weights)."""
+def cached_keypoints(enc, files, cache, image, weights):
+    """soft_argmax joints [N, T, J, 2] of every clip's frames, computed once per (files, keypoint weights: the
+    digest of the stage 0 files they came from)."""
     if os.path.exists(cache):
         c = torch.load(cache)
-        if c["files"] == files:
+        if c["files"] == files and c.get("weights") == weights:
             return c["j2d"]
     out, t0 = [], time.time()
     with torch.no_grad():
@@ -67,7 +68,7 @@ def cached_keypoints(enc, files, cache, image):
             if i % 250 == 0:
                 print(f"train_lifter: keypoints of clip {i}/{len(files)} ({time.time() - t0:.0f} s)", flush=True)
     j2d = torch.stack(out)
-    torch.save({"files": files, "j2d": j2d}, cache + ".tmp")
+    torch.save({"files": files, "weights": weights, "j2d": j2d}, cache + ".tmp")
     os.replace(cache + ".tmp", cache)
     return j2d
 
@@ -82,13 +83,13 @@ def true_joints(body, views):
     return torch.stack(out)
 
 
-def evaluate(enc, gen, body, views, j2d, teacher=None):
+def evaluate(enc, gen, body, views, j2d, rotations, teacher=None):
     """Mean held-out errors of the whole model with z = mu: 3-D pelvis-aligned and PA (mm), 2-D (crop px), the
-    clip rotation's median error (degrees); with teacher, its mu and rotation instead (the floor)."""
+    clip rotation's median error (degrees) against the true rotations [N, 3, 3]; with teacher, its mu and
+    rotation instead (the floor)."""
     enc.eval()
     e3 = pa = e2 = 0.0
     angles = []
-    size = None
     with torch.no_grad():
         for i, (_, target, jt2, _, _) in enumerate(views):
             T = target.shape[0]
@@ -98,24 +99,16 @@ def evaluate(enc, gen, body, views, j2d, teacher=None):
                 mu, orient = teacher[0][i:i + 1], rot6d(teacher[1][i:i + 1])
             motion = to_camera(gen(mu, valid)[0], orient, valid)
             x2d, j = project(body, motion, cam.reshape(1, T, 3))
-            _, jt = project(body, target[None], cam.reshape(1, T, 3))
-            rel = lambda x: x - x[..., :1, :]  # noqa: E731
-            e3 += (rel(j) - rel(jt)).norm(dim=-1).mean().item() * 1000
-            pa += pa_mpjpe(j[0].double(), jt[0].double()).item() * 1000
-            size = size or enc.cfg["image"]
-            e2 += ((x2d[0] - jt2).norm(dim=-1) * size / 2).mean().item()
-            c = ((rot6d_to_matrix(orient)[0].T @ teacher_rotation(i)).diagonal().sum().item() - 1) / 2
+            errors = clip_errors(body, j, x2d, target, cam, jt2, enc.cfg["image"])
+            e3, pa, e2 = e3 + errors[0], pa + errors[1], e2 + errors[2]
+            c = ((rot6d_to_matrix(orient)[0].T @ rotations[i]).diagonal().sum().item() - 1) / 2
             angles.append(float(np.degrees(np.arccos(np.clip(c, -1, 1)))))
     enc.train()
     n = len(views)
     return e3 / n, pa / n, e2 / n, float(np.median(angles))
 
 
-teacher_rotation = None  # set in main: the held-out clips' true rotations, for evaluate's angle
-
-
 def main():
-    global teacher_rotation
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("views", help="folder of training clips (train_video.py's format, with their cameras)")
     ap.add_argument("--holdout", required=True, help="folder of held-out clips")
@@ -164,10 +157,12 @@ def main():
     T = train[0][1].shape[0]
     if T > cfg["max_frames"]:
         sys.exit(f"train_lifter: {T}-frame clips, more than max_frames {cfg['max_frames']}")
+    weights = hashlib.sha256(b"".join(open(os.path.join(args.keypoints, n), "rb").read()
+                                      for n in ("backbone.safetensors", "keypoint_head.safetensors"))).hexdigest()
     # The training clips' own keypoints only when the lifter trains on them (computing them costs minutes).
-    j_train = cached_keypoints(enc, train_files, os.path.join(args.out, "keypoints_train.pt"), cfg["image"]) \
+    j_train = cached_keypoints(enc, train_files, os.path.join(args.out, "keypoints_train.pt"), cfg["image"], weights) \
         if args.train_on == "predicted" else None
-    j_held = cached_keypoints(enc, held_files, os.path.join(args.out, "keypoints_heldout.pt"), cfg["image"])
+    j_held = cached_keypoints(enc, held_files, os.path.join(args.out, "keypoints_heldout.pt"), cfg["image"], weights)
     size = cfg["image"]
     print(f"train_lifter: {len(train)} training clips of {T} frames, trained on their "
           f"{'labelled 2-D joints' if args.train_on == 'labels' else 'predicted keypoints'}")
@@ -178,11 +173,10 @@ def main():
     encoder = prior_encoder(args.prior)
     mu_t, R_t = teacher_targets(train, encoder)
     teacher_held = teacher_targets(held, encoder)
-    teacher_rotation = lambda i: teacher_held[1][i]  # noqa: E731
     X_t = true_joints(body, train)
     j2d_t = torch.stack([v[2] for v in train])
     conf_t = torch.stack([v[3] for v in train])
-    floor = evaluate(enc, gen, body, held, j_held, teacher_held)
+    floor = evaluate(enc, gen, body, held, j_held, teacher_held[1], teacher_held)
     print(f"train_lifter: the teacher's own held-out errors: MPJPE {floor[0]:.1f} mm, PA-MPJPE {floor[1]:.1f} mm")
 
     trained = [p for p in enc.parameters() if p.requires_grad]
@@ -215,7 +209,7 @@ def main():
             print(f"step {step}/{args.steps} loss {loss.item():.4f} (mu {l_mu.item():.4f} rotation {l_rot.item():.4f} "
                   f"2D {l2d.item():.5f}) {step / (time.time() - t0):.1f} steps/s", flush=True)
         if step % args.save_every == 0 or step == args.steps:
-            e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held)
+            e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held, teacher_held[1])
             heldout_csv.write(f"{step},{e3:.2f},{pa:.2f},{e2:.3f},{ang:.2f}\n")
             heldout_csv.flush(), losses_csv.flush()
             print(f"step {step}: {len(held)} held-out clips: MPJPE {e3:.1f} mm, PA-MPJPE {pa:.1f} mm, 2-D {e2:.2f} px, "
@@ -225,7 +219,7 @@ def main():
         with torch.no_grad():
             for p in enc.parameters():
                 p.copy_(p.half().float())
-        e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held)
+        e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held, teacher_held[1])
         print(f"train_lifter: float16 weights: MPJPE {e3:.1f} mm, PA-MPJPE {pa:.1f} mm, 2-D {e2:.2f} px, rotation {ang:.1f} deg")
     meta = dict(cfg, trained={"steps": args.steps, "views": args.views, "keypoints": args.keypoints, "prior": args.prior,
                               "noise_px": args.noise_px})

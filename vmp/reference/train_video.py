@@ -189,6 +189,17 @@ def stage_ii_loss(body, motion, target, mu, logvar, x2d, j2d, conf):
     return l_vmp + 100 * l2d, l3d, l2d
 
 
+def clip_errors(body, joints, x2d, target, cam, j2d, size):
+    """One clip's errors: 3-D pelvis-aligned and PA (mm) of its posed joints [1, T, 24, 3] against the true
+    motion's (target [T, 157], posed the same way), and 2-D (crop px of a size-pixel crop) of its projected
+    joints x2d [1, T, 24, 2] against the labelled j2d [T, 24, 2]."""
+    _, jt = project(body, target[None], cam.reshape(1, target.shape[0], 3))
+    rel = lambda x: x - x[..., :1, :]  # noqa: E731
+    return ((rel(joints) - rel(jt)).norm(dim=-1).mean().item() * 1000,
+            pa_mpjpe(joints[0].double(), jt[0].double()).item() * 1000,
+            ((x2d[0] - j2d).norm(dim=-1) * size / 2).mean().item())
+
+
 def evaluate(enc, gen, body, views, teacher=None):
     """Mean per-joint errors on held-out clips with z = mu: 3-D pelvis-aligned (mm), PA (mm: per-frame
     similarity transform, so a wrong global orientation does not count), 2-D (crop px), and the mean
@@ -206,12 +217,8 @@ def evaluate(enc, gen, body, views, teacher=None):
             motion = to_camera(gen(mu, valid)[0], orient, valid)
             x2d, j = project(body, motion, cam.reshape(1, T, 3))
             total += stage_ii_loss(body, motion, target[None], mu, logvar, x2d, j2d[None], conf[None])[0].item()
-            _, jt = project(body, target[None], cam.reshape(1, T, 3))
-            rel = lambda x: x - x[..., :1, :]  # noqa: E731
-            e3 += (rel(j) - rel(jt)).norm(dim=-1).mean().item() * 1000
-            pa += pa_mpjpe(j[0].double(), jt[0].double()).item() * 1000
-            size = img.shape[-1]
-            e2 += ((x2d[0] - j2d).norm(dim=-1) * size / 2).mean().item()
+            errors = clip_errors(body, j, x2d, target, cam, j2d, img.shape[-1])
+            e3, pa, e2 = e3 + errors[0], pa + errors[1], e2 + errors[2]
             n += 1
     enc.train()
     return e3 / n, pa / n, e2 / n, total / n
