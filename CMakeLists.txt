@@ -95,10 +95,7 @@ install(FILES ${PROJECT_BINARY_DIR}/vmp/generated/vmp/version.h DESTINATION ${CM
 install(FILES ${PROJECT_BINARY_DIR}/shaders/generated/vmp_shaders.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
 install(FILES vmp/data/walk_131_01.npz vmp/data/README.md ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4
               ${PROJECT_BINARY_DIR}/share/vmp/walk_labels.json DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
-install(DIRECTORY vmp/data/prior DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
-if(EXISTS ${PROJECT_SOURCE_DIR}/vmp/data/capture)
-  install(DIRECTORY vmp/data/capture DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
-endif()
+install(DIRECTORY vmp/data/prior vmp/data/capture DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
 # The PyTorch reference (training scripts, metrics, the model of record) and vmp_bench's --torch peer.
 install(DIRECTORY vmp/reference/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp/reference FILES_MATCHING PATTERN "*.py"
         PATTERN "__pycache__" EXCLUDE)

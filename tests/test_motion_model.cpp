@@ -173,12 +173,11 @@ TEST_F(MotionModelTest, KeypointLiftingVideoEncoderMatchesTheReference) {
 
 TEST_F(MotionModelTest, BaseVideoEncoderMatchesTheReferenceOnOneClip) { check_video_encoder(dev(), "base", 11); }
 
-// A trained capture model (weights and BatchNorm statistics with the ranges training gives them, stored as
-// float16) and the generator it was trained against: the shipped one where there is one, else the stage II
-// snapshot under vmp/data/training.
+// The shipped capture model (weights and BatchNorm statistics with the ranges training gives them, stored as
+// float16) and the generator it was trained against.
 TEST_F(MotionModelTest, TrainedCaptureModelMatchesTheReference) {
-  std::string folder = vmp::shipped_capture_folder();
-  if (folder.empty()) folder = std::string(VMP_SOURCE_DIR) + "/vmp/data/training/capture_w8";
+  const std::string folder = vmp::shipped_capture_folder();
+  ASSERT_FALSE(folder.empty()) << "no shipped capture model (vmp/data/capture)";
   ASSERT_TRUE(std::ifstream(folder + "/video_encoder.safetensors").good()) << folder << " has no video encoder";
   check_video_encoder(dev(), folder, 5);
   check_generator(dev(), folder, 6);
