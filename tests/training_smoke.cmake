@@ -135,6 +135,15 @@ expect_said_and_rows("the teacher's own held-out errors" ${OUT}/lifter/heldout.c
 if(NOT EXISTS ${OUT}/lifter/video_encoder.safetensors OR NOT EXISTS ${OUT}/lifter/motion_generator.safetensors)
   message(FATAL_ERROR "train_lifter.py wrote no model folder:\n${last_out}")
 endif()
+# ... on the training clips' labels plus the net's own keypoint errors, with the 3-D term through the generator.
+run(${python} ${SOURCE}/vmp/reference/train_lifter.py ${OUT}/views --holdout ${OUT}/held --keypoints ${OUT}/keypoints
+    --prior ${OUT}/prior --body ${OUT}/random/body.safetensors --out ${OUT}/lifter_residuals --steps 2 --batch 2
+    --save-every 2 --train-on residuals --joints-weight 1)
+expect_said_and_rows("the training clips' predicted keypoints are" ${OUT}/lifter_residuals/heldout.csv 2
+                     "train_lifter.py --train-on residuals --joints-weight (a held-out row for step 2)")
+if(NOT EXISTS ${OUT}/lifter_residuals/video_encoder.safetensors)
+  message(FATAL_ERROR "train_lifter.py --train-on residuals wrote no model folder:\n${last_out}")
+endif()
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_lifter --model ${OUT}/lifter -q)
 if(NOT EXISTS ${OUT}/captured_lifter/motion.npz)

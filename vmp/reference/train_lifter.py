@@ -42,6 +42,10 @@ from train_prior import Body, cosine_schedule, rot6d, start_logs  # noqa: E402
 from train_video import clip_errors, load_views, normalized, prior_encoder, project, teacher_targets  # noqa: E402
 
 
+TRAIN_ON = {"labels": "labelled 2-D joints", "predicted": "predicted keypoints",
+            "residuals": "labelled 2-D joints plus other clips' keypoint errors"}
+
+
 def load_labels(folder):
     """The clips' labels without their pictures (train_video.load_views without images), and the files; every
     clip must say its camera (the teacher needs it)."""
@@ -121,9 +125,14 @@ def main():
     ap.add_argument("--lr", type=float, default=1e-3)
     ap.add_argument("--warmup", type=int, default=150, help="steps of linear learning-rate warm-up before the cosine")
     ap.add_argument("--noise-px", type=float, default=2.5, help="Gaussian noise on the training keypoints (crop px)")
-    ap.add_argument("--train-on", choices=("labels", "predicted"), default="labels",
-                    help="the training clips' 2-D joints: the labels plus --noise-px (default), or the stage 0 net's "
-                         "predictions (their errors are the net's own, correlated over a clip)")
+    ap.add_argument("--train-on", choices=("labels", "predicted", "residuals"), default="labels",
+                    help="the training clips' 2-D joints: the labels plus --noise-px (default); the stage 0 net's "
+                         "predictions (their errors are the net's own, correlated over a clip); or residuals: each "
+                         "clip's labels plus the net's error track (prediction - label) of another training clip, so "
+                         "the errors keep their per-joint bias and time correlation on every pose")
+    ap.add_argument("--joints-weight", type=float, default=0.0,
+                    help="weight of a 3-D term: the pelvis-aligned joints (m^2) of mu decoded by the frozen generator, "
+                         "turned by orient, against the true ones; it weighs mu's errors by what they do to the pose")
     ap.add_argument("--blocks", type=int, default=VIDEO_KEYPOINTS["blocks"])
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--half", action="store_true", help="export float16 (scored after rounding)")
@@ -161,11 +170,11 @@ def main():
                                       for n in ("backbone.safetensors", "keypoint_head.safetensors"))).hexdigest()
     # The training clips' own keypoints only when the lifter trains on them (computing them costs minutes).
     j_train = cached_keypoints(enc, train_files, os.path.join(args.out, "keypoints_train.pt"), cfg["image"], weights) \
-        if args.train_on == "predicted" else None
+        if args.train_on != "labels" else None
     j_held = cached_keypoints(enc, held_files, os.path.join(args.out, "keypoints_heldout.pt"), cfg["image"], weights)
     size = cfg["image"]
     print(f"train_lifter: {len(train)} training clips of {T} frames, trained on their "
-          f"{'labelled 2-D joints' if args.train_on == 'labels' else 'predicted keypoints'}")
+          f"{TRAIN_ON[args.train_on]}")
     for name, views, j in (("training", train, j_train), ("held-out", held, j_held)):
         if j is not None:
             err = ((j - torch.stack([v[2] for v in views])).norm(dim=-1) * size / 2).mean().item()
@@ -192,7 +201,14 @@ def main():
         for g in opt.param_groups:
             g["lr"] = args.lr * schedule(step) * min(1.0, step / max(1, args.warmup))
         idx = torch.randint(0, len(train), (args.batch,))
-        j = (j2d_t[idx] if args.train_on == "labels" else j_train[idx]) + torch.randn(args.batch, T, 24, 2) * args.noise_px * px
+        if args.train_on == "labels":
+            j = j2d_t[idx]
+        elif args.train_on == "predicted":
+            j = j_train[idx]
+        else:
+            donor = torch.randint(0, len(train), (args.batch,))
+            j = j2d_t[idx] + (j_train[donor] - j2d_t[donor])
+        j = j + torch.randn(args.batch, T, 24, 2) * args.noise_px * px
         mu, _, cam, _, orient = enc.lift(j.flatten(0, 1), valid)
         l_mu = ((mu - mu_t[idx]) ** 2).mean()
         l_rot = ((rot6d_to_matrix(orient) - R_t[idx]) ** 2).mean()
@@ -201,13 +217,19 @@ def main():
         mask = (conf_t[idx] > 0.5).float()[..., None]
         l2d = (((x2d - j2d_t[idx]) ** 2) * mask).sum() / mask.sum().clamp(min=1) / 2
         loss = l_mu + l_rot + 100 * l2d
+        if args.joints_weight:
+            motion = to_camera(gen(mu, valid)[0], orient, valid)
+            _, jp = project(body, motion, cam.reshape(args.batch, T, 3))
+            rel = lambda x: x - x[..., :1, :]  # noqa: E731
+            l_j = ((rel(jp) - rel(X_t[idx])) ** 2).sum(-1).mean()
+            loss = loss + args.joints_weight * l_j
         opt.zero_grad()
         loss.backward()
         opt.step()
         losses_csv.write(f"{step},{loss.item():.6f},\n")
         if step % 100 == 0:
             print(f"step {step}/{args.steps} loss {loss.item():.4f} (mu {l_mu.item():.4f} rotation {l_rot.item():.4f} "
-                  f"2D {l2d.item():.5f}) {step / (time.time() - t0):.1f} steps/s", flush=True)
+                  f"2D {l2d.item():.5f}{f' joints {l_j.item():.5f}' if args.joints_weight else ''}) {step / (time.time() - t0):.1f} steps/s", flush=True)
         if step % args.save_every == 0 or step == args.steps:
             e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held, teacher_held[1])
             heldout_csv.write(f"{step},{e3:.2f},{pa:.2f},{e2:.3f},{ang:.2f}\n")
@@ -222,7 +244,8 @@ def main():
         e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held, teacher_held[1])
         print(f"train_lifter: float16 weights: MPJPE {e3:.1f} mm, PA-MPJPE {pa:.1f} mm, 2-D {e2:.2f} px, rotation {ang:.1f} deg")
     meta = dict(cfg, trained={"steps": args.steps, "views": args.views, "keypoints": args.keypoints, "prior": args.prior,
-                              "noise_px": args.noise_px})
+                              "noise_px": args.noise_px, "train_on": args.train_on,
+                              "joints_weight": args.joints_weight})
     export(enc, os.path.join(args.out, "video_encoder.safetensors.tmp"), meta, half=args.half)
     os.replace(os.path.join(args.out, "video_encoder.safetensors.tmp"), os.path.join(args.out, "video_encoder.safetensors"))
     shutil.copy(gen_path, os.path.join(args.out, "motion_generator.safetensors"))
