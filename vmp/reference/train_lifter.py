@@ -14,8 +14,9 @@ costs milliseconds a clip where the image encoder's stage II cost seconds (READM
   - the clip rotation (orient, 6D) against the true one (mean squared error of the rotation matrices),
   - 100 L_2D for the camera head: the true joints (posed without translation) projected by cam_t against
     the labelled 2-D joints (train_video.stage_ii_loss's L_2D),
+  - with --joints-weight, the pelvis-aligned 3-D joints of mu decoded by the frozen generator (turned by orient),
 on the training clips' labelled 2-D joints with Gaussian noise of --noise-px (or, --train-on predicted, the net's
-own keypoints); held-out clips are always scored on the net's keypoints. logvar is not trained (capture decodes mu).
+own keypoints; --train-on residuals, the labels plus another clip's keypoint errors); held-out clips are always scored on the net's keypoints. logvar is not trained (capture decodes mu).
 Held-out figures (every --save-every steps and at the end, all clips): the whole model of record on the
 held-out views' cached keypoints, z = mu, through the prior's generator (train_video.evaluate's metrics),
 beside the teacher's floor. OUT gets a model folder: video_encoder.safetensors (the whole encoder, its
