@@ -16,7 +16,8 @@ costs milliseconds a clip where the image encoder's stage II cost seconds (READM
     the labelled 2-D joints (train_video.stage_ii_loss's L_2D),
   - with --joints-weight, the pelvis-aligned 3-D joints of mu decoded by the frozen generator (turned by orient),
 on the training clips' labelled 2-D joints with Gaussian noise of --noise-px (or, --train-on predicted, the net's
-own keypoints; --train-on residuals, the labels plus another clip's keypoint errors); held-out clips are always scored on the net's keypoints. logvar is not trained (capture decodes mu).
+own keypoints; --train-on residuals, the labels plus another clip's keypoint errors); held-out clips are always
+scored on the net's keypoints. logvar is not trained (capture decodes mu).
 Held-out figures (every --save-every steps and at the end, all clips): the whole model of record on the
 held-out views' cached keypoints, z = mu, through the prior's generator (train_video.evaluate's metrics),
 beside the teacher's floor. OUT gets a model folder: video_encoder.safetensors (the whole encoder, its
@@ -230,7 +231,8 @@ def main():
         losses_csv.write(f"{step},{loss.item():.6f},\n")
         if step % 100 == 0:
             print(f"step {step}/{args.steps} loss {loss.item():.4f} (mu {l_mu.item():.4f} rotation {l_rot.item():.4f} "
-                  f"2D {l2d.item():.5f}{f' joints {l_j.item():.5f}' if args.joints_weight else ''}) {step / (time.time() - t0):.1f} steps/s", flush=True)
+                  f"2D {l2d.item():.5f}{f' joints {l_j.item():.5f}' if args.joints_weight else ''}) "
+                  f"{step / (time.time() - t0):.1f} steps/s", flush=True)
         if step % args.save_every == 0 or step == args.steps:
             e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held, teacher_held[1])
             heldout_csv.write(f"{step},{e3:.2f},{pa:.2f},{e2:.3f},{ang:.2f}\n")
