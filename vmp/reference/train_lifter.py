@@ -37,6 +37,7 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
+from metrics import root_aligned  # noqa: E402
 from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, MotionGenerator, export, load_exported, to_camera  # noqa: E402
 from smpl import rot6d_to_matrix  # noqa: E402
 from train_keypoints import load_backbone  # noqa: E402
@@ -127,7 +128,7 @@ def main():
     ap.add_argument("--lr", type=float, default=1e-3)
     ap.add_argument("--warmup", type=int, default=150, help="steps of linear learning-rate warm-up before the cosine")
     ap.add_argument("--noise-px", type=float, default=2.5, help="Gaussian noise on the training keypoints (crop px)")
-    ap.add_argument("--train-on", choices=("labels", "predicted", "residuals"), default="labels",
+    ap.add_argument("--train-on", choices=tuple(TRAIN_ON), default="labels",
                     help="the training clips' 2-D joints: the labels plus --noise-px (default); the stage 0 net's "
                          "predictions (their errors are the net's own, correlated over a clip); or residuals: each "
                          "clip's labels plus the net's error track (prediction - label) of another training clip, so "
@@ -222,8 +223,8 @@ def main():
         if args.joints_weight:
             motion = to_camera(gen(mu, valid)[0], orient, valid)
             _, jp = project(body, motion, cam.reshape(args.batch, T, 3))
-            rel = lambda x: x - x[..., :1, :]  # noqa: E731
-            l_j = ((rel(jp) - rel(X_t[idx])) ** 2).sum(-1).mean()
+            aligned = [root_aligned(x.flatten(0, 1), [0]) for x in (jp, X_t[idx])]
+            l_j = ((aligned[0] - aligned[1]) ** 2).sum(-1).mean()
             loss = loss + args.joints_weight * l_j
         opt.zero_grad()
         loss.backward()

@@ -43,7 +43,7 @@ import safetensors_io  # noqa: E402
 from model import (IMAGENET_MEAN, IMAGENET_STD, VIDEO_TINY, MotionEncoder, MotionGenerator, VideoEncoder,  # noqa: E402
                    export, load_exported, to_camera)
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
-from metrics import pa_mpjpe  # noqa: E402
+from metrics import mpjpe, pa_mpjpe  # noqa: E402
 from train_prior import Body, canonical, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
 
@@ -194,8 +194,7 @@ def clip_errors(body, joints, x2d, target, cam, j2d, size):
     motion's (target [T, 157], posed the same way), and 2-D (crop px of a size-pixel crop) of its projected
     joints x2d [1, T, 24, 2] against the labelled j2d [T, 24, 2]."""
     _, jt = project(body, target[None], cam.reshape(1, target.shape[0], 3))
-    rel = lambda x: x - x[..., :1, :]  # noqa: E731
-    return ((rel(joints) - rel(jt)).norm(dim=-1).mean().item() * 1000,
+    return (mpjpe(joints[0], jt[0]).item() * 1000,
             pa_mpjpe(joints[0].double(), jt[0].double()).item() * 1000,
             ((x2d[0] - j2d).norm(dim=-1) * size / 2).mean().item())
 
