@@ -281,14 +281,23 @@ void write_safetensors(const std::string& path, const std::vector<TensorToWrite>
   nlohmann::json header = nlohmann::json::object();
   if (!metadata.empty()) header["__metadata__"] = metadata;
   uint64_t offset = 0;
+  // Each tensor's storage: F32 values, else I64 ints, else F16 halves.
+  enum class Kind { f32, i64, f16 };
+  auto kind_of = [](const TensorToWrite& t) {
+    if (!t.values.empty()) return Kind::f32;
+    if (!t.ints.empty()) return Kind::i64;
+    return t.halves.empty() ? Kind::f32 : Kind::f16;
+  };
   for (const auto& t : tensors) {
     uint64_t n = 1;
     for (uint64_t d : t.shape) n *= d;
-    const bool ints = t.values.empty() && !t.ints.empty();
-    if (n != (ints ? t.ints.size() : t.values.size()))
-      VMP_FAIL("write_safetensors: tensor '" + t.name + "' shape does not match its values");
-    const uint64_t bytes = n * (ints ? 8 : 4);
-    header[t.name] = {{"dtype", ints ? "I64" : "F32"}, {"shape", t.shape}, {"data_offsets", {offset, offset + bytes}}};
+    const Kind k = kind_of(t);
+    const size_t have = k == Kind::f32 ? t.values.size() : k == Kind::i64 ? t.ints.size() : t.halves.size();
+    if (n != have) VMP_FAIL("write_safetensors: tensor '" + t.name + "' shape does not match its values");
+    const uint64_t bytes = n * (k == Kind::i64 ? 8 : k == Kind::f16 ? 2 : 4);
+    header[t.name] = {{"dtype", k == Kind::i64 ? "I64" : k == Kind::f16 ? "F16" : "F32"},
+                      {"shape", t.shape},
+                      {"data_offsets", {offset, offset + bytes}}};
     offset += bytes;
   }
   std::string text = header.dump();
@@ -302,8 +311,11 @@ void write_safetensors(const std::string& path, const std::vector<TensorToWrite>
     f.write(reinterpret_cast<const char*>(len), 8);
     f.write(text.data(), static_cast<std::streamsize>(text.size()));
     for (const auto& t : tensors) {
-      if (t.values.empty() && !t.ints.empty())
+      const Kind k = kind_of(t);
+      if (k == Kind::i64)
         f.write(reinterpret_cast<const char*>(t.ints.data()), static_cast<std::streamsize>(t.ints.size() * 8));
+      else if (k == Kind::f16)
+        f.write(reinterpret_cast<const char*>(t.halves.data()), static_cast<std::streamsize>(t.halves.size() * 2));
       else
         f.write(reinterpret_cast<const char*>(t.values.data()), static_cast<std::streamsize>(t.values.size() * 4));
     }

@@ -66,6 +66,8 @@ struct TensorToWrite {
   std::vector<uint64_t> shape;
   std::vector<float> values;   // written as F32
   std::vector<int64_t> ints;   // or, when values is empty and ints is not, as I64
+  std::vector<uint16_t> halves;  // or, when both are empty, IEEE half bits written as F16 (converted
+                                 // fp16 models keep their bytes)
 };
 // Writes to `path` through a temporary file and a rename: no half-written file on failure.
 void write_safetensors(const std::string& path, const std::vector<TensorToWrite>& tensors,

@@ -54,7 +54,8 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
                     const Epilogue& ep) const {
   if (!sh.N || !sh.H || !sh.W || !sh.Cin || !sh.Cout || !sh.KH || !sh.KW || !sh.stride)
     VMP_FAIL("conv2d: every dimension must be positive");
-  if (sh.H + 2 * sh.pad < sh.KH || sh.W + 2 * sh.pad < sh.KW) VMP_FAIL("conv2d: kernel larger than the padded input");
+  if (sh.H + sh.pad + sh.end() < sh.KH || sh.W + sh.pad + sh.end() < sh.KW)
+    VMP_FAIL("conv2d: kernel larger than the padded input");
   const uint32_t cp = round_up4(sh.Cin), ldo = round_up4(sh.Cout);
   const uint64_t M = uint64_t(sh.N) * sh.Ho() * sh.Wo();
   require_floats("conv2d", "x", x, uint64_t(sh.N) * sh.H * sh.W * cp);
@@ -102,7 +103,8 @@ namespace {
 using namespace adapter;
 
 // conv2d (x [N, H, W, Cin], weight [Cout, Cin, KH, KW] [, bias [Cout]] [, bn gamma, beta, mean, var]
-// [, residual [N, Ho, Wo, Cout]]) -> [N, Ho, Wo, Cout]; attrs stride, pad, act, act_after_residual,
+// [, residual [N, Ho, Wo, Cout]]) -> [N, Ho, Wo, Cout]; attrs stride, pad (before), pad_end (after; -1:
+// as before), act, act_after_residual,
 // bias, bn, eps, residual. Batch-norm is folded and the weight packed once, at compile time. 3x3
 // stride-1 layers that Winograd runs faster (kernels::winograd_preferred) go through it instead.
 class Conv2dOp : public engine::OpKernel {
@@ -187,16 +189,19 @@ Conv2dShape conv2d_node_shape(const engine::Graph& g, const engine::Node& n) {
   s.KW = w.shape[3];
   s.stride = static_cast<uint32_t>(n.attrs.number("stride", 1));
   s.pad = static_cast<uint32_t>(n.attrs.number("pad", s.KH / 2));
+  s.pad_end = static_cast<int32_t>(n.attrs.number("pad_end", -1));
   if (w.shape[1] != s.Cin)
     VMP_FAIL("weight takes " + std::to_string(w.shape[1]) + " input channels, x has " + std::to_string(s.Cin));
-  if (s.stride == 0 || s.H + 2 * s.pad < s.KH || s.W + 2 * s.pad < s.KW) VMP_FAIL("kernel, stride or padding out of range");
+  if (s.stride == 0 || s.pad_end < -1 || s.H + s.pad + s.end() < s.KH || s.W + s.pad + s.end() < s.KW)
+    VMP_FAIL("kernel, stride or padding out of range");
   return s;
 }
 
 void register_conv2d_ops(engine::OpRegistry& r) {
   // Each op's attribute keys (numbers, then text): what its constructor reads, nothing else.
   r.add("conv2d", factory<Conv2dOp>(),
-        {{"slope", "gain", "act_after_residual", "bias", "bn", "eps", "residual", "stride", "pad"}, {"act"}});
+        {{"slope", "gain", "act_after_residual", "bias", "bn", "eps", "residual", "stride", "pad", "pad_end"},
+         {"act"}});
 }
 
 }  // namespace kernels

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// 2-D convolution (HRNet's 1x1 and 3x3, stride 1 and 2) on NHWC4 tensors: [N, H, W, C] with the
+// 2-D convolution (HRNet's 1x1 and 3x3, BlazePose's 1x1, 2x2 and 3x3; stride 1 and 2) on NHWC4 tensors: [N, H, W, C] with the
 // channel axis padded to a multiple of 4 (a graph tensor's natural layout), with batch-norm folded
 // into the weights and bias at load time, and ReLU and a residual add fused into the same dispatch.
 #pragma once
@@ -16,8 +16,12 @@ namespace kernels {
 struct Conv2dShape {
   uint32_t N = 1, H = 1, W = 1, Cin = 1, Cout = 1;
   uint32_t KH = 3, KW = 3, stride = 1, pad = 1;
-  uint32_t Ho() const { return (H + 2 * pad - KH) / stride + 1; }
-  uint32_t Wo() const { return (W + 2 * pad - KW) / stride + 1; }
+  // Zero rows and columns after the input (bottom, right); -1: as many as `pad` before it. TFLite's
+  // SAME padding at stride 2 pads one less before than after (or none before and one after).
+  int32_t pad_end = -1;
+  uint32_t end() const { return pad_end < 0 ? pad : static_cast<uint32_t>(pad_end); }
+  uint32_t Ho() const { return (H + pad + end() - KH) / stride + 1; }
+  uint32_t Wo() const { return (W + pad + end() - KW) / stride + 1; }
   double flops() const { return 2.0 * N * Ho() * Wo() * Cout * Cin * KH * KW; }
 };
 

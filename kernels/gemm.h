@@ -9,7 +9,8 @@
 
 namespace kernels {
 
-enum class Activation : uint32_t { none = 0, relu = 1, gelu = 2, leaky_gain = 3 };  // = VMP_ACT_* in common.glsl
+// = VMP_ACT_* in common.glsl. relu6 and sigmoid are TFLite's RELU6 and LOGISTIC (BlazePose).
+enum class Activation : uint32_t { none = 0, relu = 1, gelu = 2, leaky_gain = 3, relu6 = 4, sigmoid = 5 };
 
 struct Epilogue {
   Activation act = Activation::none;

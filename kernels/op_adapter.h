@@ -30,13 +30,15 @@ inline void expect_same(const TensorDesc& a, const TensorDesc& b) {
   if (a.shape != b.shape) VMP_FAIL("'" + a.name + "' and '" + b.name + "' must have the same shape");
 }
 
-// attrs act (none | gelu | relu | leaky), slope, gain.
+// attrs act (none | gelu | relu | leaky | relu6 | sigmoid), slope, gain.
 inline Epilogue epilogue_of(const Node& n) {
   Epilogue e;
   const std::string act = n.attrs.string("act", "none");
   if (act == "gelu") e.act = Activation::gelu;
   else if (act == "relu") e.act = Activation::relu;
   else if (act == "leaky") e.act = Activation::leaky_gain;
+  else if (act == "relu6") e.act = Activation::relu6;
+  else if (act == "sigmoid") e.act = Activation::sigmoid;
   else if (act != "none") VMP_FAIL("unknown activation '" + act + "'");
   e.slope = static_cast<float>(n.attrs.number("slope", 0.2));
   e.gain = static_cast<float>(n.attrs.number("gain", 1.0));

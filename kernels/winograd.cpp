@@ -39,7 +39,7 @@ uint64_t products_offset(const Conv2dShape& s) { return (inputs_bytes(s) + 255) 
 }  // namespace
 
 bool winograd_applies(const Conv2dShape& s) {
-  return s.KH == 3 && s.KW == 3 && s.stride == 1 && s.pad <= 1 && s.H + 2 * s.pad >= 3 && s.W + 2 * s.pad >= 3;
+  return s.KH == 3 && s.KW == 3 && s.stride == 1 && s.pad <= 1 && s.end() == s.pad && s.H + 2 * s.pad >= 3 && s.W + 2 * s.pad >= 3;
 }
 
 std::vector<float> pack_winograd_weight(const float* w, const Conv2dShape& s) {

@@ -31,10 +31,14 @@ vec4 vmp_erf(vec4 x) { return vec4(vmp_erf(x.x), vmp_erf(x.y), vmp_erf(x.z), vmp
 #define VMP_ACT_RELU 1u
 #define VMP_ACT_GELU 2u        // exact (erf) GELU, as torch.nn.functional.gelu
 #define VMP_ACT_LEAKY_GAIN 3u  // (x >= 0 ? x : slope * x) * gain, StyleGAN's lrelu with gain sqrt(2)
+#define VMP_ACT_RELU6 4u       // min(max(x, 0), 6): TFLite's RELU6
+#define VMP_ACT_SIGMOID 5u     // 1 / (1 + exp(-x)): TFLite's LOGISTIC
 vec4 vmp_activate(vec4 v, uint act, float slope, float gain) {
   if (act == VMP_ACT_RELU) return max(v, vec4(0.0));
   if (act == VMP_ACT_GELU) return 0.5 * v * (1.0 + vmp_erf(v * 0.70710678118654752));
   if (act == VMP_ACT_LEAKY_GAIN) return mix(v * slope, v, greaterThanEqual(v, vec4(0.0))) * gain;
+  if (act == VMP_ACT_RELU6) return clamp(v, vec4(0.0), vec4(6.0));
+  if (act == VMP_ACT_SIGMOID) return 1.0 / (1.0 + exp(-v));
   return v;
 }
 

@@ -38,6 +38,24 @@ TEST_P(ElementwiseTest, ScaledAddMatchesReference) {
       [&](const Tensors& in, Tensors& out) { kernels::scaled_add_ref(in[0].data(), in[1].data(), out[0].data(), n, alpha, beta); }));
 }
 
+TEST_P(ElementwiseTest, ScaledAddWithRelu6MatchesReference) {
+  // TFLite's ADD with a fused RELU6 (BlazePose's residual blocks): sums past 6 and below 0 clamp.
+  const size_t n = GetParam();
+  kernels::ScaledAdd op(dev());
+  OpCase c{"scaled_add relu6 n=" + std::to_string(n),
+           {vmp_test::random_uniform(n, 13, -5.f, 5.f), vmp_test::random_uniform(n, 14, -5.f, 5.f)},
+           {n},
+           {}};
+  EXPECT_TRUE(vmp_test::matches_reference(
+      c,
+      [&](engine::Stream& s, const auto& in, const auto& out) {
+        op.record(s, in[0], in[1], out[0], static_cast<uint32_t>(n), 1.f, 1.f, kernels::Activation::relu6);
+      },
+      [&](const Tensors& in, Tensors& out) {
+        kernels::scaled_add_ref(in[0].data(), in[1].data(), out[0].data(), n, 1.f, 1.f, kernels::Activation::relu6);
+      }));
+}
+
 TEST_P(ElementwiseTest, CopyMatchesReference) {
   const size_t n = GetParam();
   kernels::Copy op(dev());

@@ -6,6 +6,7 @@
 // EveryRegisteredOpHasACase, so a new op cannot land untested.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -58,6 +59,8 @@ double activate(double x, const std::string& act, double slope = 0.2, double gai
   if (act == "relu") return x > 0 ? x : 0;
   if (act == "gelu") return gelu(x);
   if (act == "leaky") return (x > 0 ? x : slope * x) * gain;
+  if (act == "relu6") return x > 0 ? (x < 6 ? x : 6) : 0;
+  if (act == "sigmoid") return 1 / (1 + std::exp(-x));
   return x;
 }
 
@@ -108,7 +111,13 @@ std::vector<OpCase> cases() {
   v.push_back({"copy", "[3, 5, 9]", {{{3, 5, 9}}}, {3, 5, 9}, {}, [](const Values& in) {
                  return Dense(in[0].begin(), in[0].end());
                }});
-  for (const char* act : {"gelu", "relu", "leaky"}) {
+  v.push_back({"scaled_add", "relu6, x 4 + y 4", {{{5, 9}}, {{5, 9}}}, {5, 9},
+               numbers({{"alpha", 4}, {"beta", 4}}, {{"act", "relu6"}}), [](const Values& in) {
+                 Dense o(in[0].size());
+                 for (size_t i = 0; i < o.size(); ++i) o[i] = activate(4.0 * in[0][i] + 4.0 * in[1][i], "relu6");
+                 return o;
+               }});
+  for (const char* act : {"gelu", "relu", "leaky", "relu6", "sigmoid"}) {
     const std::string a = act;
     v.push_back({"activation", a, {{{11, 6}}}, {11, 6}, numbers({{"slope", 0.1}, {"gain", 1.5}}, {{"act", a}}),
                  [a](const Values& in) {
@@ -254,6 +263,76 @@ std::vector<OpCase> cases() {
                    return o;
                  }});
   }
+  // TFLite's padding: SAME at stride 2 pads less before than after; VALID 2x2 down to one pixel.
+  // w [Co, Ci, K, K]; pad before, pad_end after, on both axes.
+  auto direct_conv = [](uint32_t N, uint32_t H, uint32_t W, uint32_t Ci, uint32_t Co, uint32_t K, uint32_t S,
+                        uint32_t P, uint32_t Ho, uint32_t Wo, const std::string& act) {
+    return [=](const Values& in) {
+      Dense o(size_t(N) * Ho * Wo * Co);
+      for (uint32_t n = 0; n < N; ++n)
+        for (uint32_t y = 0; y < Ho; ++y)
+          for (uint32_t x = 0; x < Wo; ++x)
+            for (uint32_t co = 0; co < Co; ++co) {
+              double acc = in.size() > 2 ? in[2][co] : 0.0;
+              for (uint32_t ky = 0; ky < K; ++ky)
+                for (uint32_t kx = 0; kx < K; ++kx) {
+                  const int iy = int(y * S + ky) - int(P), ix = int(x * S + kx) - int(P);
+                  if (iy < 0 || ix < 0 || iy >= int(H) || ix >= int(W)) continue;
+                  for (uint32_t ci = 0; ci < Ci; ++ci)
+                    acc += double(in[0][((n * H + iy) * W + ix) * Ci + ci]) * in[1][((co * Ci + ci) * K + ky) * K + kx];
+                }
+              o[((n * Ho + y) * Wo + x) * Co + co] = activate(acc, act);
+            }
+      return o;
+    };
+  };
+  v.push_back({"conv2d", "3x3 s2 SAME (pad 0, pad_end 1) 3->5 @8x8, bias, relu6",
+               {{{1, 8, 8, 3}}, {{5, 3, 3, 3}, true}, {{5}, true}}, {1, 4, 4, 5},
+               numbers({{"stride", 2}, {"pad", 0}, {"pad_end", 1}, {"bias", 1}}, {{"act", "relu6"}}),
+               direct_conv(1, 8, 8, 3, 5, 3, 2, 0, 4, 4, "relu6")});
+  v.push_back({"conv2d", "2x2 VALID 7->3 @2x2 -> 1x1", {{{2, 2, 2, 7}}, {{3, 7, 2, 2}, true}, {{3}, true}}, {2, 1, 1, 3},
+               numbers({{"pad", 0}, {"bias", 1}}), direct_conv(2, 2, 2, 7, 3, 2, 1, 0, 1, 1, "none")});
+  // depthwise_conv2d: w [K, K, C]; 3x3 SAME stride 1, and 5x5 stride 2 with TFLite's SAME split.
+  auto direct_depthwise = [](uint32_t N, uint32_t H, uint32_t W, uint32_t C, uint32_t K, uint32_t S, uint32_t P,
+                             uint32_t Ho, uint32_t Wo, const std::string& act) {
+    return [=](const Values& in) {
+      Dense o(size_t(N) * Ho * Wo * C);
+      for (uint32_t n = 0; n < N; ++n)
+        for (uint32_t y = 0; y < Ho; ++y)
+          for (uint32_t x = 0; x < Wo; ++x)
+            for (uint32_t c = 0; c < C; ++c) {
+              double acc = in.size() > 2 ? in[2][c] : 0.0;
+              for (uint32_t ky = 0; ky < K; ++ky)
+                for (uint32_t kx = 0; kx < K; ++kx) {
+                  const int iy = int(y * S + ky) - int(P), ix = int(x * S + kx) - int(P);
+                  if (iy < 0 || ix < 0 || iy >= int(H) || ix >= int(W)) continue;
+                  acc += double(in[0][((n * H + iy) * W + ix) * C + c]) * in[1][(ky * K + kx) * C + c];
+                }
+              o[((n * Ho + y) * Wo + x) * C + c] = activate(acc, act);
+            }
+      return o;
+    };
+  };
+  v.push_back({"depthwise_conv2d", "3x3 s1 SAME C=7 @5x11", {{{2, 5, 11, 7}}, {{3, 3, 7}, true}}, {2, 5, 11, 7},
+               numbers({{"pad", 1}}), direct_depthwise(2, 5, 11, 7, 3, 1, 1, 5, 11, "none")});
+  v.push_back({"depthwise_conv2d", "5x5 s2 SAME (pad 1, pad_end 2) C=13 @10x10, bias, relu6",
+               {{{1, 10, 10, 13}}, {{5, 5, 13}, true}, {{13}, true}}, {1, 5, 5, 13},
+               numbers({{"stride", 2}, {"pad", 1}, {"pad_end", 2}, {"bias", 1}}, {{"act", "relu6"}}),
+               direct_depthwise(1, 10, 10, 13, 5, 2, 1, 5, 5, "relu6")});
+  v.push_back({"maxpool2d", "2x2 s2 C=6 @7x5 (VALID: the last row is left out)", {{{2, 7, 5, 6}}}, {2, 3, 2, 6},
+               numbers({{"kernel", 2}, {"stride", 2}}), [](const Values& in) {
+                 Dense o(2 * 3 * 2 * 6, -1e300);
+                 for (uint32_t n = 0; n < 2; ++n)
+                   for (uint32_t y = 0; y < 3; ++y)
+                     for (uint32_t x = 0; x < 2; ++x)
+                       for (uint32_t c = 0; c < 6; ++c)
+                         for (uint32_t ky = 0; ky < 2; ++ky)
+                           for (uint32_t kx = 0; kx < 2; ++kx) {
+                             double& m = o[((n * 3 + y) * 2 + x) * 6 + c];
+                             m = std::max(m, double(in[0][((n * 7 + 2 * y + ky) * 5 + 2 * x + kx) * 6 + c]));
+                           }
+                 return o;
+               }});
   v.push_back({"heatmap_keypoints", "[2, 3, 4, 5] maps, beta 3, relative", {{{2, 3, 4, 5}}}, {2, 10},
                numbers({{"beta", 3}, {"relative", 1}}), [](const Values& in) {
                  Dense o(20);

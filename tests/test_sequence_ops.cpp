@@ -18,13 +18,14 @@ class SequenceOpsTest : public vmp_test::DeviceTest {};
 TEST_F(SequenceOpsTest, ActivationsMatchReference) {
   kernels::ActivationOp op(dev());
   uint32_t seed = 1;
-  for (auto act : {kernels::Activation::gelu, kernels::Activation::relu, kernels::Activation::leaky_gain})
+  for (auto act : {kernels::Activation::gelu, kernels::Activation::relu, kernels::Activation::leaky_gain,
+                   kernels::Activation::relu6, kernels::Activation::sigmoid})
     for (uint32_t n : {1u, 7u, 1001u, 65536u * 4u + 3u}) {
       kernels::Epilogue e;
       e.act = act;
       e.slope = 0.2f;
       e.gain = act == kernels::Activation::leaky_gain ? std::sqrt(2.f) : 1.f;
-      auto x = vmp_test::random_uniform(n, seed++, -6.f, 6.f);
+      auto x = vmp_test::random_uniform(n, seed++, -8.f, 8.f);  // past relu6's 6
       if (n > 3) x[2] = std::numeric_limits<float>::quiet_NaN();
       vmp_test::OpCase c{"activation " + std::to_string(int(act)) + " n=" + std::to_string(n), {x}, {n}, {}};
       auto r = vmp_test::matches_reference(

@@ -11,6 +11,8 @@ float activate_ref(float v, const Epilogue& e) {
     case Activation::relu: return static_cast<float>(x > 0 ? x : 0.0);
     case Activation::gelu: return static_cast<float>(0.5 * x * (1.0 + std::erf(x / std::sqrt(2.0))));
     case Activation::leaky_gain: return static_cast<float>((x >= 0 ? x : double(e.slope) * x) * double(e.gain));
+    case Activation::relu6: return static_cast<float>(x > 0 ? (x < 6 ? x : 6.0) : 0.0);  // NaN -> 0, as relu
+    case Activation::sigmoid: return static_cast<float>(1.0 / (1.0 + std::exp(-x)));
     default: return v;
   }
 }

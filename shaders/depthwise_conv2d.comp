@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: MIT
+// Depthwise 2-D convolution on NHWC4 tensors (channels padded to 4), as TFLite's DEPTHWISE_CONV_2D
+// with depth multiplier 1 (MobileNet / BlazePose blocks):
+//   out[n, oy, ox, c] = act(sum_{ky, kx} x[n, oy*s - pad_y + ky, ox*s - pad_x + kx, c] * w[ky, kx, c] + bias[c])
+// Taps outside the image read as zero. It is memory-bound (KH*KW multiply-adds per loaded value at
+// best), so the work is laid out for the loads: one invocation owns one channel quad of PIX output
+// pixels along a row, the quads of one pixel on neighbouring lanes (contiguous texels), and reuses
+// each input texel for every output pixel of its run that covers it. The weights of a quad stay in
+// registers for the whole run.
+#version 450
+#include "common.glsl"
+
+#ifndef PIX
+#define PIX 4u
+#endif
+#ifndef KMAX
+#define KMAX 5u  // largest kernel side compiled for (BlazePose uses 3 and 5)
+#endif
+
+layout(binding = 0) uniform samplerBuffer x_tex;  // [N, H, W, Cp]
+layout(binding = 1) uniform samplerBuffer w_tex;  // [KH * KW, Cp]
+layout(binding = 2) uniform samplerBuffer b_tex;  // [Cp]
+layout(binding = 3) writeonly buffer Out { vec4 out_v[]; };  // [N, Ho, Wo, Cp]
+
+layout(push_constant) uniform Push {  // kernels::DepthwiseConv2dPush
+  uint N, H, W, cq, C;
+  uint Ho, Wo, KH, KW, stride;
+  uint pad_y, pad_x, act, flags;  // flags: 1 bias
+} pc;
+
+void main() {
+  const uint g = vmp_global_index(), cq = pc.cq, Wo = pc.Wo;
+  const uint runs_per_row = (Wo + PIX - 1u) / PIX;
+  if (g >= pc.N * pc.Ho * runs_per_row * cq) return;
+  const uint q = g % cq, run = g / cq;
+  const uint ox0 = (run % runs_per_row) * PIX, oy = (run / runs_per_row) % pc.Ho, n = run / (runs_per_row * pc.Ho);
+  const uint KH = pc.KH, KW = pc.KW, s = pc.stride, H = pc.H, W = pc.W;
+
+  vec4 wt[KMAX * KMAX];
+  for (uint t = 0u; t < KH * KW; ++t) wt[t] = texelFetch(w_tex, int(t * cq + q));
+  const vec4 bias = (pc.flags & 1u) != 0u ? texelFetch(b_tex, int(q)) : vec4(0.0);
+  vec4 acc[PIX];
+  [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[p] = bias;
+
+  const int ix_first = int(ox0 * s) - int(pc.pad_x);
+  // The input columns the run touches: (PIX - 1) * s + KW of them.
+  const uint span = (PIX - 1u) * s + KW;
+  for (uint ky = 0u; ky < KH; ++ky) {
+    const int iy = int(oy * s + ky) - int(pc.pad_y);
+    if (iy < 0 || iy >= int(H)) continue;
+    const int row = int((n * H + uint(iy)) * W);
+    for (uint c = 0u; c < span; ++c) {
+      const int ix = ix_first + int(c);
+      if (ix < 0 || ix >= int(W)) continue;
+      const vec4 v = texelFetch(x_tex, (row + ix) * int(cq) + int(q));
+      // Output p uses this column at tap kx = c - p*s, when 0 <= kx < KW.
+      [[unroll]] for (uint p = 0u; p < PIX; ++p) {
+        const int kx = int(c) - int(p * s);
+        if (kx >= 0 && kx < int(KW)) acc[p] += v * wt[ky * KW + uint(kx)];
+      }
+    }
+  }
+  // Padding channels of the last quad are written as zero whatever the input padding held.
+  const bvec4 real = lessThan(uvec4(q * 4u) + uvec4(0u, 1u, 2u, 3u), uvec4(pc.C));
+  const uint base = ((n * pc.Ho + oy) * Wo) * cq + q;
+  [[unroll]] for (uint p = 0u; p < PIX; ++p) {
+    if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], pc.act, 0.2, 1.0), real);
+  }
+}
