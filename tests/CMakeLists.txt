@@ -163,3 +163,9 @@ endforeach()
 add_test(NAME gltf_in_blender
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/blender/gltf_in_blender.sh $<TARGET_FILE:vmp> ${CMAKE_CURRENT_BINARY_DIR}/gltf_in_blender)
 set_tests_properties(gltf_in_blender PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED:")
+
+# BlazePose on the engine against the original TFLite runtime (goldens committed; regenerated with
+# Node when vmp/landmarks/upstream's packages are installed).
+vmp_test(test_blazepose test_blazepose.cpp)
+target_link_libraries(test_blazepose PRIVATE vmp_landmarks ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_compile_definitions(test_blazepose PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -29,6 +29,7 @@ add_subdirectory(io)
 add_subdirectory(body)
 add_subdirectory(motion)
 add_subdirectory(model)
+add_subdirectory(landmarks)
 add_subdirectory(capture)
 add_subdirectory(view)
 

@@ -22,5 +22,6 @@ Command add_synth(CLI::App& app);
 Command add_view(CLI::App& app);
 Command add_dataset(CLI::App& app);
 Command add_plot(CLI::App& app);
+Command add_convert_tflite(CLI::App& app);
 
 }  // namespace vmp::cli

@@ -1,0 +1,212 @@
+// SPDX-License-Identifier: MIT
+// BlazePose GHUM's landmark models on the engine against the original TFLite runtime
+// (@tensorflow/tfjs-tflite's WASM build, in Node), on crops of real footage (tests/data/blazepose,
+// cut from ../shared/data/video/tfjs-models: see its README):
+// - the engine against the committed goldens (no Node needed): landmarks within 0.05 crop pixels,
+//   world points within 1e-4 m, the pose flag within 1e-4;
+// - the goldens regenerated with the original runtime, when Node and the pinned npm packages are
+//   there (VMP_UPDATE_GOLDENS=1 writes them instead);
+// - the committed converted weights re-converted from the pinned package's .tflite, byte for byte.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "tests/kernel_check.h"
+#include "tests/skip.h"
+#include "vmp/landmarks/landmark_model.h"
+#include "vmp/io/sha256.h"
+#include "vmp/landmarks/tflite_convert.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using vmp::landmarks::kLandmarks;
+
+const std::string kSource = VMP_SOURCE_DIR;
+const std::string kData = kSource + "/tests/data/blazepose";
+const std::string kUpstream = kSource + "/vmp/landmarks/upstream/node_modules";
+const std::vector<std::string> kCrops = {"squats_0.png", "squats_24.png", "squats_48.png", "pose1_70.png"};
+
+// The models checked: the committed conversions, and heavy converted into the build folder when the
+// package is there (too large to commit).
+struct ModelFiles {
+  std::string name, weights, tflite;
+};
+std::vector<ModelFiles> models() {
+  std::vector<ModelFiles> v;
+  for (const char* m : {"lite", "full", "heavy"}) {
+    const std::string n = m;
+    v.push_back({n, kSource + "/vmp/data/landmarks/pose_landmark_" + n + ".safetensors",
+                 kUpstream + "/@mediapipe/pose/pose_landmark_" + n + ".tflite"});
+  }
+  return v;
+}
+
+std::vector<float> load_crop(const std::string& path) {
+  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
+  if (bgr.empty() || bgr.rows != 256 || bgr.cols != 256) throw std::runtime_error(path + ": not a 256x256 image");
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  std::vector<float> v(256 * 256 * 3);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = rgb.data[i] / 255.f;
+  return v;
+}
+
+std::string golden_path(const std::string& model) { return kData + "/goldens_" + model + ".json"; }
+
+bool upstream_present() {
+  return fs::exists(kUpstream + "/@tensorflow/tfjs-tflite") && fs::exists(kUpstream + "/@mediapipe/pose") &&
+         std::system("node --version > /dev/null 2>&1") == 0;
+}
+
+// The heavy model is converted into the build folder from the package (27 MB: not committed).
+std::string weights_of(const ModelFiles& m) {
+  if (fs::exists(m.weights)) return m.weights;
+  if (!fs::exists(m.tflite)) return "";
+  const std::string out = fs::temp_directory_path() / ("vmp_test_pose_landmark_" + m.name + ".safetensors");
+  vmp::landmarks::Provenance p;
+  p.source_name = "pose_landmark_" + m.name + ".tflite";
+  vmp::landmarks::write_converted(m.tflite, out, p);
+  return out;
+}
+
+struct Errors {
+  double xyz = 0, logits = 0, world = 0, flag = 0;
+};
+
+Errors compare(const vmp::landmarks::LandmarkOutput& got, const json& want) {
+  Errors e;
+  for (uint32_t j = 0; j < kLandmarks; ++j)
+    for (uint32_t k = 0; k < 5; ++k) {
+      const double d = std::abs(double(got.landmarks[j * 5 + k]) - want["landmarks"][j * 5 + k].get<double>());
+      (k < 3 ? e.xyz : e.logits) = std::max(k < 3 ? e.xyz : e.logits, d);
+    }
+  for (uint32_t i = 0; i < kLandmarks * 3; ++i)
+    e.world = std::max(e.world, std::abs(double(got.world[i]) - want["world"][i].get<double>()));
+  e.flag = std::abs(double(got.pose_flag) - want["pose_flag"].get<double>());
+  return e;
+}
+
+class BlazePoseTest : public vmp_test::DeviceTest {};
+
+TEST_F(BlazePoseTest, LandmarkModelsMatchTheOriginalRuntimeOnRealFrames) {
+  for (const ModelFiles& m : models()) {
+    const std::string weights = weights_of(m);
+    if (weights.empty()) {
+      if (m.name != "heavy") ADD_FAILURE() << m.weights << " is missing";
+      else if (!fs::exists(golden_path(m.name))) ADD_FAILURE() << golden_path(m.name) << " is missing";
+      else VMP_SKIP("browser", "the heavy model needs the pinned npm package (.ci/install-deps --with-blazepose)");
+      continue;
+    }
+    const json goldens = json::parse(std::ifstream(golden_path(m.name)));
+    vmp::landmarks::LandmarkModel model(dev(), weights, 1);
+    EXPECT_EQ(model.metadata().at("source_sha256"), goldens["source_sha256"].get<std::string>())
+        << m.name << ": the goldens were made from another file";
+    Errors worst;
+    for (size_t c = 0; c < kCrops.size(); ++c) {
+      const auto out = model.run(load_crop(kData + "/" + kCrops[c]));
+      const Errors e = compare(out[0], goldens["crops"][c]);
+      EXPECT_LE(e.xyz, 0.05) << m.name << " " << kCrops[c] << ": landmark x, y, z (crop pixels)";
+      EXPECT_LE(e.world, 1e-4) << m.name << " " << kCrops[c] << ": world points (m)";
+      EXPECT_LE(e.flag, 1e-4) << m.name << " " << kCrops[c] << ": pose flag";
+      EXPECT_LE(e.logits, 1e-2) << m.name << " " << kCrops[c] << ": visibility and presence logits";
+      worst.xyz = std::max(worst.xyz, e.xyz), worst.world = std::max(worst.world, e.world);
+      worst.flag = std::max(worst.flag, e.flag), worst.logits = std::max(worst.logits, e.logits);
+    }
+    std::printf("%s: max |engine - TFLite| over %zu real crops: landmarks %.2e px, world %.2e m, flag %.2e, "
+                "visibility/presence logits %.2e (%u ADDs fused into convolutions)\n",
+                m.name.c_str(), kCrops.size(), worst.xyz, worst.world, worst.flag, worst.logits, model.graph().fused_adds);
+  }
+}
+
+// Runs the original runtime on every crop; returns its outputs as the goldens' JSON.
+json original_runtime(const ModelFiles& m) {
+  const fs::path dir = fs::temp_directory_path() / "vmp_test_blazepose";
+  fs::create_directories(dir);
+  std::string cmd = "node " + kSource + "/tests/blazepose/run_tflite.js " + kUpstream + " " + m.tflite;
+  for (const std::string& c : kCrops) {
+    const std::vector<float> x = load_crop(kData + "/" + c);
+    const fs::path f = dir / (c + ".f32");
+    std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(x.data()), std::streamsize(x.size() * 4));
+    cmd += " " + f.string();
+  }
+  const fs::path out = dir / (m.name + ".json");
+  cmd += " > " + out.string() + " 2> " + (dir / "stderr.txt").string();
+  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("the original runtime failed: " + cmd);
+  const json r = json::parse(std::ifstream(out));
+  std::ifstream tfl(m.tflite, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(tfl)), std::istreambuf_iterator<char>());
+  const vmp::tflite::Model model = vmp::tflite::parse_model(bytes, m.tflite);
+  const vmp::landmarks::ConvertedGraph g = vmp::landmarks::convert_tflite(model);
+  json goldens;
+  goldens["model"] = "pose_landmark_" + m.name + ".tflite";
+  goldens["runtime"] = "@tensorflow/tfjs-tflite (WASM, one thread), tests/blazepose/run_tflite.js";
+  goldens["source_sha256"] = vmp::sha256_hex(bytes.data(), bytes.size());
+  goldens["crops"] = json::array();
+  for (size_t c = 0; c < kCrops.size(); ++c) {
+    const json& o = r["results"][c];
+    json e;
+    e["file"] = kCrops[c];
+    for (const auto& t : g.outputs) {
+      const json& v = o[t.name]["values"];
+      if (t.shape == std::vector<uint32_t>{1, kLandmarks * 5}) e["landmarks"] = v;
+      if (t.shape == std::vector<uint32_t>{1, 1}) e["pose_flag"] = v[0];
+      if (t.shape == std::vector<uint32_t>{1, kLandmarks * 3}) e["world"] = v;
+    }
+    goldens["crops"].push_back(e);
+  }
+  return goldens;
+}
+
+TEST(BlazePoseGoldens, RegenerateWithTheOriginalRuntime) {
+  if (!upstream_present())
+    VMP_SKIP("browser", "node or the pinned npm packages (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) are missing");
+  const bool update = std::getenv("VMP_UPDATE_GOLDENS") && std::string(std::getenv("VMP_UPDATE_GOLDENS")) == "1";
+  for (const ModelFiles& m : models()) {
+    const json fresh = original_runtime(m);
+    if (update) {
+      std::ofstream(golden_path(m.name)) << fresh.dump(1) << "\n";
+      std::printf("wrote %s\n", golden_path(m.name).c_str());
+      continue;
+    }
+    const json kept = json::parse(std::ifstream(golden_path(m.name)));
+    EXPECT_EQ(fresh["source_sha256"], kept["source_sha256"]) << m.name;
+    double worst = 0;
+    for (size_t c = 0; c < kCrops.size(); ++c)
+      for (const char* key : {"landmarks", "world"})
+        for (size_t i = 0; i < kept["crops"][c][key].size(); ++i)
+          worst = std::max(worst, std::abs(fresh["crops"][c][key][i].get<double>() - kept["crops"][c][key][i].get<double>()));
+    // The same runtime on the same inputs: only a different CPU's SIMD paths could move the last bits.
+    EXPECT_LE(worst, 1e-4) << m.name << ": the original runtime no longer gives the committed goldens";
+  }
+}
+
+TEST(BlazePoseWeights, CommittedConversionsMatchAReconversion) {
+  if (!upstream_present())
+    VMP_SKIP("browser", "the pinned npm package (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) is missing");
+  for (const ModelFiles& m : models()) {
+    if (!fs::exists(m.weights)) continue;  // heavy: converted by the tests above, not committed
+    const engine::SafetensorsFile kept(m.weights);
+    vmp::landmarks::Provenance p;
+    for (auto [key, field] : {std::pair<const char*, std::string*>{"source", &p.source_name}, {"package", &p.package},
+                              {"license", &p.license}, {"attribution", &p.attribution}})
+      *field = kept.metadata().at(key);
+    const std::string out = fs::temp_directory_path() / ("vmp_reconverted_" + m.name + ".safetensors");
+    vmp::landmarks::write_converted(m.tflite, out, p);
+    std::ifstream a(m.weights, std::ios::binary), b(out, std::ios::binary);
+    const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_TRUE(x == y) << m.weights << " differs from a fresh conversion of " << m.tflite
+                        << " (run `vmp convert-tflite`, see vmp/data/README.md)";
+  }
+}
+
+}  // namespace
