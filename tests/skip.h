@@ -9,7 +9,8 @@
 //   device       the device lacks a capability the test needs (a GPU without timestamps, say)
 //   user         the user's own setting turned the checked feature off (VMP_VALIDATE=0)
 //   slurm        Slurm and munge are not installed (tests/slurm/batch_on_slurm.sh, a bash test)
-//   browser      node, tests/browser's npm packages or chromium are missing (tests/browser/run.sh)
+//   browser      node, tests/browser's npm packages or chromium are missing (tests/browser/run.sh), or
+//                vmp/landmarks/upstream's (BlazePose's .tflite files and the original TFLite runtime)
 //   blender      Blender is not installed (tests/blender/gltf_in_blender.sh)
 #pragma once
 #include <gtest/gtest.h>

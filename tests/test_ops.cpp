@@ -333,6 +333,15 @@ std::vector<OpCase> cases() {
                            }
                  return o;
                }});
+  v.push_back({"pad", "[2, 3, 4, 5] rows 1/0, cols 0/2, channels 2/3", {{{2, 3, 4, 5}}}, {2, 4, 6, 10},
+               numbers({{"top", 1}, {"right", 2}, {"front", 2}, {"back", 3}}), [](const Values& in) {
+                 Dense o(2 * 4 * 6 * 10, 0.0);
+                 for (uint32_t n = 0; n < 2; ++n)
+                   for (uint32_t y = 0; y < 3; ++y)
+                     for (uint32_t x = 0; x < 4; ++x)
+                       for (uint32_t c = 0; c < 5; ++c) o[((n * 4 + y + 1) * 6 + x) * 10 + c + 2] = in[0][((n * 3 + y) * 4 + x) * 5 + c];
+                 return o;
+               }});
   v.push_back({"heatmap_keypoints", "[2, 3, 4, 5] maps, beta 3, relative", {{{2, 3, 4, 5}}}, {2, 10},
                numbers({{"beta", 3}, {"relative", 1}}), [](const Values& in) {
                  Dense o(20);

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Max pooling against its CPU reference on awkward sizes: BlazePose's 2x2 stride 2 (VALID, odd
+// Zero padding (TFLite's PAD) and max pooling against their CPU references on awkward sizes. Pad:
+// BlazePose heavy's appended channels (48 -> 96), rows and columns on every side, channels before
+// that shift across quads. Max pool: BlazePose's 2x2 stride 2 (VALID, odd
 // inputs leave the last row out), a 3x3 stride 2 window with padding before (taps outside left out
 // of the max, never a zero), one pixel, channel counts that are not multiples of 4.
 #include <gtest/gtest.h>
@@ -7,6 +9,7 @@
 #include <sstream>
 
 #include "kernels/gemm.h"
+#include "kernels/pad.h"
 #include "kernels/pool.h"
 #include "tests/kernel_check.h"
 
@@ -34,6 +37,29 @@ TEST_F(PoolTest, MaxPoolMatchesTheReference) {
     EXPECT_TRUE(vmp_test::matches_reference(
         oc, [&](engine::Stream& st, const auto& in, const auto& out) { op.record(st, s, in[0], out[0]); },
         [&](const vmp_test::Tensors& in, vmp_test::Tensors& out) { kernels::maxpool2d_ref(s, in[0].data(), out[0].data()); }));
+  }
+}
+
+TEST_F(PoolTest, PadMatchesTheReference) {
+  struct Case {
+    uint32_t N, H, W, C, top, bottom, left, right, front, back;
+  };
+  uint32_t seed = 40;
+  for (const Case& c : {Case{1, 32, 32, 48, 0, 0, 0, 0, 0, 48}, Case{1, 1, 1, 1, 0, 0, 0, 0, 0, 0},
+                        Case{2, 5, 7, 3, 1, 2, 2, 1, 0, 6}, Case{1, 4, 3, 6, 0, 0, 0, 0, 3, 2},
+                        Case{1, 3, 3, 5, 1, 1, 1, 1, 1, 0}}) {
+    const kernels::PadShape s{c.N, c.H, c.W, c.C, c.top, c.bottom, c.left, c.right, c.front, c.back};
+    std::ostringstream name;
+    name << "pad N=" << c.N << " " << c.H << "x" << c.W << "x" << c.C << " rows " << c.top << "/" << c.bottom << " cols "
+         << c.left << "/" << c.right << " channels " << c.front << "/" << c.back;
+    vmp_test::OpCase oc{name.str(),
+                        {vmp_test::random_uniform(size_t(c.N) * c.H * c.W * kernels::round_up4(c.C), seed++, 1.f, 2.f)},
+                        {size_t(c.N) * s.Ho() * s.Wo() * kernels::round_up4(s.Co())},
+                        {}};
+    kernels::Pad op(dev());
+    EXPECT_TRUE(vmp_test::matches_reference(
+        oc, [&](engine::Stream& st, const auto& in, const auto& out) { op.record(st, s, in[0], out[0]); },
+        [&](const vmp_test::Tensors& in, vmp_test::Tensors& out) { kernels::pad_ref(s, in[0].data(), out[0].data()); }));
   }
 }
 

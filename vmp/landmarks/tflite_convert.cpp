@@ -258,6 +258,17 @@ ConvertedGraph convert_tflite(const Model& m) {
         n.inputs = {activation_input(0)};
         n.strings["act"] = op.builtin == tflite::LOGISTIC ? "sigmoid" : op.builtin == tflite::RELU ? "relu" : "relu6";
         break;
+      case tflite::PAD: {
+        if (op.inputs.size() != 2) VMP_FAIL(what + ": takes x and its paddings");
+        const std::vector<int32_t> p = m.int32_values(op.inputs[1]);
+        if (p.size() != 8 || p[0] != 0 || p[1] != 0) VMP_FAIL(what + ": only rank-4 padding of rows, columns and channels");
+        for (int32_t v : p)
+          if (v < 0) VMP_FAIL(what + ": negative padding");
+        n.op = "pad";
+        n.inputs = {activation_input(0)};
+        n.numbers = {{"top", p[2]}, {"bottom", p[3]}, {"left", p[4]}, {"right", p[5]}, {"front", p[6]}, {"back", p[7]}};
+        break;
+      }
       case tflite::RESHAPE:
         n.op = "reshape";
         n.inputs = {activation_input(0)};
