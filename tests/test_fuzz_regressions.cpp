@@ -27,6 +27,7 @@ std::string vmp_fuzz_boxes(const uint8_t* data, size_t size);
 std::string vmp_fuzz_config(const uint8_t* data, size_t size);
 std::string vmp_fuzz_asf_amc(const uint8_t* data, size_t size);
 std::string vmp_fuzz_rig_map(const uint8_t* data, size_t size);
+std::string vmp_fuzz_tflite(const uint8_t* data, size_t size);
 
 namespace {
 
@@ -41,7 +42,8 @@ const std::map<std::string, Entry>& targets() {
                                                  {"boxes", vmp_fuzz_boxes},
                                                  {"config", vmp_fuzz_config},
                                                  {"asf_amc", vmp_fuzz_asf_amc},
-                                                 {"rig_map", vmp_fuzz_rig_map}};
+                                                 {"rig_map", vmp_fuzz_rig_map},
+                                                 {"tflite", vmp_fuzz_tflite}};
   return t;
 }
 

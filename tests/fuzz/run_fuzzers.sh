@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 seconds="${1:-20}"
 seed="${VMP_FUZZ_SEED:-1}"
-targets=(safetensors npz bvh boxes config asf_amc rig_map)
+targets=(safetensors npz bvh boxes config asf_amc rig_map tflite)
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DVMP_FUZZ=ON \
   -DVMP_BUILD_BENCH=OFF > build-fuzz.log
 cmake --build build-fuzz --target "${targets[@]/#/fuzz_}" >> build-fuzz.log
