@@ -71,6 +71,7 @@ vmp_kernel(conv2d GRAPH_OPS SHADERS conv2d_simple)
 vmp_kernel(depthwise GRAPH_OPS SHADERS depthwise_conv2d)  # BlazePose: 3x3 and 5x5, stride 1 and 2
 vmp_kernel(pool GRAPH_OPS SHADERS maxpool2d)
 vmp_kernel(pad GRAPH_OPS SHADERS pad)
+vmp_kernel(relayout GRAPH_OPS SHADERS depth_to_space reshape)  # the person detector
 
 vmp_kernel(image GRAPH_OPS SHADERS upsample_add avgpool layout_convert image_to_tensor)
 vmp_kernel(rotation SHADERS rotation)                        # used by the body layer, not by graphs

@@ -277,15 +277,17 @@ class GateMixOp : public engine::OpKernel {
 };
 
 // concat_tokens (parts...) -> [B, sum L_i, C]: each part [B, L, C], [B, H, W, C] (H*W tokens) or a
-// weight [C] / [P, C] broadcast to every sample; concatenated along the token axis in order.
+// weight [C] / [P, C] broadcast to every sample; concatenated along the token axis in order. Any C:
+// whole padded rows are copied.
 class ConcatTokensOp : public engine::OpKernel {
  public:
   ConcatTokensOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
     if (n.inputs.empty() || n.outputs.size() != 1) VMP_FAIL("takes at least one input and one output");
     const TensorDesc& y = out_desc(g, n, 0);
-    if (y.shape.size() != 3 || y.last() % 4) VMP_FAIL("output must be [B, L, C] with C a multiple of 4");
+    if (y.shape.size() != 3) VMP_FAIL("output must be [B, L, C]");
     B_ = y.shape[0];
     C_ = y.last();
+    Cp_ = y.row_stride();
     uint32_t at = 0;
     for (size_t i = 0; i < n.inputs.size(); ++i) {
       const TensorDesc& x = in_desc(g, n, i);
@@ -309,7 +311,7 @@ class ConcatTokensOp : public engine::OpKernel {
     for (size_t i = 0; i < parts_.size(); ++i) {
       const Part& p = parts_[i];
       op_.record(s, in[i].binding, out[0].binding,
-                 CopyRowsPush{B_, p.tokens, C_, 0, p.broadcast ? 0 : p.tokens * C_, C_, p.first * C_, L_ * C_, C_});
+                 CopyRowsPush{B_, p.tokens, Cp_, 0, p.broadcast ? 0 : p.tokens * Cp_, Cp_, p.first * Cp_, L_ * Cp_, Cp_});
     }
   }
 
@@ -320,7 +322,7 @@ class ConcatTokensOp : public engine::OpKernel {
   };
   CopyRows op_;
   std::vector<Part> parts_;
-  uint32_t B_ = 0, C_ = 0, L_ = 0;
+  uint32_t B_ = 0, C_ = 0, Cp_ = 0, L_ = 0;
 };
 
 // masked_mean (x [B*T, .., C] with attr frames = T, valid [B, T] (1 = real)) -> [B, C].

@@ -9,6 +9,7 @@
 // - the committed converted weights re-converted from the pinned package's .tflite, byte for byte.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -22,6 +23,7 @@
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
 #include "vmp/landmarks/landmark_model.h"
+#include "vmp/landmarks/person_detector.h"
 #include "vmp/io/sha256.h"
 #include "vmp/landmarks/tflite_convert.h"
 
@@ -35,6 +37,9 @@ const std::string kSource = VMP_SOURCE_DIR;
 const std::string kData = kSource + "/tests/data/blazepose";
 const std::string kUpstream = kSource + "/vmp/landmarks/upstream/node_modules";
 const std::vector<std::string> kCrops = {"squats_0.png", "squats_24.png", "squats_48.png", "pose1_70.png"};
+// Whole frames letterboxed to the detector's 224x224 (a woman squatting, a person in a room, a photo).
+const std::vector<std::string> kFrames = {"detector_squats_10.png", "detector_pose1_30.png", "detector_photo.png"};
+constexpr size_t kTopAnchors = 10;  // the detector's goldens keep its best-scoring anchors
 
 // The models checked: the committed conversions, and heavy converted into the build folder when the
 // package is there (too large to commit).
@@ -51,15 +56,18 @@ std::vector<ModelFiles> models() {
   return v;
 }
 
-std::vector<float> load_crop(const std::string& path) {
+// An RGB image as the models take it: [0, 1] for the landmark models, [-1, 1] for the detector.
+std::vector<float> load_image(const std::string& path, int size, bool signed_range) {
   cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-  if (bgr.empty() || bgr.rows != 256 || bgr.cols != 256) throw std::runtime_error(path + ": not a 256x256 image");
+  if (bgr.empty() || bgr.rows != size || bgr.cols != size) throw std::runtime_error(path + ": not a square image of the model's size");
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  std::vector<float> v(256 * 256 * 3);
-  for (size_t i = 0; i < v.size(); ++i) v[i] = rgb.data[i] / 255.f;
+  std::vector<float> v(size_t(size) * size * 3);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = signed_range ? rgb.data[i] / 255.f * 2.f - 1.f : rgb.data[i] / 255.f;
   return v;
 }
+std::vector<float> load_crop(const std::string& path) { return load_image(path, 256, false); }
+std::vector<float> load_frame(const std::string& path) { return load_image(path, 224, true); }
 
 std::string golden_path(const std::string& model) { return kData + "/goldens_" + model + ".json"; }
 
@@ -126,6 +134,28 @@ TEST_F(BlazePoseTest, LandmarkModelsMatchTheOriginalRuntimeOnRealFrames) {
                 "visibility/presence logits %.2e (%u ADDs fused into convolutions)\n",
                 m.name.c_str(), kCrops.size(), worst.xyz, worst.world, worst.flag, worst.logits, model.graph().fused_adds);
   }
+}
+
+// Runs the original runtime on every input (raw float32 files); returns its JSON.
+json run_original(const std::string& tflite, const std::vector<std::vector<float>>& inputs, const std::string& tag) {
+  const fs::path dir = fs::temp_directory_path() / "vmp_test_blazepose";
+  fs::create_directories(dir);
+  std::string cmd = "node " + kSource + "/tests/blazepose/run_tflite.js " + kUpstream + " " + tflite;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const fs::path f = dir / (tag + "_" + std::to_string(i) + ".f32");
+    std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(inputs[i].data()), std::streamsize(inputs[i].size() * 4));
+    cmd += " " + f.string();
+  }
+  const fs::path out = dir / (tag + ".json");
+  cmd += " > " + out.string() + " 2> " + (dir / "stderr.txt").string();
+  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("the original runtime failed: " + cmd);
+  return json::parse(std::ifstream(out));
+}
+
+std::string sha256_of_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return vmp::sha256_hex(bytes.data(), bytes.size());
 }
 
 // Runs the original runtime on every crop; returns its outputs as the goldens' JSON.
@@ -205,8 +235,102 @@ TEST(BlazePoseWeights, CommittedConversionsMatchAReconversion) {
     std::ifstream a(m.weights, std::ios::binary), b(out, std::ios::binary);
     const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
     EXPECT_TRUE(x == y) << m.weights << " differs from a fresh conversion of " << m.tflite
-                        << " (run `vmp convert-tflite`, see vmp/data/README.md)";
+                        << " (bash vmp/landmarks/convert_upstream.sh)";
   }
+}
+
+TEST(BlazePoseWeights, CommittedDetectorMatchesAReconversion) {
+  if (!upstream_present())
+    VMP_SKIP("browser", "the pinned npm package (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) is missing");
+  const std::string weights = kSource + "/vmp/data/landmarks/pose_detection.safetensors";
+  const engine::SafetensorsFile kept(weights);
+  vmp::landmarks::Provenance p;
+  p.source_name = kept.metadata().at("source");
+  p.package = kept.metadata().at("package");
+  p.license = kept.metadata().at("license");
+  p.attribution = kept.metadata().at("attribution");
+  const std::string out = fs::temp_directory_path() / "vmp_reconverted_detector.safetensors";
+  vmp::landmarks::write_converted(kUpstream + "/@mediapipe/pose/pose_solution_packed_assets.data", out, p);
+  std::ifstream a(weights, std::ios::binary), b(out, std::ios::binary);
+  const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_TRUE(x == y) << weights << " differs from a fresh conversion (bash vmp/landmarks/convert_upstream.sh)";
+}
+
+// The detector: its goldens keep, per frame, the best-scoring anchors' raw outputs (box and
+// keypoints in 224-pixel units, the score's logit).
+const std::string kDetectorTflite = kUpstream + "/@mediapipe/pose/pose_solution_packed_assets.data";
+const std::string kDetectorWeights = kSource + "/vmp/data/landmarks/pose_detection.safetensors";
+
+json detector_goldens_from_the_original() {
+  std::vector<std::vector<float>> inputs;
+  for (const std::string& f : kFrames) inputs.push_back(load_frame(kData + "/" + f));
+  const json r = run_original(kDetectorTflite, inputs, "detector");
+  json goldens;
+  goldens["model"] = "pose_detection.tflite (@mediapipe/pose's pose_solution_packed_assets.data)";
+  goldens["runtime"] = "@tensorflow/tfjs-tflite (WASM, one thread), tests/blazepose/run_tflite.js";
+  goldens["source_sha256"] = sha256_of_file(kDetectorTflite);
+  goldens["frames"] = json::array();
+  for (size_t i = 0; i < kFrames.size(); ++i) {
+    std::vector<float> boxes, logits;
+    for (const auto& [name, t] : r["results"][i].items()) {
+      if (t["shape"] == json({1, 2254, 12})) boxes = t["values"].get<std::vector<float>>();
+      if (t["shape"] == json({1, 2254, 1})) logits = t["values"].get<std::vector<float>>();
+    }
+    std::vector<size_t> order(logits.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::partial_sort(order.begin(), order.begin() + kTopAnchors, order.end(), [&](size_t a, size_t b) { return logits[a] > logits[b]; });
+    json top = json::array();
+    for (size_t k = 0; k < kTopAnchors; ++k)
+      top.push_back({{"anchor", order[k]}, {"logit", logits[order[k]]},
+                     {"box", std::vector<float>(boxes.begin() + long(order[k] * 12), boxes.begin() + long(order[k] * 12 + 12))}});
+    goldens["frames"].push_back({{"file", kFrames[i]}, {"top", top}});
+  }
+  return goldens;
+}
+
+TEST_F(BlazePoseTest, PersonDetectorMatchesTheOriginalRuntimeOnRealFrames) {
+  const json goldens = json::parse(std::ifstream(kData + "/goldens_detector.json"));
+  vmp::landmarks::PersonDetector detector(dev(), kDetectorWeights);
+  EXPECT_EQ(detector.metadata().at("source_sha256"), goldens["source_sha256"].get<std::string>());
+  double box = 0, score = 0;
+  for (size_t i = 0; i < kFrames.size(); ++i) {
+    std::vector<float> boxes, logits;
+    const std::vector<float> input = load_frame(kData + "/" + kFrames[i]);
+    detector.run(input, &boxes, &logits);
+    for (const json& t : goldens["frames"][i]["top"]) {
+      const size_t a = t["anchor"].get<size_t>();
+      for (size_t k = 0; k < 12; ++k) box = std::max(box, std::abs(double(boxes[a * 12 + k]) - t["box"][k].get<double>()));
+      auto sigmoid = [](double x) { return 1 / (1 + std::exp(-x)); };
+      score = std::max(score, std::abs(sigmoid(logits[a]) - sigmoid(t["logit"].get<double>())));
+    }
+    // One person in each frame: the whole step finds exactly one, around the body.
+    const auto found = detector.detect(input, {});
+    ASSERT_EQ(found.size(), 1u) << kFrames[i];
+    EXPECT_GT(found[0].score, 0.9f) << kFrames[i];
+  }
+  EXPECT_LE(box, 0.05) << "box and keypoint coordinates (224-pixel units)";
+  EXPECT_LE(score, 1e-4) << "scores";
+  std::printf("detector: max |engine - TFLite| over the %zu best anchors of %zu real frames: box and keypoints %.2e px, "
+              "score %.2e\n", kTopAnchors, kFrames.size(), box, score);
+}
+
+TEST(BlazePoseGoldens, DetectorGoldensRegenerateWithTheOriginalRuntime) {
+  if (!upstream_present())
+    VMP_SKIP("browser", "node or the pinned npm packages (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) are missing");
+  const json fresh = detector_goldens_from_the_original();
+  const std::string path = kData + "/goldens_detector.json";
+  if (std::getenv("VMP_UPDATE_GOLDENS") && std::string(std::getenv("VMP_UPDATE_GOLDENS")) == "1") {
+    std::ofstream(path) << fresh.dump(1) << "\n";
+    std::printf("wrote %s\n", path.c_str());
+    return;
+  }
+  const json kept = json::parse(std::ifstream(path));
+  EXPECT_EQ(fresh["source_sha256"], kept["source_sha256"]);
+  for (size_t i = 0; i < kFrames.size(); ++i)
+    for (size_t k = 0; k < kTopAnchors; ++k) {
+      EXPECT_EQ(fresh["frames"][i]["top"][k]["anchor"], kept["frames"][i]["top"][k]["anchor"]);
+      EXPECT_NEAR(fresh["frames"][i]["top"][k]["logit"].get<double>(), kept["frames"][i]["top"][k]["logit"].get<double>(), 1e-4);
+    }
 }
 
 }  // namespace

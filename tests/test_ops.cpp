@@ -342,6 +342,19 @@ std::vector<OpCase> cases() {
                        for (uint32_t c = 0; c < 5; ++c) o[((n * 4 + y + 1) * 6 + x) * 10 + c + 2] = in[0][((n * 3 + y) * 4 + x) * 5 + c];
                  return o;
                }});
+  v.push_back({"depth_to_space", "[2, 3, 2, 20] block 2 -> [2, 6, 4, 5]", {{{2, 3, 2, 20}}}, {2, 6, 4, 5},
+               numbers({{"block", 2}}), [](const Values& in) {
+                 Dense o(2 * 6 * 4 * 5);
+                 for (uint32_t n = 0; n < 2; ++n)
+                   for (uint32_t y = 0; y < 6; ++y)
+                     for (uint32_t x = 0; x < 4; ++x)
+                       for (uint32_t c = 0; c < 5; ++c)
+                         o[((n * 6 + y) * 4 + x) * 5 + c] = in[0][((n * 3 + y / 2) * 2 + x / 2) * 20 + ((y % 2) * 2 + x % 2) * 5 + c];
+                 return o;
+               }});
+  v.push_back({"reshape", "[3, 7, 2] -> [6, 7] (dense order kept)", {{{3, 7, 2}}}, {6, 7}, {}, [](const Values& in) {
+                 return Dense(in[0].begin(), in[0].end());
+               }});
   v.push_back({"heatmap_keypoints", "[2, 3, 4, 5] maps, beta 3, relative", {{{2, 3, 4, 5}}}, {2, 10},
                numbers({{"beta", 3}, {"relative", 1}}), [](const Values& in) {
                  Dense o(20);
@@ -510,6 +523,13 @@ std::vector<OpCase> cases() {
                    for (uint32_t t = 0; t < 12; ++t)
                      for (uint32_t c = 0; c < 4; ++c)
                        o[(b * 12 + t) * 4 + c] = t == 0 ? in[0][c] : t < 7 ? in[1][(b * 6 + t - 1) * 4 + c] : in[2][(b * 5 + t - 7) * 4 + c];
+                 return o;
+               }});
+  // The person detector's scores: [1, L, 1] parts (rows of one channel, padded to 4).
+  v.push_back({"concat_tokens", "scores [1, 7, 1] + [1, 3, 1]", {{{1, 7, 1}}, {{1, 3, 1}}}, {1, 10, 1}, {},
+               [](const Values& in) {
+                 Dense o(10);
+                 for (uint32_t t = 0; t < 10; ++t) o[t] = t < 7 ? in[0][t] : in[1][t - 7];
                  return o;
                }});
   v.push_back({"masked_mean", "B 3 of T 4 frames, C 8", {{{12, 8}}, {{3, 4}, false, Fill::mask}}, {3, 8},

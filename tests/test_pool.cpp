@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <sstream>
+#include <tuple>
 
 #include "kernels/gemm.h"
 #include "kernels/pad.h"
 #include "kernels/pool.h"
+#include "kernels/relayout.h"
 #include "tests/kernel_check.h"
 
 namespace {
@@ -60,6 +62,41 @@ TEST_F(PoolTest, PadMatchesTheReference) {
     EXPECT_TRUE(vmp_test::matches_reference(
         oc, [&](engine::Stream& st, const auto& in, const auto& out) { op.record(st, s, in[0], out[0]); },
         [&](const vmp_test::Tensors& in, vmp_test::Tensors& out) { kernels::pad_ref(s, in[0].data(), out[0].data()); }));
+  }
+}
+
+TEST_F(PoolTest, DepthToSpaceAndReshapeMatchTheirReferences) {
+  // The detector's 7x7x1152 -> 14x14x288 at block 2; odd channel counts that straddle quads.
+  struct Case {
+    uint32_t N, H, W, C, b;
+  };
+  uint32_t seed = 60;
+  for (const Case& c : {Case{1, 7, 7, 288, 2}, Case{2, 3, 5, 3, 2}, Case{1, 1, 1, 1, 1}, Case{1, 2, 3, 5, 3}}) {
+    const uint32_t ci = kernels::round_up4(c.C * c.b * c.b), co = kernels::round_up4(c.C);
+    vmp_test::OpCase oc{"depth_to_space " + std::to_string(c.H) + "x" + std::to_string(c.W) + "x" +
+                            std::to_string(c.C * c.b * c.b) + " block " + std::to_string(c.b),
+                        {vmp_test::random_uniform(size_t(c.N) * c.H * c.W * ci, seed++)},
+                        {size_t(c.N) * c.H * c.b * c.W * c.b * co},
+                        {}};
+    kernels::DepthToSpace op(dev());
+    EXPECT_TRUE(vmp_test::matches_reference(
+        oc, [&](engine::Stream& st, const auto& in, const auto& out) { op.record(st, in[0], out[0], c.N, c.H, c.W, c.C, c.b); },
+        [&](const vmp_test::Tensors& in, vmp_test::Tensors& out) {
+          kernels::depth_to_space_ref(in[0].data(), out[0].data(), c.N, c.H, c.W, c.C, c.b);
+        }));
+  }
+  // The detector's classifier [1, 28, 28, 2] -> [1, 1568, 1], and other changes of the last axis.
+  for (auto [elements, cin, cout] : {std::tuple<uint64_t, uint32_t, uint32_t>{1568, 2, 1}, {42, 7, 6}, {60, 5, 12}, {1, 1, 1}}) {
+    vmp_test::OpCase oc{"reshape " + std::to_string(elements) + " rows of " + std::to_string(cin) + " -> " + std::to_string(cout),
+                        {vmp_test::random_uniform(elements / cin * kernels::round_up4(cin), seed++)},
+                        {size_t(elements / cout * kernels::round_up4(cout))},
+                        {}};
+    kernels::Reshape op(dev());
+    EXPECT_TRUE(vmp_test::matches_reference(
+        oc, [&, e = elements, a = cin, b = cout](engine::Stream& st, const auto& in, const auto& out) { op.record(st, in[0], out[0], e, a, b); },
+        [&, e = elements, a = cin, b = cout](const vmp_test::Tensors& in, vmp_test::Tensors& out) {
+          kernels::reshape_ref(in[0].data(), out[0].data(), e, a, b);
+        }));
   }
 }
 

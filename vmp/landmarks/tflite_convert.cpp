@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 
 #include "engine/error.h"
@@ -87,6 +88,39 @@ std::string activation_name(int32_t act, const std::string& what) {
   }
 }
 
+// The fp16 bits of f when f is exactly an fp16 value (checked by widening back), else false.
+bool exact_half(float f, uint16_t* h) {
+  if (!std::isfinite(f)) return false;
+  uint32_t bits;
+  std::memcpy(&bits, &f, 4);
+  const uint16_t sign = uint16_t((bits >> 16) & 0x8000u);
+  const float a = std::fabs(f);
+  if (a == 0.f) {
+    *h = sign;
+  } else if (a >= 6.103515625e-05f) {  // normal halves: the low 13 mantissa bits must be zero
+    const int e = int((bits >> 23) & 0xffu) - 127;
+    if (e > 15) return false;
+    *h = uint16_t(sign | uint16_t((e + 15) << 10) | uint16_t((bits & 0x7fffffu) >> 13));
+  } else {  // subnormal halves: multiples of 2^-24
+    const float q = std::ldexp(a, 24);
+    if (q != std::floor(q) || q >= 1024.f) return false;
+    *h = uint16_t(sign | uint16_t(q));
+  }
+  return engine::half_to_float(*h) == f;
+}
+
+// Float constants that hold only fp16 values (the detector's sparse weights are stored as float32
+// but were fp16) are kept as fp16: the same numbers in half the bytes.
+void narrow_to_half_when_exact(Constant& c) {
+  if (c.half || c.floats.empty()) return;
+  std::vector<uint16_t> h(c.floats.size());
+  for (size_t i = 0; i < h.size(); ++i)
+    if (!exact_half(c.floats[i], &h[i])) return;
+  c.half = true;
+  c.halves = std::move(h);
+  c.floats.clear();
+}
+
 }  // namespace
 
 PadPair tflite_same_padding(uint32_t in, uint32_t kernel, uint32_t stride) {
@@ -145,13 +179,9 @@ ConvertedGraph convert_tflite(const Model& m) {
     const int32_t out = op.outputs[0];
     if (op.builtin == tflite::DEQUANTIZE || op.builtin == tflite::DENSIFY) {
       if (op.inputs.size() != 1) VMP_FAIL(what + ": takes one input");
-      Constant c = constant(op.inputs[0], what);
-      if (op.builtin == tflite::DENSIFY && c.half) {
-        c.floats.resize(c.halves.size());
-        for (size_t k = 0; k < c.halves.size(); ++k) c.floats[k] = engine::half_to_float(c.halves[k]);
-        c.halves.clear(), c.half = false;
-      }
+      Constant c = constant(op.inputs[0], what);  // sparse constants arrive densified
       c.shape = m.tensor(out).shape;
+      narrow_to_half_when_exact(c);
       constants[out] = std::move(c);
       continue;
     }
@@ -274,13 +304,21 @@ ConvertedGraph convert_tflite(const Model& m) {
         n.inputs = {activation_input(0)};
         break;
       case tflite::CONCATENATION: {
-        n.op = "concat";
         for (size_t k = 0; k < op.inputs.size(); ++k) n.inputs.push_back(activation_input(k));
         const int32_t rank = int32_t(n.shape.size());
         const int32_t axis = o.axis < 0 ? o.axis + rank : o.axis;
         if (axis < 0 || axis >= rank) VMP_FAIL(what + ": axis " + std::to_string(o.axis) + " out of range");
-        n.numbers["axis"] = axis;
         if (o.activation != tflite::act_none) VMP_FAIL(what + ": a fused activation on a concatenation is not supported");
+        // The engine's concatenations: along the token axis of [B, L, C] (the detector's boxes), or
+        // of two inputs along the last axis when both are multiples of 4.
+        if (rank == 3 && axis == 1) {
+          n.op = "concat_tokens";
+        } else if (axis == rank - 1 && n.inputs.size() == 2 && m.tensor(op.inputs[0]).shape.back() % 4 == 0 &&
+                   m.tensor(op.inputs[1]).shape.back() % 4 == 0) {
+          n.op = "concat_last";
+        } else {
+          VMP_FAIL(what + ": only [B, L, C] along L, or two inputs along a last axis of multiples of 4");
+        }
         break;
       }
       case tflite::DEPTH_TO_SPACE:

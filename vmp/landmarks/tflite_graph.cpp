@@ -118,13 +118,18 @@ TfliteGraph build_tflite_graph(const ConvertedGraph& c, const engine::Safetensor
     attrs.strings = n.strings;
     if (n.op == "reshape") {
       const engine::TensorId src = activation(n.inputs.at(0), n);
-      const std::vector<uint32_t> from = g.desc(src).shape, to = batched(n.shape);
-      uint64_t a = 1, b = 1;
-      for (uint32_t d : from) a *= d;
-      for (uint32_t d : to) b *= d;
-      if (a != b || from.back() != to.back())
-        VMP_FAIL(weights.path() + ": node " + n.name + ": only reshapes that keep the last axis are supported");
-      ids[n.output] = src;  // the same bytes: rows of the same padded width
+      const engine::TensorDesc& from = g.desc(src);
+      engine::TensorDesc to;
+      to.shape = batched(n.shape);
+      if (from.elements() != to.elements())
+        VMP_FAIL(weights.path() + ": node " + n.name + ": a reshape must keep the element count");
+      // With the last axis kept the padded rows are the same bytes, and consumers that read rows see
+      // the same rows; any other reshape moves the data.
+      if (from.last() == to.last()) {
+        ids[n.output] = src;
+        continue;
+      }
+      emit(n, {src}, {});
       continue;
     }
     auto f = fused.find(i);

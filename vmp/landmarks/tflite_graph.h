@@ -2,7 +2,7 @@
 // The engine graph of a converted TFLite model (vmp/landmarks/tflite_convert.h), at any batch size:
 // one builder for BlazePose lite, full and heavy and the person detector. It keeps only the nodes
 // the requested outputs need (the landmark model's segmentation and heatmap heads cost as much as
-// the rest), makes RESHAPEs that keep the last axis aliases (the NHWC4 layout is the same), and
+// the rest), makes RESHAPEs that keep the last axis aliases (the same padded rows), and
 // fuses a residual ADD into the convolution that produces one of its operands (the conv then
 // runs where the ADD stood, with the other operand as its residual and the ADD's activation).
 #pragma once
