@@ -422,7 +422,7 @@ std::vector<float> densify(const Sparsity& s, const std::vector<int32_t>& shape,
   for (int32_t d : shape) {
     if (d <= 0) VMP_FAIL(what + ": a dimension of " + std::to_string(d));
     total *= uint64_t(d);
-    if (total > (uint64_t(1) << 32)) VMP_FAIL(what + ": too large to densify");
+    if (total > (uint64_t(1) << 26)) VMP_FAIL(what + ": too large to densify (more than 2^26 values)");
   }
   // Each expanded dim's size: original dims (blocked ones count blocks), then the blocks' inner dims.
   std::vector<int64_t> block_size(n, 1);

@@ -140,6 +140,15 @@ ConvertedGraph convert_tflite(const Model& m) {
   std::vector<bool> is_io(nt, false);
   for (int32_t i : m.inputs) is_io[size_t(i)] = true;
   for (int32_t i : m.outputs) is_io[size_t(i)] = true;
+  // The model's inputs and outputs keep their names (callers ask for them); they must be printable
+  // ASCII, as they go into JSON. Every other tensor is named by its index.
+  for (size_t i = 0; i < nt; ++i)
+    if (is_io[i]) {
+      const std::string& name = m.tensors[i].name;
+      bool printable = !name.empty();
+      for (char ch : name) printable = printable && ch >= 0x20 && ch < 0x7f;
+      if (!printable) VMP_FAIL(m.label + ": the name of model input or output tensor " + std::to_string(i) + " is empty or not printable ASCII");
+    }
   auto name_of = [&](int32_t i) { return is_io[size_t(i)] ? m.tensor(i).name : "t" + std::to_string(i); };
 
   // Constants: stored ones, and what DEQUANTIZE and DENSIFY make of them.
@@ -155,9 +164,9 @@ ConvertedGraph convert_tflite(const Model& m) {
   std::map<int32_t, std::pair<int32_t, uint32_t>> folded_pads;
 
   for (const Operator& op : m.operators)
-    if (op.builtin == tflite::PAD && op.inputs.size() >= 2) {
+    if (op.builtin == tflite::PAD && op.inputs.size() == 2 && op.inputs[0] >= 0 && op.outputs.size() == 1) {
       const std::vector<int32_t> p = m.int32_values(op.inputs[1]);
-      const int32_t out = op.outputs.at(0);
+      const int32_t out = op.outputs[0];
       bool foldable = p.size() == 8 && p[0] == 0 && p[1] == 0 && p[6] == 0 && p[7] == 0 && p[2] == p[3] && p[2] == p[4] &&
                       p[2] == p[5] && p[2] > 0 && !is_io[size_t(out)];
       for (const Operator& c : m.operators)
@@ -181,6 +190,9 @@ ConvertedGraph convert_tflite(const Model& m) {
       if (op.inputs.size() != 1) VMP_FAIL(what + ": takes one input");
       Constant c = constant(op.inputs[0], what);  // sparse constants arrive densified
       c.shape = m.tensor(out).shape;
+      if (c.size() != m.elements(m.tensor(out)))
+        VMP_FAIL(what + ": the output's shape holds " + std::to_string(m.elements(m.tensor(out))) + " values, the constant " +
+                 std::to_string(c.size()));
       narrow_to_half_when_exact(c);
       constants[out] = std::move(c);
       continue;
@@ -194,7 +206,8 @@ ConvertedGraph convert_tflite(const Model& m) {
       if (i < 0 && op.builtin != tflite::CONV_2D && op.builtin != tflite::DEPTHWISE_CONV_2D)
         VMP_FAIL(what + ": an omitted input");
     auto activation_input = [&](size_t k) {
-      const int32_t i = op.inputs.at(k);
+      if (k >= op.inputs.size()) VMP_FAIL(what + ": has " + std::to_string(op.inputs.size()) + " inputs");
+      const int32_t i = op.inputs[k];
       if (m.is_constant(m.tensor(i)) || constants.count(i)) VMP_FAIL(what + ": input " + std::to_string(k) + " is a constant");
       auto f = folded_pads.find(i);
       return name_of(f != folded_pads.end() ? f->second.first : i);
@@ -222,11 +235,14 @@ ConvertedGraph convert_tflite(const Model& m) {
         const Constant& w = constant(op.inputs[1], what);
         if (w.shape.size() != 4 || x.shape.size() != 4) VMP_FAIL(what + ": x and the filter must be rank 4");
         const uint32_t KH = uint32_t(w.shape[1]), KW = uint32_t(w.shape[2]);
+        if (x.shape[1] <= int32_t(2 * folded) || x.shape[2] <= int32_t(2 * folded) || w.shape[1] <= 0 || w.shape[2] <= 0)
+          VMP_FAIL(what + ": sizes out of range");
         const uint32_t H = uint32_t(x.shape[1]) - 2 * folded, W = uint32_t(x.shape[2]) - 2 * folded;
         PadPair py{folded, folded}, px{folded, folded};
         if (o.padding == tflite::same) py = tflite_same_padding(H, KH, uint32_t(o.stride_h)), px = tflite_same_padding(W, KW, uint32_t(o.stride_w));
         if (py.before != px.before || py.after != px.after)
           VMP_FAIL(what + ": padding differs between rows and columns (vmp pads both alike)");
+        if (H + py.before + py.after < KH || W + px.before + px.after < KW) VMP_FAIL(what + ": the filter is larger than the input");
         const uint32_t Ho = (H + py.before + py.after - KH) / uint32_t(o.stride_h) + 1;
         if (n.shape.size() != 4 || n.shape[1] != Ho)
           VMP_FAIL(what + ": the output's height is not what the padding gives (" + std::to_string(Ho) + ")");
@@ -272,9 +288,11 @@ ConvertedGraph convert_tflite(const Model& m) {
       case tflite::MAX_POOL_2D: {
         if (o.filter_w != o.filter_h || o.stride_w != o.stride_h || o.filter_w < 1 || o.stride_w < 1)
           VMP_FAIL(what + ": the window and strides must be square and positive");
-        const tflite::Tensor& x = m.tensor(op.inputs.at(0));
+        if (op.inputs.size() != 1) VMP_FAIL(what + ": takes one input");
+        const tflite::Tensor& x = m.tensor(op.inputs[0]);
+        if (x.shape.size() != 4 || x.shape[1] <= 0) VMP_FAIL(what + ": x must be [N, H, W, C]");
         PadPair p;
-        if (o.padding == tflite::same) p = tflite_same_padding(uint32_t(x.shape.at(1)), uint32_t(o.filter_h), uint32_t(o.stride_h));
+        if (o.padding == tflite::same) p = tflite_same_padding(uint32_t(x.shape[1]), uint32_t(o.filter_h), uint32_t(o.stride_h));
         n.op = "maxpool2d";
         n.inputs = {activation_input(0)};
         n.numbers = {{"kernel", o.filter_h}, {"stride", o.stride_h}, {"pad", p.before}, {"pad_end", p.after}};
@@ -313,7 +331,8 @@ ConvertedGraph convert_tflite(const Model& m) {
         // of two inputs along the last axis when both are multiples of 4.
         if (rank == 3 && axis == 1) {
           n.op = "concat_tokens";
-        } else if (axis == rank - 1 && n.inputs.size() == 2 && m.tensor(op.inputs[0]).shape.back() % 4 == 0 &&
+        } else if (axis == rank - 1 && n.inputs.size() == 2 && !m.tensor(op.inputs[0]).shape.empty() &&
+                   !m.tensor(op.inputs[1]).shape.empty() && m.tensor(op.inputs[0]).shape.back() % 4 == 0 &&
                    m.tensor(op.inputs[1]).shape.back() % 4 == 0) {
           n.op = "concat_last";
         } else {

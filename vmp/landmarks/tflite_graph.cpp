@@ -157,7 +157,8 @@ TfliteGraph build_tflite_graph(const ConvertedGraph& c, const engine::Safetensor
     emit(n, in, std::move(attrs));
   }
   for (const std::string& w : wanted) {
-    const engine::TensorId t = activation(w, c.nodes.at(producer.at(w)));
+    if (!producer.count(w)) VMP_FAIL(weights.path() + ": no node writes the output '" + w + "'");
+    const engine::TensorId t = activation(w, c.nodes[producer.at(w)]);
     g.mark_output(t);
     out.outputs[w] = g.desc(t).name;
     out.output_shapes[w] = g.desc(t).shape;
