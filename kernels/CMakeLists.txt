@@ -72,6 +72,7 @@ vmp_kernel(depthwise GRAPH_OPS SHADERS depthwise_conv2d)  # BlazePose: 3x3 and 5
 vmp_kernel(pool GRAPH_OPS SHADERS maxpool2d)
 vmp_kernel(pad GRAPH_OPS SHADERS pad)
 vmp_kernel(relayout GRAPH_OPS SHADERS depth_to_space reshape)  # the person detector
+vmp_kernel(crop GRAPH_OPS SHADERS crop_image)  # BlazePose's inputs: rotated regions, the letterbox
 
 vmp_kernel(image GRAPH_OPS SHADERS upsample_add avgpool layout_convert image_to_tensor)
 vmp_kernel(rotation SHADERS rotation)                        # used by the body layer, not by graphs

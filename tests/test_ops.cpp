@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <random>
@@ -354,6 +355,32 @@ std::vector<OpCase> cases() {
                }});
   v.push_back({"reshape", "[3, 7, 2] -> [6, 7] (dense order kept)", {{{3, 7, 2}}}, {6, 7}, {}, [](const Values& in) {
                  return Dense(in[0].begin(), in[0].end());
+               }});
+  // crop_image: a 5x3 frame's bytes (any bits, read as bytes), two crops by random affines.
+  v.push_back({"crop_image", "frame 5x3 -> 2 crops 4x4, border zero, [-1, 1]", {{{1, 12}}, {{2, 8}}}, {2, 4, 4, 3},
+               numbers({{"width", 5}, {"height", 3}, {"replicate", 0}, {"scale", 2}, {"offset", -1}}), [](const Values& in) {
+                 std::vector<uint8_t> bytes(48);
+                 std::memcpy(bytes.data(), in[0].data(), 48);
+                 Dense o(2 * 4 * 4 * 3);
+                 for (uint32_t n = 0; n < 2; ++n)
+                   for (uint32_t row = 0; row < 4; ++row)
+                     for (uint32_t u = 0; u < 4; ++u) {
+                       const float* m = &in[1][n * 8];
+                       // As the shader computes it: float arithmetic, then the bilinear taps.
+                       const float x = m[0] * float(u) + m[1] * float(row) + m[2], y = m[3] * float(u) + m[4] * float(row) + m[5];
+                       const double fx = std::floor(x), fy = std::floor(y), ax = x - fx, ay = y - fy;
+                       auto at = [&](int xx, int yy, int c) -> double {
+                         if (xx < 0 || yy < 0 || xx >= 5 || yy >= 3) return 0;
+                         return bytes[(size_t(yy) * 5 + size_t(xx)) * 3 + size_t(2 - c)];
+                       };
+                       for (int c = 0; c < 3; ++c) {
+                         const int x0 = int(fx), y0 = int(fy);
+                         const double top = at(x0, y0, c) * (1 - ax) + at(x0 + 1, y0, c) * ax;
+                         const double bottom = at(x0, y0 + 1, c) * (1 - ax) + at(x0 + 1, y0 + 1, c) * ax;
+                         o[((n * 4 + row) * 4 + u) * 3 + size_t(c)] = (top * (1 - ay) + bottom * ay) / 255.0 * 2 - 1;
+                       }
+                     }
+                 return o;
                }});
   v.push_back({"heatmap_keypoints", "[2, 3, 4, 5] maps, beta 3, relative", {{{2, 3, 4, 5}}}, {2, 10},
                numbers({{"beta", 3}, {"relative", 1}}), [](const Values& in) {
