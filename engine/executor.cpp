@@ -328,6 +328,17 @@ void Executor::set_input(const std::string& name, const std::vector<float>& valu
   device_.upload(*placed_[t.index].buffer, placed_[t.index].offset, padded.data(), padded.size() * 4);
 }
 
+void Executor::set_input_bytes(const std::string& name, const void* bytes, size_t size) {
+  const TensorId t = graph_.find(name);
+  const TensorDesc& d = graph_.desc(t);
+  if (d.role != Role::input) VMP_FAIL("executor: '" + name + "' is not an input of the graph");
+  if (d.rows() != 1 || size > d.bytes())
+    VMP_FAIL("executor: raw input '" + name + "' must be one row of at least " + std::to_string(size) + " bytes");
+  std::vector<uint8_t> padded(d.bytes(), 0);
+  std::memcpy(padded.data(), bytes, size);
+  device_.upload(*placed_[t.index].buffer, placed_[t.index].offset, padded.data(), padded.size());
+}
+
 void Executor::run() {
   stream_->submit_and_wait();
   ran_ = true;

@@ -53,6 +53,9 @@ class Executor {
 
   // Dense row-major values for an input (its element count is checked).
   void set_input(const std::string& name, const std::vector<float>& values);
+  // Raw bytes for a one-row input that ops read as words, not floats (video frames for crop_image):
+  // no NaN check, the rest of the row zero.
+  void set_input_bytes(const std::string& name, const void* bytes, size_t size);
   void run();
   std::vector<float> output(const std::string& name) const;
 

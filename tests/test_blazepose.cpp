@@ -18,12 +18,14 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
 #include "vmp/landmarks/landmark_model.h"
 #include "vmp/landmarks/person_detector.h"
+#include "vmp/landmarks/pose_tracker.h"
 #include "vmp/io/sha256.h"
 #include "vmp/landmarks/tflite_convert.h"
 
@@ -331,6 +333,115 @@ TEST(BlazePoseGoldens, DetectorGoldensRegenerateWithTheOriginalRuntime) {
       EXPECT_EQ(fresh["frames"][i]["top"][k]["anchor"], kept["frames"][i]["top"][k]["anchor"]);
       EXPECT_NEAR(fresh["frames"][i]["top"][k]["logit"].get<double>(), kept["frames"][i]["top"][k]["logit"].get<double>(), 1e-4);
     }
+}
+
+// The whole pipeline (detector, tracking, rotated crops, landmarks, heatmap refinement, back to the
+// frame, smoothing) on a real clip against another project's expected outputs: tfjs-models'
+// BlazePose tests hold MediaPipe's own results for pose_squats.mp4 (vmp/data/video, Apache-2.0),
+// and pass their port at 28-31 px per coordinate and 0.19-0.24 m on world points. The aim is
+// 10 px on every coordinate, 2 px on average and 0.05 m; measured today (full model): 3.7 px mean,
+// 50 px max (the hands, in the fastest frames), world 0.026 m mean, 0.19 m max. Frame 0, before
+// any smoothing, is already 2.4 px off on average, where the model itself agrees with the original
+// runtime to 5e-4 px: the expected outputs come from a MediaPipe build whose models or
+// preprocessing differ from the pinned package's. The bounds below guard what is measured, with
+// margin; they are not the aim.
+struct PipelineErrors {
+  double mean_px = 0, max_px = 0, max_world = 0, mean_world = 0;
+  std::vector<double> per_landmark_mean, per_landmark_max;
+  int frames = 0, lost = 0, detections = 0;
+};
+
+PipelineErrors run_pipeline_on_squats(engine::Device& device, const std::string& model, bool refine) {
+  const std::string video = kSource + "/vmp/data/video/pose_squats.mp4";
+  const json want = json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats.full.json"));
+  const json want3d = json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats_3d.full.json"));
+  vmp::landmarks::PoseTrackerOptions o;
+  o.landmark_weights = kSource + "/vmp/data/landmarks/pose_landmark_" + model + ".safetensors";
+  o.detector_weights = kDetectorWeights;
+  o.refine_with_heatmap = refine;
+  vmp::landmarks::PoseTracker tracker(device, o);
+  cv::VideoCapture cap(video);
+  PipelineErrors e;
+  e.per_landmark_mean.assign(33, 0), e.per_landmark_max.assign(33, 0);
+  double sum_px = 0, sum_world = 0;
+  size_t n_px = 0, n_world = 0;
+  for (cv::Mat frame; cap.read(frame); ++e.frames) {
+    const auto pose = tracker.process(frame.data, uint32_t(frame.cols), uint32_t(frame.rows), e.frames / 5.0);  // 5 fps
+    if (!pose.found) {
+      ++e.lost;
+      continue;
+    }
+    e.detections += pose.from_detector;
+    const json& w = want[size_t(e.frames)];
+    const json& w3 = want3d[size_t(e.frames)];
+    for (size_t j = 0; j < 33; ++j) {
+      for (size_t k = 0; k < 2; ++k) {
+        const double d = std::abs((k ? pose.landmarks[j].y : pose.landmarks[j].x) - w[j][k].get<double>());
+        sum_px += d, ++n_px;
+        e.max_px = std::max(e.max_px, d);
+        e.per_landmark_mean[j] += d / 2;
+        e.per_landmark_max[j] = std::max(e.per_landmark_max[j], d);
+      }
+      for (size_t k = 0; k < 3; ++k) {
+        const double d = std::abs(pose.world[j * 3 + k] - w3[j][k].get<double>());
+        sum_world += d, ++n_world;
+        e.max_world = std::max(e.max_world, d);
+      }
+    }
+  }
+  e.mean_px = sum_px / double(std::max<size_t>(n_px, 1));
+  e.mean_world = sum_world / double(std::max<size_t>(n_world, 1));
+  for (double& m : e.per_landmark_mean) m /= std::max(1, e.frames - e.lost);
+  return e;
+}
+
+TEST_F(BlazePoseTest, PipelineMatchesMediaPipeOnARealClip) {
+  const PipelineErrors e = run_pipeline_on_squats(dev(), "full", true);
+  EXPECT_EQ(e.frames, 65);
+  EXPECT_EQ(e.lost, 0) << "the woman is in every frame";
+  EXPECT_LE(e.max_px, 60.0) << "every coordinate (measured 50.3 px)";
+  EXPECT_LE(e.mean_px, 4.5) << "on average (measured 3.7 px)";
+  EXPECT_LE(e.max_world, 0.25) << "world points (measured 0.19 m)";
+  EXPECT_LE(e.mean_world, 0.035) << "world points on average (measured 0.026 m)";
+  std::printf("pose_squats.mp4, full model, %d frames (%d from the detector): |vmp - MediaPipe| mean %.2f px, max %.2f px; "
+              "world mean %.4f m, max %.4f m\n", e.frames, e.detections, e.mean_px, e.max_px, e.mean_world, e.max_world);
+  std::printf("  per landmark, mean / max px:");
+  for (size_t j = 0; j < 33; ++j) std::printf(" %zu: %.1f/%.1f", j, e.per_landmark_mean[j], e.per_landmark_max[j]);
+  std::printf("\n");
+}
+
+TEST(PoseGeometry, RegionsCropsRefinementAndSmoothing) {
+  // Hips at (100, 200), the scale point straight above: no rotation, side 2.5 x the distance.
+  const vmp::landmarks::PoseRegion r = vmp::landmarks::region_from_points(100, 200, 100, 160);
+  EXPECT_NEAR(r.rotation, 0, 1e-6);
+  EXPECT_NEAR(r.size, 100, 1e-4);
+  // The scale point to the right: the crop's up is the frame's right, a quarter turn.
+  EXPECT_NEAR(vmp::landmarks::region_from_points(100, 200, 140, 200).rotation, 3.14159265 / 2, 1e-5);
+  // The crop's corner pixel samples the region's corner, its middle the centre.
+  const auto m = vmp::landmarks::region_affine(r, 256);
+  EXPECT_NEAR(m[2], 50, 1e-4);
+  EXPECT_NEAR(m[5], 150, 1e-4);
+  EXPECT_NEAR(m[0] * 128 + m[1] * 128 + m[2], 100, 1e-4);
+  EXPECT_NEAR(m[3] * 128 + m[4] * 128 + m[5], 200, 1e-4);
+  // Heatmap refinement: a confident 3x3 blob centred on cell (20, 30) pulls the point there; an
+  // unconfident map leaves it.
+  std::array<vmp::landmarks::Landmark, kLandmarks> lm{};
+  for (auto& l : lm) l.x = 21.5f / 64, l.y = 29.5f / 64;
+  std::vector<float> heatmap(64 * 64 * kLandmarks, -20.f);
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) heatmap[size_t(((30 + dy) * 64 + 20 + dx) * int(kLandmarks))] = 10.f;  // layer 0
+  vmp::landmarks::refine_with_heatmap(lm, heatmap);
+  EXPECT_NEAR(lm[0].x, 20.f / 64, 1e-4);
+  EXPECT_NEAR(lm[0].y, 30.f / 64, 1e-4);
+  EXPECT_EQ(lm[1].x, 21.5f / 64) << "a layer whose peak is below 0.5 leaves its point";
+  // One-euro: the first value passes, a constant stays, a step is followed part of the way.
+  vmp::landmarks::OneEuroFilter f({0.05, 80, 1, 30});
+  EXPECT_EQ(f.apply(0.0, 0.01, 5.0), 5.0);
+  EXPECT_NEAR(f.apply(0.2, 0.01, 5.0), 5.0, 1e-12);
+  const double stepped = f.apply(0.4, 0.01, 15.0);
+  EXPECT_GT(stepped, 5.0);
+  EXPECT_LT(stepped, 15.0);
+  EXPECT_EQ(f.apply(0.4, 0.01, 99.0), 99.0) << "a timestamp that does not increase passes unfiltered";
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "engine/error.h"
 #include "kernels/ops.h"
@@ -114,7 +115,8 @@ Detection remove_letterbox(const Detection& d, const Letterbox& l) {
   return o;
 }
 
-PersonDetector::PersonDetector(engine::Device& device, const std::string& path) : file_(path), anchors_(pose_detector_anchors()) {
+PersonDetector::PersonDetector(engine::Device& device, const std::string& path, uint32_t width, uint32_t height)
+    : file_(path), anchors_(pose_detector_anchors()), width_(width), height_(height) {
   const ConvertedGraph c = converted_graph_of(file_);
   if (c.inputs.size() != 1 || c.inputs[0].shape != std::vector<uint32_t>{1, kDetectorSize, kDetectorSize, 3})
     VMP_FAIL(path + ": the input must be [1, 224, 224, 3] (BlazePose's person detector)");
@@ -124,13 +126,16 @@ PersonDetector::PersonDetector(engine::Device& device, const std::string& path) 
   }
   if (boxes_.empty() || scores_.empty())
     VMP_FAIL(path + ": no outputs shaped [1, 2254, 12] and [1, 2254, 1]; is this BlazePose's person detector?");
-  graph_ = build_tflite_graph(c, file_, 1, {boxes_, scores_});
+  FrameCrop crop;
+  if (width) crop = {width, height, 1, false, 2.f, -1.f};  // zeros around the frame, [-1, 1]
+  graph_ = build_tflite_graph(c, file_, 1, {boxes_, scores_}, crop);
   executor_ = std::make_unique<engine::Executor>(device, graph_.graph, kernels::all_ops(), engine::safetensors_weights(file_));
 }
 
 PersonDetector::~PersonDetector() = default;
 
 void PersonDetector::run(const std::vector<float>& input, std::vector<float>* boxes, std::vector<float>* logits) {
+  if (width_) VMP_FAIL("person detector: built to crop frames; call detect_in_frame");
   if (input.size() != size_t(kDetectorSize) * kDetectorSize * 3)
     VMP_FAIL("person detector: the input must be 224 x 224 x 3 floats");
   executor_->set_input(graph_.input, input);
@@ -144,6 +149,25 @@ std::vector<Detection> PersonDetector::detect(const std::vector<float>& input, c
   run(input, &boxes, &logits);
   std::vector<Detection> found = weighted_nms(decode_detections(boxes, logits, anchors_, min_score));
   for (Detection& d : found) d = remove_letterbox(d, letterbox);
+  return found;
+}
+
+std::vector<Detection> PersonDetector::detect_in_frame(const uint8_t* bgr, float min_score) {
+  if (!width_) VMP_FAIL("person detector: not built for frames (give their size)");
+  // The whole frame in the square of its longer side, centred (MediaPipe's keep_aspect_ratio).
+  // As MediaPipe's CPU path (OpenCV's warp from the square's corners): input pixel 0 samples the
+  // square's corner point.
+  const float side = float(std::max(width_, height_)), step = side / float(kDetectorSize);
+  const float x0 = width_ / 2.f - side / 2.f, y0 = height_ / 2.f - side / 2.f;
+  const std::vector<float> affine = {step, 0.f, x0, 0.f, step, y0, 0.f, 0.f};
+  executor_->set_input_bytes(graph_.frames, bgr, size_t(width_) * height_ * 3);
+  executor_->set_input(graph_.affines, affine);
+  executor_->run();
+  const std::vector<float> boxes = executor_->output(graph_.outputs.at(boxes_));
+  const std::vector<float> logits = executor_->output(graph_.outputs.at(scores_));
+  std::vector<Detection> found = weighted_nms(decode_detections(boxes, logits, anchors_, min_score));
+  const Letterbox l = letterbox_for(width_, height_);
+  for (Detection& d : found) d = remove_letterbox(d, l);
   return found;
 }
 

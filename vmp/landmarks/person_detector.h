@@ -51,12 +51,16 @@ Detection remove_letterbox(const Detection& d, const Letterbox& l);
 
 class PersonDetector {
  public:
-  PersonDetector(engine::Device& device, const std::string& weights_path);
+  // width, height: the frames detect_in_frame takes (0: only run and detect, on ready inputs).
+  PersonDetector(engine::Device& device, const std::string& weights_path, uint32_t width = 0, uint32_t height = 0);
   ~PersonDetector();
   // input: 224 x 224 x 3 floats in [-1, 1] (the letterboxed image). Raw outputs.
   void run(const std::vector<float>& input, std::vector<float>* boxes, std::vector<float>* logits);
   // The whole step: raw outputs decoded, suppressed, the letterbox removed; best first.
   std::vector<Detection> detect(const std::vector<float>& input, const Letterbox& letterbox, float min_score = 0.5f);
+  // A whole BGR frame (the size given at construction), letterboxed on the device; coordinates
+  // normalised to the frame.
+  std::vector<Detection> detect_in_frame(const uint8_t* bgr, float min_score = 0.5f);
   const std::map<std::string, std::string>& metadata() const { return file_.metadata(); }
 
  private:
@@ -64,6 +68,7 @@ class PersonDetector {
   TfliteGraph graph_;
   std::string boxes_, scores_;
   std::vector<Anchor> anchors_;
+  uint32_t width_ = 0, height_ = 0;
   std::unique_ptr<engine::Executor> executor_;
 };
 

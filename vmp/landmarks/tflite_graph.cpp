@@ -19,7 +19,7 @@ ConvertedGraph converted_graph_of(const engine::SafetensorsFile& f) {
 }
 
 TfliteGraph build_tflite_graph(const ConvertedGraph& c, const engine::SafetensorsFile& weights, uint32_t batch,
-                               const std::vector<std::string>& wanted_names) {
+                               const std::vector<std::string>& wanted_names, const FrameCrop& crop) {
   if (batch == 0) VMP_FAIL("tflite graph: batch must be positive");
   if (c.inputs.size() != 1) VMP_FAIL(weights.path() + ": the model must have one input");
   auto batched = [&](std::vector<uint32_t> s) {
@@ -65,7 +65,23 @@ TfliteGraph build_tflite_graph(const ConvertedGraph& c, const engine::Safetensor
   engine::Graph& g = out.graph;
   std::map<std::string, engine::TensorId> ids;  // converted tensor name -> engine tensor
   out.input = c.inputs[0].name;
-  ids[out.input] = g.input(out.input, batched(c.inputs[0].shape));
+  if (crop.width == 0) {
+    ids[out.input] = g.input(out.input, batched(c.inputs[0].shape));
+  } else {
+    const std::vector<uint32_t> in = batched(c.inputs[0].shape);
+    if (in.size() != 4 || in[1] != in[2] || in[3] != 3 || crop.height == 0 || crop.frames == 0)
+      VMP_FAIL(weights.path() + ": a frame crop needs a square RGB input [N, S, S, 3] and frames of a size");
+    out.frames = "frames";
+    out.affines = "affines";
+    const engine::TensorId frames = g.input(out.frames, {crop.frames, (crop.width * crop.height * 3 + 3) / 4});
+    const engine::TensorId affines = g.input(out.affines, {batch, 8});
+    const engine::TensorId image = g.tensor(out.input, in);
+    engine::Attributes a;
+    a.numbers = {{"width", crop.width}, {"height", crop.height}, {"replicate", crop.replicate ? 1 : 0},
+                 {"scale", crop.scale}, {"offset", crop.offset}};
+    g.add("crop_image", {frames, affines}, {image}, a, "crop");
+    ids[out.input] = image;
+  }
   auto weight = [&](const std::string& name) {
     auto it = ids.find(name);
     if (it != ids.end()) return it->second;
