@@ -95,7 +95,7 @@ install(FILES ${PROJECT_BINARY_DIR}/vmp/generated/vmp/version.h DESTINATION ${CM
 install(FILES ${PROJECT_BINARY_DIR}/shaders/generated/vmp_shaders.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
 install(FILES vmp/data/walk_131_01.npz vmp/data/README.md ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4
               ${PROJECT_BINARY_DIR}/share/vmp/walk_labels.json DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
-install(DIRECTORY vmp/data/prior vmp/data/capture DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
+install(DIRECTORY vmp/data/prior vmp/data/capture vmp/data/landmarks vmp/data/video DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
 # The PyTorch reference (training scripts, metrics, the model of record) and vmp_bench's --torch peer.
 install(DIRECTORY vmp/reference/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp/reference FILES_MATCHING PATTERN "*.py"
         PATTERN "__pycache__" EXCLUDE)

@@ -568,6 +568,37 @@ TEST_F(VmpTool, HeldOutEvalAndLossPlotWriteTheirReports) {
   for (const auto& c : cases) expect_clear_error(c.args, c.message, c.output);
 }
 
+// BlazePose on the bundled real clip: every frame has the woman, 33 named points in pixels inside
+// the frame and world points in metres; its bad inputs are clear errors.
+TEST_F(VmpTool, LandmarksOnARealClip) {
+  const std::string clip = std::string(VMP_SOURCE_DIR) + "/vmp/data/video/pose_squats.mp4";
+  const std::string out = dir() + "/squats.json";
+  const ToolRun r = vmp("landmarks " + clip + " -o " + out + " --model lite --max-frames 4 -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out));
+  EXPECT_EQ(j["format"], "vmp.landmarks/1");
+  ASSERT_EQ(j["frames"].size(), 4u);
+  EXPECT_EQ(j["names"][0], "nose");
+  EXPECT_EQ(j["names"][32], "right_foot_index");
+  for (const auto& f : j["frames"]) {
+    ASSERT_TRUE(f["found"].get<bool>());
+    ASSERT_EQ(f["landmarks"].size(), 33u);
+    for (const auto& l : f["landmarks"]) {
+      EXPECT_GT(l[0].get<double>(), 0);
+      EXPECT_LT(l[0].get<double>(), 720);
+      EXPECT_GT(l[1].get<double>(), 0);
+      EXPECT_LT(l[1].get<double>(), 1280);
+    }
+    // The nose above the hips, in the picture and in the world (y down in both).
+    EXPECT_LT(f["landmarks"][0][1].get<double>(), f["landmarks"][23][1].get<double>());
+    EXPECT_LT(f["world"][0][1].get<double>(), f["world"][23][1].get<double>());
+  }
+  expect_clear_error("landmarks " + clip + " -o " + dir() + "/l.txt -q", "must end in .json", dir() + "/l.txt");
+  expect_clear_error("landmarks " + clip + " -o " + dir() + "/l2.json --model " + dir() + "/none.safetensors -q", "none.safetensors",
+                     dir() + "/l2.json");
+  expect_clear_error("landmarks " + dir() + "/missing.mp4 -o " + dir() + "/l3.json -q", "does not exist", dir() + "/l3.json");
+}
+
 TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
   const std::string d = dir() + "/bad";
   fs::create_directories(d);

@@ -23,5 +23,6 @@ Command add_view(CLI::App& app);
 Command add_dataset(CLI::App& app);
 Command add_plot(CLI::App& app);
 Command add_convert_tflite(CLI::App& app);
+Command add_landmarks(CLI::App& app);
 
 }  // namespace vmp::cli

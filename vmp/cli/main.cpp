@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add(vmp::cli::add_eval, "eval", "MPJPE, PA-MPJPE, MPVPE and acceleration error between motions (files or folders), or of the prior on a dataset's held-out clips");
   add(vmp::cli::add_plot, "plot", "a line chart (.png) of a CSV's columns, e.g. a training run's losses.csv");
   add(vmp::cli::add_synth, "synth", "labelled synthetic views of the body (crops, 2-D keypoints, SMPL in the camera frame) for training");
+  add(vmp::cli::add_landmarks, "landmarks", "BlazePose GHUM on a video: 33 landmarks per frame in pixels and in metres (.json), tracked as MediaPipe does (+ overlay video)");
   add(vmp::cli::add_convert_tflite, "convert-tflite", "a TFLite model (BlazePose from @mediapipe/pose) to the engine's weights and graph (.safetensors)");
   add(vmp::cli::add_init_model, "init-model", "write a random-init model folder (base or tiny), for tests and as a template");
   CLI11_PARSE(app, argc, argv);

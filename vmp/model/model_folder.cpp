@@ -75,6 +75,8 @@ std::string shipped_prior_folder() { return shipped_folder("prior", "motion_gene
 
 std::string shipped_capture_folder() { return shipped_folder("capture", "video_encoder.safetensors"); }
 
+std::string shipped_landmarks_folder() { return shipped_folder("landmarks", "pose_detection.safetensors"); }
+
 ModelSources random_model(const std::string& config) {
   ModelSources s;
   configs_of(config, s.motion, s.video);

@@ -30,6 +30,11 @@ std::string shipped_prior_folder();
 // Empty if it is not there.
 std::string shipped_capture_folder();
 
+// BlazePose's converted models that ship with vmp (vmp/data/landmarks: pose_detection and
+// pose_landmark_{lite,full}.safetensors, from @mediapipe/pose by vmp/landmarks/convert_upstream.sh),
+// found as the prior is. Empty if they are not there.
+std::string shipped_landmarks_folder();
+
 // Random-init weights (vmp/model/random_weights.h) of a named config, "base" (the paper's sizes) or "tiny"
 // (every op, small), with the synthetic body (vmp/body/synthetic_body.h).
 ModelSources random_model(const std::string& config);
