@@ -86,6 +86,7 @@ void bench_hrnet(Session& s);
 void bench_smpl(Session& s);
 void bench_motion(Session& s);
 void bench_video(Session& s);
+void bench_blazepose(Session& s);
 void bench_pipeline(Session& s);
 
 }  // namespace bench

@@ -145,6 +145,7 @@ int main(int argc, char** argv) {
       bench::bench_smpl(session);
       bench::bench_motion(session);
       bench::bench_video(session);
+      bench::bench_blazepose(session);
     }
     if (mode == "pipeline" || mode == "all") bench::bench_pipeline(session);
     bench::TorchPeer peer;

@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: MIT
+// BlazePose GHUM on the engine: the landmark models (lite and full, the landmark, world and flag
+// heads, as the lifter reads them) at batch 1 and 4, the person detector, and the whole tracker on
+// the bundled real clip (detector, crops, landmarks with the heatmap head and refinement, smoothing)
+// in frames/s. Each landmark entry is verified first against the original TFLite runtime's goldens
+// (tests/data/blazepose). Its peer: that runtime (@tensorflow/tfjs-tflite's WASM build with XNNPACK,
+// in Node, one thread: its Node build has no threads without web workers), run on the same crops
+// when Node and vmp/landmarks/upstream's packages are there.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "bench/entries.h"
+#include "bench/model_weights.h"
+#include "vmp/landmarks/landmark_model.h"
+#include "vmp/landmarks/pose_tracker.h"
+
+namespace bench {
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kSource = VMP_SOURCE_DIR;
+
+std::vector<float> crop_floats(const std::string& path) {
+  cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR), rgb;
+  if (bgr.empty()) return {};
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  std::vector<float> v(size_t(rgb.total()) * 3);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = rgb.data[i] / 255.f;
+  return v;
+}
+
+// The original runtime's median ms per crop (Node, one thread), or 0 when it cannot run here.
+double tflite_peer_ms(const std::string& model, const std::vector<float>& crop, int repeat) {
+  const std::string modules = kSource + "/vmp/landmarks/upstream/node_modules";
+  const std::string tflite = modules + "/@mediapipe/pose/pose_landmark_" + model + ".tflite";
+  if (!fs::exists(tflite) || std::system("node --version > /dev/null 2>&1") != 0) return 0;
+  const fs::path dir = fs::temp_directory_path() / "vmp_bench_tflite";
+  fs::create_directories(dir);
+  const fs::path in = dir / "crop.f32", out = dir / "out.json";
+  std::ofstream(in, std::ios::binary).write(reinterpret_cast<const char*>(crop.data()), std::streamsize(crop.size() * 4));
+  // The first input warms the runtime up; the mean of the rest is what it takes.
+  std::string cmd = "node " + kSource + "/tests/blazepose/run_tflite.js " + modules + " " + tflite;
+  for (int i = 0; i < repeat + 1; ++i) cmd += " " + in.string();
+  cmd += " > " + out.string() + " 2> /dev/null";
+  if (std::system(cmd.c_str()) != 0) return 0;
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(out), nullptr, false);
+  if (j.is_discarded() || !j.contains("ms_per_input")) return 0;
+  return j["ms_per_input"].get<double>();
+}
+
+}  // namespace
+
+void bench_blazepose(Session& session) {
+  const std::string data = kSource + "/vmp/data/landmarks/";
+  const std::vector<float> crop = crop_floats(kSource + "/tests/data/blazepose/squats_24.png");
+  bool announced = false;
+  for (const char* model : {"lite", "full"}) {
+    for (uint32_t batch : {1u, 4u}) {
+      const std::string name = std::string("blazepose ") + model + (batch == 1 ? "" : " batch 4");
+      if (!session.wants(name)) continue;
+      if (!announced)
+        session.section("stages: BlazePose GHUM landmark models (conv + depthwise FLOPs; verified: the original TFLite runtime's "
+                        "goldens on a real crop)");
+      announced = true;
+      vmp::landmarks::LandmarkModel m(session.device(), data + "pose_landmark_" + model + ".safetensors", batch);
+      Row r{name, "stages", {}, graph_flops(m.graph().graph), false};
+      std::vector<float> images;
+      for (uint32_t b = 0; b < batch; ++b) images.insert(images.end(), crop.begin(), crop.end());
+      // Verify: the crop's landmarks against the goldens of the original runtime (crop 1 = squats_24).
+      const nlohmann::json goldens =
+          nlohmann::json::parse(std::ifstream(kSource + "/tests/data/blazepose/goldens_" + model + ".json"), nullptr, false);
+      const auto out = m.run(images);
+      if (goldens.is_discarded()) {
+        r.unverified_why = "no goldens";
+      } else {
+        std::vector<float> want = goldens["crops"][1]["landmarks"].get<std::vector<float>>(), got;
+        for (uint32_t b = 0; b < batch; ++b) got.insert(got.end(), out[b].landmarks.begin(), out[b].landmarks.end());
+        std::vector<float> wants;
+        for (uint32_t b = 0; b < batch; ++b) wants.insert(wants.end(), want.begin(), want.end());
+        session.verify(r, got, wants, 1e-3f);
+      }
+      if (!r.ok) {
+        session.emit(std::move(r));
+        continue;
+      }
+      r.timing.wall_ms = time_calls(session.repeat(), [&] { m.run(images); });
+      const double fps = batch * 1000.0 / r.timing.wall_ms.median;
+      session.emit(std::move(r));
+      std::printf("  %-48s   %.1f crops/s | %zu nodes, %u ADDs fused | %.1f MiB activations\n", "", fps,
+                  m.graph().graph.nodes().size(), m.graph().fused_adds, m.executor().plan().peak / 1048576.0);
+      if (batch == 1) {
+        const double peer = tflite_peer_ms(model, crop, session.repeat());
+        if (peer > 0)
+          std::printf("  %-48s   original TFLite runtime (WASM + XNNPACK, Node, 1 thread): %.1f ms -> vmp %.2fx its speed\n", "",
+                      peer, peer / session.rows().back().timing.wall_ms.median);
+        else
+          std::printf("  %-48s   original TFLite runtime: not run (needs node and vmp/landmarks/upstream's packages)\n", "");
+      }
+    }
+  }
+  // The whole tracker on the bundled clip, as `vmp landmarks` runs it.
+  for (const char* model : {"lite", "full"}) {
+    const std::string name = std::string("blazepose tracking ") + model + " (pose_squats.mp4)";
+    if (!session.wants(name)) continue;
+    cv::VideoCapture cap(kSource + "/vmp/data/video/pose_squats.mp4");
+    std::vector<cv::Mat> frames;
+    for (cv::Mat f; cap.read(f) && frames.size() < 20;) frames.push_back(f.clone());
+    if (frames.empty()) continue;
+    vmp::landmarks::PoseTrackerOptions o;
+    o.landmark_weights = data + "pose_landmark_" + model + ".safetensors";
+    o.detector_weights = data + "pose_detection.safetensors";
+    vmp::landmarks::PoseTracker tracker(session.device(), o);
+    Row r{name, "pipeline", {}, 0, false};
+    r.unverified_why = "the tracker's agreement is test_blazepose's (PipelineMatchesMediaPipeOnARealClip)";
+    size_t index = 0;
+    tracker.process(frames[0].data, uint32_t(frames[0].cols), uint32_t(frames[0].rows), 0.0);  // builds and warms up
+    r.timing.wall_ms = time_calls(session.repeat(), [&] {
+      for (const cv::Mat& f : frames) {
+        ++index;
+        tracker.process(f.data, uint32_t(f.cols), uint32_t(f.rows), double(index) / 5.0);
+      }
+    });
+    const double fps = frames.size() * 1000.0 / r.timing.wall_ms.median;
+    session.emit(std::move(r));
+    std::printf("  %-48s   %.1f frames/s over %zu frames of 720x1280 (detector once, then tracking; heatmap refinement on)\n",
+                "", fps, frames.size());
+  }
+}
+
+}  // namespace bench
