@@ -70,9 +70,7 @@ class DepthwiseConv2dOp : public engine::OpKernel {
     if (s_.H + s_.pad_y + s_.pad_bottom < s_.KH || s_.W + s_.pad_x + s_.pad_right < s_.KW)
       VMP_FAIL("kernel larger than the padded input");
     if (has_bias_ && in_desc(g, n, 2).shape != std::vector<uint32_t>{s_.C}) VMP_FAIL("bias must be [C]");
-    if (y.shape != std::vector<uint32_t>{s_.N, s_.Ho(), s_.Wo(), s_.C})
-      VMP_FAIL("output '" + y.name + "' must be [" + std::to_string(s_.N) + ", " + std::to_string(s_.Ho()) + ", " +
-               std::to_string(s_.Wo()) + ", " + std::to_string(s_.C) + "]");
+    expect_output_shape(y, {s_.N, s_.Ho(), s_.Wo(), s_.C});
   }
   void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
     op_.record(s, s_, in[0].binding, in[1].binding, has_bias_ ? &in[2].binding : nullptr, out[0].binding, act_);

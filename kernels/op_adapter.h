@@ -5,6 +5,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "engine/error.h"
 #include "engine/op.h"
@@ -24,6 +25,14 @@ inline void expect_arity(const Node& n, size_t min_in, size_t max_in, size_t out
   if (n.inputs.size() < min_in || n.inputs.size() > max_in || n.outputs.size() != outs)
     VMP_FAIL("takes " + std::to_string(min_in) + (max_in != min_in ? ".." + std::to_string(max_in) : "") +
              " inputs and " + std::to_string(outs) + " output(s)");
+}
+
+// Fails naming the output and the shape it must have.
+inline void expect_output_shape(const TensorDesc& y, const std::vector<uint32_t>& want) {
+  if (y.shape == want) return;
+  std::string text = "[";
+  for (size_t i = 0; i < want.size(); ++i) text += (i ? ", " : "") + std::to_string(want[i]);
+  VMP_FAIL("output '" + y.name + "' must be " + text + "]");
 }
 
 inline void expect_same(const TensorDesc& a, const TensorDesc& b) {

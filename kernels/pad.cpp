@@ -46,9 +46,7 @@ class PadOp : public engine::OpKernel {
     };
     s_ = {x.shape[0], x.shape[1], x.shape[2], x.shape[3], amount("top"), amount("bottom"), amount("left"),
           amount("right"), amount("front"), amount("back")};
-    if (y.shape != std::vector<uint32_t>{s_.N, s_.Ho(), s_.Wo(), s_.Co()})
-      VMP_FAIL("output '" + y.name + "' must be [" + std::to_string(s_.N) + ", " + std::to_string(s_.Ho()) + ", " +
-               std::to_string(s_.Wo()) + ", " + std::to_string(s_.Co()) + "]");
+    expect_output_shape(y, {s_.N, s_.Ho(), s_.Wo(), s_.Co()});
   }
   void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
     op_.record(s, s_, in[0].binding, out[0].binding);

@@ -51,9 +51,7 @@ class MaxPool2dOp : public engine::OpKernel {
     s_.pad = static_cast<uint32_t>(pad);
     s_.pad_end = pad_end < 0 ? s_.pad : static_cast<uint32_t>(pad_end);
     if (s_.H + s_.pad + s_.pad_end < s_.KH || s_.W + s_.pad + s_.pad_end < s_.KW) VMP_FAIL("window larger than the input");
-    if (y.shape != std::vector<uint32_t>{s_.N, s_.Ho(), s_.Wo(), s_.C})
-      VMP_FAIL("output '" + y.name + "' must be [" + std::to_string(s_.N) + ", " + std::to_string(s_.Ho()) + ", " +
-               std::to_string(s_.Wo()) + ", " + std::to_string(s_.C) + "]");
+    expect_output_shape(y, {s_.N, s_.Ho(), s_.Wo(), s_.C});
   }
   void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
     op_.record(s, s_, in[0].binding, out[0].binding);

@@ -59,9 +59,7 @@ class DepthToSpaceOp : public engine::OpKernel {
     b_ = uint32_t(b);
     if (x.shape.size() != 4 || x.shape[3] % (b_ * b_)) VMP_FAIL("x must be [N, H, W, C*b*b]");
     N_ = x.shape[0], H_ = x.shape[1], W_ = x.shape[2], C_ = x.shape[3] / (b_ * b_);
-    if (y.shape != std::vector<uint32_t>{N_, H_ * b_, W_ * b_, C_})
-      VMP_FAIL("output '" + y.name + "' must be [" + std::to_string(N_) + ", " + std::to_string(H_ * b_) + ", " +
-               std::to_string(W_ * b_) + ", " + std::to_string(C_) + "]");
+    expect_output_shape(y, {N_, H_ * b_, W_ * b_, C_});
   }
   void record(engine::Stream& s, const std::vector<BoundTensor>& in, const std::vector<BoundTensor>& out) const override {
     op_.record(s, in[0].binding, out[0].binding, N_, H_, W_, C_, b_);

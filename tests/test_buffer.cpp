@@ -86,7 +86,7 @@ TEST(SpirvInterface, ReadsBindingsAndPushSize) {
   EXPECT_EQ(add.bindings, (std::map<uint32_t, ShaderBinding>{{0, ShaderBinding::uniform_texel_buffer},
                                                              {1, ShaderBinding::uniform_texel_buffer},
                                                              {2, ShaderBinding::storage_buffer}}));
-  EXPECT_EQ(add.push_bytes, 12u);  // uint n; float alpha, beta
+  EXPECT_EQ(add.push_bytes, 16u);  // uint n; float alpha, beta; uint act
   EXPECT_EQ(engine::read_spirv_interface(shaders::gemm_simple).push_bytes, 4u * 26);  // kernels::GemmPush: 26 fields of 4 bytes
   const uint32_t not_spirv[6] = {1, 2, 3, 4, 5, 6};
   EXPECT_NE(error_of([&] { engine::read_spirv_interface(engine::SpirvBlob{not_spirv, 6, "junk", ""}); })
@@ -99,14 +99,14 @@ TEST_F(BufferTest, PipelinesThatDisagreeWithTheirShaderAreRefused) {
   auto refused = [&](std::vector<K> bindings, uint32_t push) {
     return error_of([&] { dev().pipeline(engine::PipelineDesc{&shaders::scaled_add, bindings, push, {64, 1, 1}, {}}); });
   };
-  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f, K::storage}, 12), "");
-  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f, K::storage}, 16),
-            "pipeline scaled_add: the shader's push constants hold 12 bytes, its description 16");
-  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f}, 12),
+  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f, K::storage}, 16), "");  // kernels::ScaledAdd::Push: n, alpha, beta, act
+  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f, K::storage}, 12),
+            "pipeline scaled_add: the shader's push constants hold 16 bytes, its description 12");
+  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f}, 16),
             "pipeline scaled_add: the shader declares binding 2, the description has 2");
-  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f, K::storage, K::storage}, 12),
+  EXPECT_EQ(refused({K::texel_rgba32f, K::texel_rgba32f, K::storage, K::storage}, 16),
             "pipeline scaled_add: binding 3 is described but the shader declares none");
-  EXPECT_EQ(refused({K::texel_rgba32f, K::storage, K::storage}, 12),
+  EXPECT_EQ(refused({K::texel_rgba32f, K::storage, K::storage}, 16),
             "pipeline scaled_add: binding 1 is a uniform texel buffer in the shader, a storage buffer in its description");
 }
 

@@ -283,7 +283,7 @@ TEST_F(ExecutorTest, UnknownOrMistypedAttributesFailAtCompile) {
   engine::Attributes misspelled;
   misspelled.numbers["alhpa"] = 2;
   EXPECT_EQ(compile_error("scaled_add", misspelled, false),
-            "node n1 (scaled_add): unknown attribute 'alhpa' (scaled_add takes alpha, beta)");
+            "node n1 (scaled_add): unknown attribute 'alhpa' (scaled_add takes alpha, beta, act (text))");
   engine::Attributes text_as_number;
   text_as_number.numbers["act"] = 1;
   EXPECT_EQ(compile_error("activation", text_as_number, true), "node n1 (activation): attribute 'act' is text, given a number");

@@ -238,6 +238,21 @@ TEST(RigMaps, BadMapsAreClearErrors) {
   EXPECT_NE(error_of([] { vmp::load_rig_map("/nonexistent/map.json"); }).find("cannot open the rig map"), std::string::npos);
 }
 
+// The skeleton an .amc is read with: named after the subject (CMU: 01.asf for 01_02.amc) or the
+// actor (HDM05: HDM_bd.asf for HDM_bd_kick_001_120.amc, beside other actors' skeletons).
+TEST(AsfAmc, SkeletonBesideTheMotionIsFoundByItsName) {
+  const fs::path d = fs::path(testing::TempDir()) / "asf_beside";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  for (const char* f : {"01.asf", "HDM_bd.asf", "HDM_bk.asf", "HDM_bd_kick_001_120.amc", "01_02.amc", "lone_07.amc"})
+    std::ofstream(d / f) << "\n";
+  EXPECT_EQ(vmp::asf_beside((d / "HDM_bd_kick_001_120.amc").string()), (d / "HDM_bd.asf").string());
+  EXPECT_EQ(vmp::asf_beside((d / "01_02.amc").string()), (d / "01.asf").string());
+  // No skeleton by name and several beside it: a clear error that says how to give one.
+  EXPECT_NE(error_of([&] { vmp::asf_beside((d / "lone_07.amc").string()); }).find("there are several beside it"),
+            std::string::npos);
+}
+
 // Every motion file of ../shared/data converts (BVH, and AMC with its ASF; at its own rate, every
 // frame), and the total is said.
 TEST(SharedDataBvh, EveryClipConverts) {

@@ -9,6 +9,14 @@
 
 namespace vmp {
 
+float iou(const Box& a, const Box& b) {
+  const float x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
+  const float x1 = std::min(a.x + a.w, b.x + b.w), y1 = std::min(a.y + a.h, b.y + b.h);
+  const float inter = std::max(0.f, x1 - x0) * std::max(0.f, y1 - y0);
+  const float uni = a.w * a.h + b.w * b.h - inter;
+  return uni > 0 ? inter / uni : 0.f;
+}
+
 std::vector<std::optional<Box>> load_boxes_json(const std::string& path, size_t frames) {
   return parse_boxes_json(read_text_file(path, "the box file '" + path + "'"), path, frames);
 }

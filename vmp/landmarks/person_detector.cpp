@@ -7,6 +7,7 @@
 
 #include "engine/error.h"
 #include "kernels/ops.h"
+#include "vmp/io/box_file.h"
 
 namespace vmp::landmarks {
 
@@ -57,11 +58,7 @@ std::vector<Detection> decode_detections(const std::vector<float>& boxes, const 
 namespace {
 
 float iou(const Detection& a, const Detection& b) {
-  const float x0 = std::max(a.xmin, b.xmin), y0 = std::max(a.ymin, b.ymin);
-  const float x1 = std::min(a.xmin + a.width, b.xmin + b.width), y1 = std::min(a.ymin + a.height, b.ymin + b.height);
-  const float inter = std::max(0.f, x1 - x0) * std::max(0.f, y1 - y0);
-  const float uni = a.width * a.height + b.width * b.height - inter;
-  return uni > 0 ? inter / uni : 0.f;
+  return vmp::iou(Box{a.xmin, a.ymin, a.width, a.height}, Box{b.xmin, b.ymin, b.width, b.height});
 }
 
 }  // namespace

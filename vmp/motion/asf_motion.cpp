@@ -110,9 +110,14 @@ std::string asf_beside(const std::string& amc_path) {
   const fs::path amc(amc_path);
   const std::string stem = amc.stem().string();
   const fs::path folder = amc.has_parent_path() ? amc.parent_path() : fs::path(".");
-  const fs::path subject = folder / (stem.substr(0, stem.find('_')) + ".asf");
   std::error_code ec;
-  if (fs::exists(subject, ec)) return subject.string();
+  // The skeleton is named by a prefix of the clip's name up to an underscore: the subject for CMU
+  // (01.asf for 01_02.amc), the actor for HDM05 (HDM_bd.asf for HDM_bd_kick_001_120.amc). The
+  // longest such prefix with a file wins.
+  for (size_t end = stem.rfind('_'); end != std::string::npos && end > 0; end = stem.rfind('_', end - 1)) {
+    const fs::path named = folder / (stem.substr(0, end) + ".asf");
+    if (fs::exists(named, ec)) return named.string();
+  }
   std::vector<std::string> found;
   for (const auto& e : fs::directory_iterator(folder, ec))
     if (e.path().extension() == ".asf") found.push_back(e.path().string());
