@@ -241,6 +241,16 @@ TEST(BlazePoseWeights, CommittedConversionsMatchAReconversion) {
   }
 }
 
+TEST(BlazePoseWeights, UpstreamFilesAreTheRecordedOnes) {
+  if (!upstream_present())
+    VMP_SKIP("browser", "the pinned npm package (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) is missing");
+  std::ifstream sums(kSource + "/vmp/landmarks/upstream/SHA256SUMS");
+  size_t checked = 0;
+  for (std::string hash, name; sums >> hash >> name; ++checked)
+    EXPECT_EQ(sha256_of_file(kUpstream + "/@mediapipe/pose/" + name), hash) << name;
+  EXPECT_EQ(checked, 4u) << "the three landmark models and the detector";
+}
+
 TEST(BlazePoseWeights, CommittedDetectorMatchesAReconversion) {
   if (!upstream_present())
     VMP_SKIP("browser", "the pinned npm package (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) is missing");

@@ -12,6 +12,9 @@ cd "$(dirname "$0")/../.."
 build="${1:-build}"
 pkg=vmp/landmarks/upstream/node_modules/@mediapipe/pose
 [ -d "$pkg" ] || { echo "convert_upstream: $pkg is missing: run npm ci --prefix vmp/landmarks/upstream" >&2; exit 1; }
+# The files must be the ones recorded (vmp/landmarks/upstream/SHA256SUMS), not merely the same version.
+(cd "$pkg" && sha256sum --quiet -c "$OLDPWD/vmp/landmarks/upstream/SHA256SUMS") ||
+  { echo "convert_upstream: $pkg's files differ from vmp/landmarks/upstream/SHA256SUMS" >&2; exit 1; }
 version=$(sed -n 's/^ *"version": *"\(.*\)",*$/\1/p' "$pkg/package.json" | head -1)
 mkdir -p vmp/data/landmarks
 for model in lite full; do
