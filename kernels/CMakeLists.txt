@@ -68,7 +68,13 @@ vmp_kernel(winograd SHADERS winograd_input winograd_output)
 vmp_kernel(resize GRAPH_OPS SHADERS upsample_bilinear)
 vmp_kernel(keypoints GRAPH_OPS SHADERS heatmap_keypoints)
 vmp_kernel(conv2d GRAPH_OPS SHADERS conv2d_simple)
-vmp_kernel(depthwise GRAPH_OPS SHADERS depthwise_conv2d)  # BlazePose: 3x3 and 5x5, stride 1 and 2
+# depthwise: unrolled variants for BlazePose's kernels (3x3 and 5x5 at stride 1 and 2), and the general kernel.
+foreach(k IN ITEMS 3 5)
+  foreach(st IN ITEMS 1 2)
+    vmp_shader(NAME depthwise_conv2d_k${k}_s${st} SOURCE ${VMP_SHADER_DIR}/depthwise_conv2d.comp DEFINES KS=${k}u ST=${st}u)
+  endforeach()
+endforeach()
+vmp_kernel(depthwise GRAPH_OPS SHADERS depthwise_conv2d)
 vmp_kernel(pool GRAPH_OPS SHADERS maxpool2d)
 vmp_kernel(pad GRAPH_OPS SHADERS pad)
 vmp_kernel(relayout GRAPH_OPS SHADERS depth_to_space reshape)  # the person detector

@@ -38,6 +38,8 @@ class DepthwiseConv2d {
   static double bytes(const DepthwiseShape& s);  // the input and output once, the weights once
 
  private:
+  // The pipeline for a shape: an unrolled variant for 3x3 and 5x5 at stride 1 or 2, else the general one.
+  const engine::Pipeline& pipeline_for(const DepthwiseShape& s) const;
   engine::Device& device_;
   const engine::Pipeline& pipeline_;
 };

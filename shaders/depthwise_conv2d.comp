@@ -6,7 +6,8 @@
 // best), so the work is laid out for the loads: one invocation owns one channel quad of PIX output
 // pixels along a row, the quads of one pixel on neighbouring lanes (contiguous texels), and reuses
 // each input texel for every output pixel of its run that covers it. The weights of a quad stay in
-// registers for the whole run.
+// registers for the whole run. Compiled with KS and ST (kernel side and stride) it is the unrolled
+// variant below; without, the general one (any kernel up to KMAX, any stride).
 #version 450
 #include "common.glsl"
 
@@ -28,6 +29,44 @@ layout(push_constant) uniform Push {  // kernels::DepthwiseConv2dPush
   uint pad_y, pad_x, act, flags;  // flags: 1 bias
 } pc;
 
+#ifdef KS
+// The variants for BlazePose's kernels: KS x KS at stride ST, known when compiled, so that every loop
+// unrolls, the weights and the row of input columns a run needs stay in registers (no array
+// indexed at run time, which lavapipe would keep in memory), and each input texel is loaded once per
+// row for all PIX outputs that use it.
+void main() {
+  const uint g = vmp_global_index(), cq = pc.cq, Wo = pc.Wo;
+  const uint runs_per_row = (Wo + PIX - 1u) / PIX;
+  if (g >= pc.N * pc.Ho * runs_per_row * cq) return;
+  const uint q = g % cq, run = g / cq;
+  const uint ox0 = (run % runs_per_row) * PIX, oy = (run / runs_per_row) % pc.Ho, n = run / (runs_per_row * pc.Ho);
+  const int H = int(pc.H), W = int(pc.W);
+  const vec4 bias = (pc.flags & 1u) != 0u ? texelFetch(b_tex, int(q)) : vec4(0.0);
+  vec4 acc[PIX];
+  [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[p] = bias;
+  const int ix_first = int(ox0 * ST) - int(pc.pad_x);
+  const uint SPAN = (PIX - 1u) * ST + KS;
+  [[unroll]] for (uint ky = 0u; ky < KS; ++ky) {
+    const int iy = int(oy * ST + ky) - int(pc.pad_y);
+    if (iy < 0 || iy >= H) continue;
+    const int row = (int(n) * H + iy) * W;
+    vec4 col[SPAN];
+    [[unroll]] for (uint c = 0u; c < SPAN; ++c) {
+      const int ix = ix_first + int(c);
+      col[c] = (ix >= 0 && ix < W) ? texelFetch(x_tex, (row + ix) * int(cq) + int(q)) : vec4(0.0);
+    }
+    [[unroll]] for (uint kx = 0u; kx < KS; ++kx) {
+      const vec4 w = texelFetch(w_tex, int((ky * KS + kx) * cq + q));
+      [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[p] += col[p * ST + kx] * w;
+    }
+  }
+  const bvec4 real = lessThan(uvec4(q * 4u) + uvec4(0u, 1u, 2u, 3u), uvec4(pc.C));
+  const uint base = ((n * pc.Ho + oy) * Wo) * cq + q;
+  [[unroll]] for (uint p = 0u; p < PIX; ++p) {
+    if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], pc.act, 0.2, 1.0), real);
+  }
+}
+#else
 void main() {
   const uint g = vmp_global_index(), cq = pc.cq, Wo = pc.Wo;
   const uint runs_per_row = (Wo + PIX - 1u) / PIX;
@@ -67,3 +106,4 @@ void main() {
     if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], pc.act, 0.2, 1.0), real);
   }
 }
+#endif

@@ -27,7 +27,10 @@ TEST_F(DepthwiseTest, MatchesTheReferenceOnAwkwardShapes) {
                         Case{1, 12, 12, 24, 3, 2, 0, 1, A::none, true},   // SAME, stride 2, even input
                         Case{1, 9, 17, 13, 5, 1, 2, 2, A::relu6, true}, Case{3, 10, 10, 7, 5, 2, 1, 2, A::none, false},
                         Case{1, 20, 20, 8, 5, 2, 2, 2, A::relu6, true},   // PAD 2 folded, then VALID stride 2
-                        Case{1, 3, 5, 3, 3, 2, 0, 0, A::none, true}}) {    // VALID
+                        Case{1, 3, 5, 3, 3, 2, 0, 0, A::none, true},      // VALID
+                        // The general kernel (no unrolled variant): 2x2, 4x4, 3x3 at stride 3.
+                        Case{2, 6, 7, 6, 2, 1, 0, 1, A::relu6, true}, Case{1, 9, 9, 5, 4, 2, 1, 2, A::none, true},
+                        Case{1, 10, 11, 7, 3, 3, 1, 1, A::none, false}}) {
     kernels::DepthwiseShape s;
     s.N = c.N, s.H = c.H, s.W = c.W, s.C = c.C, s.KH = s.KW = c.K, s.stride = c.stride;
     s.pad_y = s.pad_x = c.pad, s.pad_bottom = s.pad_right = c.pad_end;
