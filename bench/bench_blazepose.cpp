@@ -106,32 +106,58 @@ void bench_blazepose(Session& session) {
       }
     }
   }
-  // The whole tracker on the bundled clip, as `vmp landmarks` runs it.
+  // The whole tracker on the bundled clip, as `vmp landmarks` runs it. Verified: its points on the
+  // first frames against MediaPipe's own results for the clip (vmp/data/video), mean within 5 px for
+  // full and 8 for lite
+  // (test_blazepose holds the whole clip to its figures); work: the landmark model's FLOPs a frame.
   for (const char* model : {"lite", "full"}) {
     const std::string name = std::string("blazepose tracking ") + model + " (pose_squats.mp4)";
     if (!session.wants(name)) continue;
     cv::VideoCapture cap(kSource + "/vmp/data/video/pose_squats.mp4");
     std::vector<cv::Mat> frames;
-    for (cv::Mat f; cap.read(f) && frames.size() < 20;) frames.push_back(f.clone());
-    if (frames.empty()) continue;
+    for (cv::Mat f; frames.size() < 20 && cap.read(f);) frames.push_back(f.clone());
+    const nlohmann::json want =
+        nlohmann::json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats.full.json"), nullptr, false);
+    Row r{name, "pipeline", {}, 0, false};
+    if (frames.empty() || want.is_discarded()) {
+      r.ok = false;
+      r.note = "vmp/data/video/pose_squats.mp4 or its expected outputs are missing";
+      session.emit(std::move(r));
+      continue;
+    }
     vmp::landmarks::PoseTrackerOptions o;
     o.landmark_weights = data + "pose_landmark_" + model + ".safetensors";
     o.detector_weights = data + "pose_detection.safetensors";
     vmp::landmarks::PoseTracker tracker(session.device(), o);
-    Row r{name, "pipeline", {}, 0, false};
-    r.unverified_why = "the tracker's agreement is test_blazepose's (PipelineMatchesMediaPipeOnARealClip)";
-    size_t index = 0;
-    tracker.process(frames[0].data, uint32_t(frames[0].cols), uint32_t(frames[0].rows), 0.0);  // builds and warms up
+    double error = 0;
+    size_t count = 0, index = 0;
+    for (const cv::Mat& f : frames) {  // the first pass builds the graphs and is the check
+      const auto p = tracker.process(f.data, uint32_t(f.cols), uint32_t(f.rows), double(index) / 5.0);
+      for (size_t j = 0; p.found && j < vmp::landmarks::kBodyLandmarks; ++j, count += 2)
+        error += std::abs(p.landmarks[j].x - want[index][j][0].get<double>()) +
+                 std::abs(p.landmarks[j].y - want[index][j][1].get<double>());
+      ++index;
+    }
+    // MediaPipe's results are the full model's: lite, a smaller network, is held to a looser bound.
+    const double mean = count ? error / double(count) : 1e9, bound = std::string(model) == "full" ? 5.0 : 8.0;
+    r.verified = mean <= bound;
+    if (!r.verified) {
+      r.ok = false;
+      r.note = "landmarks " + std::to_string(mean) + " px from MediaPipe's on average (more than " + std::to_string(bound) + ")";
+      session.emit(std::move(r));
+      continue;
+    }
+    r.work = graph_flops(tracker.landmark_model()->graph().graph) * double(frames.size());
     r.timing.wall_ms = time_calls(session.repeat(), [&] {
       for (const cv::Mat& f : frames) {
-        ++index;
         tracker.process(f.data, uint32_t(f.cols), uint32_t(f.rows), double(index) / 5.0);
+        ++index;
       }
     });
     const double fps = frames.size() * 1000.0 / r.timing.wall_ms.median;
     session.emit(std::move(r));
-    std::printf("  %-48s   %.1f frames/s over %zu frames of 720x1280 (detector once, then tracking; heatmap refinement on)\n",
-                "", fps, frames.size());
+    std::printf("  %-48s   %.1f frames/s over %zu frames of 720x1280 (tracking, heatmap refinement on; %.2f px from "
+                "MediaPipe's points on average)\n", "", fps, frames.size(), mean);
   }
 }
 

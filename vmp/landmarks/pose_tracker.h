@@ -66,6 +66,8 @@ class PoseTracker {
   // have the same size.
   FramePose process(const uint8_t* bgr, uint32_t width, uint32_t height, double seconds);
   void reset() { tracking_ = false; }
+  // The landmark model, once the first frame has built it (null before).
+  const LandmarkModel* landmark_model() const { return landmarks_.get(); }
 
  private:
   engine::Device& device_;
