@@ -162,19 +162,9 @@ std::string sha256_of_file(const std::string& path) {
 
 // Runs the original runtime on every crop; returns its outputs as the goldens' JSON.
 json original_runtime(const ModelFiles& m) {
-  const fs::path dir = fs::temp_directory_path() / "vmp_test_blazepose";
-  fs::create_directories(dir);
-  std::string cmd = "node " + kSource + "/tests/blazepose/run_tflite.js " + kUpstream + " " + m.tflite;
-  for (const std::string& c : kCrops) {
-    const std::vector<float> x = load_crop(kData + "/" + c);
-    const fs::path f = dir / (c + ".f32");
-    std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(x.data()), std::streamsize(x.size() * 4));
-    cmd += " " + f.string();
-  }
-  const fs::path out = dir / (m.name + ".json");
-  cmd += " > " + out.string() + " 2> " + (dir / "stderr.txt").string();
-  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("the original runtime failed: " + cmd);
-  const json r = json::parse(std::ifstream(out));
+  std::vector<std::vector<float>> inputs;
+  for (const std::string& c : kCrops) inputs.push_back(load_crop(kData + "/" + c));
+  const json r = run_original(m.tflite, inputs, m.name);
   std::ifstream tfl(m.tflite, std::ios::binary);
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(tfl)), std::istreambuf_iterator<char>());
   const vmp::tflite::Model model = vmp::tflite::parse_model(bytes, m.tflite);
@@ -222,23 +212,26 @@ TEST(BlazePoseGoldens, RegenerateWithTheOriginalRuntime) {
   }
 }
 
+// A committed conversion equals a fresh one of its source, made with the provenance it records.
+void expect_reconversion_matches(const std::string& weights, const std::string& source, const std::string& tag) {
+  const engine::SafetensorsFile kept(weights);
+  vmp::landmarks::Provenance p;
+  for (auto [key, field] : {std::pair<const char*, std::string*>{"source", &p.source_name}, {"package", &p.package},
+                            {"license", &p.license}, {"attribution", &p.attribution}})
+    *field = kept.metadata().at(key);
+  const std::string out = fs::temp_directory_path() / ("vmp_reconverted_" + tag + ".safetensors");
+  vmp::landmarks::write_converted(source, out, p);
+  std::ifstream a(weights, std::ios::binary), b(out, std::ios::binary);
+  const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_TRUE(x == y) << weights << " differs from a fresh conversion of " << source
+                      << " (bash vmp/landmarks/convert_upstream.sh)";
+}
+
 TEST(BlazePoseWeights, CommittedConversionsMatchAReconversion) {
   if (!upstream_present())
     VMP_SKIP("browser", "the pinned npm package (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) is missing");
-  for (const ModelFiles& m : models()) {
-    if (!fs::exists(m.weights)) continue;  // heavy: converted by the tests above, not committed
-    const engine::SafetensorsFile kept(m.weights);
-    vmp::landmarks::Provenance p;
-    for (auto [key, field] : {std::pair<const char*, std::string*>{"source", &p.source_name}, {"package", &p.package},
-                              {"license", &p.license}, {"attribution", &p.attribution}})
-      *field = kept.metadata().at(key);
-    const std::string out = fs::temp_directory_path() / ("vmp_reconverted_" + m.name + ".safetensors");
-    vmp::landmarks::write_converted(m.tflite, out, p);
-    std::ifstream a(m.weights, std::ios::binary), b(out, std::ios::binary);
-    const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
-    EXPECT_TRUE(x == y) << m.weights << " differs from a fresh conversion of " << m.tflite
-                        << " (bash vmp/landmarks/convert_upstream.sh)";
-  }
+  for (const ModelFiles& m : models())
+    if (fs::exists(m.weights)) expect_reconversion_matches(m.weights, m.tflite, m.name);  // heavy is not committed
 }
 
 TEST(BlazePoseWeights, UpstreamFilesAreTheRecordedOnes) {
@@ -254,18 +247,8 @@ TEST(BlazePoseWeights, UpstreamFilesAreTheRecordedOnes) {
 TEST(BlazePoseWeights, CommittedDetectorMatchesAReconversion) {
   if (!upstream_present())
     VMP_SKIP("browser", "the pinned npm package (vmp/landmarks/upstream: .ci/install-deps --with-blazepose) is missing");
-  const std::string weights = kSource + "/vmp/data/landmarks/pose_detection.safetensors";
-  const engine::SafetensorsFile kept(weights);
-  vmp::landmarks::Provenance p;
-  p.source_name = kept.metadata().at("source");
-  p.package = kept.metadata().at("package");
-  p.license = kept.metadata().at("license");
-  p.attribution = kept.metadata().at("attribution");
-  const std::string out = fs::temp_directory_path() / "vmp_reconverted_detector.safetensors";
-  vmp::landmarks::write_converted(kUpstream + "/@mediapipe/pose/pose_solution_packed_assets.data", out, p);
-  std::ifstream a(weights, std::ios::binary), b(out, std::ios::binary);
-  const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
-  EXPECT_TRUE(x == y) << weights << " differs from a fresh conversion (bash vmp/landmarks/convert_upstream.sh)";
+  expect_reconversion_matches(kSource + "/vmp/data/landmarks/pose_detection.safetensors",
+                              kUpstream + "/@mediapipe/pose/pose_solution_packed_assets.data", "detector");
 }
 
 // The detector: its goldens keep, per frame, the best-scoring anchors' raw outputs (box and

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "vmp/landmarks/landmark_model.h"
 
-#include <cstring>
-
 #include "engine/error.h"
 #include "kernels/ops.h"
 

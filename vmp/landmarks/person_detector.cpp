@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "engine/error.h"
 #include "kernels/ops.h"
@@ -144,6 +143,11 @@ void PersonDetector::run(const std::vector<float>& input, std::vector<float>* bo
 std::vector<Detection> PersonDetector::detect(const std::vector<float>& input, const Letterbox& letterbox, float min_score) {
   std::vector<float> boxes, logits;
   run(input, &boxes, &logits);
+  return detections(boxes, logits, letterbox, min_score);
+}
+
+std::vector<Detection> PersonDetector::detections(const std::vector<float>& boxes, const std::vector<float>& logits,
+                                                  const Letterbox& letterbox, float min_score) const {
   std::vector<Detection> found = weighted_nms(decode_detections(boxes, logits, anchors_, min_score));
   for (Detection& d : found) d = remove_letterbox(d, letterbox);
   return found;
@@ -160,12 +164,8 @@ std::vector<Detection> PersonDetector::detect_in_frame(const uint8_t* bgr, float
   executor_->set_input_bytes(graph_.frames, bgr, size_t(width_) * height_ * 3);
   executor_->set_input(graph_.affines, affine);
   executor_->run();
-  const std::vector<float> boxes = executor_->output(graph_.outputs.at(boxes_));
-  const std::vector<float> logits = executor_->output(graph_.outputs.at(scores_));
-  std::vector<Detection> found = weighted_nms(decode_detections(boxes, logits, anchors_, min_score));
-  const Letterbox l = letterbox_for(width_, height_);
-  for (Detection& d : found) d = remove_letterbox(d, l);
-  return found;
+  return detections(executor_->output(graph_.outputs.at(boxes_)), executor_->output(graph_.outputs.at(scores_)),
+                    letterbox_for(width_, height_), min_score);
 }
 
 }  // namespace vmp::landmarks

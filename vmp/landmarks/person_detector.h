@@ -64,6 +64,9 @@ class PersonDetector {
   const std::map<std::string, std::string>& metadata() const { return file_.metadata(); }
 
  private:
+  // Raw outputs -> decoded, suppressed detections with the letterbox removed, best first.
+  std::vector<Detection> detections(const std::vector<float>& boxes, const std::vector<float>& logits,
+                                    const Letterbox& letterbox, float min_score) const;
   engine::SafetensorsFile file_;
   TfliteGraph graph_;
   std::string boxes_, scores_;
