@@ -75,7 +75,7 @@ include(CMakePackageConfigHelpers)
 # Each library exports as vmp::<name without the vmp_ prefix>; vmp::vmp is the embedding API
 # (#include <vmp/vmp.h>), and linking it brings everything it needs.
 set(VMP_LIBRARIES vmp_base vmp_engine vmp_shaders vmp_kernels vmp_math vmp_io vmp_body vmp_motion vmp_model_config
-                  vmp_model vmp_capture vmp_api)
+                  vmp_model vmp_tflite vmp_landmarks vmp_capture vmp_api)
 foreach(lib IN LISTS VMP_LIBRARIES)
   string(REGEX REPLACE "^vmp_" "" export_name ${lib})
   set_target_properties(${lib} PROPERTIES EXPORT_NAME ${export_name})
@@ -95,7 +95,7 @@ install(FILES ${PROJECT_BINARY_DIR}/vmp/generated/vmp/version.h DESTINATION ${CM
 install(FILES ${PROJECT_BINARY_DIR}/shaders/generated/vmp_shaders.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
 install(FILES vmp/data/walk_131_01.npz vmp/data/README.md ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4
               ${PROJECT_BINARY_DIR}/share/vmp/walk_labels.json DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
-install(DIRECTORY vmp/data/prior vmp/data/capture vmp/data/landmarks vmp/data/video DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
+install(DIRECTORY vmp/data/prior vmp/data/capture vmp/data/capture_hrnet vmp/data/landmarks vmp/data/video DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
 # The PyTorch reference (training scripts, metrics, the model of record) and vmp_bench's --torch peer.
 install(DIRECTORY vmp/reference/ DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp/reference FILES_MATCHING PATTERN "*.py"
         PATTERN "__pycache__" EXCLUDE)

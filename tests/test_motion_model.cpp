@@ -130,16 +130,19 @@ void check_video_encoder(engine::Device& dev, const std::string& config, unsigne
   vmp::VideoEncoderConfig cfg = vmp::VideoEncoderConfig::from_json(golden.metadata().at("config"));
   cfg.clips = meta.at("batch");
   cfg.frames = meta.at("frames");
-  ASSERT_EQ(cfg.image, uint32_t(meta.at("image")));
+  if (cfg.kind != "landmarks") {
+    ASSERT_EQ(cfg.image, uint32_t(meta.at("image")));
+  }
   const uint32_t F = cfg.clips * cfg.frames;
   engine::Graph g;
-  engine::TensorId images = g.input("images", {F, cfg.image, cfg.image, 3});
+  engine::TensorId images = g.input(cfg.input_name(), cfg.input_shape(F));
   engine::TensorId valid = g.input("valid", {cfg.clips, cfg.frames});
   engine::TensorId kp = g.input("key_padding", {cfg.clips, cfg.frames});
   const vmp::VideoEncoderOutputs out = vmp::add_video_encoder(g, images, valid, kp, cfg);
   for (engine::TensorId t : {out.mu, out.logvar, out.cam, out.embedding, out.orient}) g.mark_output(t);
   engine::Executor ex(dev, g, vmp_test::ops(), engine::safetensors_weights(golden));
-  for (const char* name : {"images", "valid", "key_padding"}) ex.set_input(name, golden.read_f32(name));
+  ex.set_input(cfg.input_name(), golden.read_f32("images"));
+  for (const char* name : {"valid", "key_padding"}) ex.set_input(name, golden.read_f32(name));
   ex.run();
   const vmp_test::Tol tol = vmp_test::model_tolerance();
   const std::string what = "video encoder " + config + " seed " + std::to_string(seed);
@@ -169,6 +172,10 @@ TEST_F(MotionModelTest, TinyVideoEncoderMatchesTheReference) {
 
 TEST_F(MotionModelTest, KeypointLiftingVideoEncoderMatchesTheReference) {
   check_video_encoder(dev(), "keypoints", unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000));
+}
+
+TEST_F(MotionModelTest, LandmarkLiftingVideoEncoderMatchesTheReference) {
+  check_video_encoder(dev(), "landmarks", unsigned(std::chrono::steady_clock::now().time_since_epoch().count() % 100000));
 }
 
 TEST_F(MotionModelTest, BaseVideoEncoderMatchesTheReferenceOnOneClip) { check_video_encoder(dev(), "base", 11); }

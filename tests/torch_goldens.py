@@ -258,10 +258,18 @@ def ste_block(out, seed="1"):
                  {"x": x, "key_padding": (~valid).float(), "y": y})
 
 
+def landmark_inputs(B, T, L):
+    """Random landmark features [B, T, L * 6] (model.landmark_features' layout) in the ranges BlazePose gives."""
+    uv = torch.rand(B, T, L, 2) * 2 - 1
+    world = torch.randn(B, T, L, 3) * 0.4
+    return torch.cat([uv, world, torch.rand(B, T, L, 1)], -1).flatten(2)
+
+
 def video_encoder(out, seed="1", config="tiny"):
     """The video encoder with random weights and BN statistics: tiny (every op of the base one), two
-    clips of 4 frames, the second with 2 valid frames; keypoints (the keypoint lifter, tiny sizes), the
-    same clips; or base, one full clip of 4 frames; or, with
+    clips of 4 frames, the second with 2 valid frames; keypoints (the keypoint lifter, tiny sizes) or
+    landmarks (the landmark lifter, tiny sizes, features in BlazePose's ranges), the same clips; or base,
+    one full clip of 4 frames; or, with
     config a model folder, its trained weights on two clips of its window (the second shorter) of
     pictures with the value range of real ones (ImageNet-normalised uniform pixels)."""
     import hrnet
@@ -272,8 +280,19 @@ def video_encoder(out, seed="1", config="tiny"):
     if os.path.isdir(config):
         enc, cfg = trained(model.video_encoder, os.path.join(config, "video_encoder.safetensors"))
         cfg = {k: v for k, v in cfg.items() if k != "trained"}
-        B, T, S = 2, cfg["max_frames"], cfg["image"]
-        images = (torch.rand(B, T, 3, S, S) - model.IMAGENET_MEAN) / model.IMAGENET_STD
+        B, T = 2, cfg["max_frames"]
+        if cfg.get("kind") == "landmarks":  # features in their ranges: box coordinates, metres, visibility
+            images = landmark_inputs(B, T, cfg["landmarks"])
+        else:
+            S = cfg["image"]
+            images = (torch.rand(B, T, 3, S, S) - model.IMAGENET_MEAN) / model.IMAGENET_STD
+    elif config == "landmarks":
+        # The landmark lifter (model.LandmarkVideoEncoder) at the tiny sizes: no backbone.
+        cfg = dict(model.VIDEO_LANDMARKS, d_model=32, blocks=2, max_frames=8)
+        enc = model.video_encoder(cfg).eval()
+        model.randomize(enc, seed)
+        B, T = 2, 4
+        images = landmark_inputs(B, T, cfg["landmarks"])
     else:
         # "keypoints": the keypoint lifter (model.KeypointVideoEncoder) at the tiny sizes.
         cfg = {"tiny": model.VIDEO_TINY, "base": model.VIDEO_BASE,
@@ -296,7 +315,8 @@ def video_encoder(out, seed="1", config="tiny"):
         motion = torch.randn(B, T, 157) * valid[..., None]
         turned = model.to_camera(motion, orient, valid)
     tensors = {k: v for k, v in enc.state_dict().items() if not k.endswith("num_batches_tracked")}
-    tensors.update({"images": images.flatten(0, 1).permute(0, 2, 3, 1).contiguous(), "valid": valid.float(),
+    frames = images.flatten(0, 1)
+    tensors.update({"images": frames.permute(0, 2, 3, 1).contiguous() if frames.dim() == 4 else frames, "valid": valid.float(),
                     "key_padding": (~valid).float(), "mu": mu, "logvar": logvar, "cam": cam, "e": e, "orient": orient,
                     "motion": motion, "motion_in_camera": turned})
     safetensors_io.save(out, tensors, {"config": json.dumps({**cfg, "batch": B, "frames": T, "seed": seed})})

@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "vmp/capture/foreground.h"
 #include "vmp/capture/video_frames.h"
+#include "vmp/landmarks/landmark_features.h"
 #include "vmp/math/rotations.h"
 #include "vmp/motion/clips.h"
 #include "vmp/motion/clip_windows.h"
@@ -35,10 +36,6 @@ geo::Mat upright_world(const geo::Vec& up_in_camera) {
   return geo::rows(x, y, glm::cross(x, y));
 }
 
-namespace {
-
-}  // namespace
-
 void project_joints(const float* X, const float* cam, const CropWindow& c, float* out) {
   for (int j = 0; j < 24; ++j) {
     const float u = cam[0] * (X[3 * j] + cam[1]), v = cam[0] * (X[3 * j + 1] + cam[2]);
@@ -46,6 +43,115 @@ void project_joints(const float* X, const float* cam, const CropWindow& c, float
     out[2 * j + 1] = c.y0 + (v + 1) / 2 * c.side;
   }
 }
+
+namespace {
+
+// The windows through the video encoder and the generator, blended in the camera frame, turned upright,
+// posed and projected (r's crops must be set). `inputs(first, count, dst)` writes the encoder's input of
+// frames first .. first + count - 1; it is called with increasing `first`.
+void encode_windows(Model& model, VideoMotion& r, uint32_t T, double fps, const CaptureOptions& o,
+                    const std::function<void(uint32_t, uint32_t, float*)>& inputs) {
+  const uint32_t W = r.window, overlap = r.overlap;
+  const std::vector<Window> windows = plan_windows(T, W, overlap);
+  r.windows = windows.size();
+  const size_t frame_floats = model.video_config().input_floats();
+  WindowBlender blend(T, kWidth, 0);
+  geo::Vec up(0.0);
+  report(o, "capture", 0, T);
+  for (const Window& w : windows) {
+    std::vector<float> images(size_t(W) * frame_floats, 0.f);
+    inputs(w.first, w.length, images.data());
+    const Clips clip{1, W, {w.length}};
+    const VideoCode code = model.encode_video(images, clip);
+    std::vector<float> motion = model.decode(code.z.mu, clip);
+    // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
+    // the (still) camera the windows agree, so they are blended there.
+    to_camera(motion, code.orient, clip);
+    float R[9];
+    rot::rot6d_to_matrix(code.orient.data(), R);
+    up += geo::Vec(R[1], R[4], R[7]) * double(w.length);  // the prior's up (+y) in the camera frame
+    std::vector<float> rows(size_t(w.length) * kWidth);
+    for (uint32_t t = 0; t < w.length; ++t) {
+      std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
+      std::copy_n(&code.cam[size_t(t) * 3], 3, &rows[size_t(t) * kWidth + kMotionFeatures]);
+    }
+    blend.add(w, std::move(rows), overlap, true);
+    report(o, "capture", w.first + w.length, T);
+  }
+  const std::vector<float> all = blend.result();
+  r.features.resize(size_t(T) * kMotionFeatures);
+  r.cam.resize(size_t(T) * 3);
+  for (uint32_t t = 0; t < T; ++t) {
+    std::copy_n(&all[size_t(t) * kWidth], kMotionFeatures, &r.features[size_t(t) * kMotionFeatures]);
+    std::copy_n(&all[size_t(t) * kWidth + kMotionFeatures], 3, &r.cam[size_t(t) * 3]);
+  }
+  // Blended betas differ slightly between frames: one body for the whole video.
+  for (uint32_t k = 147; k < kMotionFeatures; ++k) {
+    double mean = 0;
+    for (uint32_t t = 0; t < T; ++t) mean += r.features[size_t(t) * kMotionFeatures + k];
+    for (uint32_t t = 0; t < T; ++t) r.features[size_t(t) * kMotionFeatures + k] = float(mean / T);
+  }
+  // The files get an upright motion: in the world of upright_world(up), not the camera's.
+  const geo::Mat camera_from_world = glm::transpose(upright_world(up));
+  geo::to_rows(camera_from_world, r.camera_rotation.data());
+  float world_from_camera[9];
+  geo::to_rows(glm::transpose(camera_from_world), world_from_camera);
+  rotate_features(r.features.data(), T, world_from_camera);
+  r.motion = motion_from_features(r.features, T, fps);
+
+  std::vector<float> vertices;
+  model.pose(r.features, T, r.joints, vertices);
+  r.joints_2d.resize(size_t(T) * 48);
+  // The root turns about the rest pelvis, not the origin: the joints the camera-frame motion would
+  // pose without translation are camera_from_world (J - trans - pelvis) + pelvis.
+  const geo::Vec pelvis = geo::vec3(rest_joints_of(*model.body(), r.motion.betas).data());
+  for (uint32_t t = 0; t < T; ++t) {
+    const float* row = &r.features[size_t(t) * kMotionFeatures];
+    float X[72];  // the joints without root translation, in the camera frame
+    for (int j = 0; j < 24; ++j) {
+      const geo::Vec x = camera_from_world * (geo::vec3(&r.joints[size_t(t) * 72 + 3 * j]) - geo::vec3(row) - pelvis) + pelvis;
+      for (int k = 0; k < 3; ++k) X[3 * j + k] = float(x[k]);
+    }
+    project_joints(X, &r.cam[size_t(t) * 3], r.crops[t], &r.joints_2d[size_t(t) * 48]);
+  }
+}
+
+// BlazePose on every frame (tracked, smoothed), the landmark features and the landmarks' box per frame;
+// frames without a pose take the nearest frame's (said in r.track.found).
+std::vector<float> track_landmarks(Model& model, FrameSource& src, const CaptureOptions& o, VideoMotion& r) {
+  landmarks::PoseTracker tracker(model.device(), o.blazepose);
+  cv::Mat frame;
+  report(o, "landmarks", 0, src.frames_hint());
+  while (src.read(frame)) {
+    r.poses.push_back(tracker.process(frame.data, uint32_t(frame.cols), uint32_t(frame.rows), double(r.poses.size()) / src.fps()));
+    report(o, "landmarks", r.poses.size(), src.frames_hint());
+  }
+  const size_t T = r.poses.size();
+  if (T == 0) VMP_FAIL("'" + src.path() + "' has no frames");
+  // Each frame's source of landmarks: its own, else the nearest frame with a pose (the earlier on a tie).
+  std::vector<long> from(T, -1);
+  long last = -1;
+  for (size_t t = 0; t < T; ++t) from[t] = r.poses[t].found ? (last = long(t)) : last;
+  last = -1;
+  for (size_t t = T; t-- > 0;) {
+    if (r.poses[t].found) last = long(t);
+    if (last >= 0 && (from[t] < 0 || long(t) - from[t] > last - long(t))) from[t] = last;
+  }
+  if (from[0] < 0) VMP_FAIL("BlazePose found no person in any frame of '" + src.path() + "'");
+  constexpr uint32_t F = landmarks::kBodyLandmarks * landmarks::kLandmarkFeatures;
+  std::vector<float> features(T * F);
+  for (size_t t = 0; t < T; ++t) {
+    const landmarks::FramePose& p = r.poses[size_t(from[t])];
+    const landmarks::LandmarkBox b = landmarks::landmark_box(p);
+    landmarks::landmark_features(p, b, &features[t * F]);
+    r.crops.push_back({b.cx - b.side / 2, b.cy - b.side / 2, b.side});
+    r.track.boxes.push_back({r.crops.back().x0, r.crops.back().y0, b.side, b.side});
+    r.track.found.push_back(r.poses[t].found);
+  }
+  return features;
+}
+
+}  // namespace
 
 VideoMotion capture_video(Model& model, const std::string& input, const CaptureOptions& o) {
   FrameSource src(input, o.folder_fps);
@@ -65,6 +171,19 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
   VideoMotion r;
   r.width = src.width(), r.height = src.height();
   r.window = W, r.overlap = overlap;
+  if (vc.kind == "landmarks") {
+    if (!given_boxes.empty() || !o.boxes.empty())
+      VMP_FAIL("person boxes are for the image capture models: the landmark model finds the person itself (BlazePose)");
+    if (vc.landmarks != landmarks::kBodyLandmarks)
+      VMP_FAIL("the video encoder reads " + std::to_string(vc.landmarks) + " landmarks a frame; BlazePose gives " +
+               std::to_string(landmarks::kBodyLandmarks));
+    const std::vector<float> features = track_landmarks(model, src, o, r);
+    const size_t F = vc.input_floats();
+    encode_windows(model, r, uint32_t(r.poses.size()), src.fps(), o, [&](uint32_t first, uint32_t count, float* dst) {
+      std::copy_n(features.begin() + size_t(first) * F, size_t(count) * F, dst);
+    });
+    return r;
+  }
 
   // Pass 1: count the frames and find the person in each; then, where the camera holds still, their
   // silhouette's box (vmp/capture/foreground.h), which covers the whole body where the people
@@ -116,78 +235,20 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
   for (const Box& b : r.track.boxes) r.crops.push_back(crop_window(b, o.context));
 
   // Pass 2: crops, window by window; only the frames a later window still needs are kept.
-  const std::vector<Window> windows = plan_windows(T, W, overlap);
-  r.windows = windows.size();
   const int S = int(vc.image);
   const size_t frame_floats = size_t(S) * S * 3;
   std::map<uint32_t, std::vector<float>> crops;
   uint32_t decoded = 0;
   src.rewind();
-  WindowBlender blend(T, kWidth, 0);
-  geo::Vec up(0.0);
-  report(o, "capture", 0, T);
-  for (const Window& w : windows) {
-    while (decoded < w.first + w.length) {
+  encode_windows(model, r, T, src.fps(), o, [&](uint32_t first, uint32_t count, float* dst) {
+    while (decoded < first + count) {
       if (!src.read(frame)) VMP_FAIL("'" + input + "' ended early on the second read (frame " + std::to_string(decoded) + ")");
       append_crop(frame, r.crops[decoded], S, crops[decoded]);
       ++decoded;
     }
-    for (auto it = crops.begin(); it != crops.end() && it->first < w.first;) it = crops.erase(it);
-    std::vector<float> images(size_t(W) * frame_floats, 0.f);
-    for (uint32_t t = 0; t < w.length; ++t) std::copy(crops[w.first + t].begin(), crops[w.first + t].end(), images.begin() + t * frame_floats);
-    const Clips clip{1, W, {w.length}};
-    const VideoCode code = model.encode_video(images, clip);
-    std::vector<float> motion = model.decode(code.z.mu, clip);
-    // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
-    // the (still) camera the windows agree, so they are blended there.
-    to_camera(motion, code.orient, clip);
-    float R[9];
-    rot::rot6d_to_matrix(code.orient.data(), R);
-    up += geo::Vec(R[1], R[4], R[7]) * double(w.length);  // the prior's up (+y) in the camera frame
-    std::vector<float> rows(size_t(w.length) * kWidth);
-    for (uint32_t t = 0; t < w.length; ++t) {
-      std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
-      std::copy_n(&code.cam[size_t(t) * 3], 3, &rows[size_t(t) * kWidth + kMotionFeatures]);
-    }
-    blend.add(w, std::move(rows), overlap, true);
-    report(o, "capture", w.first + w.length, T);
-  }
-  const std::vector<float> all = blend.result();
-  r.features.resize(size_t(T) * kMotionFeatures);
-  r.cam.resize(size_t(T) * 3);
-  for (uint32_t t = 0; t < T; ++t) {
-    std::copy_n(&all[size_t(t) * kWidth], kMotionFeatures, &r.features[size_t(t) * kMotionFeatures]);
-    std::copy_n(&all[size_t(t) * kWidth + kMotionFeatures], 3, &r.cam[size_t(t) * 3]);
-  }
-  // Blended betas differ slightly between frames: one body for the whole video.
-  for (uint32_t k = 147; k < kMotionFeatures; ++k) {
-    double mean = 0;
-    for (uint32_t t = 0; t < T; ++t) mean += r.features[size_t(t) * kMotionFeatures + k];
-    for (uint32_t t = 0; t < T; ++t) r.features[size_t(t) * kMotionFeatures + k] = float(mean / T);
-  }
-  // The files get an upright motion: in the world of upright_world(up), not the camera's.
-  const geo::Mat camera_from_world = glm::transpose(upright_world(up));
-  geo::to_rows(camera_from_world, r.camera_rotation.data());
-  float world_from_camera[9];
-  geo::to_rows(glm::transpose(camera_from_world), world_from_camera);
-  rotate_features(r.features.data(), T, world_from_camera);
-  r.motion = motion_from_features(r.features, T, src.fps());
-
-  std::vector<float> vertices;
-  model.pose(r.features, T, r.joints, vertices);
-  r.joints_2d.resize(size_t(T) * 48);
-  // The root turns about the rest pelvis, not the origin: the joints the camera-frame motion would
-  // pose without translation are camera_from_world (J - trans - pelvis) + pelvis.
-  const geo::Vec pelvis = geo::vec3(rest_joints_of(*model.body(), r.motion.betas).data());
-  for (uint32_t t = 0; t < T; ++t) {
-    const float* row = &r.features[size_t(t) * kMotionFeatures];
-    float X[72];  // the joints without root translation, in the camera frame
-    for (int j = 0; j < 24; ++j) {
-      const geo::Vec x = camera_from_world * (geo::vec3(&r.joints[size_t(t) * 72 + 3 * j]) - geo::vec3(row) - pelvis) + pelvis;
-      for (int k = 0; k < 3; ++k) X[3 * j + k] = float(x[k]);
-    }
-    project_joints(X, &r.cam[size_t(t) * 3], r.crops[t], &r.joints_2d[size_t(t) * 48]);
-  }
+    for (auto it = crops.begin(); it != crops.end() && it->first < first;) it = crops.erase(it);
+    for (uint32_t t = 0; t < count; ++t) std::copy(crops[first + t].begin(), crops[first + t].end(), dst + t * frame_floats);
+  });
   return r;
 }
 

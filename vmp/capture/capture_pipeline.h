@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Motion capture from a video, end to end on a vmp::Model: frames decoded, the person found and
 // followed (vmp/capture/person_track.h), cropped, run through the video encoder and the generator in
-// overlapping windows, blended, and posed with the body model; then the projected skeleton.
+// overlapping windows, blended, and posed with the body model; then the projected skeleton. With a
+// landmark lifter (video encoder kind "landmarks") BlazePose finds and follows the person, and its
+// landmarks (vmp/landmarks/landmark_features.h) are the encoder's input instead of the crops.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -11,6 +13,7 @@
 
 #include "vmp/capture/person_track.h"
 #include "vmp/capture/video_frames.h"
+#include "vmp/landmarks/pose_tracker.h"
 #include "vmp/math/geometry.h"
 #include "vmp/model/model.h"
 #include "vmp/motion/clips.h"
@@ -28,6 +31,9 @@ struct CaptureOptions {
   std::string boxes;     // a box file (vmp/capture/person_track.h); empty: the HOG people detector
   bool silhouette = true; // with the detector: the still-camera silhouette's box where there is one
   double folder_fps = 25;
+  // A video encoder of kind "landmarks" (the landmark lifter) reads BlazePose's landmarks instead of crops:
+  // its tracker's weights (the boxes above are then unused; the person's box is the landmarks').
+  landmarks::PoseTrackerOptions blazepose;
   Progress progress;
 };
 
@@ -43,6 +49,7 @@ struct VideoMotion {
   int width = 0, height = 0;
   size_t silhouette_boxes = 0;  // frames whose box is the silhouette's (the rest: HOG, a box file, or filled)
   size_t windows = 0;
+  std::vector<landmarks::FramePose> poses;  // the landmark model's: BlazePose on every frame
   uint32_t window = 0, overlap = 0;  // the sizes used (CaptureOptions' defaults resolved)
 };
 

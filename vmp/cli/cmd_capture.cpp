@@ -30,8 +30,16 @@ struct CaptureArgs {
   std::string input, out = "capture", overlay;
   std::string manifest, shard;
   bool gltf = false, html = false;
+  std::string landmark_model = "full";  // the landmark lifter's BlazePose model
   CaptureOptions capture;
 };
+
+// How the person was found, for the JSON and the summary line.
+std::string person_source(const CaptureArgs& a, const VideoMotion& r) {
+  if (!r.poses.empty()) return "BlazePose GHUM (" + a.landmark_model + "), tracked: the box around its 33 landmarks";
+  if (!a.capture.boxes.empty()) return a.capture.boxes;
+  return a.capture.silhouette ? "OpenCV HOG people detector, then the still-camera silhouette's box" : "OpenCV HOG people detector";
+}
 
 nlohmann::json capture_json(const CaptureArgs& a, const std::string& input, const VideoMotion& r, const std::string& weights) {
   using nlohmann::json;
@@ -71,9 +79,7 @@ nlohmann::json capture_json(const CaptureArgs& a, const std::string& input, cons
           {"window", r.window},
           {"overlap", r.overlap},
           {"windows", r.windows},
-          {"person_boxes", !a.capture.boxes.empty()  ? a.capture.boxes
-                           : a.capture.silhouette ? "OpenCV HOG people detector, then the still-camera silhouette's box"
-                                                  : "OpenCV HOG people detector"},
+          {"person_boxes", person_source(a, r)},
           {"silhouette_boxes", r.silhouette_boxes},
           {"frames_without_person", missing},
           {"joint_names", std::vector<std::string>(names.begin(), names.end())},
@@ -108,6 +114,7 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
                            const std::string& overlay, const std::string& weights, ProgressLine& progress) {
   const auto start = std::chrono::steady_clock::now();
   CaptureOptions options = a.capture;
+  if (model.video_config().kind == "landmarks") options.blazepose = blazepose_options(a.landmark_model);
   options.progress = [&](const char* stage, size_t done, size_t total) { progress.update(stage, done, total); };
   const VideoMotion r = capture_video(model, input, options);
   progress.done();
@@ -115,7 +122,7 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
     std::fprintf(stderr, "vmp: %s: no person detected in %zu of %u frames (%s): their boxes are interpolated and marked "
                          "person_detected = false in the JSON\n",
                  input.c_str(), r.track.missing(), r.motion.frames, frame_ranges(r.track.found).c_str());
-  if (a.capture.boxes.empty() && r.track.missing() == r.motion.frames)
+  if (r.poses.empty() && a.capture.boxes.empty() && r.track.missing() == r.motion.frames)
     std::fprintf(stderr, "vmp: %s: nobody was found in any frame: the whole frame's centre square was used\n", input.c_str());
 
   make_folder(out);
@@ -143,7 +150,10 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("captured %u frames (%dx%d, %.2f fps) in %zu windows of %u frames: %.1f s, %.2f frames/s\n", r.motion.frames,
               r.width, r.height, r.motion.fps, r.windows, r.window, c.seconds, r.motion.frames / c.seconds);
-  if (a.capture.boxes.empty())
+  if (!r.poses.empty())
+    std::printf("person: BlazePose (%s) found a pose in %zu of %u frames\n", a.landmark_model.c_str(),
+                r.motion.frames - r.track.missing(), r.motion.frames);
+  else if (a.capture.boxes.empty())
     std::printf("person boxes: %zu frames from the still-camera silhouette, %zu from the HOG detector alone, %zu filled in\n",
                 r.silhouette_boxes, r.motion.frames - r.silhouette_boxes - r.track.missing(), r.track.missing());
   return c;
@@ -300,7 +310,10 @@ Command add_capture(CLI::App& app) {
   app.add_option("--shard", a->shard,
                  "with --manifest: take every N-th video starting at I (I/N, 0 <= I < N), for N workers that share "
                  "nothing; default: the Slurm array task (SLURM_ARRAY_TASK_ID of SLURM_ARRAY_TASK_COUNT), else all");
-  app.add_option("--boxes", a->capture.boxes, "person boxes instead of the HOG detector: a JSON list, per frame [x, y, w, h] or null");
+  app.add_option("--boxes", a->capture.boxes, "image models: person boxes instead of the HOG detector: a JSON list, per frame "
+                                              "[x, y, w, h] or null");
+  app.add_option("--landmarks", a->landmark_model, "the landmark capture model's BlazePose: lite, full (what it was trained "
+                                                   "on), heavy or a converted file")->capture_default_str();
   app.add_flag_callback("--no-silhouette", [a] { a->capture.silhouette = false; },
                "boxes from the HOG detector alone: without this, where the camera holds still the box is the person's "
                "silhouette against the video's median background (the detector's box, or the previous one, picks it)");

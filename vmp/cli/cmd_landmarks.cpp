@@ -15,7 +15,6 @@
 #include "vmp/cli/common.h"
 #include "vmp/io/atomic_file.h"
 #include "vmp/landmarks/pose_tracker.h"
-#include "vmp/model/model_folder.h"
 
 namespace vmp::cli {
 
@@ -44,31 +43,13 @@ struct LandmarksArgs {
   bool no_smooth = false, no_refine = false;
 };
 
-std::string landmark_weights(const std::string& model, const std::string& shipped) {
-  if (model == "lite" || model == "full" || model == "heavy") {
-    const std::string path = shipped.empty() ? "" : join(shipped, "pose_landmark_" + model + ".safetensors");
-    if (path.empty() || !std::ifstream(path))
-      VMP_FAIL("the BlazePose " + model + " model is not installed" +
-               (model == "heavy" ? std::string(" (it is converted on demand: `vmp convert-tflite "
-                                               "vmp/landmarks/upstream/node_modules/@mediapipe/pose/pose_landmark_heavy.tflite "
-                                               "-o heavy.safetensors`, then --model heavy.safetensors)")
-                                 : std::string(" (vmp/data/landmarks)")));
-    return path;
-  }
-  return model;  // a converted file of the user's
-}
-
 int run_landmarks(LandmarksArgs& a) {
   const std::string ext = ".json";
   if (a.out.size() <= ext.size() || a.out.compare(a.out.size() - ext.size(), ext.size(), ext) != 0)
     VMP_FAIL("the output '" + a.out + "' must end in .json");
   if (!a.overlay.empty() && !is_video_file_name(a.overlay))
     VMP_FAIL("the overlay '" + a.overlay + "' must end in .mp4, .m4v, .mov or .avi");
-  const std::string shipped = shipped_landmarks_folder();
-  landmarks::PoseTrackerOptions o;
-  o.landmark_weights = landmark_weights(a.model, shipped);
-  o.detector_weights = a.detector.empty() ? (shipped.empty() ? "" : join(shipped, "pose_detection.safetensors")) : a.detector;
-  if (o.detector_weights.empty()) VMP_FAIL("BlazePose's person detector is not installed (vmp/data/landmarks)");
+  landmarks::PoseTrackerOptions o = blazepose_options(a.model, a.detector);
   o.smooth = !a.no_smooth;
   o.refine_with_heatmap = !a.no_refine;
   FrameSource frames(a.video, a.fps);

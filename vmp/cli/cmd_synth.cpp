@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // vmp synth MOTION... -o DIR: labelled synthetic views for the video encoder (vmp/capture/synthetic_views.h).
 #include <cstdio>
+#include <map>
 #include <random>
 
 #include "engine/error.h"
@@ -8,6 +9,7 @@
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/io/npz.h"
+#include "vmp/landmarks/pose_tracker.h"
 #include "vmp/motion/clips.h"
 
 namespace vmp::cli {
@@ -21,9 +23,31 @@ struct SynthArgs {
   uint32_t views = 100, frames = 8, size = 64;
   uint64_t seed = 0;
   bool plain = false;
+  std::string landmarks;  // a BlazePose model run on every view (empty: none)
 };
 
 std::vector<double> as_double(const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); }
+
+// The tracker over a view's frames: "landmarks" [T, 33, 5] (x, y crop pixels, z, visibility, presence),
+// "world" [T, 33, 3] metres and "found" [T] (0: no pose; its rows are zero).
+std::map<std::string, NpzArray> blazepose_arrays(landmarks::PoseTracker& tracker, const SyntheticView& s) {
+  const uint32_t L = landmarks::kBodyLandmarks;
+  std::vector<double> points(size_t(s.frames) * L * 5, 0.0), world(size_t(s.frames) * L * 3, 0.0), found(s.frames, 0.0);
+  tracker.reset();
+  for (uint32_t t = 0; t < s.frames; ++t) {
+    const landmarks::FramePose p = tracker.process(&s.images[size_t(t) * s.size * s.size * 3], s.size, s.size, t / 25.0);
+    if (!p.found) continue;
+    found[t] = 1;
+    for (uint32_t j = 0; j < L; ++j) {
+      const landmarks::Landmark& l = p.landmarks[j];
+      const double row[5] = {l.x, l.y, l.z, l.visibility, l.presence};
+      std::copy(row, row + 5, &points[(size_t(t) * L + j) * 5]);
+      for (int k = 0; k < 3; ++k) world[(size_t(t) * L + j) * 3 + k] = p.world[j * 3 + k];
+    }
+  }
+  const uint64_t T = s.frames;
+  return {{"landmarks", {{T, L, 5}, points}}, {"world", {{T, L, 3}, world}}, {"found", {{T}, found}}};
+}
 
 int run_synth(SynthArgs& a) {
   check_output_folder(a.out);
@@ -49,6 +73,10 @@ int run_synth(SynthArgs& a) {
   std::mt19937_64 rng(a.seed);
   ProgressLine progress(a.common.quiet);
   const std::vector<uint8_t> parts = clothing_parts(*model.body());
+  // BlazePose on each view as capture runs it on a video (tracked and smoothed; a new track per view), so that
+  // a lifter trained on these learns the detector's own errors.
+  std::unique_ptr<landmarks::PoseTracker> tracker;
+  if (!a.landmarks.empty()) tracker = std::make_unique<landmarks::PoseTracker>(*device, blazepose_options(a.landmarks));
   for (uint32_t v = 0; v < a.views; ++v) {
     const MotionClip& m = clips[rng() % clips.size()];
     const uint32_t first = uint32_t(rng() % (m.frames - a.frames + 1));
@@ -73,7 +101,7 @@ int run_synth(SynthArgs& a) {
     const uint64_t T = a.frames, S = a.size;
     char name[32];
     std::snprintf(name, sizeof name, "view_%05u.npz", v);
-    write_npz(join(a.out, name), {{"images", NpzArray::uint8({T, S, S, 3}, s.images)},
+    std::map<std::string, NpzArray> arrays = {{"images", NpzArray::uint8({T, S, S, 3}, s.images)},
                                   {"joints_2d", {{T, 24, 2}, as_double(s.joints_2d)}},
                                   {"cam", {{T, 3}, as_double(s.cam)}},
                                   {"poses", {{T, 72}, as_double(s.motion.poses)}},
@@ -86,7 +114,9 @@ int run_synth(SynthArgs& a) {
                                   {"view_height_m", {{}, {o.camera.view_height_m}}},
                                   {"camera_distance_m", {{}, {o.camera.camera_distance_m}}},
                                   {"box_offset_m", {{2}, {o.camera.offset_x_m, o.camera.offset_y_m}}},
-                                  {"background", NpzArray::string(a.plain ? "plain (default)" : look.background_kind)}});
+                                  {"background", NpzArray::string(a.plain ? "plain (default)" : look.background_kind)}};
+    if (tracker) arrays.merge(blazepose_arrays(*tracker, s));
+    write_npz(join(a.out, name), arrays);
     progress.update("synth", v + 1, a.views, "views");
   }
   progress.done();
@@ -114,6 +144,9 @@ Command add_synth(CLI::App& app) {
                                     "checker or blobs, sliding as the crop follows the person), camera yaw, pitch "
                                     "(-15..35 degrees), roll, zoom, lens (orthographic, or a pinhole 2.5-10 m away), box "
                                     "jitter, occluders and sensor noise");
+  app.add_option("--landmarks", a->landmarks, "also run BlazePose (lite, full, heavy or a converted file) on every view, "
+                                              "tracked and smoothed as capture runs it, and store what it found: "
+                                              "landmarks [T, 33, 5], world [T, 33, 3], found [T]");
   add_common_options(app, a->common, false);
   add_body_option(app, a->common.body);
   return [a] { return run_synth(*a); };

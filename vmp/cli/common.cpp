@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "engine/error.h"
 #include "vmp/model/model_folder.h"
@@ -58,6 +59,11 @@ std::unique_ptr<Model> open_model(engine::Device& device, const CommonOptions& g
                                   DefaultModel fallback) {
   CommonOptions o = given;
   std::string shipped;  // "motion prior" or "capture model" when the default folder is used
+  if (o.model == "hrnet" && fallback == DefaultModel::capture && !std::filesystem::is_directory(o.model)) {
+    o.model = shipped_hrnet_capture_folder();
+    if (o.model.empty()) VMP_FAIL("--model hrnet: the HRNet capture model is not installed (vmp/data/capture_hrnet)");
+    shipped = "HRNet capture model";
+  }
   if (o.model.empty() && !o.config_given && fallback != DefaultModel::random_init) {
     const bool prior = fallback == DefaultModel::prior;
     o.model = prior ? shipped_prior_folder() : shipped_capture_folder();
@@ -99,6 +105,25 @@ void check_output_folder(const std::string& dir) {
 }
 
 std::string join(const std::string& dir, const std::string& name) { return (std::filesystem::path(dir) / name).string(); }
+
+landmarks::PoseTrackerOptions blazepose_options(const std::string& model, const std::string& detector) {
+  const std::string shipped = shipped_landmarks_folder();
+  landmarks::PoseTrackerOptions o;
+  o.landmark_weights = model;  // a converted file of the user's, unless it names a shipped model
+  if (model == "lite" || model == "full" || model == "heavy") {
+    const std::string path = shipped.empty() ? "" : join(shipped, "pose_landmark_" + model + ".safetensors");
+    if (path.empty() || !std::ifstream(path))
+      VMP_FAIL("the BlazePose " + model + " model is not installed" +
+               (model == "heavy" ? std::string(" (it is converted on demand: `vmp convert-tflite "
+                                               "vmp/landmarks/upstream/node_modules/@mediapipe/pose/pose_landmark_heavy.tflite "
+                                               "-o heavy.safetensors`, then --model heavy.safetensors)")
+                                 : std::string(" (vmp/data/landmarks)")));
+    o.landmark_weights = path;
+  }
+  o.detector_weights = detector.empty() ? (shipped.empty() ? "" : join(shipped, "pose_detection.safetensors")) : detector;
+  if (o.detector_weights.empty()) VMP_FAIL("BlazePose's person detector is not installed (vmp/data/landmarks)");
+  return o;
+}
 
 ProgressLine::ProgressLine(bool quiet)
     : quiet_(quiet), tty_(isatty(STDERR_FILENO) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {}

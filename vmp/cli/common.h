@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "engine/device.h"
+#include "vmp/landmarks/pose_tracker.h"
 #include "vmp/model/model.h"
 #include "vmp/motion/rigs.h"
 
@@ -60,6 +61,11 @@ void make_folder(const std::string& dir);
 // Fails early (before long work) if `dir` exists and is not a folder.
 void check_output_folder(const std::string& dir);
 std::string join(const std::string& dir, const std::string& name);
+
+// The tracker's weights: `model` is lite, full or heavy (the shipped conversions, vmp/data/landmarks; heavy
+// is converted on demand) or a converted file; `detector` empty: the shipped person detector. Throws
+// (engine::Error) naming what is not installed.
+landmarks::PoseTrackerOptions blazepose_options(const std::string& model, const std::string& detector = "");
 
 // One line on stderr, redrawn in place on a terminal, else printed every few seconds.
 class ProgressLine {

@@ -65,11 +65,13 @@ VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
   VideoEncoderConfig c;
   const ConfigJson j(text, "video encoder config");
   j.get("kind", c.kind);
-  if (c.kind != "image" && c.kind != "keypoints")
-    VMP_FAIL("video encoder config: kind must be image or keypoints, not '" + c.kind + "'");
+  if (c.kind != "image" && c.kind != "keypoints" && c.kind != "landmarks")
+    VMP_FAIL("video encoder config: kind must be image, keypoints or landmarks, not '" + c.kind + "'");
   j.get("joints", c.joints);
   j.get("beta", c.beta);
   if (c.joints == 0 || !(c.beta > 0)) VMP_FAIL("video encoder config: joints and beta must be positive");
+  j.get("landmarks", c.landmarks);
+  if (c.landmarks == 0 || c.landmarks > 4096) VMP_FAIL("video encoder config: landmarks must be 1..4096");
   j.get("image", c.image);
   j.get("width", c.width);
   j.get("d_model", c.d_model);
@@ -89,7 +91,8 @@ VideoEncoderConfig VideoEncoderConfig::from_json(const std::string& text) {
 std::string VideoEncoderConfig::to_json() const {
   nlohmann::json j{{"image", image},     {"width", width}, {"head", head},          {"d_model", d_model},
                    {"heads", heads},     {"blocks", blocks}, {"max_frames", max_frames}};
-  if (kind != "image") j.update({{"kind", kind}, {"joints", joints}, {"beta", beta}});
+  if (kind == "keypoints") j.update({{"kind", kind}, {"joints", joints}, {"beta", beta}});
+  if (kind == "landmarks") j.update({{"kind", kind}, {"landmarks", landmarks}});
   return j.dump();
 }
 

@@ -55,7 +55,7 @@ engine::Graph stage_graph(const std::string& kind, uint32_t B, uint32_t T, const
     VideoEncoderConfig vc = video;
     vc.clips = B;
     vc.frames = T;
-    const auto out = add_video_encoder(g, g.input("images", {B * T, vc.image, vc.image, 3}), g.input("valid", {B, T}),
+    const auto out = add_video_encoder(g, g.input(vc.input_name(), vc.input_shape(B * T)), g.input("valid", {B, T}),
                                        g.input("key_padding", {B, T}), vc);
     for (engine::TensorId t : {out.mu, out.logvar, out.cam, out.orient}) g.mark_output(t);
   } else {
@@ -185,8 +185,11 @@ std::vector<float> Model::decode(const std::vector<float>& z, const Clips& c) {
 VideoCode Model::encode_video(const std::vector<float>& images, const Clips& c) {
   if (!source("video_encoder")) VMP_FAIL("video_encoder: no weights were given for it (vmp::ModelFiles::video_encoder)");
   const uint32_t S = video_cfg_.image, T = c.frames;
-  if (images.size() != size_t(c.count) * T * S * S * 3)
-    VMP_FAIL("encode_video: images must be clips x frames x " + std::to_string(S) + " x " + std::to_string(S) + " x 3 floats");
+  const size_t frame = video_cfg_.input_floats();
+  if (images.size() != size_t(c.count) * T * frame)
+    VMP_FAIL(video_cfg_.kind == "landmarks"
+                 ? "encode_video: landmark features must be clips x frames x " + std::to_string(frame) + " floats"
+                 : "encode_video: images must be clips x frames x " + std::to_string(S) + " x " + std::to_string(S) + " x 3 floats");
   // The encoder's frames are a multiple of 4: pad each clip with blank, invalid frames.
   const uint32_t T4 = (T + 3) / 4 * 4;
   if (T4 > video_cfg_.max_frames)
@@ -194,9 +197,8 @@ VideoCode Model::encode_video(const std::vector<float>& images, const Clips& c) 
   const std::vector<float> valid = valid_of(c, T4);
   // The largest tensors (the stem's and layer1's outputs) take T4 * S * S * 64 bytes a clip; a binding
   // may not exceed maxStorageBufferRange (128 MiB on lavapipe), so run as many clips at once as fit.
-  const uint64_t per_clip = uint64_t(T4) * S * S * 64;
+  const uint64_t per_clip = video_cfg_.kind == "landmarks" ? uint64_t(T4) * video_cfg_.d_model * 4 * 16 : uint64_t(T4) * S * S * 64;
   const uint32_t fit = uint32_t(std::max<uint64_t>(1, std::min<uint64_t>(c.count, device_.caps().max_storage_buffer_range / per_clip)));
-  const size_t frame = size_t(S) * S * 3;
   VideoCode out;
   for (uint32_t first = 0; first < c.count; first += fit) {
     const uint32_t n = std::min(fit, c.count - first);
@@ -207,7 +209,7 @@ VideoCode Model::encode_video(const std::vector<float>& images, const Clips& c) 
     for (uint32_t b = 0; b < n; ++b)
       std::copy_n(images.begin() + size_t(first + b) * T * frame, size_t(T) * frame, in.begin() + size_t(b) * T4 * frame);
     engine::Executor& ex = *stage("video_encoder", Clips{n, T4, {}}).executor;
-    ex.set_input("images", in);
+    ex.set_input(video_cfg_.input_name(), in);
     ex.set_input("valid", v);
     ex.set_input("key_padding", kp);
     ex.run();

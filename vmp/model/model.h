@@ -91,6 +91,7 @@ class Model {
   // Whether weights were given for a stage ("motion_encoder", "motion_generator", "video_encoder").
   bool has_stage(const std::string& kind) const { return source(kind) != nullptr; }
   const VideoEncoderConfig& video_config() const { return video_cfg_; }
+  engine::Device& device() const { return device_; }
 
   // motion [clips, frames, 157] -> the clips' latent distribution.
   Latent encode_motion(const std::vector<float>& motion, const Clips& clips);

@@ -75,6 +75,8 @@ std::string shipped_prior_folder() { return shipped_folder("prior", "motion_gene
 
 std::string shipped_capture_folder() { return shipped_folder("capture", "video_encoder.safetensors"); }
 
+std::string shipped_hrnet_capture_folder() { return shipped_folder("capture_hrnet", "video_encoder.safetensors"); }
+
 std::string shipped_landmarks_folder() { return shipped_folder("landmarks", "pose_detection.safetensors"); }
 
 ModelSources random_model(const std::string& config) {

@@ -25,10 +25,13 @@ std::string installed_share_dir();
 // as installed) or in the source tree it was built from. Empty if neither is there.
 std::string shipped_prior_folder();
 
-// The capture model that ships with vmp (vmp/data/capture: a video encoder trained by
-// vmp/reference/train_video.py and the motion generator it was trained with), found as the prior is.
+// The capture model that ships with vmp (vmp/data/capture: the landmark lifter trained by
+// vmp/reference/train_landmarks.py and the motion generator it was trained with), found as the prior is.
 // Empty if it is not there.
 std::string shipped_capture_folder();
+// The paper's route, still selectable (`vmp capture --model hrnet`): the HRNet-W8 image encoder trained
+// on renders of the stand-in body (vmp/data/capture_hrnet).
+std::string shipped_hrnet_capture_folder();
 
 // BlazePose's converted models that ship with vmp (vmp/data/landmarks: pose_detection and
 // pose_landmark_{lite,full}.safetensors, from @mediapipe/pose by vmp/landmarks/convert_upstream.sh),

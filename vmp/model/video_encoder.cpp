@@ -69,12 +69,33 @@ HrnetConfig VideoEncoderConfig::backbone() const {
   return h;
 }
 
+std::vector<uint32_t> VideoEncoderConfig::input_shape(uint32_t count) const {
+  if (kind == "landmarks") return {count, landmarks * 6};
+  return {count, image, image, 3};
+}
+
+size_t VideoEncoderConfig::input_floats() const {
+  return kind == "landmarks" ? size_t(landmarks) * 6 : size_t(image) * image * 3;
+}
+
 namespace {
+
+// Embed (Linear in -> d, GELU, Linear d -> d) of one vector a frame [F, in]: the lifters' token [F, 1, d].
+engine::TensorId add_frame_embedding(engine::Graph& g, engine::TensorId x, const VideoEncoderConfig& c) {
+  const uint32_t F = g.desc(x).shape[0], in = g.desc(x).shape[1], d = c.d_model;
+  engine::Attributes gelu;
+  gelu.strings["act"] = "gelu";
+  const engine::TensorId hidden = g.tensor("embed.hidden", {F, d});
+  g.add("linear", {x, g.weight("embed.fc1.weight", {d, in}), g.weight("embed.fc1.bias", {d})}, {hidden}, gelu, "embed.fc1");
+  const engine::TensorId token = g.tensor("embed.token", {F, 1, d});
+  g.add("linear", {hidden, g.weight("embed.fc2.weight", {d, d}), g.weight("embed.fc2.bias", {d})}, {token}, {}, "embed.fc2");
+  return token;
+}
 
 // The keypoint lifter's token a frame (model.KeypointVideoEncoder): KeypointHead's heatmaps from stage 4's
 // branches, their soft-argmax joints relative to the pelvis, embedded: [F, 1, d].
 engine::TensorId add_keypoint_token(engine::Graph& g, const HrnetFeatures& f, const VideoEncoderConfig& c) {
-  const uint32_t F = c.clips * c.frames, d = c.d_model, J = c.joints;
+  const uint32_t F = c.clips * c.frames, J = c.joints;
   const auto& b0 = g.desc(f.branches[0]);
   const uint32_t H = b0.shape[1], W = b0.shape[2];
   engine::TensorId cat = f.branches[0];
@@ -106,14 +127,7 @@ engine::TensorId add_keypoint_token(engine::Graph& g, const HrnetFeatures& f, co
   soft.numbers = {{"beta", c.beta}, {"relative", 1}};
   const engine::TensorId joints = g.tensor("keypoints.joints", {F, 2 * J});
   g.add("heatmap_keypoints", {maps}, {joints}, soft, "keypoints.joints");
-  engine::Attributes gelu;
-  gelu.strings["act"] = "gelu";
-  const engine::TensorId hidden = g.tensor("embed.hidden", {F, d});
-  g.add("linear", {joints, g.weight("embed.fc1.weight", {d, 2 * J}), g.weight("embed.fc1.bias", {d})}, {hidden}, gelu,
-        "embed.fc1");
-  const engine::TensorId token = g.tensor("embed.token", {F, 1, d});
-  g.add("linear", {hidden, g.weight("embed.fc2.weight", {d, d}), g.weight("embed.fc2.bias", {d})}, {token}, {}, "embed.fc2");
-  return token;
+  return add_frame_embedding(g, joints, c);
 }
 
 }  // namespace
@@ -122,13 +136,19 @@ VideoEncoderOutputs add_video_encoder(engine::Graph& g, engine::TensorId images,
                                       engine::TensorId key_padding, const VideoEncoderConfig& c) {
   if (c.frames == 0 || c.frames > c.max_frames) VMP_FAIL("video encoder: frames must be 1..max_frames");
   if (c.frames % 4) VMP_FAIL("video encoder: frames must be a multiple of 4 (pad the clip and mark the padding invalid)");
-  const bool keypoints = c.kind == "keypoints";
-  const uint32_t F = c.clips * c.frames, d = c.d_model, P = keypoints ? 1 : 49, levels_n = keypoints ? 1 : 3;
-  const HrnetFeatures f = add_hrnet(g, images, c.backbone());
+  const bool lifter = c.kind == "keypoints" || c.kind == "landmarks";
+  const uint32_t F = c.clips * c.frames, d = c.d_model, P = lifter ? 1 : 49, levels_n = lifter ? 1 : 3;
+  if (g.desc(images).shape != c.input_shape(F)) VMP_FAIL("video encoder: the input's shape does not match the config");
   std::vector<engine::TensorId> parts = {g.weight("cls_token", {d})};
-  if (keypoints) parts.push_back(add_keypoint_token(g, f, c));
+  HrnetFeatures f{};
+  if (c.kind == "landmarks") {
+    parts.push_back(add_frame_embedding(g, images, c));
+  } else {
+    f = add_hrnet(g, images, c.backbone());
+    if (lifter) parts.push_back(add_keypoint_token(g, f, c));
+  }
   const engine::TensorId levels[3] = {f.f8, f.f16, f.f32};
-  for (int i = 0; i < 3 && !keypoints; ++i) {
+  for (int i = 0; i < 3 && !lifter; ++i) {
     const std::string p = "proj." + std::to_string(i);
     const uint32_t cl = c.head[i + 1] * 4;
     const engine::TensorId pooled = g.tensor(p + ".pooled", {F, 7, 7, cl});

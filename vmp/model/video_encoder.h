@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "engine/graph.h"
 #include "vmp/model/hrnet.h"
@@ -32,10 +33,15 @@ engine::TensorId add_ste_block(engine::Graph& g, engine::TensorId x, const std::
 // branch, concatenated, 1x1 conv + BN + ReLU, 1x1 conv to one map per joint), soft-argmax joints
 // relative to the pelvis, embedded (Linear, GELU, Linear); then the same cls token, embeddings, STE
 // blocks and heads.
+//
+// kind "landmarks" (vmp/reference/model.py LandmarkVideoEncoder) has no backbone: its input is each frame's
+// BlazePose landmark features [B*T, landmarks * 6] (per landmark u, v in the person's box, world x, y, z,
+// visibility; vmp/landmarks/landmark_features.h), embedded as the keypoints are; then the same token stack.
 struct VideoEncoderConfig {
-  std::string kind = "image";                    // "image" (MAED's tokens) or "keypoints" (the lifter)
+  std::string kind = "image";                    // "image" (MAED's tokens), "keypoints" or "landmarks" (lifters)
   uint32_t joints = 24;                          // keypoints: heatmaps, one per SMPL joint
   float beta = 20.f;                             // keypoints: soft-argmax sharpness
+  uint32_t landmarks = 33;                       // landmarks: points a frame (6 features each)
   uint32_t clips = 1, frames = 16, image = 224;  // B, T, square input side (a multiple of 32)
   uint32_t width = 32;                           // HRNet width
   std::array<uint32_t, 4> head{32, 64, 128, 256};
@@ -48,6 +54,11 @@ struct VideoEncoderConfig {
   static VideoEncoderConfig from_json(const std::string& json);
   std::string to_json() const;  // what from_json reads back
   HrnetConfig backbone() const;
+  // The per-frame input: "images" [image, image, 3] normalised RGB, or for kind landmarks "landmarks"
+  // [landmarks * 6]; its name, its shape for F frames, and its floats a frame.
+  const char* input_name() const { return kind == "landmarks" ? "landmarks" : "images"; }
+  std::vector<uint32_t> input_shape(uint32_t count) const;
+  size_t input_floats() const;
 };
 
 struct VideoEncoderOutputs {
@@ -57,7 +68,8 @@ struct VideoEncoderOutputs {
   engine::TensorId orient;      // [B, 6]: the clip's camera rotation in 6D (docs/MODEL.md D11)
 };
 
-// images [B*T, image, image, 3] (normalised RGB, a clip's frames contiguous); valid [B, T] (1 = a
+// images [B*T, image, image, 3] (normalised RGB, a clip's frames contiguous; kind landmarks: the
+// features [B*T, landmarks * 6]); valid [B, T] (1 = a
 // real frame) and key_padding [B, T] (its complement, 1 = padding). T must be a multiple of 4.
 VideoEncoderOutputs add_video_encoder(engine::Graph& g, engine::TensorId images, engine::TensorId valid,
                                       engine::TensorId key_padding, const VideoEncoderConfig& cfg);

@@ -397,9 +397,65 @@ class KeypointVideoEncoder(nn.Module):
         return self.lift(self.joints_2d(images.flatten(0, 1)), valid)
 
 
+LANDMARK_FEATURES = 6  # per BlazePose landmark: u, v in the person's box, world x, y, z (m), visibility
+
+VIDEO_LANDMARKS = {"kind": "landmarks", "landmarks": 33, "d_model": 128, "heads": 4, "blocks": 3, "max_frames": 32}
+
+
+class LandmarkVideoEncoder(nn.Module):
+    """A video encoder that lifts BlazePose GHUM's landmarks (config kind "landmarks"; docs/BLAZEPOSE.md): the
+    frame's token is embed(f) (Linear 33*6 -> d, GELU, Linear d -> d) of its landmark features f, per landmark
+    (u, v, wx, wy, wz, visibility): u, v the image point in the person's box (landmark_box: [-1, 1] across the
+    box, x right, y down), w the world point (metres, hips-centred, camera axes), the visibility in [0, 1].
+    From there it is KeypointVideoEncoder's token stack: the same cls token, embeddings, STE blocks and heads,
+    so cam_t is a weak-perspective camera in the box. Inputs [B, T, 33*6] and valid [B, T]."""
+
+    def __init__(self, cfg):
+        super().__init__()
+        d = cfg["d_model"]
+        self.cfg = cfg
+        self.embed = nn.Sequential()
+        self.embed.fc1 = nn.Linear(LANDMARK_FEATURES * cfg["landmarks"], d)
+        self.embed.act = nn.GELU()
+        self.embed.fc2 = nn.Linear(d, d)
+        add_token_stack(self, cfg, levels=1, positions=1)
+
+    def lift(self, features, valid):
+        """Features [B*T, 33*6] of B clips -> (mu, logvar, cam, e, orient) as forward."""
+        B, T = valid.shape
+        d = self.cfg["d_model"]
+        x = torch.cat([self.cls_token.expand(B * T, 1, d), self.embed(features)[:, None]], 1)
+        emb = torch.cat([torch.zeros(1, d), self.level_embed + self.pos_embed])
+        x = x + emb[None] + self.temp_embed[:T].repeat(B, 1)[:, None]
+        return token_stack_outputs(self, x, valid)
+
+    def forward(self, features, valid):
+        return self.lift(features.flatten(0, 1), valid)
+
+
+def landmark_box(points, context=1.2):
+    """The person's box of BlazePose landmarks [..., 33, 2] (pixels): the square about the points' bounding
+    box's centre, `context` times its longer side; returns (centre [..., 2], side [...]). capture_pipeline.cpp
+    draws the same box, so that training and capture normalise alike."""
+    lo, hi = points.min(-2).values, points.max(-2).values
+    return (lo + hi) / 2, (hi - lo).max(-1).values.clamp(min=1e-6) * context
+
+
+def landmark_features(points, world, visibility, context=1.2):
+    """[..., 33, 2] image points, [..., 33, 3] world points, [..., 33] visibility -> features [..., 33*6] in
+    LandmarkVideoEncoder's order, and the box (centre, side) they were normalised by."""
+    c, side = landmark_box(points, context)
+    uv = (points - c[..., None, :]) / side[..., None, None] * 2
+    f = torch.cat([uv, world, visibility[..., None]], -1)
+    return f.flatten(-2), (c, side)
+
+
 def video_encoder(cfg):
-    """The video encoder a config describes: KeypointVideoEncoder for kind "keypoints", else VideoEncoder."""
-    return KeypointVideoEncoder(cfg) if cfg.get("kind") == "keypoints" else VideoEncoder(cfg)
+    """The video encoder a config describes: KeypointVideoEncoder for kind "keypoints", LandmarkVideoEncoder for
+    "landmarks", else VideoEncoder."""
+    kind = cfg.get("kind")
+    return KeypointVideoEncoder(cfg) if kind == "keypoints" else LandmarkVideoEncoder(cfg) if kind == "landmarks" \
+        else VideoEncoder(cfg)
 
 
 def to_camera(motion, orient, valid):

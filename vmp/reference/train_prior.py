@@ -125,19 +125,25 @@ class Body:
         self.v, self.v_dirs, self.pd, self.w = v[idx], sd[idx], pd[idx], w[idx]
         self.S = sd.shape[2]
 
-    def forward(self, rotmats, betas, trans):
-        """rotmats [N, 24, 3, 3], betas [N, S], trans [N, 3] -> joints [N, 24, 3], vertex subset [N, n, 3]."""
-        N = rotmats.shape[0]
+    def bones(self, rotmats, betas):
+        """rotmats [N, 24, 3, 3], betas [N, S] -> the rest joints J [N, 24, 3] and each bone's pose without
+        translation: rotation G_R [N, 24, 3, 3] and where its joint lands, G_t [N, 24, 3]; a rest point p
+        riding on bone i lands at G_R[i] (p - J[i]) + G_t[i]."""
         J = self.J[None] + torch.einsum("jks,ns->njk", self.J_dirs, betas)
-        v = self.v[None] + torch.einsum("vks,ns->nvk", self.v_dirs, betas)
-        eye = torch.eye(3)
-        v = v + torch.einsum("np,vkp->nvk", (rotmats[:, 1:] - eye).reshape(N, 207), self.pd)
         G_R, G_t = [rotmats[:, 0]], [J[:, 0]]
         for i in range(1, 24):
             p = PARENTS[i]
             G_R.append(G_R[p] @ rotmats[:, i])
             G_t.append((G_R[p] @ (J[:, i] - J[:, p])[..., None])[..., 0] + G_t[p])
-        G_R, G_t = torch.stack(G_R, 1), torch.stack(G_t, 1)
+        return J, torch.stack(G_R, 1), torch.stack(G_t, 1)
+
+    def forward(self, rotmats, betas, trans):
+        """rotmats [N, 24, 3, 3], betas [N, S], trans [N, 3] -> joints [N, 24, 3], vertex subset [N, n, 3]."""
+        N = rotmats.shape[0]
+        J, G_R, G_t = self.bones(rotmats, betas)
+        v = self.v[None] + torch.einsum("vks,ns->nvk", self.v_dirs, betas)
+        eye = torch.eye(3)
+        v = v + torch.einsum("np,vkp->nvk", (rotmats[:, 1:] - eye).reshape(N, 207), self.pd)
         A_t = G_t - (G_R @ J[..., None])[..., 0]
         T_R = torch.einsum("vj,njrc->nvrc", self.w, G_R)
         T_t = torch.einsum("vj,njr->nvr", self.w, A_t)

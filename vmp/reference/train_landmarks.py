@@ -1,0 +1,316 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""Stage II for the landmark lifter (model.LandmarkVideoEncoder, config kind "landmarks"): BlazePose's 33
+landmarks a frame into the prior's latent space, the clip rotation and a camera per frame.
+
+    ./build/vmp/vmp synth $(cat VALIDATION_CLIPS) -o build/lm_views_held --views 120 --frames 32 --size 256 \\
+        --landmarks full --seed 1
+    ./build/vmp/vmp synth $(cat TRAIN_CLIPS) -o build/lm_views_train --views 400 --frames 32 --size 256 \\
+        --landmarks full --seed 0
+    /usr/bin/python3 vmp/reference/train_landmarks.py --dataset build/dataset --rendered build/lm_views_train \\
+        --holdout build/lm_views_held --prior vmp/data/prior --body build/random/body.safetensors --out build/lifter
+
+Each step's batch is half rendered views (`vmp synth --landmarks`: the randomised scenes through the engine's
+BlazePose, tracked and smoothed as capture runs it), so that the lifter learns the detector's real errors,
+and half geometric views: a training window of the dataset (mirrored, speed-changed, as the prior trains),
+a random body shape and camera (orthographic a quarter of the time, else a pinhole 2.5-10 m away; yaw any,
+pitch -15..35 degrees, roll ~5 degrees, as `vmp synth` draws them), BlazePose's points placed on the body
+(body_landmarks.py) and projected, plus the residual track (BlazePose's features minus the geometric
+features of the same view) of a random rendered training view: its per-landmark bias, its time
+correlation and its visibility numbers. Losses (as train_lifter.py): mu against the prior's motion
+encoder on the true motion, the clip rotation, 100 L_2D for the camera head in the landmarks' box.
+Held-out: the rendered views of validation takes (never trained on by either stage), BlazePose's own
+features, z = mu through the prior's generator: MPJPE (pelvis-aligned), PA-MPJPE, 2-D (crop px),
+acceleration error; and beside it BlazePose's world points scored directly on the 12 points that are
+SMPL joints (body_landmarks.TO_SMPL), hips-centred, with the capture scored the same way.
+"""
+import argparse
+import bisect
+import glob
+import json
+import math
+import os
+import random
+import shutil
+import sys
+import time
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import body_landmarks  # noqa: E402
+import safetensors_io  # noqa: E402
+from metrics import accel_error, mpjpe, pa_mpjpe  # noqa: E402
+from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, MotionGenerator, export, landmark_features, load_exported, to_camera  # noqa: E402
+from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
+from train_prior import Body, augmented_window, cosine_schedule, data_terms, load_dataset, rot6d, start_logs  # noqa: E402
+from train_video import camera_from_world, prior_encoder, project, teacher_targets  # noqa: E402
+
+BP_SMPL = list(body_landmarks.TO_SMPL.keys())
+SMPL_BP = list(body_landmarks.TO_SMPL.values())
+
+
+def nearest_found(found):
+    """Each frame's source frame: itself when BlazePose found a pose, else the nearest that did (the earlier on
+    a tie), as capture_pipeline.cpp fills; None when no frame has one."""
+    idx = np.flatnonzero(found > 0.5)
+    if idx.size == 0:
+        return None
+    t = np.arange(found.shape[0])
+    pos = np.clip(np.searchsorted(idx, t), 0, idx.size - 1)
+    before = idx[np.clip(pos - 1, 0, idx.size - 1)]
+    after = idx[pos]
+    return np.where(np.abs(t - before) <= np.abs(after - t), before, after)
+
+
+def geometric_features(points_3d, trans, distance):
+    """Camera-frame points [..., T, 33, 3] posed without translation, the translation [..., T, 3], the pinhole's
+    distance to the first frame's hips [...] (0: orthographic) -> the image points (any unit; the box removes
+    scale), and the world points hips-centred."""
+    X = points_3d + trans[..., None, :]
+    world = body_landmarks.hips_centred(points_3d)
+    persp = distance > 0
+    hips0 = (X[..., :1, 23:24, :] + X[..., :1, 24:25, :]) / 2
+    Xp = X - hips0 + torch.stack([torch.zeros_like(distance), torch.zeros_like(distance), distance], -1)[..., None, None, :]
+    z = Xp[..., 2:3].clamp(min=0.3)
+    img = torch.where(persp[..., None, None, None], Xp[..., :2] / z, X[..., :2])
+    return img, world, (persp, hips0, z)
+
+
+def load_rendered(folder, body, encoder, limit=0):
+    """Rendered views with BlazePose's outputs: a dict of stacked tensors (features [N, T, 198] from BlazePose,
+    their boxes, the geometric features of the same views, the 2-D labels in the box, the true joints, the
+    teacher's mu and rotation, the truth for scoring)."""
+    files = sorted(glob.glob(os.path.join(folder, "*.npz")))[: limit or None]
+    if not files:
+        sys.exit(f"train_landmarks: no .npz views in {folder}")
+    keep, views, dropped = [], [], 0
+    for f in files:
+        d = np.load(f)
+        if "landmarks" not in d.files:
+            sys.exit(f"train_landmarks: {f} has no BlazePose outputs (vmp synth --landmarks)")
+        src = nearest_found(d["found"])
+        if src is None:
+            dropped += 1
+            continue
+        keep.append((f, d, src))
+    out = {k: [] for k in ("f_bp", "f_geo", "j2d", "j2d_px", "center", "side", "size", "X", "bp_world", "found")}
+    for f, d, src in keep:
+        T = d["poses"].shape[0]
+        S = d["images"].shape[1]
+        R = axis_angle_to_matrix(torch.tensor(d["poses"], dtype=torch.float32).reshape(T, 24, 3))
+        tr = torch.tensor(d["trans"], dtype=torch.float32)
+        betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
+        target = torch.cat([tr - tr[0], rot6d(R).reshape(T, 144), betas.expand(T, 10)], 1)
+        camera = camera_from_world(*(float(d[k]) for k in ("yaw_deg", "pitch_deg", "roll_deg")))
+        j2d = torch.tensor(d["joints_2d"], dtype=torch.float32)
+        views.append((None, target, j2d, torch.ones(T, 24), camera))
+        lm = torch.tensor(d["landmarks"], dtype=torch.float32)[src]
+        world = torch.tensor(d["world"], dtype=torch.float32)[src]
+        f_bp, (c, side) = landmark_features(lm[..., :2], world, lm[..., 3])
+        # The same view's geometric features: the points on the body, projected with the view's own camera
+        # (its weak-perspective label; a pinhole view's depth differences are left out).
+        with torch.no_grad():
+            P = body_landmarks.landmarks_3d(body, R, betas.expand(T, 10))
+            joints, _ = body.forward(R, betas.expand(T, 10), torch.zeros(T, 3))
+        cam = torch.tensor(d["cam"], dtype=torch.float32)
+        img = (cam[:, None, :1] * (P[..., :2] + cam[:, None, 1:]) + 1) / 2 * S
+        f_geo, _ = landmark_features(img, body_landmarks.hips_centred(P), torch.ones(T, 33))
+        j_px = (j2d + 1) / 2 * S
+        out["f_bp"].append(f_bp), out["f_geo"].append(f_geo), out["center"].append(c), out["side"].append(side)
+        out["j2d"].append((j_px - c[:, None]) / side[:, None, None] * 2), out["j2d_px"].append(j_px)
+        out["size"].append(S), out["X"].append(joints), out["bp_world"].append(world)
+        out["found"].append(torch.tensor(d["found"] > 0.5))
+    r = {k: torch.stack(v) if k != "size" else torch.tensor(v) for k, v in out.items()}
+    r["mu"], r["R"] = teacher_targets(views, encoder)
+    r["files"] = [k[0] for k in keep]
+    r["dropped"] = dropped
+    return r
+
+
+def random_cameras(n, rng):
+    """`vmp synth`'s camera ranges (vmp/capture/scene_random.cpp random_camera): [n, 3, 3] and distances [n]."""
+    C, D = [], []
+    for _ in range(n):
+        C.append(camera_from_world(rng.uniform(0, 360), rng.uniform(-15, 35), max(-12, min(12, rng.gauss(0, 5)))))
+        D.append(0.0 if rng.random() < 0.25 else rng.uniform(2.5, 10))
+    return torch.stack(C), torch.tensor(D)
+
+
+def geometric_batch(clips, cumulative, T, n, rng, body, encoder, rendered, noise):
+    """n geometric views: (features [n, T, 198], teacher mu, rotation, 2-D labels in the box, true joints)."""
+    windows = torch.stack([augmented_window(clips, T, rng, cumulative) for _ in range(n)])
+    with torch.no_grad():
+        mu = encoder(windows, torch.ones(n, T, dtype=torch.bool))[0]
+    C, D = random_cameras(n, rng)
+    betas = torch.randn(n, 10).clamp(-2.5, 2.5)
+    R = rot6d_to_matrix(windows[..., 3:147].reshape(n, T, 24, 6))
+    R = torch.cat([C[:, None, None] @ R[:, :, :1], R[:, :, 1:]], 2)
+    trans = (C[:, None] @ windows[..., :3, None])[..., 0]
+    flat_b = betas[:, None].expand(n, T, 10).reshape(n * T, 10)
+    with torch.no_grad():
+        P = body_landmarks.landmarks_3d(body, R.flatten(0, 1), flat_b).reshape(n, T, 33, 3)
+        joints, _ = body.forward(R.flatten(0, 1), flat_b, torch.zeros(n * T, 3))
+    joints = joints.reshape(n, T, 24, 3)
+    img, world, (persp, hips0, z) = geometric_features(P, trans, D)
+    Xj = joints + trans[..., None, :]
+    Xjp = Xj - hips0 + torch.stack([torch.zeros_like(D), torch.zeros_like(D), D], -1)[:, None, None, :]
+    j_img = torch.where(persp[:, None, None, None], Xjp[..., :2] / Xjp[..., 2:3].clamp(min=0.3), Xj[..., :2])
+    f, (c, side) = landmark_features(img, world, torch.ones(n, T, 33))
+    j2d = (j_img - c[..., None, :]) / side[..., None, None] * 2
+    donor = torch.randint(0, rendered["f_bp"].shape[0], (n,))
+    f = f + (rendered["f_bp"][donor] - rendered["f_geo"][donor]) + torch.randn_like(f) * noise
+    return f, mu, C, j2d, joints
+
+
+def evaluate(enc, gen, body, held):
+    """Held-out means over the views: the capture's MPJPE (pelvis-aligned), PA-MPJPE, 2-D (crop px), acceleration
+    error (mm / frame^2), all 24 joints; then on the 12 points BlazePose shares with SMPL (hips-centred): the
+    capture's MPJPE, PA-MPJPE, acceleration error, and BlazePose's world points' own."""
+    enc.eval()
+    n = held["f_bp"].shape[0]
+    T = held["f_bp"].shape[1]
+    sums = np.zeros(10)
+    with torch.no_grad():
+        for i in range(n):
+            valid = torch.ones(1, T, dtype=torch.bool)
+            mu, _, cam, _, orient = enc(held["f_bp"][i:i + 1], valid)
+            motion = to_camera(gen(mu, valid)[0], orient, valid)
+            x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            j, jt = j[0], held["X"][i]
+            px = x2d[0] * held["side"][i][:, None, None] / 2 + held["center"][i][:, None]
+            hips = lambda x: x - (x[:, 1:2] + x[:, 2:3]) / 2  # noqa: E731
+            sub, sub_t = hips(j)[:, SMPL_BP], hips(jt)[:, SMPL_BP]
+            bp = held["bp_world"][i][:, BP_SMPL]
+            sums += np.array([
+                mpjpe(j, jt).item() * 1000, pa_mpjpe(j.double(), jt.double()).item() * 1000,
+                (px - held["j2d_px"][i]).norm(dim=-1).mean().item(), accel_error(j - j[:, :1], jt - jt[:, :1]).item() * 1000,
+                (sub - sub_t).norm(dim=-1).mean().item() * 1000, pa_mpjpe(sub.double(), sub_t.double()).item() * 1000,
+                accel_error(sub, sub_t).item() * 1000,
+                (bp - sub_t).norm(dim=-1).mean().item() * 1000, pa_mpjpe(bp.double(), sub_t.double()).item() * 1000,
+                accel_error(bp, sub_t).item() * 1000])
+    enc.train()
+    return sums / n
+
+
+EVAL_NAMES = ["mpjpe_mm", "pa_mpjpe_mm", "2d_px", "accel_mm", "mpjpe12_mm", "pa_mpjpe12_mm", "accel12_mm",
+              "blazepose_mpjpe12_mm", "blazepose_pa_mpjpe12_mm", "blazepose_accel12_mm"]
+
+
+def report(step, e):
+    print(f"step {step}: held-out MPJPE {e[0]:.1f} mm, PA-MPJPE {e[1]:.1f} mm, 2-D {e[2]:.2f} px, accel {e[3]:.1f}; "
+          f"12 points: capture {e[4]:.1f} / PA {e[5]:.1f} / accel {e[6]:.1f}, BlazePose world {e[7]:.1f} / PA {e[8]:.1f} "
+          f"/ accel {e[9]:.1f}", flush=True)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--dataset", required=True, help="`vmp dataset` folder (its training split gives the geometric views)")
+    ap.add_argument("--rendered", required=True, help="training views from `vmp synth --landmarks` (training takes)")
+    ap.add_argument("--holdout", required=True, help="held-out views from `vmp synth --landmarks` (validation takes)")
+    ap.add_argument("--prior", required=True, help="model folder with motion_encoder and motion_generator")
+    ap.add_argument("--body", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--batch", type=int, default=64, help="clips a step, half rendered and half geometric")
+    ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--warmup", type=int, default=150)
+    ap.add_argument("--noise", type=float, default=0.005, help="Gaussian noise on the geometric features, beyond the residuals")
+    ap.add_argument("--blocks", type=int, default=VIDEO_LANDMARKS["blocks"])
+    ap.add_argument("--save-every", type=int, default=500)
+    ap.add_argument("--half", action="store_true", help="export float16 (scored after rounding)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads", type=int, default=0)
+    args = ap.parse_args()
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    rng = random.Random(args.seed)
+    os.makedirs(args.out, exist_ok=True)
+
+    gen_path = os.path.join(args.prior, "motion_generator.safetensors")
+    gen_cfg = json.loads(safetensors_io.load(gen_path)[1]["config"])
+    gen = MotionGenerator(gen_cfg).eval()
+    load_exported(gen, gen_path)
+    for p in gen.parameters():
+        p.requires_grad_(False)
+    body = Body(args.body)
+    encoder = prior_encoder(args.prior)
+    train_clips, _, summary = load_dataset(args.dataset)
+    cfg = dict(VIDEO_LANDMARKS, blocks=args.blocks, d_model=gen_cfg["d_model"])
+    enc = LandmarkVideoEncoder(cfg)
+    t0 = time.time()
+    rendered = load_rendered(args.rendered, body, encoder)
+    held = load_rendered(args.holdout, body, encoder)
+    T = rendered["f_bp"].shape[1]
+    if T > cfg["max_frames"]:
+        sys.exit(f"train_landmarks: {T}-frame views, more than max_frames {cfg['max_frames']}")
+    clips = [c for c in train_clips if c[0].shape[0] >= T]
+    cumulative = None
+    print(f"train_landmarks: {rendered['f_bp'].shape[0]} rendered training views ({rendered['dropped']} without a pose "
+          f"left out), {held['f_bp'].shape[0]} held-out ({held['dropped']} left out), {len(clips)} training clips for "
+          f"geometric views; loaded in {time.time() - t0:.0f} s")
+    residual = (rendered["f_bp"] - rendered["f_geo"]).reshape(-1, 33, 6)
+    print("train_landmarks: BlazePose's residual on the rendered training views: image "
+          f"{residual[..., :2].norm(dim=-1).mean():.4f} box units, world {residual[..., 2:5].norm(dim=-1).mean() * 1000:.1f} mm")
+
+    opt = torch.optim.AdamW([p for p in enc.parameters() if p.requires_grad], lr=args.lr, weight_decay=1e-4)
+    schedule = cosine_schedule(args.steps, True)
+    start_logs(args.out, ",".join("heldout_" + n for n in EVAL_NAMES))
+    losses_csv = open(os.path.join(args.out, "losses.csv"), "a")
+    heldout_csv = open(os.path.join(args.out, "heldout.csv"), "a")
+    nr = args.batch // 2
+    ng = args.batch - nr
+    valid = torch.ones(args.batch, T, dtype=torch.bool)
+    t0 = time.time()
+    for step in range(1, args.steps + 1):
+        for g in opt.param_groups:
+            g["lr"] = args.lr * schedule(step) * min(1.0, step / max(1, args.warmup))
+        idx = torch.randint(0, rendered["f_bp"].shape[0], (nr,))
+        fg, mug, Rg, j2dg, Xg = geometric_batch(clips, cumulative, T, ng, rng, body, encoder, rendered, args.noise)
+        f = torch.cat([rendered["f_bp"][idx], fg])
+        mu_t = torch.cat([rendered["mu"][idx], mug])
+        R_t = torch.cat([rendered["R"][idx], Rg])
+        j2d = torch.cat([rendered["j2d"][idx], j2dg])
+        X = torch.cat([rendered["X"][idx], Xg])
+        mu, _, cam, _, orient = enc(f, valid)
+        l_mu = ((mu - mu_t) ** 2).mean()
+        l_rot = ((rot6d_to_matrix(orient) - R_t) ** 2).mean()
+        c = cam.reshape(args.batch, T, 1, 3)
+        x2d = c[..., :1] * (X[..., :2] + c[..., 1:])
+        l2d = ((x2d - j2d) ** 2).mean() / 2
+        loss = l_mu + l_rot + 100 * l2d
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses_csv.write(f"{step},{loss.item():.6f},\n")
+        if step % 100 == 0:
+            print(f"step {step}/{args.steps} loss {loss.item():.4f} (mu {l_mu.item():.4f} rotation {l_rot.item():.4f} "
+                  f"2D {l2d.item():.5f}) {step / (time.time() - t0):.1f} steps/s", flush=True)
+        if step % args.save_every == 0 or step == args.steps:
+            e = evaluate(enc, gen, body, held)
+            heldout_csv.write(f"{step}," + ",".join(f"{x:.3f}" for x in e) + "\n")
+            heldout_csv.flush(), losses_csv.flush()
+            report(step, e)
+
+    if args.half:  # what the float16 file holds is what is scored
+        with torch.no_grad():
+            for p in enc.parameters():
+                p.copy_(p.half().float())
+    e = evaluate(enc, gen, body, held)
+    report("final" + (" (float16)" if args.half else ""), e)
+    terms = data_terms(summary)
+    meta = dict(cfg, trained={"stage": "II (landmark lifter)", "steps": args.steps, "batch": args.batch, "lr": args.lr,
+                              "rendered_views": rendered["f_bp"].shape[0], "heldout_views": held["f_bp"].shape[0],
+                              "dataset": args.dataset, "prior": args.prior, "landmark_model": "full",
+                              "float16": args.half, "data_terms": terms,
+                              **{"heldout_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES, e)}})
+    export(enc, os.path.join(args.out, "video_encoder.safetensors.tmp"), meta, half=args.half)
+    os.replace(os.path.join(args.out, "video_encoder.safetensors.tmp"), os.path.join(args.out, "video_encoder.safetensors"))
+    shutil.copy(gen_path, os.path.join(args.out, "motion_generator.safetensors"))
+    print(f"train_landmarks: wrote {args.out}/video_encoder.safetensors")
+
+
+if __name__ == "__main__":
+    main()
