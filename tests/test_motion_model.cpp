@@ -180,14 +180,22 @@ TEST_F(MotionModelTest, LandmarkLiftingVideoEncoderMatchesTheReference) {
 
 TEST_F(MotionModelTest, BaseVideoEncoderMatchesTheReferenceOnOneClip) { check_video_encoder(dev(), "base", 11); }
 
-// The shipped capture model (weights and BatchNorm statistics with the ranges training gives them, stored as
-// float16) and the generator it was trained against.
+// The shipped capture models (weights with the ranges training gives them, stored as float16) and the
+// generator each was trained against: the landmark lifter (the default) and the HRNet image encoder
+// (with its BatchNorm statistics).
 TEST_F(MotionModelTest, TrainedCaptureModelMatchesTheReference) {
   const std::string folder = vmp::shipped_capture_folder();
   ASSERT_FALSE(folder.empty()) << "no shipped capture model (vmp/data/capture)";
   ASSERT_TRUE(std::ifstream(folder + "/video_encoder.safetensors").good()) << folder << " has no video encoder";
   check_video_encoder(dev(), folder, 5);
   check_generator(dev(), folder, 6);
+}
+
+TEST_F(MotionModelTest, TrainedHrnetCaptureModelMatchesTheReference) {
+  const std::string folder = vmp::shipped_hrnet_capture_folder();
+  ASSERT_FALSE(folder.empty()) << "no shipped HRNet capture model (vmp/data/capture_hrnet)";
+  check_video_encoder(dev(), folder, 7);
+  check_generator(dev(), folder, 8);
 }
 
 TEST_F(MotionModelTest, WeightsOfAnotherConfigAreAClearError) {

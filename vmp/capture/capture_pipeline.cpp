@@ -2,6 +2,7 @@
 #include "vmp/capture/capture_pipeline.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include <opencv2/imgproc.hpp>
@@ -19,6 +20,24 @@ namespace vmp {
 namespace {
 
 constexpr uint32_t kWidth = kMotionFeatures + 3;  // blended per frame: the motion and the camera
+constexpr double kModelFps = 25;  // the rate the prior (and so the landmark lifter) was trained at
+
+// Rows of `width` floats sampled at `from` Hz, linearly interpolated at `to` Hz: `count` rows (0: every
+// sample time within the input's span). The same rate gives the rows unchanged.
+std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, double from, double to, size_t count = 0) {
+  const size_t n = rows.size() / width;
+  if (n == 0) return {};
+  if (count == 0) count = size_t(std::floor(double(n - 1) * to / from + 1e-9)) + 1;
+  if (std::abs(from - to) < 1e-6 * to && count == n) return rows;
+  std::vector<float> out(count * width);
+  for (size_t k = 0; k < count; ++k) {
+    const double p = std::min(double(n - 1), double(k) * from / to);
+    const size_t a = size_t(p), b = std::min(n - 1, a + 1);
+    const float w = float(p - double(a));
+    for (size_t i = 0; i < width; ++i) out[k * width + i] = (1 - w) * rows[a * width + i] + w * rows[b * width + i];
+  }
+  return out;
+}
 
 void report(const CaptureOptions& o, const char* stage, size_t done, size_t total) {
   if (o.progress) o.progress(stage, done, total);
@@ -46,17 +65,18 @@ void project_joints(const float* X, const float* cam, const CropWindow& c, float
 
 namespace {
 
-// The windows through the video encoder and the generator, blended in the camera frame, turned upright,
-// posed and projected (r's crops must be set). `inputs(first, count, dst)` writes the encoder's input of
-// frames first .. first + count - 1; it is called with increasing `first`.
-void encode_windows(Model& model, VideoMotion& r, uint32_t T, double fps, const CaptureOptions& o,
-                    const std::function<void(uint32_t, uint32_t, float*)>& inputs) {
+// The windows through the video encoder and the generator, blended in the camera frame: [T, kWidth] rows
+// (the motion features and the camera), and the prior's up in the camera frame summed over the windows.
+// `inputs(first, count, dst)` writes the encoder's input of frames first .. first + count - 1; it is
+// called with increasing `first`.
+std::vector<float> blend_windows(Model& model, VideoMotion& r, uint32_t T, const CaptureOptions& o,
+                                 const std::function<void(uint32_t, uint32_t, float*)>& inputs, geo::Vec& up) {
   const uint32_t W = r.window, overlap = r.overlap;
   const std::vector<Window> windows = plan_windows(T, W, overlap);
   r.windows = windows.size();
   const size_t frame_floats = model.video_config().input_floats();
   WindowBlender blend(T, kWidth, 0);
-  geo::Vec up(0.0);
+  up = geo::Vec(0.0);
   report(o, "capture", 0, T);
   for (const Window& w : windows) {
     std::vector<float> images(size_t(W) * frame_floats, 0.f);
@@ -78,7 +98,12 @@ void encode_windows(Model& model, VideoMotion& r, uint32_t T, double fps, const 
     blend.add(w, std::move(rows), overlap, true);
     report(o, "capture", w.first + w.length, T);
   }
-  const std::vector<float> all = blend.result();
+  return blend.result();
+}
+
+// Blended rows [T, kWidth] at the video's rate -> r's features, camera, upright motion, posed and
+// projected joints (r's crops must be set).
+void finish_capture(Model& model, VideoMotion& r, const std::vector<float>& all, uint32_t T, double fps, const geo::Vec& up) {
   r.features.resize(size_t(T) * kMotionFeatures);
   r.cam.resize(size_t(T) * 3);
   for (uint32_t t = 0; t < T; ++t) {
@@ -177,11 +202,16 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
     if (vc.landmarks != landmarks::kBodyLandmarks)
       VMP_FAIL("the video encoder reads " + std::to_string(vc.landmarks) + " landmarks a frame; BlazePose gives " +
                std::to_string(landmarks::kBodyLandmarks));
-    const std::vector<float> features = track_landmarks(model, src, o, r);
+    // The lifter and the prior run at the prior's rate: the landmark tracks resampled to it, the motion back.
     const size_t F = vc.input_floats();
-    encode_windows(model, r, uint32_t(r.poses.size()), src.fps(), o, [&](uint32_t first, uint32_t count, float* dst) {
+    const std::vector<float> features = resample_rows(track_landmarks(model, src, o, r), F, src.fps(), kModelFps);
+    const uint32_t T = uint32_t(r.poses.size());
+    const uint32_t Tm = uint32_t(features.size() / F);
+    geo::Vec up;
+    const std::vector<float> rows = blend_windows(model, r, Tm, o, [&](uint32_t first, uint32_t count, float* dst) {
       std::copy_n(features.begin() + size_t(first) * F, size_t(count) * F, dst);
-    });
+    }, up);
+    finish_capture(model, r, resample_rows(rows, kWidth, kModelFps, src.fps(), T), T, src.fps(), up);
     return r;
   }
 
@@ -240,7 +270,8 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
   std::map<uint32_t, std::vector<float>> crops;
   uint32_t decoded = 0;
   src.rewind();
-  encode_windows(model, r, T, src.fps(), o, [&](uint32_t first, uint32_t count, float* dst) {
+  geo::Vec up;
+  const std::vector<float> rows = blend_windows(model, r, T, o, [&](uint32_t first, uint32_t count, float* dst) {
     while (decoded < first + count) {
       if (!src.read(frame)) VMP_FAIL("'" + input + "' ended early on the second read (frame " + std::to_string(decoded) + ")");
       append_crop(frame, r.crops[decoded], S, crops[decoded]);
@@ -248,7 +279,8 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
     }
     for (auto it = crops.begin(); it != crops.end() && it->first < first;) it = crops.erase(it);
     for (uint32_t t = 0; t < count; ++t) std::copy(crops[first + t].begin(), crops[first + t].end(), dst + t * frame_floats);
-  });
+  }, up);
+  finish_capture(model, r, rows, T, src.fps(), up);
   return r;
 }
 

@@ -198,6 +198,40 @@ EVAL_NAMES = ["mpjpe_mm", "pa_mpjpe_mm", "2d_px", "accel_mm", "mpjpe12_mm", "pa_
               "blazepose_mpjpe12_mm", "blazepose_pa_mpjpe12_mm", "blazepose_accel12_mm"]
 
 
+def hrnet_row(folder, held, body):
+    """The HRNet image capture model of `folder` (vmp/data/capture_hrnet) on the same held-out views: their crops
+    shrunk to its input size (area average), z = mu through its own generator; MPJPE, PA-MPJPE, 2-D (crop px of
+    the rendered size) and acceleration error, all 24 joints, as evaluate's first four."""
+    from model import video_encoder
+    from train_video import normalized
+    path = os.path.join(folder, "video_encoder.safetensors")
+    tensors, meta = safetensors_io.load(path)
+    cfg = json.loads(meta["config"])
+    enc = video_encoder(cfg).eval()
+    load_exported(enc, path)
+    gp = os.path.join(folder, "motion_generator.safetensors")
+    gen = MotionGenerator(json.loads(safetensors_io.load(gp)[1]["config"])).eval()
+    load_exported(gen, gp)
+    S = cfg["image"]
+    sums = np.zeros(4)
+    with torch.no_grad():
+        for i, f in enumerate(held["files"]):
+            img = torch.tensor(np.load(f)["images"][..., ::-1].copy()).permute(0, 3, 1, 2).float()
+            size = img.shape[-1]
+            img = torch.nn.functional.interpolate(img, size=(S, S), mode="area").round()
+            T = img.shape[0]
+            valid = torch.ones(1, T, dtype=torch.bool)
+            mu, _, cam, _, orient = enc(normalized(img.to(torch.uint8))[None], valid)
+            motion = to_camera(gen(mu, valid)[0], orient, valid)
+            x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            j, jt = j[0], held["X"][i]
+            px = (x2d[0] + 1) / 2 * size
+            sums += np.array([mpjpe(j, jt).item() * 1000, pa_mpjpe(j.double(), jt.double()).item() * 1000,
+                              (px - held["j2d_px"][i]).norm(dim=-1).mean().item(),
+                              accel_error(j - j[:, :1], jt - jt[:, :1]).item() * 1000])
+    return sums / len(held["files"])
+
+
 def report(step, e):
     print(f"step {step}: held-out MPJPE {e[0]:.1f} mm, PA-MPJPE {e[1]:.1f} mm, 2-D {e[2]:.2f} px, accel {e[3]:.1f}; "
           f"12 points: capture {e[4]:.1f} / PA {e[5]:.1f} / accel {e[6]:.1f}, BlazePose world {e[7]:.1f} / PA {e[8]:.1f} "
@@ -220,6 +254,7 @@ def main():
     ap.add_argument("--blocks", type=int, default=VIDEO_LANDMARKS["blocks"])
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--half", action="store_true", help="export float16 (scored after rounding)")
+    ap.add_argument("--hrnet", help="also score this HRNet capture model folder (vmp/data/capture_hrnet) on the held-out views")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=0)
     args = ap.parse_args()
@@ -300,6 +335,10 @@ def main():
                 p.copy_(p.half().float())
     e = evaluate(enc, gen, body, held)
     report("final" + (" (float16)" if args.half else ""), e)
+    if args.hrnet:
+        h = hrnet_row(args.hrnet, held, body)
+        print(f"train_landmarks: the HRNet model {args.hrnet} on the same held-out views: MPJPE {h[0]:.1f} mm, "
+              f"PA-MPJPE {h[1]:.1f} mm, 2-D {h[2]:.2f} px, accel {h[3]:.1f}", flush=True)
     terms = data_terms(summary)
     meta = dict(cfg, trained={"stage": "II (landmark lifter)", "steps": args.steps, "batch": args.batch, "lr": args.lr,
                               "rendered_views": rendered["f_bp"].shape[0], "heldout_views": held["f_bp"].shape[0],
