@@ -5,7 +5,7 @@
 // in frames/s. Each landmark entry is verified first against the original TFLite runtime's goldens
 // (tests/data/blazepose). Its peer: that runtime (@tensorflow/tfjs-tflite's WASM build with XNNPACK,
 // in Node, one thread: its Node build has no threads without web workers), run on the same crops
-// when Node and vmp/landmarks/upstream's packages are there.
+// when Node and vmp/landmarks/upstream's packages are there. Then the whole default capture on that clip.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,9 +19,13 @@
 #include "bench/entries.h"
 #include "bench/model_weights.h"
 #include "vmp/landmarks/landmark_model.h"
+#include "vmp/capture/capture_pipeline.h"
 #include "vmp/landmarks/pose_tracker.h"
+#include "vmp/model/model_folder.h"
 
 namespace bench {
+
+void capture_entries(Session& session);
 
 namespace {
 
@@ -158,6 +162,66 @@ void bench_blazepose(Session& session) {
     session.emit(std::move(r));
     std::printf("  %-48s   %.1f frames/s over %zu frames of 720x1280 (tracking, heatmap refinement on; %.2f px from "
                 "MediaPipe's points on average)\n", "", fps, frames.size(), mean);
+  }
+  capture_entries(session);
+}
+
+namespace {
+
+// The whole default capture (vmp capture's path: BlazePose tracked, the landmark lifter and the prior's
+// generator in 32-frame windows at 25 fps, posed and projected) on the bundled real clip, with the lite
+// and the full landmark model. Verified: the captured skeleton's 12 points that BlazePose shares with SMPL
+// (hips, knees, ankles, shoulders, elbows, wrists), projected into the frame, against MediaPipe's own
+// landmarks for the clip: mean within kCaptureBoundPx. Work: the landmark model's FLOPs a frame.
+constexpr double kCaptureBoundPx = 40;
+const int kSmplOfBlazePose[12][2] = {{23, 1}, {24, 2}, {25, 4}, {26, 5}, {27, 7}, {28, 8},
+                                     {11, 16}, {12, 17}, {13, 18}, {14, 19}, {15, 20}, {16, 21}};
+
+}  // namespace
+
+void capture_entries(Session& session) {
+  for (const char* model : {"lite", "full"}) {
+    const std::string name = std::string("capture, landmark model ") + model + " (pose_squats.mp4)";
+    if (!session.wants(name)) continue;
+    Row r{name, "pipeline", {}, 0, false};
+    const std::string folder = vmp::shipped_capture_folder(), video = kSource + "/vmp/data/video/pose_squats.mp4";
+    const nlohmann::json want =
+        nlohmann::json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats.full.json"), nullptr, false);
+    if (folder.empty() || want.is_discarded()) {
+      r.ok = false;
+      r.note = "the shipped capture model or the clip's expected outputs are missing";
+      session.emit(std::move(r));
+      continue;
+    }
+    vmp::Model m(session.device(), vmp::model_folder(folder));
+    m.set_body(vmp::open_body("", folder));
+    vmp::CaptureOptions o;
+    o.blazepose.landmark_weights = kSource + "/vmp/data/landmarks/pose_landmark_" + model + ".safetensors";
+    o.blazepose.detector_weights = kSource + "/vmp/data/landmarks/pose_detection.safetensors";
+    vmp::VideoMotion out = vmp::capture_video(m, video, o);  // builds the graphs; the check
+    double error = 0;
+    size_t count = 0;
+    for (size_t t = 0; t < out.motion.frames && t < want.size(); ++t)
+      for (const auto& jb : kSmplOfBlazePose) {
+        error += std::hypot(out.joints_2d[t * 48 + 2 * jb[1]] - want[t][jb[0]][0].get<double>(),
+                            out.joints_2d[t * 48 + 2 * jb[1] + 1] - want[t][jb[0]][1].get<double>());
+        ++count;
+      }
+    const double mean = count ? error / double(count) : 1e9;
+    r.verified = mean <= kCaptureBoundPx;
+    if (!r.verified) {
+      r.ok = false;
+      r.note = "the captured joints are " + std::to_string(mean) + " px from MediaPipe's points on average";
+      session.emit(std::move(r));
+      continue;
+    }
+    const size_t T = out.motion.frames;
+    r.work = graph_flops(vmp::landmarks::LandmarkModel(session.device(), o.blazepose.landmark_weights).graph().graph) * double(T);
+    r.timing.wall_ms = time_calls(session.repeat(), [&] { out = vmp::capture_video(m, video, o); });
+    const double fps = double(T) * 1000.0 / r.timing.wall_ms.median;
+    session.emit(std::move(r));
+    std::printf("  %-48s   %.1f frames/s end to end over %zu frames of 720x1280 at 5 fps (%zu lifter windows at 25 fps); "
+                "the skeleton %.1f px from MediaPipe's points on average\n", "", fps, T, out.windows, mean);
   }
 }
 

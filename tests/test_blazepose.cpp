@@ -19,10 +19,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <random>
 #include <sstream>
 
 #include "tests/kernel_check.h"
 #include "tests/skip.h"
+#include "vmp/landmarks/landmark_features.h"
 #include "vmp/landmarks/landmark_model.h"
 #include "vmp/landmarks/person_detector.h"
 #include "vmp/landmarks/pose_tracker.h"
@@ -438,3 +440,38 @@ TEST(PoseGeometry, RegionsCropsRefinementAndSmoothing) {
 }
 
 }  // namespace
+
+// The landmark lifter's input (vmp/landmarks/landmark_features.h, as model.py landmark_features): the box
+// is the square about the points' bounding box, 1.2 times its longer side; u, v are [-1, 1] across it;
+// world points and visibility pass through. Seeded points of an awkward spread (wider than tall).
+TEST(LandmarkFeatures, AreTheBoxCoordinatesWorldPointsAndVisibility) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> x(100, 420), y(300, 500), w(-1, 1), p(0, 1);
+  vmp::landmarks::FramePose pose;
+  for (uint32_t j = 0; j < vmp::landmarks::kBodyLandmarks; ++j) {
+    pose.landmarks[j].x = x(rng), pose.landmarks[j].y = y(rng), pose.landmarks[j].visibility = p(rng);
+    for (int k = 0; k < 3; ++k) pose.world[j * 3 + k] = w(rng);
+  }
+  float x0 = 1e9f, x1 = -1e9f, y0 = 1e9f, y1 = -1e9f;
+  for (uint32_t j = 0; j < vmp::landmarks::kBodyLandmarks; ++j) {
+    x0 = std::min(x0, pose.landmarks[j].x), x1 = std::max(x1, pose.landmarks[j].x);
+    y0 = std::min(y0, pose.landmarks[j].y), y1 = std::max(y1, pose.landmarks[j].y);
+  }
+  const vmp::landmarks::LandmarkBox b = vmp::landmarks::landmark_box(pose);
+  EXPECT_FLOAT_EQ(b.cx, (x0 + x1) / 2);
+  EXPECT_FLOAT_EQ(b.cy, (y0 + y1) / 2);
+  EXPECT_FLOAT_EQ(b.side, 1.2f * (x1 - x0));  // the wider extent sets the side
+  std::vector<float> f(vmp::landmarks::kBodyLandmarks * vmp::landmarks::kLandmarkFeatures);
+  vmp::landmarks::landmark_features(pose, b, f.data());
+  float umin = 1, umax = -1;
+  for (uint32_t j = 0; j < vmp::landmarks::kBodyLandmarks; ++j) {
+    const float* r = &f[j * 6];
+    EXPECT_NEAR(r[0], (pose.landmarks[j].x - b.cx) / b.side * 2, 1e-6f);
+    EXPECT_NEAR(r[1], (pose.landmarks[j].y - b.cy) / b.side * 2, 1e-6f);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r[2 + k], pose.world[j * 3 + k]);
+    EXPECT_EQ(r[5], pose.landmarks[j].visibility);
+    umin = std::min(umin, r[0]), umax = std::max(umax, r[0]);
+  }
+  EXPECT_NEAR(umin, -1 / 1.2f, 1e-5f);  // the extreme points sit 1/1.2 from the centre
+  EXPECT_NEAR(umax, 1 / 1.2f, 1e-5f);
+}

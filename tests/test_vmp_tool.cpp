@@ -599,6 +599,35 @@ TEST_F(VmpTool, LandmarksOnARealClip) {
   expect_clear_error("landmarks " + dir() + "/missing.mp4 -o " + dir() + "/l3.json -q", "does not exist", dir() + "/l3.json");
 }
 
+// The default capture (BlazePose tracked, the shipped landmark lifter, the prior's generator) on the bundled
+// real clip: a pose in every frame, the video's frames and rate kept, and the captured skeleton's 12 points
+// that BlazePose shares with SMPL, projected into the frame, near MediaPipe's own landmarks for the clip
+// (vmp/data/video/pose_squats.full.json: another project's expected outputs, not ours). The bound is loose:
+// the lifter places SMPL's joints, which sit elsewhere than BlazePose's points (hips most), and smooths.
+TEST_F(VmpTool, CaptureOfARealPersonWithTheShippedLandmarkModel) {
+  const std::string clip = std::string(VMP_SOURCE_DIR) + "/vmp/data/video/pose_squats.mp4";
+  const std::string out = dir() + "/squats";
+  const ToolRun r = vmp("capture " + clip + " -o " + out + " -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("person: BlazePose (full) found a pose in 65 of 65 frames"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(slurp(out + "/motion.json"));
+  ASSERT_EQ(j["frames"], 65);
+  EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 5.0);
+  EXPECT_NE(j["person_boxes"].get<std::string>().find("BlazePose"), std::string::npos);
+  const nlohmann::json want = nlohmann::json::parse(slurp(std::string(VMP_SOURCE_DIR) + "/vmp/data/video/pose_squats.full.json"));
+  const int pairs[12][2] = {{23, 1}, {24, 2}, {25, 4}, {26, 5}, {27, 7}, {28, 8}, {11, 16}, {12, 17}, {13, 18}, {14, 19}, {15, 20}, {16, 21}};
+  double error = 0;
+  for (size_t t = 0; t < 65; ++t)
+    for (const auto& p : pairs) {
+      const auto& got = j["per_frame"][t]["joints_2d"][size_t(p[1])];
+      error += std::hypot(got[0].get<double>() - want[t][size_t(p[0])][0].get<double>(),
+                          got[1].get<double>() - want[t][size_t(p[0])][1].get<double>());
+    }
+  EXPECT_LT(error / (65 * 12), 40.0) << "the captured skeleton is far from the person";
+  expect_clear_error("capture " + clip + " -o " + dir() + "/b1 --boxes " + dir() + "/none.json -q", "person boxes are for the image",
+                     dir() + "/b1");
+}
+
 TEST_F(VmpTool, BadInputsAreClearErrorsAndLeaveNothing) {
   const std::string d = dir() + "/bad";
   fs::create_directories(d);

@@ -297,8 +297,13 @@ void write_overlay(const std::string& input, const VideoMotion& r, const std::ve
     const cv::Scalar box_colour = r.track.found[t] ? cv::Scalar(80, 200, 80) : cv::Scalar(60, 60, 220);
     cv::rectangle(frame, cv::Rect(int(b.x), int(b.y), int(b.w), int(b.h)), box_colour, thick);
     if (!r.track.found[t])
-      cv::putText(frame, "no person detected: box interpolated", cv::Point(8, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6,
-                  box_colour, 2);
+      cv::putText(frame, r.poses.empty() ? "no person detected: box interpolated" : "no pose found: the nearest frame's landmarks",
+                  cv::Point(8, 24), cv::FONT_HERSHEY_SIMPLEX, 0.6, box_colour, 2);
+    // BlazePose's own points (the landmark model's input), small and grey under the captured skeleton.
+    if (t < r.poses.size() && r.poses[t].found)
+      for (uint32_t j = 0; j < landmarks::kBodyLandmarks; ++j)
+        cv::circle(frame, cv::Point2f(r.poses[t].landmarks[j].x, r.poses[t].landmarks[j].y), thick + 1,
+                   cv::Scalar(150, 150, 150), -1, cv::LINE_AA);
     const float* p = &r.joints_2d[t * 48];
     for (int j = 1; j < 24; ++j) {
       const int q = parents[j];

@@ -25,10 +25,8 @@ acceleration error; and beside it BlazePose's world points scored directly on th
 SMPL joints (body_landmarks.TO_SMPL), hips-centred, with the capture scored the same way.
 """
 import argparse
-import bisect
 import glob
 import json
-import math
 import os
 import random
 import shutil
@@ -253,6 +251,11 @@ def main():
     ap.add_argument("--noise", type=float, default=0.005, help="Gaussian noise on the geometric features, beyond the residuals")
     ap.add_argument("--blocks", type=int, default=VIDEO_LANDMARKS["blocks"])
     ap.add_argument("--save-every", type=int, default=500)
+    ap.add_argument("--joints-weight", type=float, default=0.0,
+                    help="weight of a 3-D term: the pelvis-aligned joints (m^2) of mu decoded by the frozen generator, "
+                         "turned by orient, against the true ones (train_lifter.py's): mu's errors weighed by what they "
+                         "do to the pose")
+    ap.add_argument("--init", help="start from this model folder's video_encoder.safetensors (a landmark lifter)")
     ap.add_argument("--half", action="store_true", help="export float16 (scored after rounding)")
     ap.add_argument("--hrnet", help="also score this HRNet capture model folder (vmp/data/capture_hrnet) on the held-out views")
     ap.add_argument("--seed", type=int, default=0)
@@ -275,6 +278,8 @@ def main():
     train_clips, _, summary = load_dataset(args.dataset)
     cfg = dict(VIDEO_LANDMARKS, blocks=args.blocks, d_model=gen_cfg["d_model"])
     enc = LandmarkVideoEncoder(cfg)
+    if args.init:
+        load_exported(enc, os.path.join(args.init, "video_encoder.safetensors"))
     t0 = time.time()
     rendered = load_rendered(args.rendered, body, encoder)
     held = load_rendered(args.holdout, body, encoder)
@@ -316,13 +321,20 @@ def main():
         x2d = c[..., :1] * (X[..., :2] + c[..., 1:])
         l2d = ((x2d - j2d) ** 2).mean() / 2
         loss = l_mu + l_rot + 100 * l2d
+        if args.joints_weight:
+            motion = to_camera(gen(mu, valid)[0], orient, valid)
+            _, jp = project(body, motion, cam.reshape(args.batch, T, 3))
+            aligned = [x.flatten(0, 1) - x.flatten(0, 1)[:, :1] for x in (jp, X)]
+            l_j = ((aligned[0] - aligned[1]) ** 2).sum(-1).mean()
+            loss = loss + args.joints_weight * l_j
         opt.zero_grad()
         loss.backward()
         opt.step()
         losses_csv.write(f"{step},{loss.item():.6f},\n")
         if step % 100 == 0:
             print(f"step {step}/{args.steps} loss {loss.item():.4f} (mu {l_mu.item():.4f} rotation {l_rot.item():.4f} "
-                  f"2D {l2d.item():.5f}) {step / (time.time() - t0):.1f} steps/s", flush=True)
+                  f"2D {l2d.item():.5f}{f' joints {l_j.item():.5f}' if args.joints_weight else ''}) "
+                  f"{step / (time.time() - t0):.1f} steps/s", flush=True)
         if step % args.save_every == 0 or step == args.steps:
             e = evaluate(enc, gen, body, held)
             heldout_csv.write(f"{step}," + ",".join(f"{x:.3f}" for x in e) + "\n")
@@ -343,6 +355,7 @@ def main():
     meta = dict(cfg, trained={"stage": "II (landmark lifter)", "steps": args.steps, "batch": args.batch, "lr": args.lr,
                               "rendered_views": rendered["f_bp"].shape[0], "heldout_views": held["f_bp"].shape[0],
                               "dataset": args.dataset, "prior": args.prior, "landmark_model": "full",
+                              "joints_weight": args.joints_weight, "init": args.init,
                               "float16": args.half, "data_terms": terms,
                               **{"heldout_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES, e)}})
     export(enc, os.path.join(args.out, "video_encoder.safetensors.tmp"), meta, half=args.half)
