@@ -10,8 +10,10 @@
 #include <set>
 #include <string>
 
+#include "engine/error.h"
 #include "tests/kernel_check.h"
 #include "vmp/body/synthetic_body.h"
+#include "vmp/capture/head_marks.h"
 #include "vmp/capture/render.h"
 #include "vmp/capture/synthetic_views.h"
 #include "vmp/math/geometry.h"
@@ -180,12 +182,76 @@ TEST(SceneRandom, ClothingPartsFollowTheSkinning) {
     // The face's first vertex, by its strongest joint: the head is skin, a knee is bottoms.
     const float* w = &body.arrays.weights[size_t(body.faces[3 * f]) * 24];
     const int joint = int(std::max_element(w, w + 24) - w);
-    const int want = joint == 15 ? 0 : (joint == 4 || joint == 5) ? 2 : (joint == 10 || joint == 11) ? 3 : -1;
+    const int want = (joint == 4 || joint == 5) ? 2 : (joint == 10 || joint == 11) ? 3 : -1;
     if (want >= 0) {
       EXPECT_EQ(parts[f], want) << "face " << f << ", joint " << joint;
     }
+    if (joint == 15) {  // the head: skin in front, hair behind and on top
+      EXPECT_TRUE(parts[f] == 0 || parts[f] == vmp::kHairPart) << "face " << f;
+      const float z = body.arrays.v_template[3 * body.faces[3 * f] + 2];
+      if (parts[f] == vmp::kHairPart) {
+        EXPECT_LT(z, 0.09f) << "hair on the face, face " << f;
+      }
+    } else {
+      EXPECT_NE(parts[f], vmp::kHairPart) << "face " << f;
+    }
   }
-  for (size_t p = 0; p < vmp::kClothingParts; ++p) EXPECT_GT(count[p], 100u) << "part " << p;
+  for (size_t p = 0; p < vmp::kHairPart; ++p) EXPECT_GT(count[p], 100u) << "part " << p;
+  EXPECT_GT(count[vmp::kHairPart], 30u);
+  EXPECT_EQ(count[vmp::kEyesPart] + count[vmp::kLipsPart], 0u);  // the marks' parts, not the mesh's
+}
+
+TEST(HeadMarks, SitWhereBlazePosesFacePointsAre) {
+  const vmp::BodyModel body = vmp::make_synthetic_body().model;
+  const vmp::HeadMarks h = vmp::head_marks(body);
+  ASSERT_EQ(h.marks.size(), 5u);  // two eyes, two brows, a mouth
+  const std::vector<vmp::RenderMark> placed = vmp::place_head_marks(h, body.arrays.v_template.data(), body.faces);
+  ASSERT_EQ(placed.size(), 5u);
+  // The head joint of the synthetic body at rest: (0, 1.56, 0.02); the eyes 0.10 m above it, 0.033 m aside.
+  const float want_x[5] = {0.033f, -0.033f, 0.035f, -0.035f, 0.f}, want_y[5] = {1.66f, 1.66f, 1.681f, 1.681f, 1.59f};
+  for (size_t i = 0; i < placed.size(); ++i) {
+    float x = 0, y = 0;
+    for (const auto& p : placed[i].outline) {
+      x += p[0] / placed[i].outline.size(), y += p[1] / placed[i].outline.size();
+      EXPECT_GT(p[2], 0.06f) << "mark " << i << " is not on the front of the head";
+    }
+    EXPECT_NEAR(x, want_x[i], 0.004f) << "mark " << i;
+    EXPECT_NEAR(y, want_y[i], 0.004f) << "mark " << i;
+    EXPECT_GT(placed[i].outward[2], 0.5f) << "mark " << i;
+    for (const vmp::MarkAnchor& a : h.marks[i].outline) EXPECT_TRUE(h.head_faces.at(a.face)) << "mark " << i;
+  }
+}
+
+// The marks show on the head from the front, not through it from behind, nor where the pixel shows
+// a face that may not carry them.
+TEST(HeadMarks, ShowFromTheFrontOnly) {
+  const vmp::BodyModel body = vmp::make_synthetic_body().model;
+  const vmp::HeadMarks h = vmp::head_marks(body);
+  vmp::RenderOptions r;
+  r.width = r.height = 97;
+  r.view_height_m = 0.4f, r.center_y = 1.62f;
+  r.face_parts = vmp::clothing_parts(body);
+  r.part_colours.assign(vmp::kClothingParts, {200, 200, 200});
+  r.part_colours[vmp::kEyesPart] = r.part_colours[vmp::kLipsPart] = {0, 0, 0};
+  r.colour_floor = {0, 0, 0};
+  r.ambient = 1.f;
+  r.marks = vmp::place_head_marks(h, body.arrays.v_template.data(), body.faces);
+  r.mark_surface = h.head_faces;
+  auto dark_pixels = [&](float yaw_deg, bool surface) {
+    r.yaw_deg = yaw_deg;
+    r.mark_surface.assign(h.head_faces.size(), 0);
+    if (surface) r.mark_surface = h.head_faces;
+    const std::vector<uint8_t> img = vmp::render_mesh(body.arrays.v_template.data(), body.arrays.V, body.faces, r);
+    int n = 0;
+    for (size_t i = 0; i < img.size(); i += 3) n += img[i] < 100;
+    return n;
+  };
+  EXPECT_GT(dark_pixels(0, true), 20);
+  EXPECT_GT(dark_pixels(30, true), 20);
+  EXPECT_EQ(dark_pixels(180, true), 0);
+  EXPECT_EQ(dark_pixels(0, false), 0);
+  r.marks[0].part = 9;
+  EXPECT_THROW(dark_pixels(0, true), engine::Error);
 }
 
 }  // namespace

@@ -11,6 +11,15 @@
 
 namespace vmp {
 
+// A flat mark painted on the mesh after it is drawn (a face's eyes and mouth, vmp/capture/head_marks.h):
+// its outline in the frame of the mesh's vertices, the surface's outward direction there, and the
+// clothing part whose colour it takes.
+struct RenderMark {
+  std::vector<std::array<float, 3>> outline;
+  std::array<float, 3> outward{};
+  uint8_t part = 0;
+};
+
 struct RenderOptions {
   int width = 512, height = 512;
   float view_height_m = 2.0f;      // metres of the scene that fit the image height (at the centre's depth)
@@ -28,6 +37,10 @@ struct RenderOptions {
   std::array<float, 3> colour_floor{40, 40, 30};
   std::array<float, 3> light{-0.4f, 0.6f, 0.7f};  // towards the light, in the view (normalised when used)
   float ambient = 0.25f;
+  // Marks, drawn where they face the camera and only over pixels whose nearest face has mark_surface
+  // set (one flag per face): what stands in front of the head hides them, as it would a face.
+  std::vector<RenderMark> marks;
+  std::vector<uint8_t> mark_surface;
 };
 
 // Where render_mesh puts a scene point (already turned by yaw_deg, relative to the centre): image

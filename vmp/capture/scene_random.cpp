@@ -23,6 +23,15 @@ cv::Vec3b random_colour(Rng& rng, float min_value = 20, float max_value = 255) {
   return bgr.at<cv::Vec3b>(0, 0);
 }
 
+cv::Vec3b hair_colour(Rng& rng) {
+  // HSV (OpenCV: hue 0-180): the hues of brown and blond hair, dark to light.
+  const float value = uniform(rng, 0, 1) < 0.35f ? uniform(rng, 10, 50) : uniform(rng, 40, 220);
+  const float saturation = value > 180 && chance(rng, 0.3) ? uniform(rng, 0, 40) : uniform(rng, 60, 200);  // grey
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(uniform(rng, 8, 24), saturation, value)), bgr;
+  cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+  return bgr.at<cv::Vec3b>(0, 0);
+}
+
 cv::Scalar scalar(const cv::Vec3b& c) { return cv::Scalar(c[0], c[1], c[2]); }
 
 // Smooth noise: uniform noise on a coarse grid, scaled up (cubic), mapped between two colours.
@@ -90,12 +99,24 @@ std::vector<uint8_t> clothing_parts(const BodyModel& body) {
   static const uint8_t part_of_joint[24] = {2, 2, 2, 1, 2, 2, 1, 3, 3, 1, 3, 3, 0, 1, 1, 0, 1, 1, 0, 0, 0, 0, 0, 0};
   const kernels::SmplArrays& a = body.arrays;
   if (a.weights.size() != size_t(a.V) * 24) VMP_FAIL("clothing_parts: the body's skinning weights are not [V, 24]");
+  if (a.J_regressor.size() != size_t(24) * a.V) VMP_FAIL("clothing_parts: the body's joint regressor is not [24, V]");
+  std::array<double, 3> head{};  // the head joint at rest
+  for (uint32_t v = 0; v < a.V; ++v)
+    for (int k = 0; k < 3; ++k) head[k] += double(a.J_regressor[size_t(15) * a.V + v]) * a.v_template[3 * v + k];
   std::vector<uint8_t> parts(body.faces.size() / 3);
   for (size_t f = 0; f < parts.size(); ++f) {
-    const uint32_t v = body.faces[3 * f];
-    if (v >= a.V) VMP_FAIL("clothing_parts: a face names a vertex the body does not have");
-    const float* w = &a.weights[size_t(v) * 24];
-    parts[f] = part_of_joint[std::max_element(w, w + 24) - w];
+    const uint32_t* c = &body.faces[3 * f];
+    for (int k = 0; k < 3; ++k)
+      if (c[k] >= a.V) VMP_FAIL("clothing_parts: a face names a vertex the body does not have");
+    const float* w = &a.weights[size_t(c[0]) * 24];
+    const int joint = int(std::max_element(w, w + 24) - w);
+    parts[f] = part_of_joint[joint];
+    if (joint != 15) continue;
+    // Hair: above the forehead (the brows are 0.12 m above the head joint), and behind the ears down to the nape.
+    double up = 0, forward = 0;
+    for (int k = 0; k < 3; ++k) up += a.v_template[3 * c[k] + 1] / 3.0, forward += a.v_template[3 * c[k] + 2] / 3.0;
+    up -= head[1], forward -= head[2];
+    if (up > 0.135 || (forward < -0.005 && up > 0.0)) parts[f] = kHairPart;
   }
   return parts;
 }
@@ -112,11 +133,20 @@ SceneLook random_look(Rng& rng, int size) {
   const float floor = uniform(rng, 5, 45);
   look.colour_floor = {floor, floor, floor};
   for (int k = 0; k < 3; ++k) look.colours[0][k] = light_skin[k] + tone * (dark_skin[k] - light_skin[k]) - floor;
-  for (size_t part = 1; part < kClothingParts; ++part) {
+  for (size_t part = 1; part < kHairPart; ++part) {
     const cv::Vec3b c = part == 3 ? random_colour(rng, 10, 120) : random_colour(rng);
     for (int k = 0; k < 3; ++k) look.colours[part][k] = std::max(0.f, float(c[k]) - floor);
   }
   if (chance(rng, 0.2)) look.colours[2] = look.colours[1];  // one-piece clothing
+  // Hair from black through browns to blond and grey, now and then none (the skin) or dyed any colour.
+  cv::Vec3b hair = hair_colour(rng);
+  if (chance(rng, 0.05)) hair = random_colour(rng);
+  for (int k = 0; k < 3; ++k) look.colours[kHairPart][k] = std::max(0.f, float(hair[k]) - floor);
+  if (chance(rng, 0.08)) look.colours[kHairPart] = look.colours[0];
+  // Eyes and brows dark; lips the skin, redder and darker.
+  const float dark = uniform(rng, 5, 45);
+  look.colours[kEyesPart] = {dark, dark, dark * uniform(rng, 1.0f, 1.3f)};
+  for (int k = 0; k < 3; ++k) look.colours[kLipsPart][k] = look.colours[0][k] * (k == 2 ? 0.85f : 0.62f);
   // Light from anywhere in front of the body's upper hemisphere of the view, some ambient.
   const float az = uniform(rng, float(-M_PI), float(M_PI)), el = uniform(rng, -0.3f, 1.4f);
   look.light = {std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az) + 0.3f};

@@ -13,11 +13,13 @@
 
 namespace vmp {
 
-// The body's faces by what would cover them: 0 skin (head, neck, forearms, hands), 1 top (torso,
+// The body's faces by what would cover them: 0 skin (face, neck, forearms, hands), 1 top (torso,
 // collars, upper arms), 2 bottoms (hips, legs), 3 shoes (feet), from the joint that skins the most
-// of each face's first vertex.
+// of each face's first vertex; 4 hair, the head's faces behind and above the face (by their rest
+// position about the head joint). Parts 5 and 6 colour the face's marks (vmp/capture/head_marks.h).
 std::vector<uint8_t> clothing_parts(const BodyModel& body);
-constexpr size_t kClothingParts = 4;
+constexpr uint8_t kHairPart = 4, kEyesPart = 5, kLipsPart = 6;
+constexpr size_t kClothingParts = 7;
 
 struct Occluder {
   bool ellipse = false;

@@ -2,6 +2,7 @@
 #include "vmp/capture/synthetic_views.h"
 
 #include <cmath>
+#include <optional>
 
 #include "engine/error.h"
 #include "vmp/capture/render.h"
@@ -10,6 +11,8 @@
 #include "vmp/motion/clips.h"
 
 namespace vmp {
+
+BodyDressing dress_body(const BodyModel& body) { return {clothing_parts(body), head_marks(body)}; }
 
 SyntheticView render_view(Model& model, const MotionClip& m, const SyntheticViewOptions& o) {
   if (!model.body() || model.body()->faces.empty()) VMP_FAIL("render_view: the body model has no faces to draw");
@@ -39,8 +42,12 @@ SyntheticView render_view(Model& model, const MotionClip& m, const SyntheticView
   r.view_height_m = cam.view_height_m;
   r.camera_distance_m = cam.camera_distance_m;
   r.yaw_deg = 0;
+  std::optional<BodyDressing> own_dressing;
+  if (o.look && !o.dressing) own_dressing = dress_body(*model.body());
+  const BodyDressing* dressing = o.dressing ? o.dressing : own_dressing ? &*own_dressing : nullptr;
   if (o.look) {
-    r.face_parts = o.face_parts ? *o.face_parts : clothing_parts(*model.body());
+    r.face_parts = dressing->face_parts;
+    r.mark_surface = dressing->head.head_faces;
     r.part_colours.assign(o.look->colours.begin(), o.look->colours.end());
     r.colour_floor = o.look->colour_floor;
     r.light = o.look->light;
@@ -66,6 +73,7 @@ SyntheticView render_view(Model& model, const MotionClip& m, const SyntheticView
       r.background = background_window(*o.look, int(std::lround(S / 2.0 + moved.x * pixels_per_m)),
                                        int(std::lround(S / 2.0 - moved.y * pixels_per_m)));
     }
+    if (o.look) r.marks = place_head_marks(dressing->head, turned.data(), model.body()->faces);
     std::vector<uint8_t> img = render_mesh(turned.data(), V, model.body()->faces, r);
     if (o.look) finish_picture(img, *o.look, uint64_t(t) * 2654435761u + S);
     std::copy(img.begin(), img.end(), out.images.begin() + size_t(t) * S * S * 3);

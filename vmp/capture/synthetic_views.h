@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "vmp/capture/head_marks.h"
 #include "vmp/capture/scene_random.h"
 #include "vmp/io/motion_clip.h"
 #include "vmp/model/model.h"
@@ -30,12 +31,19 @@ struct SyntheticView {
   MotionClip motion;             // in the camera frame: root rotation C R0, translation C trans
 };
 
+// What a randomised look paints on the body: its faces' clothing parts and the marks of a face.
+struct BodyDressing {
+  std::vector<uint8_t> face_parts;  // clothing_parts()
+  HeadMarks head;
+};
+BodyDressing dress_body(const BodyModel& body);
+
 struct SyntheticViewOptions {
   SceneCamera camera;               // yaw, pitch, roll, zoom, lens, box jitter (vmp/capture/scene_random.h)
   uint32_t size = 64;               // crop side, pixels
   const SceneLook* look = nullptr;  // background, colours, light, occluders; null: the plain look
-  // clothing_parts() of the model's body, for callers that draw many views; null: computed here.
-  const std::vector<uint8_t>* face_parts = nullptr;
+  // dress_body() of the model's body, made once by callers that draw many views; null: made here.
+  const BodyDressing* dressing = nullptr;
 };
 
 // m: the frames to draw (any rate), posed with its betas. `model` needs a body with faces.

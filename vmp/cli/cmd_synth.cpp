@@ -72,7 +72,7 @@ int run_synth(SynthArgs& a) {
   make_folder(a.out);
   std::mt19937_64 rng(a.seed);
   ProgressLine progress(a.common.quiet);
-  const std::vector<uint8_t> parts = clothing_parts(*model.body());
+  const BodyDressing dressing = dress_body(*model.body());
   // BlazePose on each view as capture runs it on a video (tracked and smoothed; a new track per view), so that
   // a lifter trained on these learns the detector's own errors.
   std::unique_ptr<landmarks::PoseTracker> tracker;
@@ -86,7 +86,7 @@ int run_synth(SynthArgs& a) {
     part.trans.assign(m.trans.begin() + size_t(first) * 3, m.trans.begin() + size_t(first + a.frames) * 3);
     SyntheticViewOptions o;
     o.size = a.size;
-    o.face_parts = &parts;
+    o.dressing = &dressing;
     SceneLook look;
     if (a.plain) {  // the look of the first synthetic views: a level camera turned about the body
       o.camera.yaw_deg = std::uniform_real_distribution<float>(0.f, 360.f)(rng);
