@@ -144,7 +144,22 @@ expect_said_and_rows("the training clips' predicted keypoints are" ${OUT}/lifter
 if(NOT EXISTS ${OUT}/lifter_residuals/video_encoder.safetensors)
   message(FATAL_ERROR "train_lifter.py --train-on residuals wrote no model folder:\n${last_out}")
 endif()
+# The landmark lifter's stage II: rendered views through BlazePose (lite, to be brief) and geometric views
+# of a dataset's training clips; the prior's floor first, a held-out row at step 2, a whole model folder.
+file(MAKE_DIRECTORY ${OUT}/mocap)
+file(COPY ${walk} ${SOURCE}/vmp/data/walk_35_03.npz DESTINATION ${OUT}/mocap)
+run(${VMP} dataset ${OUT}/mocap -o ${OUT}/dataset -q)
+run(${VMP} synth ${walk} -o ${OUT}/lm_views --views 3 --frames 8 --size 96 --landmarks lite
+    --body ${OUT}/random/body.safetensors --seed 0 -q)
+run(${VMP} synth ${walk} -o ${OUT}/lm_held --views 2 --frames 8 --size 96 --landmarks lite
+    --body ${OUT}/random/body.safetensors --seed 1 -q)
+run(${python} ${SOURCE}/vmp/reference/train_landmarks.py --dataset ${OUT}/dataset --rendered ${OUT}/lm_views
+    --holdout ${OUT}/lm_held --prior ${OUT}/prior --body ${OUT}/random/body.safetensors --out ${OUT}/landmark_lifter
+    --steps 2 --batch 2 --save-every 2 --joints-weight 1 --half)
+expect_said_and_rows("the prior's own floor on the held-out views" ${OUT}/landmark_lifter/heldout.csv 2
+                     "train_landmarks.py (a held-out row for step 2)")
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
+run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_landmarks --model ${OUT}/landmark_lifter --landmarks lite -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_lifter --model ${OUT}/lifter -q)
 if(NOT EXISTS ${OUT}/captured_lifter/motion.npz)
   message(FATAL_ERROR "vmp capture with the keypoint lifter wrote no motion:\n${last_out}")
@@ -157,7 +172,8 @@ if(rc EQUAL 0 OR at EQUAL -1 OR EXISTS ${OUT}/too_long)
   message(FATAL_ERROR "vmp synth --frames 100000 on a 3-s walk: expected a clear error and no folder, got ${rc}:\n${err}")
 endif()
 foreach(f prior/motion_encoder.safetensors prior/motion_generator.safetensors capture/video_encoder.safetensors
-          capture/motion_generator.safetensors captured/motion.npz rectified.npz)
+          capture/motion_generator.safetensors captured/motion.npz rectified.npz
+          landmark_lifter/video_encoder.safetensors landmark_lifter/motion_generator.safetensors captured_landmarks/motion.npz)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "${f} was not written")
   endif()

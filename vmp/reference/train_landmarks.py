@@ -29,7 +29,6 @@ import glob
 import json
 import os
 import random
-import shutil
 import sys
 import time
 
@@ -40,10 +39,11 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import body_landmarks  # noqa: E402
 import safetensors_io  # noqa: E402
 from metrics import accel_error, mpjpe, pa_mpjpe  # noqa: E402
-from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, MotionGenerator, export, landmark_features, load_exported, to_camera  # noqa: E402
+from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, landmark_features, load_exported, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from train_prior import Body, augmented_window, cosine_schedule, data_terms, load_dataset, rot6d, start_logs  # noqa: E402
-from train_video import camera_from_world, prior_encoder, project, teacher_targets  # noqa: E402
+from train_video import (camera_from_world, decoded_joints_loss, export_lifter, load_generator, prior_encoder,  # noqa: E402
+                         project, round_to_half, teacher_targets)
 
 BP_SMPL = list(body_landmarks.TO_SMPL.keys())
 SMPL_BP = list(body_landmarks.TO_SMPL.values())
@@ -62,18 +62,22 @@ def nearest_found(found):
     return np.where(np.abs(t - before) <= np.abs(after - t), before, after)
 
 
+def pinhole_image(X, hips0, distance):
+    """Camera-frame points [..., T, K, 3] (with translation) -> image points (any unit; the box removes scale): a
+    pinhole `distance` [...] in front of the first frame's hips hips0 [..., 1, 1, 3], or where the distance is 0
+    orthographic (x and y as they are)."""
+    zero = torch.zeros_like(distance)
+    Xp = X - hips0 + torch.stack([zero, zero, distance], -1)[..., None, None, :]
+    return torch.where((distance > 0)[..., None, None, None], Xp[..., :2] / Xp[..., 2:3].clamp(min=0.3), X[..., :2])
+
+
 def geometric_features(points_3d, trans, distance):
     """Camera-frame points [..., T, 33, 3] posed without translation, the translation [..., T, 3], the pinhole's
-    distance to the first frame's hips [...] (0: orthographic) -> the image points (any unit; the box removes
-    scale), and the world points hips-centred."""
+    distance to the first frame's hips [...] (0: orthographic) -> the image points, the world points
+    hips-centred, and the first frame's hips (where the pinhole aims)."""
     X = points_3d + trans[..., None, :]
-    world = body_landmarks.hips_centred(points_3d)
-    persp = distance > 0
     hips0 = (X[..., :1, 23:24, :] + X[..., :1, 24:25, :]) / 2
-    Xp = X - hips0 + torch.stack([torch.zeros_like(distance), torch.zeros_like(distance), distance], -1)[..., None, None, :]
-    z = Xp[..., 2:3].clamp(min=0.3)
-    img = torch.where(persp[..., None, None, None], Xp[..., :2] / z, X[..., :2])
-    return img, world, (persp, hips0, z)
+    return pinhole_image(X, hips0, distance), body_landmarks.hips_centred(points_3d), hips0
 
 
 def load_rendered(folder, body, encoder, limit=0):
@@ -151,10 +155,8 @@ def geometric_batch(clips, cumulative, T, n, rng, body, encoder, rendered, noise
         P = body_landmarks.landmarks_3d(body, R.flatten(0, 1), flat_b).reshape(n, T, 33, 3)
         joints, _ = body.forward(R.flatten(0, 1), flat_b, torch.zeros(n * T, 3))
     joints = joints.reshape(n, T, 24, 3)
-    img, world, (persp, hips0, z) = geometric_features(P, trans, D)
-    Xj = joints + trans[..., None, :]
-    Xjp = Xj - hips0 + torch.stack([torch.zeros_like(D), torch.zeros_like(D), D], -1)[:, None, None, :]
-    j_img = torch.where(persp[:, None, None, None], Xjp[..., :2] / Xjp[..., 2:3].clamp(min=0.3), Xj[..., :2])
+    img, world, hips0 = geometric_features(P, trans, D)
+    j_img = pinhole_image(joints + trans[..., None, :], hips0, D)
     f, (c, side) = landmark_features(img, world, torch.ones(n, T, 33))
     j2d = (j_img - c[..., None, :]) / side[..., None, None] * 2
     donor = torch.randint(0, rendered["f_bp"].shape[0], (n,))
@@ -192,6 +194,24 @@ def evaluate(enc, gen, body, held):
     return sums / n
 
 
+def prior_floor(gen, body, held):
+    """What the prior itself gives on the held-out views, the floor of any lifter trained to its latent: the
+    teacher's mu (the prior's motion encoder on the true motion) and the true clip rotation through the generator;
+    MPJPE (pelvis-aligned), PA-MPJPE and acceleration error as evaluate's."""
+    T = held["f_bp"].shape[1]
+    valid = torch.ones(1, T, dtype=torch.bool)
+    sums = np.zeros(3)
+    with torch.no_grad():
+        for i in range(held["f_bp"].shape[0]):
+            orient = held["R"][i:i + 1, :2, :].reshape(1, 6)  # the first two rows: model.py's 6D
+            motion = to_camera(gen(held["mu"][i:i + 1], valid)[0], orient, valid)
+            _, j = project(body, motion, torch.ones(1, T, 3))
+            j, jt = j[0], held["X"][i]
+            sums += np.array([mpjpe(j, jt).item() * 1000, pa_mpjpe(j.double(), jt.double()).item() * 1000,
+                              accel_error(j - j[:, :1], jt - jt[:, :1]).item() * 1000])
+    return sums / held["f_bp"].shape[0]
+
+
 EVAL_NAMES = ["mpjpe_mm", "pa_mpjpe_mm", "2d_px", "accel_mm", "mpjpe12_mm", "pa_mpjpe12_mm", "accel12_mm",
               "blazepose_mpjpe12_mm", "blazepose_pa_mpjpe12_mm", "blazepose_accel12_mm"]
 
@@ -207,9 +227,7 @@ def hrnet_row(folder, held, body):
     cfg = json.loads(meta["config"])
     enc = video_encoder(cfg).eval()
     load_exported(enc, path)
-    gp = os.path.join(folder, "motion_generator.safetensors")
-    gen = MotionGenerator(json.loads(safetensors_io.load(gp)[1]["config"])).eval()
-    load_exported(gen, gp)
+    gen = load_generator(folder)[0]
     S = cfg["image"]
     sums = np.zeros(4)
     with torch.no_grad():
@@ -267,12 +285,7 @@ def main():
     rng = random.Random(args.seed)
     os.makedirs(args.out, exist_ok=True)
 
-    gen_path = os.path.join(args.prior, "motion_generator.safetensors")
-    gen_cfg = json.loads(safetensors_io.load(gen_path)[1]["config"])
-    gen = MotionGenerator(gen_cfg).eval()
-    load_exported(gen, gen_path)
-    for p in gen.parameters():
-        p.requires_grad_(False)
+    gen, gen_cfg, gen_path = load_generator(args.prior)
     body = Body(args.body)
     encoder = prior_encoder(args.prior)
     train_clips, _, summary = load_dataset(args.dataset)
@@ -291,6 +304,9 @@ def main():
     print(f"train_landmarks: {rendered['f_bp'].shape[0]} rendered training views ({rendered['dropped']} without a pose "
           f"left out), {held['f_bp'].shape[0]} held-out ({held['dropped']} left out), {len(clips)} training clips for "
           f"geometric views; loaded in {time.time() - t0:.0f} s")
+    floor = prior_floor(gen, body, held)
+    print(f"train_landmarks: the prior's own floor on the held-out views (its encoder's mu of the true motion, the true "
+          f"rotation): MPJPE {floor[0]:.1f} mm, PA-MPJPE {floor[1]:.1f} mm, accel {floor[2]:.1f}", flush=True)
     residual = (rendered["f_bp"] - rendered["f_geo"]).reshape(-1, 33, 6)
     print("train_landmarks: BlazePose's residual on the rendered training views: image "
           f"{residual[..., :2].norm(dim=-1).mean():.4f} box units, world {residual[..., 2:5].norm(dim=-1).mean() * 1000:.1f} mm")
@@ -322,10 +338,7 @@ def main():
         l2d = ((x2d - j2d) ** 2).mean() / 2
         loss = l_mu + l_rot + 100 * l2d
         if args.joints_weight:
-            motion = to_camera(gen(mu, valid)[0], orient, valid)
-            _, jp = project(body, motion, cam.reshape(args.batch, T, 3))
-            aligned = [x.flatten(0, 1) - x.flatten(0, 1)[:, :1] for x in (jp, X)]
-            l_j = ((aligned[0] - aligned[1]) ** 2).sum(-1).mean()
+            l_j = decoded_joints_loss(gen, body, mu, orient, cam, X, valid)
             loss = loss + args.joints_weight * l_j
         opt.zero_grad()
         loss.backward()
@@ -342,9 +355,7 @@ def main():
             report(step, e)
 
     if args.half:  # what the float16 file holds is what is scored
-        with torch.no_grad():
-            for p in enc.parameters():
-                p.copy_(p.half().float())
+        round_to_half(enc)
     e = evaluate(enc, gen, body, held)
     report("final" + (" (float16)" if args.half else ""), e)
     if args.hrnet:
@@ -357,10 +368,10 @@ def main():
                               "dataset": args.dataset, "prior": args.prior, "landmark_model": "full",
                               "joints_weight": args.joints_weight, "init": args.init,
                               "float16": args.half, "data_terms": terms,
-                              **{"heldout_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES, e)}})
-    export(enc, os.path.join(args.out, "video_encoder.safetensors.tmp"), meta, half=args.half)
-    os.replace(os.path.join(args.out, "video_encoder.safetensors.tmp"), os.path.join(args.out, "video_encoder.safetensors"))
-    shutil.copy(gen_path, os.path.join(args.out, "motion_generator.safetensors"))
+                              **{"heldout_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES, e)},
+                              **{"heldout_prior_floor_" + n: round(float(x), 3)
+                                 for n, x in zip(("mpjpe_mm", "pa_mpjpe_mm", "accel_mm"), floor)}})
+    export_lifter(enc, args.out, meta, args.half, gen_path)
     print(f"train_landmarks: wrote {args.out}/video_encoder.safetensors")
 
 

@@ -28,7 +28,6 @@ import glob
 import hashlib
 import json
 import os
-import shutil
 import sys
 import time
 
@@ -37,12 +36,12 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from metrics import root_aligned  # noqa: E402
-from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, MotionGenerator, export, load_exported, to_camera  # noqa: E402
+from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, load_exported, to_camera  # noqa: E402
 from smpl import rot6d_to_matrix  # noqa: E402
 from train_keypoints import load_backbone  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, start_logs  # noqa: E402
-from train_video import clip_errors, load_views, normalized, prior_encoder, project, teacher_targets  # noqa: E402
+from train_video import (clip_errors, decoded_joints_loss, export_lifter, load_generator, load_views, normalized,  # noqa: E402
+                         prior_encoder, project, round_to_half, teacher_targets)
 
 
 TRAIN_ON = {"labels": "labelled 2-D joints", "predicted": "predicted keypoints",
@@ -147,12 +146,7 @@ def main():
     torch.manual_seed(args.seed)
     os.makedirs(args.out, exist_ok=True)
 
-    gen_path = os.path.join(args.prior, "motion_generator.safetensors")
-    gen_cfg = json.loads(safetensors_io.load(gen_path)[1]["config"])
-    gen = MotionGenerator(gen_cfg).eval()
-    load_exported(gen, gen_path)
-    for p in gen.parameters():
-        p.requires_grad_(False)
+    gen, gen_cfg, gen_path = load_generator(args.prior)
     body = Body(args.body)
     kp_cfg = json.loads(safetensors_io.load(os.path.join(args.keypoints, "backbone.safetensors"))[1]["config"])
     cfg = dict(VIDEO_KEYPOINTS, width=kp_cfg["width"], image=kp_cfg["image"], blocks=args.blocks,
@@ -221,10 +215,7 @@ def main():
         l2d = (((x2d - j2d_t[idx]) ** 2) * mask).sum() / mask.sum().clamp(min=1) / 2
         loss = l_mu + l_rot + 100 * l2d
         if args.joints_weight:
-            motion = to_camera(gen(mu, valid)[0], orient, valid)
-            _, jp = project(body, motion, cam.reshape(args.batch, T, 3))
-            aligned = [root_aligned(x.flatten(0, 1), [0]) for x in (jp, X_t[idx])]
-            l_j = ((aligned[0] - aligned[1]) ** 2).sum(-1).mean()
+            l_j = decoded_joints_loss(gen, body, mu, orient, cam, X_t[idx], valid)
             loss = loss + args.joints_weight * l_j
         opt.zero_grad()
         loss.backward()
@@ -242,17 +233,13 @@ def main():
                   f"rotation {ang:.1f} deg (median)", flush=True)
 
     if args.half:  # what the float16 file holds is what is scored
-        with torch.no_grad():
-            for p in enc.parameters():
-                p.copy_(p.half().float())
+        round_to_half(enc)
         e3, pa, e2, ang = evaluate(enc, gen, body, held, j_held, teacher_held[1])
         print(f"train_lifter: float16 weights: MPJPE {e3:.1f} mm, PA-MPJPE {pa:.1f} mm, 2-D {e2:.2f} px, rotation {ang:.1f} deg")
     meta = dict(cfg, trained={"steps": args.steps, "views": args.views, "keypoints": args.keypoints, "prior": args.prior,
                               "noise_px": args.noise_px, "train_on": args.train_on,
                               "joints_weight": args.joints_weight})
-    export(enc, os.path.join(args.out, "video_encoder.safetensors.tmp"), meta, half=args.half)
-    os.replace(os.path.join(args.out, "video_encoder.safetensors.tmp"), os.path.join(args.out, "video_encoder.safetensors"))
-    shutil.copy(gen_path, os.path.join(args.out, "motion_generator.safetensors"))
+    export_lifter(enc, args.out, meta, args.half, gen_path)
     print(f"train_lifter: wrote {args.out}/video_encoder.safetensors")
 
 

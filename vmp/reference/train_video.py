@@ -43,7 +43,7 @@ import safetensors_io  # noqa: E402
 from model import (IMAGENET_MEAN, IMAGENET_STD, VIDEO_TINY, MotionEncoder, MotionGenerator, VideoEncoder,  # noqa: E402
                    export, load_exported, to_camera)
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
-from metrics import mpjpe, pa_mpjpe  # noqa: E402
+from metrics import mpjpe, pa_mpjpe, root_aligned  # noqa: E402
 from train_prior import Body, canonical, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
 
@@ -134,6 +134,50 @@ def prior_encoder(prior):
     encoder = MotionEncoder(json.loads(meta["config"])).eval()
     load_exported(encoder, path)
     return encoder
+
+
+def load_generator(prior, frozen=True):
+    """The prior's motion generator: (module, its config, its file). Frozen, as the lifters train against it;
+    train_video's --finetune tunes it."""
+    path = os.path.join(prior, "motion_generator.safetensors")
+    if not os.path.exists(path):
+        sys.exit(f"train_video: the prior has no motion generator, {path}")
+    cfg = json.loads(safetensors_io.load(path)[1]["config"])
+    gen = MotionGenerator(cfg)
+    load_exported(gen, path)
+    if frozen:
+        gen.eval()
+        for p in gen.parameters():
+            p.requires_grad_(False)
+    return gen, cfg, path
+
+
+def decoded_joints_loss(gen, body, mu, orient, cam, joints, valid):
+    """The 3-D term of the lifters: the latent decoded by the generator and turned into the camera, its joints
+    pelvis-aligned against the true ones [B, T, 24, 3]; squared metres, per joint and frame."""
+    B, T = mu.shape[0], joints.shape[1]
+    motion = to_camera(gen(mu, valid)[0], orient, valid)
+    _, posed = project(body, motion, cam.reshape(B, T, 3))
+    aligned = [root_aligned(x.flatten(0, 1), [0]) for x in (posed, joints)]
+    return ((aligned[0] - aligned[1]) ** 2).sum(-1).mean()
+
+
+def round_to_half(*modules):
+    """Rounds the modules' floating-point weights to float16 in place: what an --half file stores is what is scored."""
+    with torch.no_grad():
+        for m in modules:
+            for t in m.state_dict().values():
+                if t.is_floating_point():
+                    t.copy_(t.half().float())
+
+
+def export_lifter(enc, out, meta, half, generator_path):
+    """A lifter's model folder: its video encoder (written through a temporary file) beside a copy of the frozen
+    generator it was trained against."""
+    tmp = os.path.join(out, "video_encoder.safetensors.tmp")
+    export(enc, tmp, meta, half=half)
+    os.replace(tmp, os.path.join(out, "video_encoder.safetensors"))
+    shutil.copy(generator_path, os.path.join(out, "motion_generator.safetensors"))
 
 
 def teacher_targets(views, encoder, batch=256):
@@ -271,11 +315,7 @@ def main():
     views = load_views(args.views, args.image)
     held = load_views(args.holdout, args.image) if args.holdout else []
     T, S = views[0][0].shape[0], views[0][0].shape[-1]
-    gcfg_path = os.path.join(args.prior, "motion_generator.safetensors")
-    _, gmeta = safetensors_io.load(gcfg_path)
-    gcfg = json.loads(gmeta["config"])
-    gen = MotionGenerator(gcfg)
-    load_exported(gen, gcfg_path)
+    gen, gcfg, _ = load_generator(args.prior, frozen=False)
     w = args.width
     vcfg = dict(VIDEO_TINY, width=w, head=[w, 2 * w, 4 * w, 8 * w], d_model=gcfg["d_model"], blocks=args.blocks,
                 max_frames=max(T, 8), image=S)
@@ -413,10 +453,7 @@ def main():
                                    "optimizer": opt.state_dict(), "step": step, "tuning": tuning,
                                    "heatmaps": heatmaps.state_dict() if heatmaps else None})
     if args.half:  # what is scored below is what is stored
-        with torch.no_grad():
-            for t in list(enc.state_dict().values()) + list(gen.state_dict().values()):
-                if t.is_floating_point():
-                    t.copy_(t.half().float())
+        round_to_half(enc, gen)
     result = {}
     if held:
         mpjpe, pa, px, _ = evaluate(enc, gen, body, held)
