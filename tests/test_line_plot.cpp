@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The report pictures (vmp/capture/line_plot.h, motion_pictures.h): a CSV read into series (gaps as
+// The report pictures (vmp/view/line_plot.h, motion_pictures.h): a CSV read into series (gaps as
 // NaN), a chart whose lines land where their values say, the clear errors; a motion grid of the asked
 // size with a body drawn in every cell.
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 
 #include "engine/error.h"
 #include "tests/kernel_check.h"
-#include "vmp/capture/line_plot.h"
+#include "vmp/view/line_plot.h"
 #include "vmp/capture/motion_pictures.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/motion/clips.h"

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "engine/error.h"
-#include "vmp/capture/line_plot.h"
+#include "vmp/view/line_plot.h"
 #include "vmp/cli/commands.h"
 
 namespace vmp::cli {

@@ -32,6 +32,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hrnet  # noqa: E402
 import safetensors_io  # noqa: E402
 from model import KeypointHead, export, load_exported  # noqa: E402
+from synth_views import load_views, normalized  # noqa: E402
 from train_prior import cosine_schedule, save_checkpoint, start_logs  # noqa: E402
 
 # SMPL's 24 joints with their mirror images (left <-> right), for a horizontally flipped crop.
@@ -133,7 +134,6 @@ def frames_of(views):
 def batch_of(views, picks, rng=None):
     """Normalised images [N, 3, S, S], 2-D joints and confidences of the picked frames; with rng, each mirrored
     with probability 1/2 (image columns reversed, x negated, left and right swapped)."""
-    from train_video import normalized
     imgs, joints, confs = [], [], []
     for c, t in picks:
         img, _, j2d, conf, _ = views[c]
@@ -162,7 +162,6 @@ def evaluate(net, views, chunk=64):
 
 
 def main():
-    from train_video import load_views
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("views", help="folder of training clips (train_video.py's format)")
     ap.add_argument("--out", required=True)

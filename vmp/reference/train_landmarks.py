@@ -42,7 +42,8 @@ from metrics import accel_error, mpjpe, pa_mpjpe  # noqa: E402
 from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, landmark_features, load_exported, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from train_prior import Body, augmented_window, cosine_schedule, data_terms, load_dataset, rot6d, start_logs  # noqa: E402
-from train_video import (camera_from_world, decoded_joints_loss, export_lifter, load_generator, prior_encoder,  # noqa: E402
+from synth_views import camera_from_world, normalized  # noqa: E402
+from train_video import (decoded_joints_loss, export_lifter, load_generator, prior_encoder,  # noqa: E402
                          project, round_to_half, teacher_targets)
 
 BP_SMPL = list(body_landmarks.TO_SMPL.keys())
@@ -221,7 +222,6 @@ def hrnet_row(folder, held, body):
     shrunk to its input size (area average), z = mu through its own generator; MPJPE, PA-MPJPE, 2-D (crop px of
     the rendered size) and acceleration error, all 24 joints, as evaluate's first four."""
     from model import video_encoder
-    from train_video import normalized
     path = os.path.join(folder, "video_encoder.safetensors")
     tensors, meta = safetensors_io.load(path)
     cfg = json.loads(meta["config"])

@@ -40,8 +40,9 @@ from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, load_exported, to_camer
 from smpl import rot6d_to_matrix  # noqa: E402
 from train_keypoints import load_backbone  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, start_logs  # noqa: E402
-from train_video import (clip_errors, decoded_joints_loss, export_lifter, load_generator, load_views, normalized,  # noqa: E402
-                         prior_encoder, project, round_to_half, teacher_targets)
+from synth_views import load_views, normalized  # noqa: E402
+from train_video import (clip_errors, decoded_joints_loss, export_lifter, load_generator, prior_encoder, project,  # noqa: E402
+                         round_to_half, teacher_targets)
 
 
 TRAIN_ON = {"labels": "labelled 2-D joints", "predicted": "predicted keypoints",

@@ -26,64 +26,24 @@ OUT/checkpoint_video.pt (--resume); the result is a whole model folder: OUT/vide
 the (possibly fine-tuned) prior beside it.
 """
 import argparse
-import glob
 import json
-import math
 import os
 import random
 import shutil
 import sys
 import time
 
-import numpy as np
 import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from model import (IMAGENET_MEAN, IMAGENET_STD, VIDEO_TINY, MotionEncoder, MotionGenerator, VideoEncoder,  # noqa: E402
+from model import (VIDEO_TINY, MotionEncoder, MotionGenerator, VideoEncoder,  # noqa: E402
                    export, load_exported, to_camera)
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from metrics import mpjpe, pa_mpjpe, root_aligned  # noqa: E402
 from train_prior import Body, canonical, cosine_schedule, rot6d, save_checkpoint, start_logs, vmp_loss  # noqa: E402
+from synth_views import camera_from_world, load_views, normalized  # noqa: E402
 from train_keypoints import KeypointHead, heatmap_loss, load_backbone  # noqa: E402
-
-
-def load_views(folder, size=0, images=True):
-    """The clips of a folder; size > 0 shrinks the crops to size x size (area average, so a crop drawn at 128 and
-    shrunk to 64 is the same picture as one drawn at 64, up to the drawing's own filtering). Without images, each
-    view's picture is None (the labels alone load in seconds)."""
-    files = sorted(glob.glob(os.path.join(folder, "*.npz")))
-    if not files:
-        sys.exit(f"train_video: no .npz clips in {folder}")
-    views = []
-    for f in files:
-        d = np.load(f)
-        T = d["poses"].shape[0]
-        img = torch.tensor(d["images"][..., ::-1].copy()).permute(0, 3, 1, 2).contiguous() if images else None  # RGB
-        if img is not None and size and img.shape[-1] != size:
-            if img.shape[-1] < size:
-                sys.exit(f"train_video: {f} has {img.shape[-1]}-pixel crops, fewer than --image {size}")
-            img = torch.nn.functional.interpolate(img.float(), size=(size, size), mode="area").round().to(torch.uint8)
-        R = axis_angle_to_matrix(torch.tensor(d["poses"], dtype=torch.float32).reshape(T, 24, 3))
-        tr = torch.tensor(d["trans"], dtype=torch.float32)
-        betas = torch.tensor(d["betas"], dtype=torch.float32)[:10]
-        target = torch.cat([tr - tr[0], rot6d(R).reshape(T, 144), betas.expand(T, 10)], 1)
-        conf = torch.tensor(d["conf"], dtype=torch.float32) if "conf" in d.files else torch.ones(T, 24)
-        # `vmp synth` clips say where their camera looked from (other datasets need not): the world's up in them.
-        camera = camera_from_world(*(float(d[k]) for k in ("yaw_deg", "pitch_deg", "roll_deg"))) \
-            if all(k in d.files for k in ("yaw_deg", "pitch_deg", "roll_deg")) else None
-        # Pictures stay uint8 until a batch needs them: 8000 views of 8 frames at 128x128 are 3 GB so, 12 GB as floats.
-        views.append((img, target, torch.tensor(d["joints_2d"], dtype=torch.float32), conf, camera))
-    return views
-
-
-def camera_from_world(yaw_deg, pitch_deg, roll_deg):
-    """The rotation `vmp synth` turned the world (y up) into its camera frame (y down) with
-    (vmp/capture/synthetic_views.cpp): diag(1, -1, -1) Rz(roll) Rx(pitch) Ry(yaw)."""
-    def about(axis, degrees):  # axis 0, 1, 2: x, y, z
-        return axis_angle_to_matrix(torch.eye(3)[axis] * math.radians(degrees))
-
-    return torch.diag(torch.tensor([1.0, -1.0, -1.0])) @ about(2, roll_deg) @ about(0, pitch_deg) @ about(1, yaw_deg)
 
 
 def canonical_motion(target, camera):
@@ -192,11 +152,6 @@ def teacher_targets(views, encoder, batch=256):
             x = torch.stack([c[0] for c in canon[i:i + batch]])
             mus.append(encoder(x, torch.ones(x.shape[:2], dtype=torch.bool))[0])
     return torch.cat(mus), torch.stack([c[1] for c in canon])
-
-
-def normalized(img):
-    """uint8 RGB [..., 3, S, S] -> the float input HRNet was made for (ImageNet mean and deviation)."""
-    return (img.float() / 255 - IMAGENET_MEAN) / IMAGENET_STD
 
 
 def project(body, motion, cam):

@@ -23,3 +23,5 @@ else()
   message(WARNING "three.js is not installed (${three} is missing): `vmp view` and `--html` will fail with how to "
                   "get it. Run `npm ci --prefix vmp/view` (.ci/install-deps does) and configure again.")
 endif()
+# Line charts as PNG files (vmp plot: a training run's losses), drawn with OpenCV.
+vmp_library(vmp_plot SOURCES line_plot.cpp PUBLIC vmp_base PRIVATE vmp_capture ${OpenCV_LIBS})

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "vmp/capture/line_plot.h"
+#include "vmp/view/line_plot.h"
 
 #include <opencv2/imgproc.hpp>
 
