@@ -4,7 +4,7 @@
 // On hosts with AVX-512, lavapipe (Mesa's Vulkan on the CPU) still compiles shaders for 256-bit
 // vectors (8-lane subgroups) unless LP_NATIVE_VECTOR_WIDTH=512 is in the environment when the
 // driver loads. At 512 the subgroup has 16 lanes and every kernel of vmp runs faster (vmp_bench
-// --vector-widths measures both in one run; README, Performance), so vmp sets it, once per process,
+// --vector-widths measures both in one run; docs/PERFORMANCE.md), so vmp sets it, once per process,
 // before it creates its first Vulkan instance. A value the user set, any value, is kept: 256 is
 // Mesa's own default. GPU drivers ignore the variable. An application that loaded lavapipe itself
 // before vmp did has fixed the width already; the device name says which it got ("..., 512 bits)").

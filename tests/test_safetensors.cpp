@@ -111,7 +111,7 @@ TEST(Safetensors, WriteThenReadThroughAFile) {
 
 // A short deterministic fuzz run over mutations of a valid file: the parser may throw engine::Error,
 // never crash or read out of bounds (run under ASan/valgrind for the memory part; the libFuzzer
-// target tests/fuzz/fuzz_safetensors.cpp explores further, see README).
+// target tests/fuzz/fuzz_safetensors.cpp explores further, see docs/DEVELOPMENT.md).
 TEST(Safetensors, MutatedHeadersNeverCrash) {
   const auto data = floats({1, 2, 3, 4, 5, 6, 7, 8});
   const std::string ok = R"({"__metadata__":{"k":"v"},"a":{"dtype":"F32","shape":[2,2],"data_offsets":[0,16]},)"

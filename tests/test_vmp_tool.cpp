@@ -599,6 +599,35 @@ TEST_F(VmpTool, LandmarksOnARealClip) {
   expect_clear_error("landmarks " + dir() + "/missing.mp4 -o " + dir() + "/l3.json -q", "does not exist", dir() + "/l3.json");
 }
 
+// vmp frames: the chosen frames of a real video, decoded here too, side by side at the asked height.
+TEST_F(VmpTool, FramesPutTheChosenFramesSideBySide) {
+  const std::string clip = std::string(VMP_SOURCE_DIR) + "/vmp/data/video/pose_squats.mp4";
+  const std::string out = dir() + "/sheet.png";
+  const ToolRun r = vmp("frames " + clip + " --at 40,0,64 --height 101 -o " + out);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const cv::Mat sheet = cv::imread(out, cv::IMREAD_COLOR);
+  const int w = int(std::lround(720.0 * 101 / 1280));  // the clip is 720x1280
+  ASSERT_EQ(sheet.rows, 101);
+  ASSERT_EQ(sheet.cols, 3 * w);
+  vmp::FrameSource source(clip);
+  std::vector<cv::Mat> frames;
+  for (cv::Mat f; source.read(f);) frames.push_back(f.clone());
+  ASSERT_EQ(frames.size(), 65u);
+  const int order[3] = {40, 0, 64};
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat want;
+    cv::resize(frames[size_t(order[i])], want, cv::Size(w, 101), 0, 0, cv::INTER_AREA);
+    EXPECT_LT(cv::norm(sheet(cv::Rect(i * w, 0, w, 101)), want, cv::NORM_L1) / want.total(), 1.0) << "frame " << order[i];
+  }
+  // Another frame differs: the picture is of the asked frames.
+  cv::Mat other;
+  cv::resize(frames[20], other, cv::Size(w, 101), 0, 0, cv::INTER_AREA);
+  EXPECT_GT(cv::norm(sheet(cv::Rect(0, 0, w, 101)), other, cv::NORM_L1) / other.total(), 5.0);
+  expect_clear_error("frames " + clip + " --at 65 -o " + dir() + "/f2.png", "has 65 frames", dir() + "/f2.png");
+  expect_clear_error("frames " + clip + " --at 1 -o " + dir() + "/f3.jpg", "must end in .png", dir() + "/f3.jpg");
+  expect_clear_error("frames " + dir() + "/missing.mp4 --at 1 -o " + dir() + "/f4.png", "does not exist", dir() + "/f4.png");
+}
+
 // The default capture (BlazePose tracked, the shipped landmark lifter, the prior's generator) on the bundled
 // real clip: a pose in every frame, the video's frames and rate kept, and the captured skeleton's 12 points
 // that BlazePose shares with SMPL, projected into the frame, near MediaPipe's own landmarks for the clip

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # The model and the tools around it, one library per role folder, each linking only what it needs
-# (README.md's "Code map" draws the layers):
+# (docs/DEVELOPMENT.md's "Code map" draws the layers):
 #   math    host 3-D math on GLM                              (GLM)
 #   io      file formats: npz, BVH, boxes, atomic writes      (+ zlib; no Vulkan, no OpenCV)
 #   body    SMPL-format body models                           (io)

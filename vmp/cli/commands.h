@@ -24,5 +24,6 @@ Command add_dataset(CLI::App& app);
 Command add_plot(CLI::App& app);
 Command add_convert_tflite(CLI::App& app);
 Command add_landmarks(CLI::App& app);
+Command add_frames(CLI::App& app);
 
 }  // namespace vmp::cli

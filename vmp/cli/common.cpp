@@ -37,7 +37,7 @@ void add_body_option(CLI::App& sub, std::string& body) {
 void add_rig_option(CLI::App& sub, std::string& rig) {
   sub.add_option("--rig", rig,
                  "a JSON map of a BVH skeleton vmp does not know onto SMPL's 24 joints: {\"metres_per_unit\": 0.01, "
-                 "\"joints\": {\"pelvis\": \"Hips\", ...}} (README: Motion files); default: recognise the rig by its joint names");
+                 "\"joints\": {\"pelvis\": \"Hips\", ...}} (docs/FORMATS.md: Motion files); default: recognise the rig by its joint names");
 }
 
 std::optional<RigMap> rig_option(const std::string& rig) {

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add(vmp::cli::add_dataset, "dataset", "a training set from folders of motion files: converted, split by take, summarised");
   add(vmp::cli::add_render, "render", "draw a motion's body mesh into a video or a folder of frames");
   add(vmp::cli::add_eval, "eval", "MPJPE, PA-MPJPE, MPVPE and acceleration error between motions (files or folders), or of the prior on a dataset's held-out clips");
+  add(vmp::cli::add_frames, "frames", "chosen frames of a video side by side in one picture (.png), e.g. an overlay's");
   add(vmp::cli::add_plot, "plot", "a line chart (.png) of a CSV's columns, e.g. a training run's losses.csv");
   add(vmp::cli::add_synth, "synth", "labelled synthetic views of the body (crops, 2-D keypoints, SMPL in the camera frame) for training");
   add(vmp::cli::add_landmarks, "landmarks", "BlazePose GHUM on a video: 33 landmarks per frame in pixels and in metres (.json), tracked as MediaPipe does (+ overlay video)");

@@ -107,7 +107,7 @@ const RigMap& recognise_rig(const BvhMotion& bvh, const std::string& what) {
   for (const RigMap& rig : known_rigs()) rigs += (rigs.empty() ? "" : ", ") + rig.name;
   VMP_FAIL(what + ": its skeleton is none of the rigs vmp knows (" + rigs + "); nearest is " + nearest->name +
            ", but these SMPL joints have no joint of that name: " + joined(nearest_missing) +
-           ". Map the skeleton yourself with --rig map.json (README: Motion files)");
+           ". Map the skeleton yourself with --rig map.json (docs/FORMATS.md: Motion files)");
 }
 
 RigMap parse_rig_map(const std::string& text, const std::string& what) {

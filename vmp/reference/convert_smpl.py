@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
 """Convert an official SMPL model pickle (e.g. basicModel_neutral_lbs_10_207_0_v1.0.0.pkl, or
-SMPL_NEUTRAL.pkl) into the SMPL-format safetensors file vmp reads (see README "Body models").
+SMPL_NEUTRAL.pkl) into the SMPL-format safetensors file vmp reads (see docs/FORMATS.md "Body models").
 
 The official files are Python 2 pickles holding chumpy objects and a scipy.sparse J_regressor. This
 script needs neither package: it unpickles those classes into stand-ins and keeps only their arrays.

@@ -6,7 +6,7 @@ two learned tokens (mu, sigma) before the frames, sinusoidal positions, a post-n
 nn.TransformerEncoder (GELU, eps 1e-5), mu = output token 0, logvar = output token 1; a key-padding
 mask hides frames past each clip's length.
 
-Decisions beyond the spec, also in docs (README "Model"):
+Decisions beyond the spec, also in docs (docs/EMBEDDING.md "Model"):
 - The positional table is computed in float64 and rounded to float32 (ACTOR computes it in float32;
   the difference is < 1e-6 at these lengths, and float64 is what vmp's C++ side uses).
 - Tensors are batch-major [B, T, C] at the module boundary; inside, PyTorch's seq-first layers are
@@ -356,7 +356,7 @@ VIDEO_KEYPOINTS = {"kind": "keypoints", "width": 8, "head": [8, 16, 32, 64], "jo
 
 
 class KeypointVideoEncoder(nn.Module):
-    """A video encoder that lifts 2-D keypoints (config kind "keypoints"; README, "Stage II so far"): HRNet's
+    """A video encoder that lifts 2-D keypoints (config kind "keypoints"; docs/TRAINING.md, "Stage II so far"): HRNet's
     stage-4 branches, KeypointHead's heatmaps and their soft_argmax give each frame's 24 joints j in the crop;
     the frame's keypoint token is embed(j_1..23 - j_0, j_0) (Linear 48 -> d, GELU, Linear d -> d). From there
     it is VideoEncoder with one image token instead of 147: a learned cls token in front (2 tokens a frame),

@@ -7,7 +7,7 @@
 
 The paper starts stage II from an ImageNet-pretrained HRNet-W32. Trained from scratch inside stage II the
 backbone learns no pose on this machine's budget: its only signal passes through one latent per clip and
-the frozen generator, and a clip's frames are one body, one camera, one background (README, "Stage II so
+the frozen generator, and a clip's frames are one body, one camera, one background (docs/TRAINING.md, "Stage II so
 far"). Here every sample is one frame drawn from any clip (so a batch of 32 is 32 views), mirrored half of
 the time (the joints' sides swapped), and supervised per pixel: one Gaussian per SMPL joint (one cell wide)
 on the 1/4-resolution branch of stage 4 (HRNet's own pose task), mean squared error x1000. The views are

@@ -9,7 +9,7 @@
 The backbone and heatmap head come from a stage 0 folder (train_keypoints.py: backbone.safetensors,
 keypoint_head.safetensors) and stay frozen: every view's 2-D joints are computed once (soft_argmax of the
 heatmaps) and cached in OUT/. The lifter (embedding, STE blocks, heads) then trains on them alone, which
-costs milliseconds a clip where the image encoder's stage II cost seconds (README, "Stage II so far"):
+costs milliseconds a clip where the image encoder's stage II cost seconds (docs/TRAINING.md, "Stage II so far"):
   - mu against the prior's own motion encoder on the clip's true motion (train_video.teacher_targets),
   - the clip rotation (orient, 6D) against the true one (mean squared error of the rotation matrices),
   - 100 L_2D for the camera head: the true joints (posed without translation) projected by cam_t against
