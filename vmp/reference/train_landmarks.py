@@ -358,10 +358,12 @@ def main():
         round_to_half(enc)
     e = evaluate(enc, gen, body, held)
     report("final" + (" (float16)" if args.half else ""), e)
+    hrnet = {}
     if args.hrnet:
         h = hrnet_row(args.hrnet, held, body)
         print(f"train_landmarks: the HRNet model {args.hrnet} on the same held-out views: MPJPE {h[0]:.1f} mm, "
               f"PA-MPJPE {h[1]:.1f} mm, 2-D {h[2]:.2f} px, accel {h[3]:.1f}", flush=True)
+        hrnet = {"heldout_hrnet_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES[:4], h)}
     terms = data_terms(summary)
     meta = dict(cfg, trained={"stage": "II (landmark lifter)", "steps": args.steps, "batch": args.batch, "lr": args.lr,
                               "rendered_views": rendered["f_bp"].shape[0], "heldout_views": held["f_bp"].shape[0],
@@ -370,7 +372,7 @@ def main():
                               "float16": args.half, "data_terms": terms,
                               **{"heldout_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES, e)},
                               **{"heldout_prior_floor_" + n: round(float(x), 3)
-                                 for n, x in zip(("mpjpe_mm", "pa_mpjpe_mm", "accel_mm"), floor)}})
+                                 for n, x in zip(("mpjpe_mm", "pa_mpjpe_mm", "accel_mm"), floor)}, **hrnet})
     export_lifter(enc, args.out, meta, args.half, gen_path)
     print(f"train_landmarks: wrote {args.out}/video_encoder.safetensors")
 

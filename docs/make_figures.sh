@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Makes every picture in README.md and docs/images/ and the README's accuracy table from what ships
+# (vmp/data/*) with the built vmp, so that new weights that forget the docs show up in the diff:
+#   - docs/images/capture_squats.png  frames of the overlay of `vmp capture` on pose_squats.mp4
+#   - docs/images/viewer.png          that capture's viewer page in headless Chromium
+#   - docs/images/viewer_rectify.png  a noisy walk, its rectification by the shipped prior, the truth
+#   - docs/images/prior_samples.png, prior_interpolation.png, and the prior's held-out table
+#                                     (`vmp eval --dataset`; needs ../shared/data)
+#   - docs/images/prior_losses.png, capture_losses.png   the shipped runs' losses.csv (`vmp plot`)
+#   - docs/images/synth_views.png     randomised training views (`vmp synth`)
+#   - README.md's table between <!-- accuracy:begin --> and <!-- accuracy:end -->
+# Work files go to build/figures/. About 5 minutes on 2 cores. Look at every picture afterwards.
+#   bash docs/make_figures.sh        (after bash .ci/build; chromium from .ci/install-deps --with-browser)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VMP=./build/vmp/vmp
+OUT=build/figures
+IMG=docs/images
+DATA=${VMP_SHARED_DATA:-../shared/data}
+[[ -x $VMP ]] || { echo "make_figures: build vmp first (bash .ci/build)" >&2; exit 1; }
+command -v chromium >/dev/null || { echo "make_figures: needs chromium (.ci/install-deps --with-browser)" >&2; exit 1; }
+[[ -d $DATA ]] || { echo "make_figures: needs the shared motion capture at $DATA (VMP_SHARED_DATA)" >&2; exit 1; }
+PY=python3
+for p in /usr/bin/python3 python3; do $p -c "import numpy" 2>/dev/null && { PY=$p; break; }; done
+mkdir -p "$OUT" "$IMG"
+step() { echo "make_figures: $*" >&2; }
+
+# Headless Chromium's picture of a viewer page as it opens (frame 1, paused).
+screenshot() {
+  chromium --headless=new --no-sandbox --use-gl=angle --use-angle=swiftshader --enable-unsafe-swiftshader \
+    --hide-scrollbars --window-size=960,600 --virtual-time-budget=4000 --screenshot="$2" "file://$PWD/$1" 2>/dev/null
+}
+
+step "capture of a real person (pose_squats.mp4)"
+$VMP capture vmp/data/video/pose_squats.mp4 -o $OUT/squats --overlay $OUT/squats/overlay.mp4 --html -q
+$VMP frames $OUT/squats/overlay.mp4 --at 0,10,30,50 --height 420 -o $IMG/capture_squats.png
+screenshot $OUT/squats/view.html $IMG/viewer.png
+
+step "the shipped prior: a noisy walk rectified"
+$PY vmp/reference/noisy_motion.py vmp/data/walk_35_03.npz $OUT/noisy.npz
+$VMP rectify $OUT/noisy.npz -o $OUT/rectified.npz -q
+$VMP view $OUT/noisy.npz $OUT/rectified.npz --reference vmp/data/walk_35_03.npz -o $OUT/rectify.html -q
+screenshot $OUT/rectify.html $IMG/viewer_rectify.png
+
+step "the shipped prior on the held-out takes (vmp eval --dataset), samples and interpolation"
+$VMP dataset "$DATA" -o build/dataset -q
+$VMP eval --dataset build/dataset --samples 8 --report $OUT/prior_heldout.md --pictures $OUT/prior -q
+cp $OUT/prior/samples.png $IMG/prior_samples.png
+cp $OUT/prior/interpolation.png $IMG/prior_interpolation.png
+
+step "loss curves of the shipped runs"
+$VMP plot vmp/data/prior/losses.csv -o $IMG/prior_losses.png --title "vmp/data/prior: stage I losses"
+$VMP plot vmp/data/capture/losses.csv -o $IMG/capture_losses.png --title "vmp/data/capture: the landmark lifter's loss"
+
+step "randomised training views"
+$VMP synth vmp/data/walk_131_01.npz -o $OUT/views --views 8 --frames 8 --size 192 --seed 3 -q
+$PY docs/figures/views_sheet.py $OUT/views $IMG/synth_views.png
+
+step "README.md's accuracy table"
+$PY docs/figures/accuracy_table.py --capture vmp/data/capture --squats $OUT/squats/motion.json \
+  --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md > $OUT/accuracy.md
+$PY - "$OUT/accuracy.md" <<'EOF'
+import re, sys
+table = open(sys.argv[1]).read().strip()
+readme = open("README.md").read()
+new, n = re.subn(r"(<!-- accuracy:begin -->\n).*?(\n<!-- accuracy:end -->)", lambda m: m.group(1) + table + m.group(2),
+                 readme, flags=re.S)
+if n != 1:
+    sys.exit("make_figures: README.md has no <!-- accuracy:begin --> ... <!-- accuracy:end --> block")
+open("README.md.tmp", "w").write(new)
+EOF
+mv README.md.tmp README.md
+step "done: look at docs/images/*.png and git diff README.md"
