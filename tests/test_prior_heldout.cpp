@@ -109,7 +109,9 @@ TEST_F(PriorHeldout, RowsAreTheOneClipFiguresPerSourceAndFrameWeightedOverAll) {
 
   // "second" holds one clip (the dataset's third; the noise seed mixes in the clip's place, 2).
   const vmp::MotionClip clean = vmp::load_motion((out / "clips" / "second__second_c.npz").string(), *model.body());
-  const vmp::MotionErrors recon = vmp::compare_motions(model, vmp::rectify_motion(model, clean, h.window), clean);
+  vmp::WindowOptions prior_alone = h.window;  // the clean reconstruction is the prior's own, never guarded
+  prior_alone.guard.enabled = false;
+  const vmp::MotionErrors recon = vmp::compare_motions(model, vmp::rectify_motion(model, clean, prior_alone), clean);
   vmp::MotionNoise noise = h.noise;
   noise.seed = 2;
   const vmp::MotionClip noisy = vmp::with_noise(clean, noise);

@@ -151,9 +151,10 @@ std::string markdown(const HeldoutReport& r, const EvalArgs& a) {
     s << buf;
   }
   std::snprintf(buf, sizeof buf,
-                "\nNoise: %.3g rad on every axis-angle component, %.3g m on the translation (seed %llu). Samples: %u of %u "
+                "\nRectify %s. Noise: %.3g rad on every axis-angle component, %.3g m on the translation (seed %llu). Samples: %u of %u "
                 "frames, APD %.2f m (held-out windows: %.2f m), mean |accel| %.1f mm/frame^2 (held-out: %.1f). "
                 "Interpolation %s -> %s, %zu steps: mean |accel| %.1f mm/frame^2 (its clean ends: %.1f).\n",
+                a.heldout.window.guard.enabled ? "guarded (vmp/motion/rectify_guard.h)" : "by the prior alone (--no-guard)",
                 a.heldout.noise.rot, a.heldout.noise.trans, static_cast<unsigned long long>(a.heldout.noise.seed), a.heldout.samples,
                 r.samples.empty() ? 0u : r.samples[0].frames, r.apd_samples, r.apd_heldout, r.accel_samples, r.accel_heldout,
                 r.interpolation_from.c_str(), r.interpolation_to.c_str(), r.interpolation.size(), r.accel_interpolation,
@@ -173,8 +174,9 @@ int run_heldout(EvalArgs& a) {
   a.heldout.progress = [&](size_t done, size_t total) { progress.update("evaluating", done, total, "clips"); };
   const HeldoutReport r = evaluate_prior_heldout(*model, a.dataset, a.heldout);
   progress.done();
-  std::printf("%s on the '%s' split of %s (errors in mm against the clean clips; accel in mm/frame^2)\n", describe.c_str(),
-              a.heldout.split.c_str(), a.dataset.c_str());
+  std::printf("%s on the '%s' split of %s (errors in mm against the clean clips; accel in mm/frame^2; rectify %s)\n",
+              describe.c_str(), a.heldout.split.c_str(), a.dataset.c_str(),
+              a.heldout.window.guard.enabled ? "guarded" : "without the guard");
   std::printf("%-14s %5s %7s | %-27s | %-17s | %-17s | %-17s\n", "", "", "", "reconstruction (clean in)", "noisy input",
               "rectified", "rectified/noisy");
   std::printf("%-14s %5s %7s | %8s %9s %8s | %8s %8s | %8s %8s | %8s %8s\n", "source", "clips", "minutes", "MPJPE",
@@ -225,6 +227,8 @@ Command add_eval(CLI::App& app) {
   app.add_option("--noise-trans", a->heldout.noise.trans, "with --dataset: noise std on the translation, metres")
       ->capture_default_str();
   app.add_option("--seed", a->heldout.noise.seed, "with --dataset: the noise's seed")->capture_default_str();
+  app.add_flag("!--no-guard", a->heldout.window.guard.enabled,
+               "with --dataset: rectify the noisy clips with the prior alone (the clean reconstruction always is)");
   app.add_option("--samples", a->heldout.samples, "with --dataset: motions sampled for APD and the picture")
       ->capture_default_str()
       ->check(CLI::Range(2u, 256u));

@@ -156,6 +156,9 @@ constexpr const char* kGltfHelp =
 void add_window_options(CLI::App& app, WindowOptions& w) {
   app.add_option("--window", w.window, "frames per window at the model's rate (default: the model config's frames)");
   app.add_option("--overlap", w.overlap, "frames shared by neighbouring windows (default: a quarter of the window)");
+  app.add_flag("!--no-guard", w.guard.enabled,
+               "the prior's reconstruction as it is: no falling back on the (denoised) input where the prior cannot "
+               "reconstruct the motion (vmp/motion/rectify_guard.h)");
 }
 
 }  // namespace

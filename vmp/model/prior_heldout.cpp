@@ -85,7 +85,9 @@ HeldoutReport evaluate_prior_heldout(Model& model, const std::string& dataset_di
     MotionNoise noise = o.noise;
     noise.seed = o.noise.seed * 1000003u + i;
     const MotionClip noisy = with_noise(clean, noise);
-    const MotionErrors recon = compare_motions(model, rectify_motion(model, clean, o.window), clean);
+    WindowOptions prior_alone = o.window;  // the reconstruction measures the prior, not the guard's fallback
+    prior_alone.guard.enabled = false;
+    const MotionErrors recon = compare_motions(model, rectify_motion(model, clean, prior_alone), clean);
     const MotionErrors before = compare_motions(model, noisy, clean);
     const MotionErrors after = compare_motions(model, rectify_motion(model, noisy, o.window), clean);
     for (Sums* s : {&by_source[c.group], &all}) {

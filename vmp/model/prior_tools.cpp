@@ -49,6 +49,7 @@ MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOption
   MotionClip out = resample(motion_from_features(blend.result(), slow.frames, o.model_fps), in.fps, in.frames);
   out.betas = in.betas;
   out.gender = in.gender;
+  if (o.guard.enabled) out = blend_towards_input(denoised_input(in), out, fallback_weights(in, out, o.guard));
   return out;
 }
 

@@ -8,6 +8,7 @@
 
 #include "vmp/model/model.h"
 #include "vmp/motion/clips.h"
+#include "vmp/motion/rectify_guard.h"
 
 namespace vmp {
 
@@ -15,11 +16,14 @@ struct WindowOptions {
   uint32_t window = 0;      // frames per window at the model's rate; 0: the config's frames
   uint32_t overlap = 0;     // 0: a quarter of the window
   double model_fps = 25;    // the rate the prior was trained at: motions are resampled to it and back
+  RectifyGuard guard;       // rectify: give the input back where the prior cannot reconstruct it
 };
 
 // The motion encoded into the latent space (z = mu) and decoded, window by window, blended, at the
-// input's frame rate and frame count. Each window keeps the input's translation at its first frame
-// (the prior's translation is relative to it); betas and gender are the input's.
+// input's frame rate and frame count, then guarded (options.guard, vmp/motion/rectify_guard.h): where
+// the reconstruction lies far beyond the input's own noise from it, the input is kept. Each window
+// keeps the input's translation at its first frame (the prior's translation is relative to it);
+// betas and gender are the input's.
 MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOptions& options);
 
 // The latent mean of the motion's first `frames` frames at model_fps, at canonical heading (as the
