@@ -120,6 +120,8 @@ TEST_F(PriorHeldout, RowsAreTheOneClipFiguresPerSourceAndFrameWeightedOverAll) {
   EXPECT_NEAR(r.rows[1].reconstructed.mpjpe, recon.mpjpe, 1e-6 * recon.mpjpe);
   EXPECT_NEAR(r.rows[1].noisy.mpjpe, before.mpjpe, 1e-6 * before.mpjpe);
   EXPECT_NEAR(r.rows[1].rectified.accel_error, after.accel_error, 1e-6 * after.accel_error);
+  const vmp::MotionErrors smoothed = vmp::compare_motions(model, vmp::denoised_input(noisy), clean);
+  EXPECT_NEAR(r.rows[1].smoothed.mpjpe, smoothed.mpjpe, 1e-6 * smoothed.mpjpe);
   EXPECT_GT(before.mpjpe, 20);  // 0.1 rad on every component is a visible error
   for (const auto& w : r.rows)
     for (double v : {w.reconstructed.mpjpe, w.reconstructed.pa_mpjpe, w.noisy.mpjpe, w.rectified.mpjpe}) EXPECT_TRUE(std::isfinite(v));

@@ -76,9 +76,9 @@ def main():
         f"| capture of a real person, `pose_squats.mp4` | MediaPipe's own landmarks (tfjs-models' tests) | | | the 12 points "
         f"{px:.1f} px from them (720x1280 frames) | |",
         f"| motion prior, `vmp/data/prior` (rectify, sample, interpolate) | {p['clips']} validation takes, {p['minutes']} min | "
-        f"{p['recon MPJPE']} mm | {p['recon PA-MPJPE']} mm | rectify: {p['noisy MPJPE']} -> {p['rectified MPJPE']} mm under "
-        f"0.1 rad / 2 cm noise, jitter {p['noisy accel err']} -> {p['rectified accel err']} mm/frame² | VAE on AMASS: 42.1 / "
-        "31.6 mm (Table 3) |",
+        f"{p['recon MPJPE']} mm | {p['recon PA-MPJPE']} mm | rectify (guarded): {p['noisy MPJPE']} -> {p['rectified MPJPE']} mm "
+        f"under 0.1 rad / 2 cm noise, accel. error {p['noisy accel err']} -> {p['rectified accel err']} mm/frame² (smoothing "
+        f"alone: {p['smoothed MPJPE']} mm, {p['smoothed accel err']}) | VAE on AMASS: 42.1 / 31.6 mm (Table 3) |",
     ]
     print("\n".join(rows))
 

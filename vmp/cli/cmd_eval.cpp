@@ -141,13 +141,14 @@ std::string markdown(const HeldoutReport& r, const EvalArgs& a) {
   std::ostringstream s;
   char buf[512];
   s << "| source | clips | minutes | recon MPJPE | recon PA-MPJPE | recon MPVPE | noisy MPJPE | rectified MPJPE | "
-       "ratio | noisy accel err | rectified accel err | ratio |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "ratio | noisy accel err | rectified accel err | ratio | smoothed MPJPE | smoothed accel err |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const HeldoutRow& w : r.rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %u | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.3f |\n",
+    std::snprintf(buf, sizeof buf, "| %s | %u | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.3f | %.1f | %.1f |\n",
                   w.source == "all" ? "**all**" : w.source.c_str(), w.clips, w.minutes, w.reconstructed.mpjpe,
                   w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe, w.rectified.mpjpe,
                   w.rectified.mpjpe / w.noisy.mpjpe, w.noisy.accel_error, w.rectified.accel_error,
-                  w.rectified.accel_error / w.noisy.accel_error);
+                  w.rectified.accel_error / w.noisy.accel_error, w.smoothed.mpjpe, w.smoothed.accel_error);
     s << buf;
   }
   std::snprintf(buf, sizeof buf,
@@ -177,15 +178,15 @@ int run_heldout(EvalArgs& a) {
   std::printf("%s on the '%s' split of %s (errors in mm against the clean clips; accel in mm/frame^2; rectify %s)\n",
               describe.c_str(), a.heldout.split.c_str(), a.dataset.c_str(),
               a.heldout.window.guard.enabled ? "guarded" : "without the guard");
-  std::printf("%-14s %5s %7s | %-27s | %-17s | %-17s | %-17s\n", "", "", "", "reconstruction (clean in)", "noisy input",
-              "rectified", "rectified/noisy");
-  std::printf("%-14s %5s %7s | %8s %9s %8s | %8s %8s | %8s %8s | %8s %8s\n", "source", "clips", "minutes", "MPJPE",
-              "PA-MPJPE", "MPVPE", "MPJPE", "accel", "MPJPE", "accel", "MPJPE", "accel");
+  std::printf("%-14s %5s %7s | %-27s | %-17s | %-17s | %-17s | %-17s\n", "", "", "", "reconstruction (clean in)", "noisy input",
+              "rectified", "rectified/noisy", "smoothed alone");
+  std::printf("%-14s %5s %7s | %8s %9s %8s | %8s %8s | %8s %8s | %8s %8s | %8s %8s\n", "source", "clips", "minutes", "MPJPE",
+              "PA-MPJPE", "MPVPE", "MPJPE", "accel", "MPJPE", "accel", "MPJPE", "accel", "MPJPE", "accel");
   for (const HeldoutRow& w : r.rows)
-    std::printf("%-14s %5u %7.1f | %8.1f %9.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f | %8.2f %8.3f\n", w.source.c_str(), w.clips,
-                w.minutes, w.reconstructed.mpjpe, w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe,
+    std::printf("%-14s %5u %7.1f | %8.1f %9.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f | %8.2f %8.3f | %8.1f %8.1f\n", w.source.c_str(),
+                w.clips, w.minutes, w.reconstructed.mpjpe, w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe,
                 w.noisy.accel_error, w.rectified.mpjpe, w.rectified.accel_error, w.rectified.mpjpe / w.noisy.mpjpe,
-                w.rectified.accel_error / w.noisy.accel_error);
+                w.rectified.accel_error / w.noisy.accel_error, w.smoothed.mpjpe, w.smoothed.accel_error);
   std::printf("samples: %u, APD %.2f m (as many held-out windows: %.2f m), mean |accel| %.1f (held-out: %.1f)\n",
               uint32_t(r.samples.size()), r.apd_samples, r.apd_heldout, r.accel_samples, r.accel_heldout);
   std::printf("interpolation %s -> %s (%zu steps): mean |accel| %.1f (its clean ends: %.1f)\n", r.interpolation_from.c_str(),

@@ -71,7 +71,7 @@ HeldoutReport evaluate_prior_heldout(Model& model, const std::string& dataset_di
   struct Sums {
     uint32_t clips = 0;
     double minutes = 0;
-    std::vector<MotionErrors> recon, noisy, rect;
+    std::vector<MotionErrors> recon, noisy, rect, smooth;
   };
   std::map<std::string, Sums> by_source;
   Sums all;
@@ -90,12 +90,14 @@ HeldoutReport evaluate_prior_heldout(Model& model, const std::string& dataset_di
     const MotionErrors recon = compare_motions(model, rectify_motion(model, clean, prior_alone), clean);
     const MotionErrors before = compare_motions(model, noisy, clean);
     const MotionErrors after = compare_motions(model, rectify_motion(model, noisy, o.window), clean);
+    const MotionErrors smoothed = compare_motions(model, denoised_input(noisy), clean);
     for (Sums* s : {&by_source[c.group], &all}) {
       s->clips += 1;
       s->minutes += clean.frames / clean.fps / 60;
       s->recon.push_back(recon);
       s->noisy.push_back(before);
       s->rect.push_back(after);
+      s->smooth.push_back(smoothed);
     }
     if (!first_of_source.count(c.group)) first_of_source[c.group] = clean;
     if (real_windows.size() < o.samples && clean.frames >= W) real_windows.push_back(canonical_start(clean, W));
@@ -104,7 +106,7 @@ HeldoutReport evaluate_prior_heldout(Model& model, const std::string& dataset_di
   HeldoutReport r;
   auto row = [](const std::string& name, const Sums& s) {
     return HeldoutRow{name, s.clips, s.minutes, frame_weighted_mean(s.recon), frame_weighted_mean(s.noisy),
-                      frame_weighted_mean(s.rect)};
+                      frame_weighted_mean(s.rect), frame_weighted_mean(s.smooth)};
   };
   for (const auto& [name, s] : by_source) r.rows.push_back(row(name, s));
   r.rows.push_back(row("all", all));

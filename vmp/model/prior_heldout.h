@@ -37,6 +37,7 @@ struct HeldoutRow {
   uint32_t clips = 0;
   double minutes = 0;
   MotionErrors reconstructed, noisy, rectified;  // each against the clean clip, frame-weighted
+  MotionErrors smoothed;  // the rectify guard's fallback alone (denoised_input of the noisy clip): the baseline
 };
 
 struct HeldoutReport {
