@@ -369,10 +369,9 @@ TEST_F(VmpTool, ConfigAsksForRandomWeightsOverTheShippedPrior) {
 }
 
 TEST_F(VmpTool, TheShippedPriorSmoothsANoisyWalk) {
-  // The bundled clip is CMU 131_01, a high-knee walk in the shipped prior's training split. The
-  // prior removes the jitter (acceleration error down ~15x) but reconstructs this rare style poorly
-  // (MPJPE up; the held-out figures are in the README, from `vmp eval --dataset`): only the
-  // smoothing is asserted here.
+  // The bundled clip is CMU 131_01, a high-knee walk in the shipped prior's training split that the
+  // prior reconstructs poorly (alone it takes MPJPE up, 83.7 -> 125 mm); the rectify guard falls back on
+  // the denoised input there (39.8 mm), so the default rectify removes the jitter and lowers the error.
   const std::string prior = vmp::shipped_prior_folder();
   ASSERT_FALSE(prior.empty()) << "vmp/data/prior is missing";
   const vmp::BodyModel body = vmp::make_synthetic_body().model;
@@ -389,6 +388,7 @@ TEST_F(VmpTool, TheShippedPriorSmoothsANoisyWalk) {
   std::printf("noisy: MPJPE %.1f mm, accel error %.1f mm/frame^2; rectified: %.1f mm, %.1f\n", before.mpjpe,
               before.accel_error, after.mpjpe, after.accel_error);
   EXPECT_LT(after.accel_error, before.accel_error / 5);
+  EXPECT_LT(after.mpjpe, before.mpjpe);
   EXPECT_LT(after.accel_pred, 2 * after.accel_gt) << "rectified motion should be about as smooth as the clean one";
   EXPECT_TRUE(std::isfinite(after.mpjpe));
 }
