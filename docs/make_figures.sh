@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: MIT
 # Makes every picture in README.md and docs/images/ and the README's accuracy table from what ships
 # (vmp/data/*) with the built vmp, so that new weights that forget the docs show up in the diff:
-#   - docs/images/capture_squats.png  frames of the overlay of `vmp capture` on pose_squats.mp4
+#   - docs/images/capture_squats.png  frames of the overlay of `vmp capture` on pose_squats.mp4 (and the
+#                                     quick start's accuracy clip, scored against its truth)
 #   - docs/images/viewer.png          that capture's viewer page in headless Chromium
 #   - docs/images/viewer_rectify.png  a noisy walk, its rectification by the shipped prior, the truth
 #   - docs/images/prior_samples.png, prior_interpolation.png, and the prior's held-out table
@@ -37,10 +38,14 @@ $VMP capture vmp/data/video/pose_squats.mp4 -o $OUT/squats --overlay $OUT/squats
 $VMP frames $OUT/squats/overlay.mp4 --at 0,10,30,50 --height 420 -o $IMG/capture_squats.png
 screenshot $OUT/squats/view.html $IMG/viewer.png
 
+step "the accuracy clip of the quick start (build/share/vmp/walk.mp4, CMU 35_03 drawn on the stand-in body)"
+$VMP capture build/share/vmp/walk.mp4 -o $OUT/walk -q
+$VMP eval --capture $OUT/walk/motion.json --labels build/share/vmp/walk_labels.json | tail -1 > $OUT/walk_eval.txt
+
 step "the shipped prior: a noisy walk rectified"
 $PY vmp/reference/noisy_motion.py vmp/data/walk_35_03.npz $OUT/noisy.npz
 $VMP rectify $OUT/noisy.npz -o $OUT/rectified.npz -q
-$VMP view $OUT/noisy.npz $OUT/rectified.npz --reference vmp/data/walk_35_03.npz -o $OUT/rectify.html -q
+$VMP view $OUT/noisy.npz $OUT/rectified.npz --reference vmp/data/walk_35_03.npz -o $OUT/rectify.html
 screenshot $OUT/rectify.html $IMG/viewer_rectify.png
 
 step "the shipped prior on the held-out takes (vmp eval --dataset), samples and interpolation"
@@ -59,7 +64,8 @@ $PY docs/figures/views_sheet.py $OUT/views $IMG/synth_views.png
 
 step "README.md's accuracy table"
 $PY docs/figures/accuracy_table.py --capture vmp/data/capture --squats $OUT/squats/motion.json \
-  --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md > $OUT/accuracy.md
+  --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md --walk-eval $OUT/walk_eval.txt \
+  > $OUT/accuracy.md
 $PY - "$OUT/accuracy.md" <<'EOF'
 import re, sys
 table = open(sys.argv[1]).read().strip()

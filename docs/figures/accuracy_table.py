@@ -11,6 +11,7 @@ MediaPipe's own landmarks, and the prior's held-out table (`vmp eval --dataset -
 import argparse
 import json
 import math
+import re
 import struct
 import sys
 
@@ -49,6 +50,7 @@ def main():
     ap.add_argument("--squats", required=True, help="motion.json of the capture of pose_squats.mp4")
     ap.add_argument("--mediapipe", required=True, help="MediaPipe's landmarks for the same clip")
     ap.add_argument("--prior-report", required=True)
+    ap.add_argument("--walk-eval", required=True, help="`vmp eval --capture` of the quick start's walk: its last line")
     a = ap.parse_args()
     meta = json.loads(safetensors_metadata(a.capture + "/video_encoder.safetensors")["config"])["trained"]
     n = meta["heldout_views"]
@@ -72,7 +74,12 @@ def main():
     if "heldout_hrnet_mpjpe_mm" in meta:
         rows.append(f"| capture, `--model hrnet` (the paper's HRNet image encoder, trained on renders) | the same clips | "
                     f"{f('heldout_hrnet_mpjpe_mm')} mm | {f('heldout_hrnet_pa_mpjpe_mm')} mm | fails on real people | |")
+    walk = re.search(r"MPJPE ([0-9.]+) mm \(pelvis-aligned\), PA-MPJPE ([0-9.]+) mm, 2-D ([0-9.]+) px", open(a.walk_eval).read())
+    if not walk:
+        sys.exit(f"accuracy_table: {a.walk_eval} holds no `vmp eval --capture` result")
     rows += [
+        f"| capture, the quick start's accuracy clip (CMU 35_03, a validation take, drawn on the stand-in body) | its true "
+        f"motion | {walk[1]} mm | {walk[2]} mm | 2-D {walk[3]} px | |",
         f"| capture of a real person, `pose_squats.mp4` | MediaPipe's own landmarks (tfjs-models' tests) | | | the 12 points "
         f"{px:.1f} px from them (720x1280 frames) | |",
         f"| motion prior, `vmp/data/prior` (rectify, sample, interpolate) | {p['clips']} validation takes, {p['minutes']} min | "
