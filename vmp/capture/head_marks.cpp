@@ -8,6 +8,7 @@
 #include "engine/error.h"
 #include "vmp/capture/scene_random.h"
 #include "vmp/math/geometry.h"
+#include "vmp/motion/clips.h"
 
 namespace vmp {
 
@@ -63,12 +64,8 @@ HeadMarks head_marks(const BodyModel& body) {
   for (uint32_t v = 0; v < a.V; ++v)
     if (corner[v]) out.head_vertices.push_back(v);
   if (out.head_vertices.empty()) VMP_FAIL("head_marks: no face of the body is on its head (joint 15)");
-  // The head joint at rest, regressed as the body model does.
-  double jx = 0, jy = 0;
-  for (uint32_t v = 0; v < a.V; ++v) {
-    const double w = a.J_regressor[size_t(kHeadJoint) * a.V + v];
-    jx += w * a.v_template[3 * v], jy += w * a.v_template[3 * v + 1];
-  }
+  const std::vector<float> rest = rest_joints_of(body);
+  const double jx = rest[3 * kHeadJoint], jy = rest[3 * kHeadJoint + 1];  // the head joint at rest
   // Ellipses about the head joint (metres; x the body's left): eyes, brows, mouth.
   struct Shape {
     double x, y, half_w, half_h;

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/error.h"
+#include "vmp/motion/clips.h"
 
 namespace vmp {
 
@@ -100,9 +101,8 @@ std::vector<uint8_t> clothing_parts(const BodyModel& body) {
   const kernels::SmplArrays& a = body.arrays;
   if (a.weights.size() != size_t(a.V) * 24) VMP_FAIL("clothing_parts: the body's skinning weights are not [V, 24]");
   if (a.J_regressor.size() != size_t(24) * a.V) VMP_FAIL("clothing_parts: the body's joint regressor is not [24, V]");
-  std::array<double, 3> head{};  // the head joint at rest
-  for (uint32_t v = 0; v < a.V; ++v)
-    for (int k = 0; k < 3; ++k) head[k] += double(a.J_regressor[size_t(15) * a.V + v]) * a.v_template[3 * v + k];
+  const std::vector<float> rest = rest_joints_of(body);
+  const float* head = &rest[3 * 15];  // the head joint at rest
   std::vector<uint8_t> parts(body.faces.size() / 3);
   for (size_t f = 0; f < parts.size(); ++f) {
     const uint32_t* c = &body.faces[3 * f];
