@@ -98,6 +98,7 @@ target_compile_definitions(test_synthetic_views PRIVATE VMP_SOURCE_DIR="${PROJEC
 vmp_test(test_cmu_retarget test_cmu_retarget.cpp)
 vmp_test(test_rigs test_rigs.cpp)
 vmp_test(test_dataset test_dataset.cpp)
+vmp_test(test_motion_kind test_motion_kind.cpp)
 vmp_test(test_prior_heldout test_prior_heldout.cpp)
 vmp_test(test_rectify_guard test_rectify_guard.cpp)
 target_compile_definitions(test_rectify_guard PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

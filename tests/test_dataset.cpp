@@ -131,6 +131,33 @@ TEST_F(Dataset, SplitsByTakeKeepsItsSidesAndCaches) {
   }
 }
 
+TEST_F(Dataset, HoldsOutSubjectsAndActionsAndWeighsTheTrainingClips) {
+  vmp::DatasetOptions o = options(0.0, 3);
+  o.held_out_subjects = {"cmu 07"};
+  o.held_out_actions = {"dance"};  // licensed/dance.npz: an action only by its group's convention, so none
+  vmp::build_dataset({root_.string()}, out_.string(), body(), o);
+  const json doc = read_json(out_ / "dataset.json");
+  EXPECT_EQ(doc["held_out_subjects"], json::array({"cmu 07"}));
+  double train_weight = 0;
+  size_t validation = 0;
+  for (const json& c : doc["clips"]) {
+    const bool subject_held = c["subject"] == "cmu 07";
+    EXPECT_EQ(c["split"], subject_held ? "validation" : "train") << c["file"];
+    validation += c["split"] == "validation";
+    EXPECT_FALSE(c["kind"].get<std::string>().empty()) << c["file"];
+    if (c["split"] == "train") {
+      EXPECT_GT(c["weight"].get<double>(), 0.0) << c["file"];
+      train_weight += c["weight"].get<double>();
+    } else {
+      EXPECT_EQ(c["weight"].get<double>(), 0.0) << c["file"];
+    }
+  }
+  EXPECT_EQ(validation, 2u) << "07_03.bvh and 07_03.npz";
+  EXPECT_NEAR(train_weight, 1.0, 1e-9);
+  // The walk's root travels: every clip of it is a walk, whichever way it was found.
+  EXPECT_EQ(doc["clips"][0]["kind"], "walks and runs");
+}
+
 TEST_F(Dataset, TakesAndErrors) {
   EXPECT_EQ(vmp::take_of("cmu-daz", "02_01"), "cmu 02_01");
   EXPECT_EQ(vmp::take_of("cmu", "131_01_walk"), "cmu 131_01");

@@ -116,6 +116,35 @@ TEST(RectifyGuard, BlendEndsOnEitherMotionAndHalvesTheTurn) {
   EXPECT_THROW(vmp::fallback_weights(a, b, bad), engine::Error);
 }
 
+// The residual is the rms over joints of each frame's turn: 0 on the motion itself; with a quarter of the
+// joints turned by 20 degrees in one frame, sqrt(6 * 20^2 / 24) = 10 degrees there and 0 elsewhere.
+TEST(RectifyGuard, PriorResidualIsTheRmsTurnPerFrame) {
+  const vmp::MotionClip a = walk();
+  for (float r : vmp::prior_residual_deg(a, a)) EXPECT_NEAR(r, 0.0, 0.05);
+  vmp::MotionClip b = a;
+  const uint32_t frame = a.frames / 3;
+  for (int j = 0; j < 24; j += 4) {
+    float R[9], turn[9], out[9];
+    const float* aa = &a.poses[size_t(frame) * 72 + 3 * j];
+    vmp::rot::axis_angle_to_matrix(aa, R);
+    const float axis_angle[3] = {0.f, float(20 * M_PI / 180), 0.f};
+    vmp::rot::axis_angle_to_matrix(axis_angle, turn);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        out[3 * r + c] = 0;
+        for (int k = 0; k < 3; ++k) out[3 * r + c] += R[3 * r + k] * turn[3 * k + c];
+      }
+    vmp::rot::matrix_to_axis_angle(out, &b.poses[size_t(frame) * 72 + 3 * j]);
+  }
+  const std::vector<float> r = vmp::prior_residual_deg(b, a);
+  ASSERT_EQ(r.size(), a.frames);
+  EXPECT_NEAR(r[frame], 10.0, 0.05);
+  EXPECT_NEAR(r[frame + 1], 0.0, 0.05);
+  vmp::MotionClip shorter = a;
+  shorter.frames -= 1;
+  EXPECT_THROW(vmp::prior_residual_deg(shorter, a), engine::Error);
+}
+
 class RectifyGuardOnThePrior : public vmp_test::DeviceTest {};
 
 // CMU 131_01, a high-knee walk the shipped prior reconstructs poorly: with the README's noise, the

@@ -350,6 +350,11 @@ void VmpTool::expect_rectify_keeps_frames(const std::string& clip, uint32_t expe
   EXPECT_EQ(f.get("trans").shape, (std::vector<uint64_t>{frames, 3}));
   EXPECT_EQ(f.get("mocap_framerate").values[0], fps);
   for (double v : f.get("poses").values) ASSERT_TRUE(std::isfinite(v));
+  // Where the prior disagreed with the input, per frame, beside the motion.
+  EXPECT_EQ(f.get("prior_residual_deg").shape, (std::vector<uint64_t>{frames}));
+  for (double v : f.get("prior_residual_deg").values) ASSERT_TRUE(std::isfinite(v) && v >= 0);
+  for (double v : f.get("prior_fallback").values) ASSERT_TRUE(v >= 0 && v <= 1 + 1e-6);
+  EXPECT_NE(r.out.find("prior residual"), std::string::npos) << r.out;
 }
 
 TEST_F(VmpTool, RectifyKeepsFrameCountAndRate) { expect_rectify_keeps_frames(kWalk, 75); }

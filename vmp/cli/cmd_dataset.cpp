@@ -7,6 +7,7 @@
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/motion/dataset.h"
+#include "vmp/motion/motion_kind.h"
 
 namespace vmp::cli {
 
@@ -47,8 +48,26 @@ int run_dataset(DatasetArgs& a) {
     std::printf("%-22s %6zu %9.1f %6zu %9.1f  %s\n", group.c_str(), s.clips, s.minutes, s.validation, s.validation_minutes,
                 s.terms.empty() ? "-" : s.terms.c_str());
   std::printf("%-22s %6zu %9.1f %6zu %9.1f\n", "all", all.clips, all.minutes, all.validation, all.validation_minutes);
-  std::printf("wrote %s/dataset.json (%zu converted, %zu unchanged since the last run) at %.0f fps; split by take\n",
+  std::printf("wrote %s/dataset.json (%zu converted, %zu unchanged since the last run) at %.0f fps; split by take, "
+              "subject and action; training draws balanced by source and kind\n",
               a.out.c_str(), r.converted, r.cached, a.options.fps);
+  std::map<std::string, Sum> per_kind;
+  std::map<std::string, double> kind_weight;
+  for (const DatasetClip& clip : r.clips) {
+    Sum& s = per_kind[clip.kind];
+    ++s.clips;
+    s.minutes += clip.minutes;
+    if (clip.split == "validation") ++s.validation, s.validation_minutes += clip.minutes;
+    kind_weight[clip.kind] += clip.weight;
+  }
+  std::printf("\n%-22s %6s %9s %6s %9s  %s\n", "kind", "clips", "minutes", "val", "val min", "share of training draws");
+  for (const std::string& kind : motion_kinds()) {
+    const auto it = per_kind.find(kind);
+    if (it == per_kind.end()) continue;
+    const Sum& s = it->second;
+    std::printf("%-22s %6zu %9.1f %6zu %9.1f  %.1f%%\n", kind.c_str(), s.clips, s.minutes, s.validation,
+                s.validation_minutes, 100 * kind_weight[kind]);
+  }
   for (const std::string& f : r.failures) std::fprintf(stderr, "vmp: left out: %s\n", f.c_str());
   if (!r.failures.empty())
     std::fprintf(stderr, "vmp: %zu file(s) would not convert and are not in the dataset\n", r.failures.size());
@@ -73,6 +92,12 @@ Command add_dataset(CLI::App& app) {
   app.add_option("--hold-out", a->options.held_out_takes,
                  "a take always held out, as dataset.json names it (e.g. \"cmu 131_01\", the quick start clip's motion); "
                  "repeat for more");
+  app.add_option("--hold-out-subject", a->options.held_out_subjects,
+                 "a subject whose every take is held out, as dataset.json names it (\"hdm05 mm\", \"cmu 02\"); repeat "
+                 "for more");
+  app.add_option("--hold-out-action", a->options.held_out_actions,
+                 "an action whose every take is held out, as dataset.json names it (an HDM05 class such as "
+                 "\"rotateArmsBothBackward1Reps\", a Bandai content such as \"dash\"); repeat for more");
   add_body_option(app, a->body);
   app.add_flag("-q,--quiet", a->quiet, "no progress line");
   return [a] { return run_dataset(*a); };

@@ -140,17 +140,23 @@ int run_capture_accuracy(const EvalArgs& a) {
 std::string markdown(const HeldoutReport& r, const EvalArgs& a) {
   std::ostringstream s;
   char buf[512];
-  s << "| source | clips | minutes | recon MPJPE | recon PA-MPJPE | recon MPVPE | noisy MPJPE | rectified MPJPE | "
-       "ratio | noisy accel err | rectified accel err | ratio | smoothed MPJPE | smoothed accel err |\n"
-       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const HeldoutRow& w : r.rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %u | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.3f | %.1f | %.1f |\n",
-                  w.source == "all" ? "**all**" : w.source.c_str(), w.clips, w.minutes, w.reconstructed.mpjpe,
-                  w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe, w.rectified.mpjpe,
-                  w.rectified.mpjpe / w.noisy.mpjpe, w.noisy.accel_error, w.rectified.accel_error,
-                  w.rectified.accel_error / w.noisy.accel_error, w.smoothed.mpjpe, w.smoothed.accel_error);
-    s << buf;
+  for (const auto* table : {&r.rows, &r.kind_rows}) {
+    s << (table == &r.rows ? "| source" : "\n| kind") << " | clips | minutes | recon MPJPE | recon PA-MPJPE | recon MPVPE | noisy MPJPE | "
+         "rectified MPJPE | ratio | noisy accel err | rectified accel err | ratio | smoothed MPJPE | smoothed accel err | "
+         "clips worse than input | worst clip ratio |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const HeldoutRow& w : *table) {
+      std::snprintf(buf, sizeof buf,
+                    "| %s | %u | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.2f | %.1f | %.1f | %.3f | %.1f | %.1f | %u | %.2f |\n",
+                    w.source == "all" ? "**all**" : w.source.c_str(), w.clips, w.minutes, w.reconstructed.mpjpe,
+                    w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe, w.rectified.mpjpe,
+                    w.rectified.mpjpe / w.noisy.mpjpe, w.noisy.accel_error, w.rectified.accel_error,
+                    w.rectified.accel_error / w.noisy.accel_error, w.smoothed.mpjpe, w.smoothed.accel_error, w.worse,
+                    w.worst_ratio);
+      s << buf;
+    }
   }
+  s << "| *seed paper's VAE on AMASS (Table 3), clean reconstruction* | | | *42.1* | *31.6* | *49.4* | | | | | | | | | | |\n";
   std::snprintf(buf, sizeof buf,
                 "\nRectify %s. Noise: %.3g rad on every axis-angle component, %.3g m on the translation (seed %llu). Samples: %u of %u "
                 "frames, APD %.2f m (held-out windows: %.2f m), mean |accel| %.1f mm/frame^2 (held-out: %.1f). "
@@ -180,13 +186,18 @@ int run_heldout(EvalArgs& a) {
               a.heldout.window.guard.enabled ? "guarded" : "without the guard");
   std::printf("%-14s %5s %7s | %-27s | %-17s | %-17s | %-17s | %-17s\n", "", "", "", "reconstruction (clean in)", "noisy input",
               "rectified", "rectified/noisy", "smoothed alone");
-  std::printf("%-14s %5s %7s | %8s %9s %8s | %8s %8s | %8s %8s | %8s %8s | %8s %8s\n", "source", "clips", "minutes", "MPJPE",
-              "PA-MPJPE", "MPVPE", "MPJPE", "accel", "MPJPE", "accel", "MPJPE", "accel", "MPJPE", "accel");
-  for (const HeldoutRow& w : r.rows)
-    std::printf("%-14s %5u %7.1f | %8.1f %9.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f | %8.2f %8.3f | %8.1f %8.1f\n", w.source.c_str(),
-                w.clips, w.minutes, w.reconstructed.mpjpe, w.reconstructed.pa_mpjpe, w.reconstructed.mpvpe, w.noisy.mpjpe,
-                w.noisy.accel_error, w.rectified.mpjpe, w.rectified.accel_error, w.rectified.mpjpe / w.noisy.mpjpe,
-                w.rectified.accel_error / w.noisy.accel_error, w.smoothed.mpjpe, w.smoothed.accel_error);
+  for (const auto* table : {&r.rows, &r.kind_rows}) {
+    std::printf("%-17s %5s %7s | %8s %9s %8s | %8s %8s | %8s %8s | %8s %8s | %8s %8s | %6s %6s\n",
+                table == &r.rows ? "source" : "kind", "clips", "minutes", "MPJPE", "PA-MPJPE", "MPVPE", "MPJPE", "accel",
+                "MPJPE", "accel", "MPJPE", "accel", "MPJPE", "accel", "worse", "worst");
+    for (const HeldoutRow& w : *table)
+      std::printf("%-17s %5u %7.1f | %8.1f %9.1f %8.1f | %8.1f %8.1f | %8.1f %8.1f | %8.2f %8.3f | %8.1f %8.1f | %6u %6.2f\n",
+                  w.source.c_str(), w.clips, w.minutes, w.reconstructed.mpjpe, w.reconstructed.pa_mpjpe,
+                  w.reconstructed.mpvpe, w.noisy.mpjpe, w.noisy.accel_error, w.rectified.mpjpe, w.rectified.accel_error,
+                  w.rectified.mpjpe / w.noisy.mpjpe, w.rectified.accel_error / w.noisy.accel_error, w.smoothed.mpjpe,
+                  w.smoothed.accel_error, w.worse, w.worst_ratio);
+  }
+  std::printf("(worse: clips whose rectified MPJPE is above their noisy input's; worst: the largest ratio of one clip)\n");
   std::printf("samples: %u, APD %.2f m (as many held-out windows: %.2f m), mean |accel| %.1f (held-out: %.1f)\n",
               uint32_t(r.samples.size()), r.apd_samples, r.apd_heldout, r.accel_samples, r.accel_heldout);
   std::printf("interpolation %s -> %s (%zu steps): mean |accel| %.1f (its clean ends: %.1f)\n", r.interpolation_from.c_str(),

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The motion prior's commands: rectify, sample, interpolate; and convert (motion files to SMPL .npz).
+#include <algorithm>
 #include <cstdio>
+#include <numeric>
 #include <optional>
 
 #include "engine/error.h"
@@ -56,12 +58,21 @@ int run_rectify(RectifyArgs& a) {
   require_prior(*model, a.common.model, true);
   const std::optional<RigMap> rig = rig_option(a.rig);
   const MotionClip in = load_motion(a.input, *model->body(), rig ? &*rig : nullptr);
-  const MotionClip out = rectify_motion(*model, in, a.window);
-  save_motion_npz(a.out, out);
+  RectifyResidual residual;
+  const MotionClip out = rectify_motion(*model, in, a.window, &residual);
+  save_motion_npz(a.out, out, {{"prior_residual_deg", residual.prior_residual_deg}, {"prior_fallback", residual.fallback}});
   if (!a.gltf.empty()) write_gltf(a.gltf, out, *model->body());
   check_validation(*device);
   std::printf("rectified %u frames at %.2f fps -> %s%s\n", out.frames, out.fps, a.out.c_str(),
               a.gltf.empty() ? "" : (" and " + a.gltf).c_str());
+  const std::vector<float>& r = residual.prior_residual_deg;
+  const size_t worst = size_t(std::max_element(r.begin(), r.end()) - r.begin());
+  double share = 0;
+  for (float f : residual.fallback) share += f / double(residual.fallback.size());
+  std::printf("prior residual (turn from the prior's reconstruction to the input, rms over joints): mean %.1f deg, most "
+              "%.1f deg at frame %zu; the guard took %.0f%% from the input (per frame in %s: prior_residual_deg, "
+              "prior_fallback)\n",
+              std::accumulate(r.begin(), r.end(), 0.0) / double(r.size()), r[worst], worst, 100 * share, a.out.c_str());
   return 0;
 }
 

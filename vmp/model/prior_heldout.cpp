@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "vmp/motion/dataset.h"
 #include "vmp/motion/metrics.h"
+#include "vmp/motion/motion_kind.h"
 
 namespace vmp {
 
@@ -73,7 +74,7 @@ HeldoutReport evaluate_prior_heldout(Model& model, const std::string& dataset_di
     double minutes = 0;
     std::vector<MotionErrors> recon, noisy, rect, smooth;
   };
-  std::map<std::string, Sums> by_source;
+  std::map<std::string, Sums> by_source, by_kind;
   Sums all;
   std::map<std::string, MotionClip> first_of_source;
   std::vector<MotionClip> real_windows;
@@ -91,7 +92,7 @@ HeldoutReport evaluate_prior_heldout(Model& model, const std::string& dataset_di
     const MotionErrors before = compare_motions(model, noisy, clean);
     const MotionErrors after = compare_motions(model, rectify_motion(model, noisy, o.window), clean);
     const MotionErrors smoothed = compare_motions(model, denoised_input(noisy), clean);
-    for (Sums* s : {&by_source[c.group], &all}) {
+    for (Sums* s : {&by_source[c.group], &by_kind[c.kind.empty() ? "other" : c.kind], &all}) {
       s->clips += 1;
       s->minutes += clean.frames / clean.fps / 60;
       s->recon.push_back(recon);
@@ -105,11 +106,18 @@ HeldoutReport evaluate_prior_heldout(Model& model, const std::string& dataset_di
   }
   HeldoutReport r;
   auto row = [](const std::string& name, const Sums& s) {
-    return HeldoutRow{name, s.clips, s.minutes, frame_weighted_mean(s.recon), frame_weighted_mean(s.noisy),
-                      frame_weighted_mean(s.rect), frame_weighted_mean(s.smooth)};
+    HeldoutRow w{name, s.clips, s.minutes, frame_weighted_mean(s.recon), frame_weighted_mean(s.noisy),
+                 frame_weighted_mean(s.rect), frame_weighted_mean(s.smooth)};
+    for (size_t k = 0; k < s.rect.size(); ++k) {
+      w.worse += s.rect[k].mpjpe > s.noisy[k].mpjpe;
+      if (s.noisy[k].mpjpe > 0) w.worst_ratio = std::max(w.worst_ratio, s.rect[k].mpjpe / s.noisy[k].mpjpe);
+    }
+    return w;
   };
   for (const auto& [name, s] : by_source) r.rows.push_back(row(name, s));
   r.rows.push_back(row("all", all));
+  for (const std::string& kind : motion_kinds())
+    if (by_kind.count(kind)) r.kind_rows.push_back(row(kind, by_kind[kind]));
 
   r.samples = sample_motions(model, o.samples, W, o.sample_seed, o.window.model_fps);
   std::tie(r.apd_samples, r.accel_samples) = diversity(model, r.samples);

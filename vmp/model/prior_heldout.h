@@ -38,10 +38,13 @@ struct HeldoutRow {
   double minutes = 0;
   MotionErrors reconstructed, noisy, rectified;  // each against the clean clip, frame-weighted
   MotionErrors smoothed;  // the rectify guard's fallback alone (denoised_input of the noisy clip): the baseline
+  uint32_t worse = 0;      // clips whose rectified MPJPE is above their noisy input's
+  double worst_ratio = 0;  // the largest rectified / noisy MPJPE of one clip
 };
 
 struct HeldoutReport {
   std::vector<HeldoutRow> rows;  // one per source (sorted), then "all"
+  std::vector<HeldoutRow> kind_rows;  // one per kind of motion (motion_kinds() order; `source` holds the kind)
   // Diversity (DLow's APD: the mean over pairs of the distance between whole flattened sequences of
   // SMPL's 24 joints, pelvis-aligned, in metres) of `samples` decoded from N(0, I), and of as many
   // real windows of the same length (the first frames of held-out clips, at canonical heading).

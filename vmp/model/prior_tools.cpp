@@ -25,7 +25,7 @@ MotionClip finished(const std::vector<float>& features, uint32_t frames, double 
 
 }  // namespace
 
-MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOptions& o) {
+MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOptions& o, RectifyResidual* residual) {
   if (in.frames == 0) VMP_FAIL("rectify: the motion has no frames");
   const uint32_t W = o.window ? o.window : model.motion_config().frames;
   const uint32_t overlap = o.overlap ? o.overlap : W / 4;
@@ -49,7 +49,16 @@ MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOption
   MotionClip out = resample(motion_from_features(blend.result(), slow.frames, o.model_fps), in.fps, in.frames);
   out.betas = in.betas;
   out.gender = in.gender;
-  if (o.guard.enabled) out = blend_towards_input(denoised_input(in), out, fallback_weights(in, out, o.guard));
+  if (residual) residual->prior_residual_deg = prior_residual_deg(in, out);
+  std::vector<float> weights;
+  if (o.guard.enabled) {
+    weights = fallback_weights(in, out, o.guard);
+    out = blend_towards_input(denoised_input(in), out, weights);
+  }
+  if (residual) {
+    residual->fallback.assign(in.frames, 0.f);
+    for (size_t i = 0; i < weights.size(); ++i) residual->fallback[i / 24] += weights[i] / 24;
+  }
   return out;
 }
 

@@ -24,7 +24,13 @@ struct WindowOptions {
 // the reconstruction lies far beyond the input's own noise from it, the input is kept. Each window
 // keeps the input's translation at its first frame (the prior's translation is relative to it);
 // betas and gender are the input's.
-MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOptions& options);
+// residual: filled, when given, with what the output's readers see of the guard, one value per frame.
+struct RectifyResidual {
+  std::vector<float> prior_residual_deg;  // prior_residual_deg() of the prior's reconstruction
+  std::vector<float> fallback;            // the guard's mean share of the input over the joints, [0, 1]
+};
+MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOptions& options,
+                          RectifyResidual* residual = nullptr);
 
 // The latent mean of the motion's first `frames` frames at model_fps, at canonical heading (as the
 // prior was trained).

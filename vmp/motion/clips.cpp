@@ -77,13 +77,19 @@ MotionClip load_motion(const std::string& path, const BodyModel& body, const Rig
                   "an .amc with its .asf)");
 }
 
-void save_motion_npz(const std::string& path, const MotionClip& m) {
+void save_motion_npz(const std::string& path, const MotionClip& m, const std::map<std::string, std::vector<float>>& per_frame) {
   auto d = [](const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); };
-  write_npz(path, {{"poses", {{m.frames, 72}, d(m.poses)}},
-                   {"trans", {{m.frames, 3}, d(m.trans)}},
-                   {"betas", {{uint64_t(m.betas.size())}, d(m.betas)}},
-                   {"mocap_framerate", {{}, {m.fps}}},
-                   {"gender", NpzArray::string(m.gender)}});
+  std::map<std::string, NpzArray> arrays = {{"poses", {{m.frames, 72}, d(m.poses)}},
+                                            {"trans", {{m.frames, 3}, d(m.trans)}},
+                                            {"betas", {{uint64_t(m.betas.size())}, d(m.betas)}},
+                                            {"mocap_framerate", {{}, {m.fps}}},
+                                            {"gender", NpzArray::string(m.gender)}};
+  for (const auto& [name, values] : per_frame) {
+    if (values.size() != m.frames) VMP_FAIL("save_motion_npz: '" + name + "' needs one value per frame");
+    if (arrays.count(name)) VMP_FAIL("save_motion_npz: '" + name + "' would replace one of the motion's own arrays");
+    arrays[name] = NpzArray{{m.frames}, d(values)};
+  }
+  write_npz(path, arrays);
 }
 
 std::vector<float> motion_features(const MotionClip& m, uint32_t first, uint32_t count) {

@@ -5,6 +5,7 @@
 // 157 features per frame ([translation | 24 x 6D rotation | 10 betas], docs/MODEL.md D2).
 #pragma once
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,9 @@ MotionClip motion_from_bvh(const BvhMotion& bvh, const BodyModel& body, const st
 
 // Writes an AMASS-style .npz (atomically): poses [T, 72], trans [T, 3], betas [10], mocap_framerate,
 // gender.
-void save_motion_npz(const std::string& path, const MotionClip& m);
+// per_frame: more arrays of one value per frame (rectify's prior_residual_deg), written beside them.
+void save_motion_npz(const std::string& path, const MotionClip& m,
+                     const std::map<std::string, std::vector<float>>& per_frame = {});
 
 // The motion at another frame rate, by linear interpolation of translations and 6D rotations
 // (re-orthonormalised). frames: how many to make (frames past the end repeat the last one); 0: as many

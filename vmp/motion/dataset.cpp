@@ -13,6 +13,7 @@
 #include "vmp/io/atomic_file.h"
 #include "vmp/io/json_file.h"
 #include "vmp/motion/clips.h"
+#include "vmp/motion/motion_kind.h"
 
 namespace vmp {
 namespace {
@@ -84,6 +85,10 @@ DatasetIndex read_dataset_index(const std::string& dir, const std::string& remed
       x.file = c.value("file", "");
       x.split = c.value("split", "train");
       x.terms = c.value("terms", "");
+      x.subject = c.value("subject", "");
+      x.action = c.value("action", "");
+      x.kind = c.value("kind", "");
+      x.weight = c.value("weight", 0.0);
       x.frames = c.value("frames", 0u);
       x.minutes = c.value("minutes", 0.0);
       x.source_bytes = c.value("source_bytes", uint64_t(0));
@@ -162,14 +167,20 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
     const bool cached = was != earlier.end() && was->second.source_bytes == c.source_bytes &&
                         was->second.source_mtime == c.source_mtime && was->second.file == c.file &&
                         fs::exists(fs::path(out) / c.file, ec);
+    const std::string stem = f.path.stem().string();
+    c.subject = subject_of(f.group, stem);
+    c.action = action_of(f.group, stem);
     if (cached) {
       c.frames = was->second.frames;
+      c.kind = was->second.kind;
+      if (c.kind.empty()) c.kind = kind_of(c.action, load_motion((fs::path(out) / c.file).string(), body));
       ++report.cached;
     } else {
       try {
         const MotionClip m = resample(load_motion(c.source, body), o.fps);
         save_motion_npz((fs::path(out) / c.file).string(), m);
         c.frames = m.frames;
+        c.kind = kind_of(c.action, m);
         ++report.converted;
       } catch (const engine::Error& e) {
         report.failures.push_back(e.what());
@@ -179,7 +190,10 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
     }
     c.minutes = c.frames / o.fps / 60;
     const auto side = side_of_take.find(c.take);
-    if (std::find(o.held_out_takes.begin(), o.held_out_takes.end(), c.take) != o.held_out_takes.end()) {
+    const auto named = [](const std::vector<std::string>& names, const std::string& x) {
+      return !x.empty() && std::find(names.begin(), names.end(), x) != names.end();
+    };
+    if (named(o.held_out_takes, c.take) || named(o.held_out_subjects, c.subject) || named(o.held_out_actions, c.action)) {
       c.split = side_of_take[c.take] = "validation";
     } else if (side != side_of_take.end()) {
       c.split = side->second;
@@ -191,10 +205,21 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
     if (o.progress) o.progress(i + 1, found.size());
   }
 
+  std::vector<WeightedClip> training;
+  std::vector<DatasetClip*> training_clips;
+  for (DatasetClip& c : report.clips)
+    if (c.split == "train") {
+      training.push_back({database_of(c.group), c.kind, c.minutes});
+      training_clips.push_back(&c);
+    }
+  const std::vector<double> weights = balanced_weights(training);
+  for (size_t i = 0; i < weights.size(); ++i) training_clips[i]->weight = weights[i];
+
   json clips = json::array();
   std::map<std::string, json> summary;
   for (const DatasetClip& c : report.clips) {
     clips.push_back({{"source", c.source}, {"group", c.group}, {"take", c.take}, {"file", c.file}, {"split", c.split},
+                     {"subject", c.subject}, {"action", c.action}, {"kind", c.kind}, {"weight", c.weight},
                      {"frames", c.frames}, {"minutes", c.minutes}, {"terms", c.terms},
                      {"source_bytes", c.source_bytes}, {"source_mtime", c.source_mtime}});
     json& s = summary[c.group];
@@ -212,9 +237,15 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
                     {"fps", o.fps},
                     {"validation_share", o.validation},
                     {"seed", o.seed},
-                    {"split_rule", "by take: a take is validation when it is one of held_out_takes, or a hash of (seed, "
-                                   "take) is below the share; other takes already in this file keep their side"},
+                    {"split_rule", "by take: a take is validation when it is one of held_out_takes, its subject one of "
+                                   "held_out_subjects or its action one of held_out_actions, or a hash of (seed, take) "
+                                   "is below the share; other takes already in this file keep their side"},
+                    {"weight_rule", "training clips: each source database's share goes as the square root of its "
+                                    "minutes, each kind's within it as the square root of the kind's minutes, clips "
+                                    "within a (database, kind) in proportion to their length; the weights sum to 1"},
                     {"held_out_takes", o.held_out_takes},
+                    {"held_out_subjects", o.held_out_subjects},
+                    {"held_out_actions", o.held_out_actions},
                     {"roots", roots},
                     {"summary", summary},
                     {"failures", report.failures},

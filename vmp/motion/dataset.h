@@ -2,8 +2,10 @@
 // A training set from folder trees of motion files (what `vmp dataset` makes): every .bvh, .amc (with
 // its .asf) and AMASS-style .npz converted to SMPL at one frame rate (cached: a file is converted again
 // only when it changed), split into training and validation by take, never by frame (the same CMU take
-// in several conversions, 02_01.bvh / 02_01.amc, is one take and lands on one side), the split written
-// to dataset.json so that a run can be repeated, and a summary per source.
+// in several conversions, 02_01.bvh / 02_01.amc, is one take and lands on one side), with whole subjects
+// and actions held out on request, the split written to dataset.json so that a run can be repeated, each
+// training clip's sampling weight balanced by source and kind of motion (motion_kind.h), and a summary
+// per source.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -21,6 +23,10 @@ struct DatasetClip {
   std::string file;     // the converted .npz, relative to the dataset folder
   std::string split;    // "train" or "validation"
   std::string terms;    // the first line of the nearest LICENSE file above it, if any
+  std::string subject;  // who performed it, as motion_kind.h names it ("cmu 02", "hdm05 mm", "bandai")
+  std::string action;   // the class its name gives ("walk-back", "squat1Reps"), or ""
+  std::string kind;     // its broad kind (motion_kinds())
+  double weight = 0;    // training clips: its share of the windows drawn (balanced_weights); 0 for validation
   uint32_t frames = 0;
   double minutes = 0;
   uint64_t source_bytes = 0;
@@ -34,6 +40,9 @@ struct DatasetOptions {
   // Takes always held out (e.g. "cmu 131_01", the quick start clip's motion), whatever the hash or an
   // earlier run said.
   std::vector<std::string> held_out_takes;
+  // Subjects ("hdm05 mm") and actions ("rotateArmsBothBackward1Reps") whose every take is held out: a
+  // validation that measures what a new user meets, a person and a kind of motion never trained on.
+  std::vector<std::string> held_out_subjects, held_out_actions;
   std::function<void(size_t done, size_t total)> progress;
 };
 

@@ -165,6 +165,20 @@ std::vector<float> fallback_weights(const MotionClip& in, const MotionClip& rect
   return w;
 }
 
+std::vector<float> prior_residual_deg(const MotionClip& in, const MotionClip& rect) {
+  check_pair(in, rect);
+  std::vector<float> r(in.frames);
+  for (uint32_t t = 0; t < in.frames; ++t) {
+    double sum = 0;
+    for (int j = 0; j < 24; ++j) {
+      const double d = length(turn_between(rotation(rect, t, j), rotation(in, t, j)));
+      sum += d * d;
+    }
+    r[t] = float(std::sqrt(sum / 24) * 180 / M_PI);
+  }
+  return r;
+}
+
 MotionClip blend_towards_input(const MotionClip& in, const MotionClip& rect, const std::vector<float>& w) {
   check_pair(in, rect);
   if (w.size() != size_t(in.frames) * 24) VMP_FAIL("rectify guard: one weight per frame and joint is needed");

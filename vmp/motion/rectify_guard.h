@@ -36,6 +36,11 @@ MotionClip denoised_input(const MotionClip& m, std::vector<double>* error2 = nul
 // How much of the denoised input to take, [frames, 24] in [0, 1]. The clips must be of the same length.
 std::vector<float> fallback_weights(const MotionClip& input, const MotionClip& rectified, const RectifyGuard& guard);
 
+// Where the prior disagreed with the input, per frame: the root mean square over the 24 joints of the turn
+// from the prior's own reconstruction to the input, in degrees (the input's noise included: a clean
+// input the prior reconstructs well gives a few degrees; a motion it cannot reconstruct tens).
+std::vector<float> prior_residual_deg(const MotionClip& input, const MotionClip& reconstruction);
+
 // The rectified motion with each joint's rotation slerped towards the input's by its weight, and the
 // translation by the root's; betas and gender are the rectified motion's.
 MotionClip blend_towards_input(const MotionClip& input, const MotionClip& rectified, const std::vector<float>& weights);

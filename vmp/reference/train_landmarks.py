@@ -288,7 +288,7 @@ def main():
     gen, gen_cfg, gen_path = load_generator(args.prior)
     body = Body(args.body)
     encoder = prior_encoder(args.prior)
-    train_clips, _, summary = load_dataset(args.dataset)
+    train_clips, _, summary, _ = load_dataset(args.dataset)
     cfg = dict(VIDEO_LANDMARKS, blocks=args.blocks, d_model=gen_cfg["d_model"])
     enc = LandmarkVideoEncoder(cfg)
     if args.init:

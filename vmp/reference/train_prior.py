@@ -12,7 +12,8 @@ time), both written to OUT/losses.csv; the dataset's summary and terms go into t
 
 Data: every file is converted to an SMPL motion at 25 fps by `vmp convert` (AMASS-style .npz, and CMU-
 skeleton .bvh retargeted onto the body: one implementation, the C++ one). Clips of --frames frames are
-drawn at random (from clips drawn uniformly, or with --draw duration in proportion to their length),
+drawn at random (from clips drawn uniformly, with --draw duration in proportion to their length, or with
+--draw weight by the dataset's weights, balanced by source and kind of motion),
 with augmentation: speed changes (x0.8 .. x1.25, by interpolation) and mirroring (left/right swapped,
 the reflection conjugating every rotation); each clip is then turned about the vertical to face +z at
 its first frame (canonical heading; rectify does the same and turns back). Gaussian noise is added to
@@ -72,17 +73,23 @@ def load_clip(vmp, path, tmp):
 
 
 def load_dataset(folder):
-    """(train clips, validation clips, the dataset's summary) of a `vmp dataset` folder: its .npz
-    clips (SMPL at the dataset's rate, which must be 25 fps) as (poses, trans)."""
+    """(train clips, validation clips, the dataset's summary, the training clips' weights) of a `vmp
+    dataset` folder: its .npz clips (SMPL at the dataset's rate, which must be 25 fps) as (poses, trans),
+    and each training clip's sampling weight (balanced by source and kind; None in a dataset made
+    before vmp wrote weights)."""
     with open(os.path.join(folder, "dataset.json")) as f:
         doc = json.load(f)
     if doc.get("fps") != 25:
         sys.exit(f"train_prior: {folder} is at {doc.get('fps')} fps; the prior trains at 25 (vmp dataset --fps 25)")
-    split = {"train": [], "validation": []}
+    split, weights = {"train": [], "validation": []}, []
     for c in doc["clips"]:
         d = np.load(os.path.join(folder, c["file"]))
         split[c["split"]].append((torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)))
-    return split["train"], split["validation"], doc["summary"]
+        if c["split"] == "train":
+            weights.append(c.get("weight"))
+    if any(w is None for w in weights) or not any(weights):
+        weights = None
+    return split["train"], split["validation"], doc["summary"], weights
 
 
 CMU_ACKNOWLEDGEMENT = ("The data used in this project was obtained from mocap.cs.cmu.edu. The database was created "
@@ -157,12 +164,15 @@ def augmented_window(clips, T, rng, cumulative=None):
     pick = rng.randrange(len(clips)) if cumulative is None else bisect.bisect(cumulative, rng.random() * cumulative[-1])
     poses, trans = clips[min(pick, len(clips) - 1)]
     speed = math.exp(rng.uniform(math.log(0.8), math.log(1.25)))
-    span = (T - 1) * speed
-    if poses.shape[0] - 1 < span:
-        speed = (poses.shape[0] - 1) / (T - 1)
-        span = T - 1
-    start = rng.uniform(0, poses.shape[0] - 1 - span)
-    times = torch.tensor([start + speed * k for k in range(T)], dtype=torch.float32)
+    span, last = (T - 1) * speed, poses.shape[0] - 1
+    if last < span:
+        # Shorter than the window at this speed (an HDM05 hop is 12 frames): the whole clip at a random
+        # place in the window, its first and last poses held before and after it (standing still around
+        # the hop), never stretched to fill the window (that would change the motion's speed).
+        start, offset = 0.0, rng.randint(0, T - 1 - int(last / speed))
+    else:
+        start, offset = rng.uniform(0, last - span), 0
+    times = torch.tensor([min(max(start + speed * (k - offset), 0.0), float(last)) for k in range(T)], dtype=torch.float32)
     a = times.floor().long().clamp(max=poses.shape[0] - 1)
     b = (a + 1).clamp(max=poses.shape[0] - 1)
     w = (times - a.float())[:, None]
@@ -272,9 +282,10 @@ def main():
     ap.add_argument("--cosine-steps", type=int, default=0,
                     help="the cosine's length when not --steps (e.g. a run stopped early, then resumed with a shorter one)")
     ap.add_argument("--noise-trans", type=float, default=0.02, help="std of the noise on its translation, metres")
-    ap.add_argument("--draw", choices=["clip", "duration"], default="clip",
+    ap.add_argument("--draw", choices=["clip", "duration", "weight"], default="clip",
                     help="training windows from clips drawn uniformly (clip), or in proportion to their length "
-                         "(duration: every second of motion as likely; long takes are not under-weighted)")
+                         "(duration: every second of motion as likely; long takes are not under-weighted), or by the "
+                         "dataset's weights (weight: balanced by source and kind of motion, dataset.json's weight_rule)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
@@ -291,9 +302,9 @@ def main():
            "mapping_layers": 8, "dropout": args.dropout, "frames": args.frames}
     if bool(args.dataset) == bool(args.clips):
         sys.exit("train_prior: give motion files or --dataset, one of the two")
-    val_clips, summary = [], None
+    val_clips, summary, weights = [], None, None
     if args.dataset:
-        clips, val_clips, summary = load_dataset(args.dataset)
+        clips, val_clips, summary, weights = load_dataset(args.dataset)
         if not clips:
             sys.exit(f"train_prior: {args.dataset} has no training clips")
     else:
@@ -368,7 +379,10 @@ def main():
     sched = torch.optim.lr_scheduler.LambdaLR(opt, schedule, last_epoch=step - 1)
     enc.train(), gen.train()
     T, start, running = args.frames, time.time(), None
-    cumulative = list(itertools.accumulate(p.shape[0] for p, _ in clips)) if args.draw == "duration" else None
+    if args.draw == "weight" and weights is None:
+        sys.exit("train_prior: --draw weight needs a --dataset whose dataset.json has weights (make it again with vmp dataset)")
+    cumulative = (list(itertools.accumulate(p.shape[0] for p, _ in clips)) if args.draw == "duration" else
+                  list(itertools.accumulate(weights)) if args.draw == "weight" else None)
     valid = torch.ones(args.batch, T, dtype=torch.bool)
     tty = sys.stderr.isatty()
     while step < args.steps:
