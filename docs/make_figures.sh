@@ -10,7 +10,8 @@
 #                                     (`vmp eval --dataset`; needs ../shared/data)
 #   - docs/images/prior_losses.png, capture_losses.png   the shipped runs' losses.csv (`vmp plot`)
 #   - docs/images/synth_views.png     randomised training views (`vmp synth`)
-#   - README.md's table between <!-- accuracy:begin --> and <!-- accuracy:end -->
+#   - README.md's table between <!-- accuracy:begin --> and <!-- accuracy:end -->, and docs/TRAINING.md's
+#     held-out tables of the prior between <!-- prior-heldout:begin --> and <!-- prior-heldout:end -->
 # Work files go to build/figures/. About 5 minutes on 2 cores. Look at every picture afterwards.
 #   bash docs/make_figures.sh        (after bash .ci/build; chromium from .ci/install-deps --with-browser)
 set -euo pipefail
@@ -49,8 +50,10 @@ $VMP view $OUT/noisy.npz $OUT/rectified.npz --reference vmp/data/walk_35_03.npz 
 screenshot $OUT/rectify.html $IMG/viewer_rectify.png
 
 step "the shipped prior on the held-out takes (vmp eval --dataset), samples and interpolation"
-$VMP dataset "$DATA" -o build/dataset -q
+$VMP dataset "$DATA" -o build/dataset -q --hold-out "cmu 131_01" --hold-out-subject "hdm05 mm" \
+    --hold-out-action rotateArmsBothBackward1Reps   # the split the shipped prior was trained on (docs/TRAINING.md)
 $VMP eval --dataset build/dataset --samples 8 --report $OUT/prior_heldout.md --pictures $OUT/prior -q
+$PY docs/figures/fill_block.py docs/TRAINING.md prior-heldout $OUT/prior_heldout.md
 cp $OUT/prior/samples.png $IMG/prior_samples.png
 cp $OUT/prior/interpolation.png $IMG/prior_interpolation.png
 
@@ -66,15 +69,5 @@ step "README.md's accuracy table"
 $PY docs/figures/accuracy_table.py --capture vmp/data/capture --squats $OUT/squats/motion.json \
   --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md --walk-eval $OUT/walk_eval.txt \
   > $OUT/accuracy.md
-$PY - "$OUT/accuracy.md" <<'EOF'
-import re, sys
-table = open(sys.argv[1]).read().strip()
-readme = open("README.md").read()
-new, n = re.subn(r"(<!-- accuracy:begin -->\n).*?(\n<!-- accuracy:end -->)", lambda m: m.group(1) + table + m.group(2),
-                 readme, flags=re.S)
-if n != 1:
-    sys.exit("make_figures: README.md has no <!-- accuracy:begin --> ... <!-- accuracy:end --> block")
-open("README.md.tmp", "w").write(new)
-EOF
-mv README.md.tmp README.md
-step "done: look at docs/images/*.png and git diff README.md"
+$PY docs/figures/fill_block.py README.md accuracy $OUT/accuracy.md
+step "done: look at docs/images/*.png and git diff README.md docs/TRAINING.md"
