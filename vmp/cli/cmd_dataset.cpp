@@ -48,9 +48,6 @@ int run_dataset(DatasetArgs& a) {
     std::printf("%-22s %6zu %9.1f %6zu %9.1f  %s\n", group.c_str(), s.clips, s.minutes, s.validation, s.validation_minutes,
                 s.terms.empty() ? "-" : s.terms.c_str());
   std::printf("%-22s %6zu %9.1f %6zu %9.1f\n", "all", all.clips, all.minutes, all.validation, all.validation_minutes);
-  std::printf("wrote %s/dataset.json (%zu converted, %zu unchanged since the last run) at %.0f fps; split by take, "
-              "subject and action; training draws balanced by source and kind\n",
-              a.out.c_str(), r.converted, r.cached, a.options.fps);
   std::map<std::string, Sum> per_kind;
   std::map<std::string, double> kind_weight;
   for (const DatasetClip& clip : r.clips) {
@@ -60,7 +57,7 @@ int run_dataset(DatasetArgs& a) {
     if (clip.split == "validation") ++s.validation, s.validation_minutes += clip.minutes;
     kind_weight[clip.kind] += clip.weight;
   }
-  std::printf("\n%-22s %6s %9s %6s %9s  %s\n", "kind", "clips", "minutes", "val", "val min", "share of training draws");
+  std::printf("%-22s %6s %9s %6s %9s  %s\n", "kind", "clips", "minutes", "val", "val min", "share of training draws");
   for (const std::string& kind : motion_kinds()) {
     const auto it = per_kind.find(kind);
     if (it == per_kind.end()) continue;
@@ -68,6 +65,9 @@ int run_dataset(DatasetArgs& a) {
     std::printf("%-22s %6zu %9.1f %6zu %9.1f  %.1f%%\n", kind.c_str(), s.clips, s.minutes, s.validation,
                 s.validation_minutes, 100 * kind_weight[kind]);
   }
+  std::printf("wrote %s/dataset.json (%zu converted, %zu unchanged since the last run) at %.0f fps; split by take, "
+              "subject and action; training draws balanced by source and kind\n",
+              a.out.c_str(), r.converted, r.cached, a.options.fps);
   for (const std::string& f : r.failures) std::fprintf(stderr, "vmp: left out: %s\n", f.c_str());
   if (!r.failures.empty())
     std::fprintf(stderr, "vmp: %zu file(s) would not convert and are not in the dataset\n", r.failures.size());
