@@ -179,3 +179,6 @@ target_compile_definitions(test_blazepose PRIVATE VMP_SOURCE_DIR="${PROJECT_SOUR
 vmp_test(test_tflite test_tflite.cpp)
 target_link_libraries(test_tflite PRIVATE vmp_tflite)
 target_include_directories(test_tflite PRIVATE ${PROJECT_SOURCE_DIR})
+vmp_test(test_capture_stream test_capture_stream.cpp)
+target_link_libraries(test_capture_stream PRIVATE vmp_capture ${OpenCV_LIBS})
+target_compile_definitions(test_capture_stream PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/error.h"
+#include "vmp/capture/capture_detail.h"
 #include "vmp/capture/foreground.h"
 #include "vmp/capture/video_frames.h"
 #include "vmp/landmarks/landmark_features.h"
@@ -17,14 +18,11 @@
 
 namespace vmp {
 
-namespace {
-
-constexpr uint32_t kWidth = kMotionFeatures + 3;  // blended per frame: the motion and the camera
-constexpr double kModelFps = 25;  // the rate the prior (and so the landmark lifter) was trained at
+namespace capture_detail {
 
 // Rows of `width` floats sampled at `from` Hz, linearly interpolated at `to` Hz: `count` rows (0: every
 // sample time within the input's span). The same rate gives the rows unchanged.
-std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, double from, double to, size_t count = 0) {
+std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, double from, double to, size_t count) {
   const size_t n = rows.size() / width;
   if (n == 0) return {};
   if (count == 0) count = size_t(std::floor(double(n - 1) * to / from + 1e-9)) + 1;
@@ -38,6 +36,13 @@ std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, d
   }
   return out;
 }
+
+}  // namespace capture_detail
+
+namespace {
+
+using capture_detail::kModelFps;
+using capture_detail::resample_rows;
 
 void report(const CaptureOptions& o, const char* stage, size_t done, size_t total) {
   if (o.progress) o.progress(stage, done, total);
@@ -63,7 +68,73 @@ void project_joints(const float* X, const float* cam, const CropWindow& c, float
   }
 }
 
+namespace capture_detail {
+
+std::vector<float> mean_betas(const std::vector<float>& rows, uint32_t T) {
+  std::vector<float> betas(kMotionFeatures - 147);
+  for (uint32_t k = 147; k < kMotionFeatures; ++k) {
+    double mean = 0;
+    for (uint32_t t = 0; t < T; ++t) mean += rows[size_t(t) * kWidth + k];
+    betas[k - 147] = float(mean / T);
+  }
+  return betas;
+}
+
+std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up) {
+  const Clips clip{1, W, {length}};
+  const VideoCode code = model.encode_video(inputs, clip);
+  std::vector<float> motion = model.decode(code.z.mu, clip);
+  // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
+  // the (still) camera the windows agree, so they are blended there.
+  to_camera(motion, code.orient, clip);
+  float R[9];
+  rot::rot6d_to_matrix(code.orient.data(), R);
+  up += geo::Vec(R[1], R[4], R[7]) * double(length);  // the prior's up (+y) in the camera frame
+  std::vector<float> rows(size_t(length) * kWidth);
+  for (uint32_t t = 0; t < length; ++t) {
+    std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
+    std::copy_n(&code.cam[size_t(t) * 3], 3, &rows[size_t(t) * kWidth + kMotionFeatures]);
+  }
+  return rows;
+}
+
+void finish_frames(Model& model, const std::vector<float>& rows, uint32_t T, const float* betas, const geo::Mat& camera_from_world,
+                   const std::vector<CropWindow>& crops, std::vector<float>& features, std::vector<float>& cam,
+                   std::vector<float>& joints, std::vector<float>& joints_2d) {
+  features.resize(size_t(T) * kMotionFeatures);
+  cam.resize(size_t(T) * 3);
+  for (uint32_t t = 0; t < T; ++t) {
+    std::copy_n(&rows[size_t(t) * kWidth], kMotionFeatures, &features[size_t(t) * kMotionFeatures]);
+    std::copy_n(&rows[size_t(t) * kWidth + kMotionFeatures], 3, &cam[size_t(t) * 3]);
+    std::copy_n(betas, kMotionFeatures - 147, &features[size_t(t) * kMotionFeatures + 147]);
+  }
+  float world_from_camera[9];
+  geo::to_rows(glm::transpose(camera_from_world), world_from_camera);
+  rotate_features(features.data(), T, world_from_camera);
+  std::vector<float> vertices;
+  model.pose(features, T, joints, vertices);
+  joints_2d.resize(size_t(T) * 48);
+  // The root turns about the rest pelvis, not the origin: the joints the camera-frame motion would
+  // pose without translation are camera_from_world (J - trans - pelvis) + pelvis.
+  const std::vector<float> b(betas, betas + (kMotionFeatures - 147));
+  const geo::Vec pelvis = geo::vec3(rest_joints_of(*model.body(), b).data());
+  for (uint32_t t = 0; t < T; ++t) {
+    const float* row = &features[size_t(t) * kMotionFeatures];
+    float X[72];  // the joints without root translation, in the camera frame
+    for (int j = 0; j < 24; ++j) {
+      const geo::Vec x = camera_from_world * (geo::vec3(&joints[size_t(t) * 72 + 3 * j]) - geo::vec3(row) - pelvis) + pelvis;
+      for (int k = 0; k < 3; ++k) X[3 * j + k] = float(x[k]);
+    }
+    project_joints(X, &cam[size_t(t) * 3], crops[t], &joints_2d[size_t(t) * 48]);
+  }
+}
+
+}  // namespace capture_detail
+
 namespace {
+
+using capture_detail::capture_window;
+using capture_detail::kWidth;
 
 // The windows through the video encoder and the generator, blended in the camera frame: [T, kWidth] rows
 // (the motion features and the camera), and the prior's up in the camera frame summed over the windows.
@@ -81,20 +152,7 @@ std::vector<float> blend_windows(Model& model, VideoMotion& r, uint32_t T, const
   for (const Window& w : windows) {
     std::vector<float> images(size_t(W) * frame_floats, 0.f);
     inputs(w.first, w.length, images.data());
-    const Clips clip{1, W, {w.length}};
-    const VideoCode code = model.encode_video(images, clip);
-    std::vector<float> motion = model.decode(code.z.mu, clip);
-    // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
-    // the (still) camera the windows agree, so they are blended there.
-    to_camera(motion, code.orient, clip);
-    float R[9];
-    rot::rot6d_to_matrix(code.orient.data(), R);
-    up += geo::Vec(R[1], R[4], R[7]) * double(w.length);  // the prior's up (+y) in the camera frame
-    std::vector<float> rows(size_t(w.length) * kWidth);
-    for (uint32_t t = 0; t < w.length; ++t) {
-      std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
-      std::copy_n(&code.cam[size_t(t) * 3], 3, &rows[size_t(t) * kWidth + kMotionFeatures]);
-    }
+    std::vector<float> rows = capture_window(model, images, w.length, W, up);
     blend.add(w, std::move(rows), overlap, true);
     report(o, "capture", w.first + w.length, T);
   }
@@ -104,41 +162,14 @@ std::vector<float> blend_windows(Model& model, VideoMotion& r, uint32_t T, const
 // Blended rows [T, kWidth] at the video's rate -> r's features, camera, upright motion, posed and
 // projected joints (r's crops must be set).
 void finish_capture(Model& model, VideoMotion& r, const std::vector<float>& all, uint32_t T, double fps, const geo::Vec& up) {
-  r.features.resize(size_t(T) * kMotionFeatures);
-  r.cam.resize(size_t(T) * 3);
-  for (uint32_t t = 0; t < T; ++t) {
-    std::copy_n(&all[size_t(t) * kWidth], kMotionFeatures, &r.features[size_t(t) * kMotionFeatures]);
-    std::copy_n(&all[size_t(t) * kWidth + kMotionFeatures], 3, &r.cam[size_t(t) * 3]);
-  }
   // Blended betas differ slightly between frames: one body for the whole video.
-  for (uint32_t k = 147; k < kMotionFeatures; ++k) {
-    double mean = 0;
-    for (uint32_t t = 0; t < T; ++t) mean += r.features[size_t(t) * kMotionFeatures + k];
-    for (uint32_t t = 0; t < T; ++t) r.features[size_t(t) * kMotionFeatures + k] = float(mean / T);
-  }
+  const std::vector<float> betas = capture_detail::mean_betas(all, T);
   // The files get an upright motion: in the world of upright_world(up), not the camera's.
   const geo::Mat camera_from_world = glm::transpose(upright_world(up));
   geo::to_rows(camera_from_world, r.camera_rotation.data());
-  float world_from_camera[9];
-  geo::to_rows(glm::transpose(camera_from_world), world_from_camera);
-  rotate_features(r.features.data(), T, world_from_camera);
+  capture_detail::finish_frames(model, all, T, betas.data(), camera_from_world, r.crops, r.features, r.cam, r.joints,
+                                r.joints_2d);
   r.motion = motion_from_features(r.features, T, fps);
-
-  std::vector<float> vertices;
-  model.pose(r.features, T, r.joints, vertices);
-  r.joints_2d.resize(size_t(T) * 48);
-  // The root turns about the rest pelvis, not the origin: the joints the camera-frame motion would
-  // pose without translation are camera_from_world (J - trans - pelvis) + pelvis.
-  const geo::Vec pelvis = geo::vec3(rest_joints_of(*model.body(), r.motion.betas).data());
-  for (uint32_t t = 0; t < T; ++t) {
-    const float* row = &r.features[size_t(t) * kMotionFeatures];
-    float X[72];  // the joints without root translation, in the camera frame
-    for (int j = 0; j < 24; ++j) {
-      const geo::Vec x = camera_from_world * (geo::vec3(&r.joints[size_t(t) * 72 + 3 * j]) - geo::vec3(row) - pelvis) + pelvis;
-      for (int k = 0; k < 3; ++k) X[3 * j + k] = float(x[k]);
-    }
-    project_joints(X, &r.cam[size_t(t) * 3], r.crops[t], &r.joints_2d[size_t(t) * 48]);
-  }
 }
 
 // BlazePose on every frame (tracked, smoothed), the landmark features and the landmarks' box per frame;

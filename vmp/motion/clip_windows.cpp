@@ -53,13 +53,24 @@ void WindowBlender::add(const Window& w, std::vector<float> rows, uint32_t overl
   }
 }
 
-std::vector<float> WindowBlender::result() const {
-  std::vector<float> out(sum_.size());
-  for (uint32_t f = 0; f < frames_; ++f) {
+std::vector<float> WindowBlender::result() const { return result(0, frames_); }
+
+std::vector<float> WindowBlender::result(uint32_t first, uint32_t count) const {
+  if (first + count > frames_) VMP_FAIL("windows: frames past the end of the sequence");
+  std::vector<float> out(size_t(count) * width_);
+  for (uint32_t f = first; f < first + count; ++f) {
     if (weight_[f] <= 0) VMP_FAIL("windows: frame " + std::to_string(f) + " was in no window");
-    for (uint32_t k = 0; k < width_; ++k) out[size_t(f) * width_ + k] = float(sum_[size_t(f) * width_ + k] / weight_[f]);
+    for (uint32_t k = 0; k < width_; ++k)
+      out[size_t(f - first) * width_ + k] = float(sum_[size_t(f) * width_ + k] / weight_[f]);
   }
   return out;
+}
+
+void WindowBlender::grow(uint32_t frames) {
+  if (frames < frames_) VMP_FAIL("windows: a sequence does not shrink");
+  frames_ = frames;
+  sum_.resize(size_t(frames) * width_, 0.0);
+  weight_.resize(frames, 0.0);
 }
 
 }  // namespace vmp

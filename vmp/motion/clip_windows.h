@@ -27,6 +27,11 @@ class WindowBlender {
   void add(const Window& w, std::vector<float> rows, uint32_t overlap, bool align);
   // [frames, width]; throws if a frame was never covered.
   std::vector<float> result() const;
+  // Frames [first, first + count) only (what a stream has made final), and room for more frames at the
+  // end (a stream's length grows as frames arrive).
+  std::vector<float> result(uint32_t first, uint32_t count) const;
+  void grow(uint32_t frames);
+  uint32_t frames() const { return frames_; }
 
  private:
   uint32_t frames_, width_;

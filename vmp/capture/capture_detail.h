@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: MIT
+// The steps of landmark capture that batch capture (capture_pipeline.h) and live capture
+// (capture_stream.h) share, so that the two give the same motion for the same frames.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "vmp/capture/person_track.h"
+#include "vmp/math/geometry.h"
+#include "vmp/model/model.h"
+#include "vmp/motion/clips.h"
+
+namespace vmp::capture_detail {
+
+constexpr uint32_t kWidth = kMotionFeatures + 3;  // blended per frame: the motion and the camera
+constexpr double kModelFps = 25;                  // the rate the prior (and so the landmark lifter) was trained at
+
+// Rows of `width` floats sampled at `from` Hz, linearly interpolated at `to` Hz: `count` rows (0: every
+// sample time within the input's span). The same rate gives the rows unchanged.
+std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, double from, double to, size_t count = 0);
+
+// One window through the video encoder and the generator: `inputs` [W, the encoder's floats a frame]
+// of which the first `length` are real; rows [length, kWidth] (the motion in the camera frame, then
+// the camera); `up` gains the prior's up in the camera frame, weighted by the length.
+std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up);
+
+// The mean of the betas of T blended rows [T, kWidth]: one body for the whole capture.
+std::vector<float> mean_betas(const std::vector<float>& rows, uint32_t T);
+
+// Blended rows [T, kWidth] in the camera frame -> the motion features in the upright world (with the
+// given betas), the camera, the posed joints and their projection into the frames' crops.
+void finish_frames(Model& model, const std::vector<float>& rows, uint32_t T, const float* betas, const geo::Mat& camera_from_world,
+                   const std::vector<CropWindow>& crops, std::vector<float>& features, std::vector<float>& cam,
+                   std::vector<float>& joints, std::vector<float>& joints_2d);
+
+}  // namespace vmp::capture_detail
