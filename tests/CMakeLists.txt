@@ -139,6 +139,7 @@ add_test(NAME install_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600)
 vmp_test(test_session test_session.cpp)
+target_link_libraries(test_session PRIVATE vmp_capture ${OpenCV_LIBS})
 target_compile_definitions(test_session PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmp_test(test_metrics test_metrics.cpp)
 add_test(NAME training_smoke

@@ -10,6 +10,7 @@
 #include "tests/kernel_check.h"
 #include "vmp/model/model.h"
 #include "vmp/model/model_folder.h"
+#include "vmp/capture/video_frames.h"
 #include "vmp/vmp.h"
 
 namespace {
@@ -114,6 +115,38 @@ TEST_F(SessionTest, CaptureOnFramesInMemoryMatchesTheModelFolderRoute) {
   for (size_t i = 0; i < c.motion.poses.size(); ++i) ASSERT_NEAR(f.motion.poses[i], c.motion.poses[i], 1e-5) << i;
   vmp_test::expect_no_validation_messages(from_folder);
   std::filesystem::remove_all(dir);
+}
+
+// The shipped landmark capture model through the embedding API: live capture of the first frames of the
+// bundled real clip gives the same motion as capture() of them (fewer frames than one window: exactly),
+// and frames are refused as documented.
+TEST(SessionLive, LiveCaptureOfAShortClipIsCapture) {
+  ASSERT_FALSE(vmp::shipped_capture_folder().empty()) << "vmp/data/capture is missing";
+  vmp::SessionOptions o;
+  o.model = vmp::shipped_capture_folder();
+  vmp::Session s(o);
+  vmp::FrameSource src(std::string(VMP_SOURCE_DIR) + "/vmp/data/video/pose_squats.mp4");
+  std::vector<vmp::Image> frames;
+  for (cv::Mat m; frames.size() < 6 && src.read(m);)
+    frames.push_back({m.cols, m.rows, std::vector<uint8_t>(m.data, m.data + m.total() * 3)});
+  const vmp::CaptureResult batch = s.capture(frames, src.fps());
+  std::unique_ptr<vmp::LiveCapture> live = s.live();
+  for (size_t i = 0; i < frames.size(); ++i) EXPECT_TRUE(live->push(frames[i], double(i) / src.fps()).empty());
+  EXPECT_TRUE(live->push(frames[2], 0.1).empty()) << "a timestamp going back is skipped";
+  EXPECT_EQ(live->skipped(), 1u);
+  vmp::Image wrong = frames[0];
+  wrong.bgr.pop_back();
+  EXPECT_EQ(kind_of([&] { live->push(wrong, 99.0); }), vmp::Error::Kind::invalid_argument);
+  const std::vector<vmp::LiveFrame> got = live->finish();
+  ASSERT_EQ(got.size(), frames.size());
+  for (size_t t = 0; t < got.size(); ++t) {
+    for (int k = 0; k < 72; ++k) EXPECT_NEAR(got[t].joints[k], batch.joints[t * 72 + k], 1e-5) << t;
+    for (int k = 0; k < 72; ++k) EXPECT_NEAR(got[t].poses[k], batch.motion.poses[t * 72 + k], 1e-4) << t;
+  }
+  EXPECT_GT(live->first_latency_s(), live->latency_s());
+  EXPECT_EQ(kind_of([&] { live->push(frames[0], 100.0); }), vmp::Error::Kind::invalid_argument);
+  vmp_test::expect_no_validation_messages(s);
+  EXPECT_EQ(kind_of([] { session().live(); }), vmp::Error::Kind::invalid_argument) << "the tiny model has no lifter";
 }
 
 TEST_F(SessionTest, ErrorsHaveTheirDocumentedKinds) {

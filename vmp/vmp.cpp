@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "vmp/body/synthetic_body.h"
 #include "vmp/capture/capture_pipeline.h"
+#include "vmp/capture/capture_stream.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/model/prior_tools.h"
 #include "vmp/motion/clips.h"
@@ -131,7 +132,57 @@ static std::vector<std::optional<Box>> boxes_of(const CaptureSettings& s) {
 static CaptureOptions options_of(const CaptureSettings& s) {
   CaptureOptions o;
   o.window = s.window, o.overlap = s.overlap, o.context = s.context, o.silhouette = s.silhouette;
+  // A landmark lifter's BlazePose: the shipped full model (what the shipped lifter was trained on).
+  const std::string landmarks = shipped_landmarks_folder();
+  if (!landmarks.empty()) {
+    o.blazepose.landmark_weights = landmarks + "/pose_landmark_full.safetensors";
+    o.blazepose.detector_weights = landmarks + "/pose_detection.safetensors";
+  }
   return o;
+}
+
+namespace {
+
+class LiveCaptureImpl : public LiveCapture {
+ public:
+  LiveCaptureImpl(Model& model, const CaptureOptions& o) : stream_(model, o) {}
+  std::vector<LiveFrame> push(const Image& f, double seconds) override {
+    if (f.width <= 0 || f.height <= 0 || f.bgr.size() != size_t(f.width) * f.height * 3)
+      throw Error(Error::Kind::invalid_argument, "live capture: a frame must hold width x height x 3 bytes");
+    const cv::Mat mat(f.height, f.width, CV_8UC3, const_cast<uint8_t*>(f.bgr.data()));
+    return guarded(Error::Kind::invalid_argument, [&] { return convert(stream_.push(mat, seconds)); });
+  }
+  std::vector<LiveFrame> finish() override {
+    return guarded(Error::Kind::invalid_argument, [&] { return convert(stream_.finish()); });
+  }
+  double latency_s() const override { return stream_.latency_s(); }
+  double first_latency_s() const override { return stream_.first_latency_s(); }
+  size_t skipped() const override { return stream_.skipped(); }
+  std::array<float, 9> camera_rotation() const override { return stream_.camera_rotation(); }
+
+ private:
+  static std::vector<LiveFrame> convert(const std::vector<StreamFrame>& frames) {
+    std::vector<LiveFrame> out;
+    for (const StreamFrame& f : frames) {
+      LiveFrame l;
+      l.index = f.index, l.seconds = f.seconds, l.person_found = f.found;
+      const MotionClip m = motion_from_features(f.features, 1, 25);
+      std::copy_n(m.poses.begin(), 72, l.poses.begin());
+      std::copy_n(m.trans.begin(), 3, l.trans.begin());
+      l.joints = f.joints, l.joints_2d = f.joints_2d, l.camera = f.cam;
+      out.push_back(l);
+    }
+    return out;
+  }
+  CaptureStream stream_;
+};
+
+}  // namespace
+
+std::unique_ptr<LiveCapture> Session::live(const CaptureSettings& s) {
+  if (!s.boxes.empty()) throw Error(Error::Kind::invalid_argument, "live capture: the landmark lifter finds the person itself: give no boxes");
+  return guarded(Error::Kind::invalid_argument,
+                 [&]() -> std::unique_ptr<LiveCapture> { return std::make_unique<LiveCaptureImpl>(*impl_->model, options_of(s)); });
 }
 
 CaptureResult Session::capture(const std::vector<Image>& frames, double fps, const CaptureSettings& s) {

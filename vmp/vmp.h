@@ -98,6 +98,35 @@ struct CaptureResult {
   std::vector<bool> person_found; // [T]: whether the detector (or the given boxes) had the person
 };
 
+// One frame of live capture, final (its motion will not change).
+struct LiveFrame {
+  size_t index = 0;         // the order it was pushed in (skipped frames not counted)
+  double seconds = 0;       // its timestamp
+  bool person_found = false;  // BlazePose found the person in it (else the nearest frame's landmarks were used)
+  std::array<float, 72> poses{};  // SMPL axis-angle, root first, in the upright world of camera_rotation()
+  std::array<float, 3> trans{};   // metres, relative to the first frame
+  std::array<float, 72> joints{};     // SMPL joints, metres
+  std::array<float, 48> joints_2d{};  // projected into the frame, pixels
+  std::array<float, 3> camera{};      // weak-perspective [s, cx, cy] in its crop
+};
+
+// Live capture with a landmark lifter (Session::live): push frames as they arrive, get back the frames
+// that are final. docs/EMBEDDING.md, "Live capture", has the latency and how it compares with capture().
+class LiveCapture {
+ public:
+  virtual ~LiveCapture() = default;
+  // One 8-bit BGR frame taken at `seconds`. A frame whose timestamp is not after the previous one's is
+  // skipped (skipped() counts them). Error(invalid_argument) for a frame of another size or a wrong
+  // byte count, or a push after finish().
+  virtual std::vector<LiveFrame> push(const Image& frame, double seconds) = 0;
+  // The end of the stream: the frames not given back yet. Error(invalid_argument) if no frame had a person.
+  virtual std::vector<LiveFrame> finish() = 0;
+  virtual double latency_s() const = 0;        // the longest a frame waits (its window), computing not included
+  virtual double first_latency_s() const = 0;  // the first frames wait longer: the world and body settle
+  virtual size_t skipped() const = 0;
+  virtual std::array<float, 9> camera_rotation() const = 0;  // world -> camera, fixed with the first final frames
+};
+
 class Session {
  public:
   // Throws Error(device) if no device matches, Error(file) for a missing or malformed model folder
@@ -120,6 +149,9 @@ class Session {
   CaptureResult capture(const std::vector<Image>& frames, double fps, const CaptureSettings& settings = {});
   // The same from a video file or a folder of frames (Error(file) if unreadable or empty).
   CaptureResult capture_file(const std::string& video_or_folder, const CaptureSettings& settings = {});
+  // Live capture, frame by frame (Error(invalid_argument) unless the model's video encoder is a landmark
+  // lifter, as the shipped capture model's is). The Session must outlive it.
+  std::unique_ptr<LiveCapture> live(const CaptureSettings& settings = {});
 
   // The motion through the prior, window by window: same frame count and rate (Error(invalid_argument)
   // for an empty or inconsistent motion).
