@@ -10,6 +10,7 @@
 #include "engine/error.h"
 #include "vmp/capture/batch.h"
 #include "vmp/capture/capture_pipeline.h"
+#include "vmp/cli/capture_files.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/io/atomic_file.h"
@@ -25,21 +26,14 @@ namespace {
 constexpr const char* kGltfName = "motion.glb";
 constexpr const char* kViewName = "view.html";
 
-struct CaptureArgs {
-  CommonOptions common;
-  std::string input, out = "capture", overlay;
-  std::string manifest, shard;
-  bool gltf = false, html = false;
-  std::string landmark_model = "full";  // the landmark lifter's BlazePose model
-  CaptureOptions capture;
-};
-
 // How the person was found, for the JSON and the summary line.
 std::string person_source(const CaptureArgs& a, const VideoMotion& r) {
   if (!r.poses.empty()) return "BlazePose GHUM (" + a.landmark_model + "), tracked: the box around its 33 landmarks";
   if (!a.capture.boxes.empty()) return a.capture.boxes;
   return a.capture.silhouette ? "OpenCV HOG people detector, then the still-camera silhouette's box" : "OpenCV HOG people detector";
 }
+
+}  // namespace
 
 nlohmann::json capture_json(const CaptureArgs& a, const std::string& input, const VideoMotion& r, const std::string& weights) {
   using nlohmann::json;
@@ -102,6 +96,31 @@ std::string size_of(const std::string& path) {
   return buf;
 }
 
+std::vector<std::string> write_capture_files(Model& model, const CaptureArgs& a, const std::string& input, const VideoMotion& r,
+                                             const std::string& weights, const std::string& out, const nlohmann::json& json_extra) {
+  make_folder(out);
+  std::vector<std::string> files;
+  for (const std::string& f : capture_output_files()) files.push_back(join(out, f));
+  save_motion_npz(files[0], r.motion);
+  nlohmann::json doc = capture_json(a, input, r, weights);
+  for (const auto& [key, value] : json_extra.items()) doc[key] = value;
+  write_file_atomically(files[1], doc.dump(1) + "\n");
+  write_smpl_bvh(files[2], r.motion, rest_joints_of(*model.body(), r.motion.betas), model.body()->arrays.parents);
+  if (a.gltf) {
+    files.push_back(join(out, kGltfName));
+    write_gltf(files.back(), r.motion, *model.body());
+  }
+  if (a.html) {
+    files.push_back(join(out, kViewName));
+    ViewOptions view;
+    view.title = std::filesystem::path(input).filename().string() + " (vmp capture)";
+    write_view_page(files.back(), {{"captured", r.motion}}, nullptr, *model.body(), view);
+  }
+  return files;
+}
+
+namespace {
+
 struct Captured {
   uint32_t frames = 0;
   double seconds = 0;
@@ -125,22 +144,8 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
   if (r.poses.empty() && a.capture.boxes.empty() && r.track.missing() == r.motion.frames)
     std::fprintf(stderr, "vmp: %s: nobody was found in any frame: the whole frame's centre square was used\n", input.c_str());
 
-  make_folder(out);
   Captured c;
-  for (const std::string& f : capture_output_files()) c.files.push_back(join(out, f));
-  save_motion_npz(c.files[0], r.motion);
-  write_file_atomically(c.files[1], capture_json(a, input, r, weights).dump(1) + "\n");
-  write_smpl_bvh(c.files[2], r.motion, rest_joints_of(*model.body(), r.motion.betas), model.body()->arrays.parents);
-  if (a.gltf) {
-    c.files.push_back(join(out, kGltfName));
-    write_gltf(c.files.back(), r.motion, *model.body());
-  }
-  if (a.html) {
-    c.files.push_back(join(out, kViewName));
-    ViewOptions view;
-    view.title = std::filesystem::path(input).filename().string() + " (vmp capture)";
-    write_view_page(c.files.back(), {{"captured", r.motion}}, nullptr, *model.body(), view);
-  }
+  c.files = write_capture_files(model, a, input, r, weights, out);
   if (!overlay.empty()) {
     write_overlay(input, r, model.body()->arrays.parents, overlay, options);
     progress.done();
@@ -159,6 +164,8 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
   return c;
 }
 
+}  // namespace
+
 void print_weights_note(const std::string& weights) {
   std::printf("weights: %s\n", weights.c_str());
   if (weights.find("not trained") != std::string::npos)
@@ -172,6 +179,8 @@ std::unique_ptr<Model> open_capture_model(engine::Device& device, const CaptureA
     VMP_FAIL("capture needs the video encoder and the motion generator; '" + a.common.model + "' lacks one of them");
   return model;
 }
+
+namespace {
 
 int run_capture(CaptureArgs& a) {
   auto device = open_device(a.common);
@@ -320,10 +329,23 @@ Command add_capture(CLI::App& app) {
   app.add_option("--window", a->capture.window, "frames per window (default: the video encoder's max_frames)");
   app.add_option("--overlap", a->capture.overlap, "frames shared by neighbouring windows (default: a quarter of the window)");
   app.add_option("--context", a->capture.context, "crop side / the person box's longer side")->capture_default_str();
-  app.add_option("--fps", a->capture.folder_fps, "frame rate of a folder of frames")->capture_default_str();
+  app.add_option("--fps", a->capture.folder_fps, "frame rate of a folder of frames, or of raw frames on standard input "
+                                                 "with --live -")->capture_default_str();
+  app.add_flag("--live", a->live,
+               "live capture: INPUT is a stream read frame by frame: '-' (raw BGR24 frames on standard input, "
+               "with --size and --fps, e.g. from ffmpeg -f rawvideo -pix_fmt bgr24 -), a V4L2 camera (/dev/video0), "
+               "a stream URL or a video file OpenCV opens. Motion comes out while it plays (the landmark lifter "
+               "only); the files are rewritten every --flush seconds and on Ctrl-C, always complete");
+  app.add_option("--size", a->size, "with --live -: the raw frames' size, WIDTHxHEIGHT");
+  app.add_option("--flush", a->flush_s, "with --live: seconds between rewrites of the output files")->capture_default_str();
   add_common_options(app, a->common, true);
   return [a] {
     if (a->html) require_view_page();
+    if (a->live) {
+      if (!a->manifest.empty()) VMP_FAIL("--live captures one stream; it cannot go with --manifest");
+      return run_live(*a);
+    }
+    if (!a->size.empty()) VMP_FAIL("--size gives the size of raw frames on standard input: it needs --live -");
     if (!a->manifest.empty()) return run_batch(*a);
     if (a->input.empty()) VMP_FAIL("capture needs a video (or a folder of frames), or --manifest; see vmp capture --help");
     if (!a->shard.empty()) VMP_FAIL("--shard splits a --manifest between workers; it needs --manifest");
