@@ -164,6 +164,7 @@ void bench_blazepose(Session& session) {
                 "MediaPipe's points on average)\n", "", fps, frames.size(), mean);
   }
   capture_entries(session);
+  live_capture_entries(session);
 }
 
 namespace {

@@ -88,5 +88,6 @@ void bench_motion(Session& s);
 void bench_video(Session& s);
 void bench_blazepose(Session& s);
 void bench_pipeline(Session& s);
+void live_capture_entries(Session& s);  // bench_live.cpp, with the capture entries
 
 }  // namespace bench

@@ -72,7 +72,7 @@ json read_json(const std::string& path) {
 
 bool has_partial_files(const std::string& dir) {
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().find(".tmp") != std::string::npos || e.path().filename().string()[0] == '.') return true;
+    if (e.path().filename().string().find(".partial-") != std::string::npos) return true;
   return false;
 }
 
