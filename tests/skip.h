@@ -12,6 +12,7 @@
 //   browser      node, tests/browser's npm packages or chromium are missing (tests/browser/run.sh), or
 //                vmp/landmarks/upstream's (BlazePose's .tflite files and the original TFLite runtime)
 //   blender      Blender is not installed (tests/blender/gltf_in_blender.sh)
+//   ffmpeg       the ffmpeg command is not installed (test_capture_live's pipe)
 #pragma once
 #include <gtest/gtest.h>
 

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "tests/kernel_check.h"
+#include "tests/skip.h"
 #include "vmp/body/synthetic_body.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/model/model_folder.h"
@@ -114,6 +115,25 @@ TEST_F(CaptureLive, StandardInputGivesEveryFrameAsBatchCaptureDoes) {
     }
   std::printf("live from standard input against batch capture of the same %zu frames: %.2f px\n", frames.size(), px);
   EXPECT_LT(px, 2.5);
+}
+
+// What the docs show: ffmpeg decodes the clip and pipes raw frames into the tool.
+TEST_F(CaptureLive, FromAnFfmpegPipe) {
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0)
+    VMP_SKIP("ffmpeg", "the ffmpeg command is not installed (.ci/install-deps --with-blazepose)");
+  double fps = 0;
+  const std::vector<cv::Mat> frames = squat_frames(1000, &fps);
+  const std::string out = testing::TempDir() + "/vmp_live_ffmpeg";
+  fs::remove_all(out);
+  const std::string size = std::to_string(frames[0].cols) + "x" + std::to_string(frames[0].rows);
+  const std::string cmd = "ffmpeg -loglevel error -i " + kSquats + " -f rawvideo -pix_fmt bgr24 - | " + VMP_TOOL +
+                          " capture --live - --size " + size + " --fps " + std::to_string(fps) + " -o " + out + " -q > " +
+                          out + ".log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const json doc = read_json(out + "/motion.json");
+  EXPECT_EQ(doc["frames"], frames.size()) << "every frame ffmpeg decoded";
+  EXPECT_EQ(doc["live"]["complete"], true);
+  EXPECT_EQ(doc["frames_without_person"].size(), 0u);
 }
 
 TEST_F(CaptureLive, CtrlCKeepsEverythingFinalInCompleteFiles) {
