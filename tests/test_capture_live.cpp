@@ -39,7 +39,7 @@ std::vector<cv::Mat> squat_frames(size_t most, double* fps) {
 }
 
 // `vmp capture --live - ...` with its standard input the write end returned; its pid in *pid.
-int start_live(const std::string& out, const cv::Mat& like, double fps, const char* flush, pid_t* pid) {
+int start_live(const std::string& out, const cv::Mat& like, double fps, const char* flush, pid_t* pid, bool provisional = false) {
   int fds[2];
   if (pipe(fds) != 0) return -1;
   *pid = fork();
@@ -48,7 +48,7 @@ int start_live(const std::string& out, const cv::Mat& like, double fps, const ch
     close(fds[0]), close(fds[1]);
     const std::string size = std::to_string(like.cols) + "x" + std::to_string(like.rows), rate = std::to_string(fps);
     execl(VMP_TOOL, VMP_TOOL, "capture", "--live", "-", "--size", size.c_str(), "--fps", rate.c_str(), "--flush", flush, "-o",
-          out.c_str(), "-q", static_cast<char*>(nullptr));
+          out.c_str(), "-q", provisional ? "--provisional" : nullptr, static_cast<char*>(nullptr));
     _exit(127);
   }
   close(fds[0]);
@@ -142,7 +142,7 @@ TEST_F(CaptureLive, CtrlCKeepsEverythingFinalInCompleteFiles) {
   const std::string out = testing::TempDir() + "/vmp_live_interrupted";
   fs::remove_all(out);
   pid_t pid = 0;
-  const int fd = start_live(out, frames[0], fps, "0.2", &pid);
+  const int fd = start_live(out, frames[0], fps, "0.2", &pid, true);
   ASSERT_GE(fd, 0);
   for (const cv::Mat& f : frames) ASSERT_TRUE(write_frame(fd, f));
   // The pipe stays open (a camera that goes on): wait for files with final frames, then Ctrl-C.
@@ -152,7 +152,10 @@ TEST_F(CaptureLive, CtrlCKeepsEverythingFinalInCompleteFiles) {
     written = fs::exists(out + "/motion.json") && read_json(out + "/motion.json")["frames"].get<int>() >= 40;
   }
   ASSERT_TRUE(written) << "no motion.json with final frames while the stream ran";
-  EXPECT_EQ(read_json(out + "/motion.json")["live"]["complete"], false);
+  const json running = read_json(out + "/motion.json");
+  EXPECT_EQ(running["live"]["complete"], false);
+  EXPECT_EQ(running["frames"], running["live"]["final_frames"].get<int>() + running["live"]["provisional_frames"].get<int>())
+      << "--provisional: the frames not final yet follow the final ones";
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);

@@ -117,9 +117,17 @@ TEST_F(LiveCapture, BadStreamsAreSkippedOrRefused) {
   const std::vector<cv::Mat> some = frames(30);
   vmp::CaptureStream stream(*model_, options_);
   size_t out = 0;
+  std::vector<vmp::StreamFrame> early, finals;
   for (size_t i = 0; i < some.size(); ++i) {
     if (i % 4 == 3) continue;  // dropped frames: the timestamps jump, the ticks interpolate across
-    out += stream.push(some[i], double(i) / fps_).size();
+    std::vector<vmp::StreamFrame> got = stream.push(some[i], double(i) / fps_);
+    out += got.size();
+    finals.insert(finals.end(), got.begin(), got.end());
+    if (i == 20) {  // the low-latency view of the frames not final yet: each of them, flagged
+      early = stream.provisional();
+      EXPECT_EQ(early.size(), stream.frames_in() - stream.frames_out());
+      EXPECT_EQ(stream.frames_out(), out) << "provisional() makes nothing final";
+    }
     if (i == 10) {
       EXPECT_TRUE(stream.push(some[i], double(i) / fps_).empty());        // the same timestamp again
       EXPECT_TRUE(stream.push(some[i - 1], double(i - 1) / fps_).empty());  // a timestamp going back
@@ -132,8 +140,21 @@ TEST_F(LiveCapture, BadStreamsAreSkippedOrRefused) {
   EXPECT_THROW(stream.push(cv::Mat(), 100.0), engine::Error);
   const std::vector<vmp::StreamFrame> rest = stream.finish();
   EXPECT_EQ(out + rest.size(), stream.frames_in()) << "every frame pushed and not skipped comes back";
-  for (const vmp::StreamFrame& f : rest)
+  finals.insert(finals.end(), rest.begin(), rest.end());
+  ASSERT_FALSE(early.empty());
+  double px = 0;
+  for (const vmp::StreamFrame& e : early) {
+    ASSERT_LT(e.index, finals.size());
+    const vmp::StreamFrame& f = finals[e.index];
+    EXPECT_TRUE(e.provisional);
+    EXPECT_FALSE(f.provisional);
     for (float x : f.joints) ASSERT_TRUE(std::isfinite(x));
+    for (int j = 0; j < 24; ++j)
+      px += std::hypot(e.joints_2d[2 * j] - f.joints_2d[2 * j], e.joints_2d[2 * j + 1] - f.joints_2d[2 * j + 1]) /
+            (24.0 * early.size());
+  }
+  std::printf("%zu provisional frames, %.1f px from their final poses on average\n", early.size(), px);
+  EXPECT_LT(px, 40.0);
 }
 
 }  // namespace

@@ -132,6 +132,9 @@ TEST(SessionLive, LiveCaptureOfAShortClipIsCapture) {
   const vmp::CaptureResult batch = s.capture(frames, src.fps());
   std::unique_ptr<vmp::LiveCapture> live = s.live();
   for (size_t i = 0; i < frames.size(); ++i) EXPECT_TRUE(live->push(frames[i], double(i) / src.fps()).empty());
+  const std::vector<vmp::LiveFrame> early = live->provisional();
+  ASSERT_EQ(early.size(), frames.size()) << "none final yet: every frame, provisional";
+  EXPECT_TRUE(early.back().provisional);
   EXPECT_TRUE(live->push(frames[2], 0.1).empty()) << "a timestamp going back is skipped";
   EXPECT_EQ(live->skipped(), 1u);
   vmp::Image wrong = frames[0];
@@ -140,6 +143,7 @@ TEST(SessionLive, LiveCaptureOfAShortClipIsCapture) {
   const std::vector<vmp::LiveFrame> got = live->finish();
   ASSERT_EQ(got.size(), frames.size());
   for (size_t t = 0; t < got.size(); ++t) {
+    EXPECT_FALSE(got[t].provisional);
     for (int k = 0; k < 72; ++k) EXPECT_NEAR(got[t].joints[k], batch.joints[t * 72 + k], 1e-5) << t;
     for (int k = 0; k < 72; ++k) EXPECT_NEAR(got[t].poses[k], batch.motion.poses[t * 72 + k], 1e-4) << t;
   }

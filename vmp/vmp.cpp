@@ -155,6 +155,9 @@ class LiveCaptureImpl : public LiveCapture {
   std::vector<LiveFrame> finish() override {
     return guarded(Error::Kind::invalid_argument, [&] { return convert(stream_.finish()); });
   }
+  std::vector<LiveFrame> provisional() override {
+    return guarded(Error::Kind::invalid_argument, [&] { return convert(stream_.provisional()); });
+  }
   double latency_s() const override { return stream_.latency_s(); }
   double first_latency_s() const override { return stream_.first_latency_s(); }
   size_t skipped() const override { return stream_.skipped(); }
@@ -165,7 +168,7 @@ class LiveCaptureImpl : public LiveCapture {
     std::vector<LiveFrame> out;
     for (const StreamFrame& f : frames) {
       LiveFrame l;
-      l.index = f.index, l.seconds = f.seconds, l.person_found = f.found;
+      l.index = f.index, l.seconds = f.seconds, l.person_found = f.found, l.provisional = f.provisional;
       const MotionClip m = motion_from_features(f.features, 1, 25);
       std::copy_n(m.poses.begin(), 72, l.poses.begin());
       std::copy_n(m.trans.begin(), 3, l.trans.begin());

@@ -98,11 +98,12 @@ struct CaptureResult {
   std::vector<bool> person_found; // [T]: whether the detector (or the given boxes) had the person
 };
 
-// One frame of live capture, final (its motion will not change).
+// One frame of live capture: final (its motion will not change) unless `provisional`.
 struct LiveFrame {
   size_t index = 0;         // the order it was pushed in (skipped frames not counted)
   double seconds = 0;       // its timestamp
   bool person_found = false;  // BlazePose found the person in it (else the nearest frame's landmarks were used)
+  bool provisional = false;   // from LiveCapture::provisional(): not final yet
   std::array<float, 72> poses{};  // SMPL axis-angle, root first, in the upright world of camera_rotation()
   std::array<float, 3> trans{};   // metres, relative to the first frame
   std::array<float, 72> joints{};     // SMPL joints, metres
@@ -121,6 +122,9 @@ class LiveCapture {
   virtual std::vector<LiveFrame> push(const Image& frame, double seconds) = 0;
   // The end of the stream: the frames not given back yet. Error(invalid_argument) if no frame had a person.
   virtual std::vector<LiveFrame> finish() = 0;
+  // Low latency: every frame pushed and not final yet, posed now (provisional = true); the same frames
+  // come back final later, a little different. Costs one window's computing a call.
+  virtual std::vector<LiveFrame> provisional() = 0;
   virtual double latency_s() const = 0;        // the longest a frame waits (its window), computing not included
   virtual double first_latency_s() const = 0;  // the first frames wait longer: the world and body settle
   virtual size_t skipped() const = 0;

@@ -92,44 +92,49 @@ void CaptureStream::run_window(uint32_t first, uint32_t length) {
   blend_->add({first, length}, std::move(rows), overlap_, true);
 }
 
-// The frames not yet given back whose ticks are all final ([0, final_ticks)), finished as batch capture
-// finishes its frames.
-std::vector<StreamFrame> CaptureStream::give(size_t final_ticks, bool at_end) {
+// Frames from given_ on, up to the first whose ticks are not all below `final_ticks` (every resolved
+// frame with `all`), from `blend`, finished as batch capture finishes its frames: in the fixed world
+// when there is one, else in the one `up` gives (and then fixed, unless `provisional`).
+std::vector<StreamFrame> CaptureStream::frames_from(const WindowBlender& blend, size_t final_ticks, bool all,
+                                                    const geo::Vec& up, bool provisional) {
   const size_t n_ticks = ticks_.size() / model_.video_config().input_floats();
   if (n_ticks == 0) return {};
-  const double t0 = frames_.empty() ? 0 : frames_[0].seconds;
+  const double t0 = frames_[0].seconds;
   struct Pick {
     size_t a, b;
     float w;
   };
-  // The world and the body are fixed once `settle_windows` windows are done: until then nothing is final.
-  if (!world_fixed_ && !at_end && next_window_ < settle_windows_) return {};
   std::vector<Pick> picks;
   for (size_t i = given_; i < frames_.size() && i < resolved_; ++i) {
     const double p = std::min(double(n_ticks - 1), (frames_[i].seconds - t0) * kModelFps);
     const size_t a = size_t(p), b = std::min(n_ticks - 1, a + 1);
-    if (!at_end && b >= final_ticks) break;
+    if (!all && b >= final_ticks) break;
     picks.push_back({a, b, float(p - double(a))});
   }
   if (picks.empty()) return {};
   const size_t lo = picks.front().a, hi = picks.back().b;
-  const std::vector<float> blended = blend_->result(uint32_t(lo), uint32_t(hi - lo + 1));
+  const std::vector<float> blended = blend.result(uint32_t(lo), uint32_t(hi - lo + 1));
   const uint32_t n = uint32_t(picks.size());
   std::vector<float> rows(size_t(n) * kWidth);
   for (uint32_t k = 0; k < n; ++k)
     for (uint32_t i = 0; i < kWidth; ++i)
       rows[size_t(k) * kWidth + i] = (1 - picks[k].w) * blended[(picks[k].a - lo) * kWidth + i] +
                                      picks[k].w * blended[(picks[k].b - lo) * kWidth + i];
+  std::vector<float> betas = betas_;
+  geo::Mat camera_from_world = camera_from_world_;
   if (!world_fixed_) {  // from what the windows so far say: later frames keep the same world and body
-    betas_ = capture_detail::mean_betas(rows, n);
-    camera_from_world_ = glm::transpose(upright_world(up_));
-    geo::to_rows(camera_from_world_, camera_rotation_.data());
-    world_fixed_ = true;
+    betas = capture_detail::mean_betas(rows, n);
+    camera_from_world = glm::transpose(upright_world(up));
+    if (!provisional) {
+      betas_ = betas, camera_from_world_ = camera_from_world;
+      geo::to_rows(camera_from_world_, camera_rotation_.data());
+      world_fixed_ = true;
+    }
   }
   std::vector<CropWindow> crops;
   for (uint32_t k = 0; k < n; ++k) crops.push_back(frames_[given_ + k].crop);
   std::vector<float> features, cam, joints, joints_2d;
-  capture_detail::finish_frames(model_, rows, n, betas_.data(), camera_from_world_, crops, features, cam, joints, joints_2d);
+  capture_detail::finish_frames(model_, rows, n, betas.data(), camera_from_world, crops, features, cam, joints, joints_2d);
   std::vector<StreamFrame> out(n);
   for (uint32_t k = 0; k < n; ++k) {
     StreamFrame& f = out[k];
@@ -137,6 +142,7 @@ std::vector<StreamFrame> CaptureStream::give(size_t final_ticks, bool at_end) {
     f.index = given_ + k;
     f.seconds = in.seconds;
     f.found = in.pose.found;
+    f.provisional = provisional;
     f.pose = in.pose;
     f.crop = in.crop;
     f.features.assign(features.begin() + size_t(k) * kMotionFeatures, features.begin() + size_t(k + 1) * kMotionFeatures);
@@ -144,8 +150,30 @@ std::vector<StreamFrame> CaptureStream::give(size_t final_ticks, bool at_end) {
     std::copy_n(&joints[size_t(k) * 72], 72, f.joints.begin());
     std::copy_n(&joints_2d[size_t(k) * 48], 48, f.joints_2d.begin());
   }
-  given_ += n;
+  if (!provisional) given_ += n;
   return out;
+}
+
+std::vector<StreamFrame> CaptureStream::give(size_t final_ticks, bool at_end) {
+  // The world and the body are fixed once `settle_windows` windows are done: until then nothing is final.
+  if (!world_fixed_ && !at_end && next_window_ < settle_windows_) return {};
+  return frames_from(*blend_, final_ticks, at_end, up_, false);
+}
+
+std::vector<StreamFrame> CaptureStream::provisional() {
+  const size_t N = ticks_.size() / model_.video_config().input_floats();
+  if (finished_ || N == 0 || given_ >= resolved_) return {};
+  // The blend so far and one more window, ending on the newest tick.
+  WindowBlender blend = *blend_;
+  geo::Vec up = up_;
+  const uint32_t length = uint32_t(std::min<size_t>(window_, N)), first = uint32_t(N - length);
+  const size_t F = model_.video_config().input_floats();
+  std::vector<float> inputs(size_t(window_) * F, 0.f);
+  std::copy_n(ticks_.begin() + size_t(first) * F, size_t(length) * F, inputs.begin());
+  std::vector<float> rows = capture_detail::capture_window(model_, inputs, length, window_, up);
+  if (blend.frames() < N) blend.grow(uint32_t(N));
+  blend.add({first, length}, std::move(rows), overlap_, true);
+  return frames_from(blend, N, true, up, true);
 }
 
 std::vector<StreamFrame> CaptureStream::push(const cv::Mat& bgr, double seconds) {

@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "vmp/capture/capture_pipeline.h"
+#include "vmp/motion/clip_windows.h"
 
 namespace vmp {
 
@@ -28,6 +29,7 @@ struct StreamFrame {
   size_t index = 0;      // the order it was pushed in (skipped frames are not counted)
   double seconds = 0;    // its timestamp
   bool found = false;    // BlazePose found the person in it (else the nearest frame's landmarks were used)
+  bool provisional = false;  // from CaptureStream::provisional(): not final yet
   std::vector<float> features;    // [157]: the motion in the upright world (trans relative to the first frame)
   std::array<float, 3> cam{};     // weak-perspective camera in its crop
   std::array<float, 72> joints{}; // posed SMPL joints, metres, upright world
@@ -53,6 +55,10 @@ class CaptureStream {
   // The end of the stream: every frame not yet given back (the last windows run now). Throws
   // engine::Error when no frame had a person in it.
   std::vector<StreamFrame> finish();
+  // The low-latency view: every frame pushed and not yet final, posed now from the windows so far and
+  // one more ending on the newest frame (provisional = true). The same frames come back final later
+  // (from push or finish), usually a little different. Costs one window's computing a call.
+  std::vector<StreamFrame> provisional();
 
   uint32_t window() const { return window_; }
   uint32_t overlap() const { return overlap_; }
@@ -78,7 +84,7 @@ class CaptureStream {
   size_t resolved_ = 0;        // frames [0, resolved_) have their landmark features
   std::vector<float> ticks_;   // [ticks, the lifter's floats a frame] at the model's rate
   size_t next_window_ = 0;     // the next regular window's index
-  std::unique_ptr<class WindowBlender> blend_;
+  std::unique_ptr<WindowBlender> blend_;
   geo::Vec up_{0.0};
   bool world_fixed_ = false, finished_ = false;
   std::vector<float> betas_;
@@ -91,6 +97,8 @@ class CaptureStream {
   void make_ticks();
   void run_window(uint32_t first, uint32_t length);
   std::vector<StreamFrame> give(size_t final_ticks, bool at_end);
+  std::vector<StreamFrame> frames_from(const WindowBlender& blend, size_t final_ticks, bool all, const geo::Vec& up,
+                                       bool provisional);
 };
 
 }  // namespace vmp

@@ -24,6 +24,7 @@ struct CaptureArgs {
   bool live = false;
   std::string size;     // WxH of raw frames on standard input
   double flush_s = 2;   // seconds between rewrites of the files while the stream runs
+  bool provisional = false;  // those rewrites also hold the frames not final yet, posed now
 };
 
 // motion.json's document.

@@ -338,6 +338,10 @@ Command add_capture(CLI::App& app) {
                "only); the files are rewritten every --flush seconds and on Ctrl-C, always complete");
   app.add_option("--size", a->size, "with --live -: the raw frames' size, WIDTHxHEIGHT");
   app.add_option("--flush", a->flush_s, "with --live: seconds between rewrites of the output files")->capture_default_str();
+  app.add_flag("--provisional", a->provisional,
+               "with --live: low latency: each rewrite also holds the frames not final yet, posed from the windows so "
+               "far and one ending on the newest frame (motion.json's live.final_frames says where they start); "
+               "costs one more window a rewrite");
   add_common_options(app, a->common, true);
   return [a] {
     if (a->html) require_view_page();

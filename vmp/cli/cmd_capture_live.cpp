@@ -170,10 +170,17 @@ int run_live(CaptureArgs& a) {
     }
   };
   auto flush = [&](bool at_end) {
-    if (final_frames.empty()) return;
+    std::vector<StreamFrame> early;
+    if (a.provisional && !at_end) early = stream.provisional();
+    if (final_frames.empty() && early.empty()) return;
     nlohmann::json extra = {{"live", {{"source", a.input}, {"complete", at_end}, {"frames_in", stream.frames_in()},
-                                      {"skipped", stream.skipped()}}}};
-    VideoMotion r = as_capture(final_frames, stream, src);
+                                      {"skipped", stream.skipped()}, {"final_frames", final_frames.size()},
+                                      {"provisional_frames", early.size()},
+                                      {"note", "frames from final_frames on are provisional: posed before their last "
+                                               "window, they change when it completes"}}}};
+    std::vector<StreamFrame> frames = final_frames;
+    frames.insert(frames.end(), early.begin(), early.end());
+    VideoMotion r = as_capture(frames, stream, src);
     files = write_capture_files(*model, a, a.input, r, weights, a.out, extra);
   };
   cv::Mat frame;
