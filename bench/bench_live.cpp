@@ -10,7 +10,9 @@
 #include <cstdio>
 
 #include "bench/entries.h"
+#include "bench/model_weights.h"
 #include "vmp/capture/capture_stream.h"
+#include "vmp/landmarks/landmark_model.h"
 #include "vmp/model/model_folder.h"
 
 namespace bench {
@@ -59,6 +61,9 @@ void live_capture_entries(Session& session) {
     session.emit(std::move(r));
     return;
   }
+  // Work: the landmark model's FLOPs a frame (as the batch capture entries count it).
+  r.work = graph_flops(vmp::landmarks::LandmarkModel(session.device(), o.blazepose.landmark_weights).graph().graph) *
+           double(frames.size());
   r.timing.wall_ms = time_calls(session.repeat(), [&] { run(nullptr, nullptr); });
   const double sustained = frames.size() * 1000.0 / r.timing.wall_ms.median;
   std::vector<double> waits;

@@ -374,9 +374,9 @@ TEST_F(VmpTool, ConfigAsksForRandomWeightsOverTheShippedPrior) {
 }
 
 TEST_F(VmpTool, TheShippedPriorSmoothsANoisyWalk) {
-  // The bundled clip is CMU 131_01, a high-knee walk in the shipped prior's training split that the
-  // prior reconstructs poorly (alone it takes MPJPE up, 83.7 -> 125 mm); the rectify guard falls back on
-  // the denoised input there (39.8 mm), so the default rectify removes the jitter and lowers the error.
+  // The bundled clip is CMU 131_01, a high-knee walk held out of the shipped prior's training that the
+  // prior reconstructs poorly (alone it takes MPJPE up, 83.7 -> 154 mm); the rectify guard falls back on
+  // the denoised input there (40.2 mm), so the default rectify removes the jitter and lowers the error.
   const std::string prior = vmp::shipped_prior_folder();
   ASSERT_FALSE(prior.empty()) << "vmp/data/prior is missing";
   const vmp::BodyModel body = vmp::make_synthetic_body().model;
