@@ -6,9 +6,14 @@
 #include <vector>
 
 #include "vmp/capture/person_track.h"
+#include "vmp/landmarks/landmark_features.h"
 #include "vmp/math/geometry.h"
 #include "vmp/model/model.h"
 #include "vmp/motion/clips.h"
+
+namespace vmp {
+struct CaptureOptions;
+}
 
 namespace vmp::capture_detail {
 
@@ -18,6 +23,27 @@ constexpr double kModelFps = 25;                  // the rate the prior (and so 
 // Rows of `width` floats sampled at `from` Hz, linearly interpolated at `to` Hz: `count` rows (0: every
 // sample time within the input's span). The same rate gives the rows unchanged.
 std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, double from, double to, size_t count = 0);
+
+struct WindowSizes {
+  uint32_t window = 0, overlap = 0;
+};
+// The window and overlap capture runs with: the options', else the encoder's longest window and a
+// quarter of it; an error names what does not fit the encoder.
+WindowSizes window_sizes(const CaptureOptions& options, const VideoEncoderConfig& vc);
+
+// Fails unless the lifter reads as many landmarks a frame as BlazePose gives.
+void check_lifter_landmarks(const VideoEncoderConfig& vc);
+
+// Which frame lends frame t its landmarks when t has no pose: the nearest with one, `before` or
+// `after` it (-1: none), the earlier on a tie.
+long nearest_source(long t, long before, long after);
+
+// One frame's lifter input: `pose`'s landmark features in its landmarks' box, written to `features`
+// (kBodyLandmarks * kLandmarkFeatures floats); returns that box as the frame's crop.
+CropWindow landmark_input(const landmarks::FramePose& pose, float* features);
+
+// One window's input: `length` rows of F floats from row `first` of `rows`, zeros up to W rows.
+std::vector<float> window_inputs(const std::vector<float>& rows, size_t F, uint32_t first, uint32_t length, uint32_t W);
 
 // One window through the video encoder and the generator: `inputs` [W, the encoder's floats a frame]
 // of which the first `length` are real; rows [length, kWidth] (the motion in the camera frame, then

@@ -18,27 +18,6 @@
 
 namespace vmp {
 
-namespace capture_detail {
-
-// Rows of `width` floats sampled at `from` Hz, linearly interpolated at `to` Hz: `count` rows (0: every
-// sample time within the input's span). The same rate gives the rows unchanged.
-std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, double from, double to, size_t count) {
-  const size_t n = rows.size() / width;
-  if (n == 0) return {};
-  if (count == 0) count = size_t(std::floor(double(n - 1) * to / from + 1e-9)) + 1;
-  if (std::abs(from - to) < 1e-6 * to && count == n) return rows;
-  std::vector<float> out(count * width);
-  for (size_t k = 0; k < count; ++k) {
-    const double p = std::min(double(n - 1), double(k) * from / to);
-    const size_t a = size_t(p), b = std::min(n - 1, a + 1);
-    const float w = float(p - double(a));
-    for (size_t i = 0; i < width; ++i) out[k * width + i] = (1 - w) * rows[a * width + i] + w * rows[b * width + i];
-  }
-  return out;
-}
-
-}  // namespace capture_detail
-
 namespace {
 
 using capture_detail::kModelFps;
@@ -67,69 +46,6 @@ void project_joints(const float* X, const float* cam, const CropWindow& c, float
     out[2 * j + 1] = c.y0 + (v + 1) / 2 * c.side;
   }
 }
-
-namespace capture_detail {
-
-std::vector<float> mean_betas(const std::vector<float>& rows, uint32_t T) {
-  std::vector<float> betas(kMotionFeatures - 147);
-  for (uint32_t k = 147; k < kMotionFeatures; ++k) {
-    double mean = 0;
-    for (uint32_t t = 0; t < T; ++t) mean += rows[size_t(t) * kWidth + k];
-    betas[k - 147] = float(mean / T);
-  }
-  return betas;
-}
-
-std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up) {
-  const Clips clip{1, W, {length}};
-  const VideoCode code = model.encode_video(inputs, clip);
-  std::vector<float> motion = model.decode(code.z.mu, clip);
-  // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
-  // the (still) camera the windows agree, so they are blended there.
-  to_camera(motion, code.orient, clip);
-  float R[9];
-  rot::rot6d_to_matrix(code.orient.data(), R);
-  up += geo::Vec(R[1], R[4], R[7]) * double(length);  // the prior's up (+y) in the camera frame
-  std::vector<float> rows(size_t(length) * kWidth);
-  for (uint32_t t = 0; t < length; ++t) {
-    std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
-    std::copy_n(&code.cam[size_t(t) * 3], 3, &rows[size_t(t) * kWidth + kMotionFeatures]);
-  }
-  return rows;
-}
-
-void finish_frames(Model& model, const std::vector<float>& rows, uint32_t T, const float* betas, const geo::Mat& camera_from_world,
-                   const std::vector<CropWindow>& crops, std::vector<float>& features, std::vector<float>& cam,
-                   std::vector<float>& joints, std::vector<float>& joints_2d) {
-  features.resize(size_t(T) * kMotionFeatures);
-  cam.resize(size_t(T) * 3);
-  for (uint32_t t = 0; t < T; ++t) {
-    std::copy_n(&rows[size_t(t) * kWidth], kMotionFeatures, &features[size_t(t) * kMotionFeatures]);
-    std::copy_n(&rows[size_t(t) * kWidth + kMotionFeatures], 3, &cam[size_t(t) * 3]);
-    std::copy_n(betas, kMotionFeatures - 147, &features[size_t(t) * kMotionFeatures + 147]);
-  }
-  float world_from_camera[9];
-  geo::to_rows(glm::transpose(camera_from_world), world_from_camera);
-  rotate_features(features.data(), T, world_from_camera);
-  std::vector<float> vertices;
-  model.pose(features, T, joints, vertices);
-  joints_2d.resize(size_t(T) * 48);
-  // The root turns about the rest pelvis, not the origin: the joints the camera-frame motion would
-  // pose without translation are camera_from_world (J - trans - pelvis) + pelvis.
-  const std::vector<float> b(betas, betas + (kMotionFeatures - 147));
-  const geo::Vec pelvis = geo::vec3(rest_joints_of(*model.body(), b).data());
-  for (uint32_t t = 0; t < T; ++t) {
-    const float* row = &features[size_t(t) * kMotionFeatures];
-    float X[72];  // the joints without root translation, in the camera frame
-    for (int j = 0; j < 24; ++j) {
-      const geo::Vec x = camera_from_world * (geo::vec3(&joints[size_t(t) * 72 + 3 * j]) - geo::vec3(row) - pelvis) + pelvis;
-      for (int k = 0; k < 3; ++k) X[3 * j + k] = float(x[k]);
-    }
-    project_joints(X, &cam[size_t(t) * 3], crops[t], &joints_2d[size_t(t) * 48]);
-  }
-}
-
-}  // namespace capture_detail
 
 namespace {
 
@@ -184,24 +100,17 @@ std::vector<float> track_landmarks(Model& model, FrameSource& src, const Capture
   }
   const size_t T = r.poses.size();
   if (T == 0) VMP_FAIL("'" + src.path() + "' has no frames");
-  // Each frame's source of landmarks: its own, else the nearest frame with a pose (the earlier on a tie).
-  std::vector<long> from(T, -1);
-  long last = -1;
-  for (size_t t = 0; t < T; ++t) from[t] = r.poses[t].found ? (last = long(t)) : last;
-  last = -1;
-  for (size_t t = T; t-- > 0;) {
-    if (r.poses[t].found) last = long(t);
-    if (last >= 0 && (from[t] < 0 || long(t) - from[t] > last - long(t))) from[t] = last;
-  }
-  if (from[0] < 0) VMP_FAIL("BlazePose found no person in any frame of '" + src.path() + "'");
+  // Each frame's source of landmarks: its own, else the nearest frame with a pose.
+  std::vector<long> before(T, -1), after(T, -1);
+  for (size_t t = 0; t < T; ++t) before[t] = r.poses[t].found ? long(t) : t ? before[t - 1] : -1;
+  for (size_t t = T; t-- > 0;) after[t] = r.poses[t].found ? long(t) : t + 1 < T ? after[t + 1] : -1;
+  if (before[T - 1] < 0) VMP_FAIL("BlazePose found no person in any frame of '" + src.path() + "'");
   constexpr uint32_t F = landmarks::kBodyLandmarks * landmarks::kLandmarkFeatures;
   std::vector<float> features(T * F);
   for (size_t t = 0; t < T; ++t) {
-    const landmarks::FramePose& p = r.poses[size_t(from[t])];
-    const landmarks::LandmarkBox b = landmarks::landmark_box(p);
-    landmarks::landmark_features(p, b, &features[t * F]);
-    r.crops.push_back({b.cx - b.side / 2, b.cy - b.side / 2, b.side});
-    r.track.boxes.push_back({r.crops.back().x0, r.crops.back().y0, b.side, b.side});
+    const long from = capture_detail::nearest_source(long(t), before[t], after[t]);
+    r.crops.push_back(capture_detail::landmark_input(r.poses[size_t(from)], &features[t * F]));
+    r.track.boxes.push_back({r.crops.back().x0, r.crops.back().y0, r.crops.back().side, r.crops.back().side});
     r.track.found.push_back(r.poses[t].found);
   }
   return features;
@@ -218,11 +127,8 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
                           const std::vector<std::optional<Box>>& given_boxes) {
   const std::string& input = src.path();
   const VideoEncoderConfig& vc = model.video_config();
-  const uint32_t W = o.window ? o.window : vc.max_frames;
-  if (W > vc.max_frames)
-    VMP_FAIL("a window of " + std::to_string(W) + " frames; the video encoder takes at most " + std::to_string(vc.max_frames));
-  const uint32_t overlap = o.overlap ? o.overlap : W / 4;
-  if (overlap >= W) VMP_FAIL("the overlap (" + std::to_string(overlap) + ") must be smaller than the window (" + std::to_string(W) + ")");
+  const capture_detail::WindowSizes sizes = capture_detail::window_sizes(o, vc);
+  const uint32_t W = sizes.window, overlap = sizes.overlap;
 
   VideoMotion r;
   r.width = src.width(), r.height = src.height();
@@ -230,9 +136,7 @@ VideoMotion capture_video(Model& model, FrameSource& src, const CaptureOptions& 
   if (vc.kind == "landmarks") {
     if (!given_boxes.empty() || !o.boxes.empty())
       VMP_FAIL("person boxes are for the image capture models: the landmark model finds the person itself (BlazePose)");
-    if (vc.landmarks != landmarks::kBodyLandmarks)
-      VMP_FAIL("the video encoder reads " + std::to_string(vc.landmarks) + " landmarks a frame; BlazePose gives " +
-               std::to_string(landmarks::kBodyLandmarks));
+    capture_detail::check_lifter_landmarks(vc);
     // The lifter and the prior run at the prior's rate: the landmark tracks resampled to it, the motion back.
     const size_t F = vc.input_floats();
     const std::vector<float> features = resample_rows(track_landmarks(model, src, o, r), F, src.fps(), kModelFps);

@@ -26,15 +26,9 @@ CaptureStream::CaptureStream(Model& model, const CaptureOptions& o, uint32_t set
   const VideoEncoderConfig& vc = model.video_config();
   if (vc.kind != "landmarks")
     VMP_FAIL("live capture needs a landmark lifter (video encoder kind \"landmarks\"); this model's is \"" + vc.kind + "\"");
-  if (vc.landmarks != landmarks::kBodyLandmarks)
-    VMP_FAIL("the video encoder reads " + std::to_string(vc.landmarks) + " landmarks a frame; BlazePose gives " +
-             std::to_string(landmarks::kBodyLandmarks));
-  window_ = o.window ? o.window : vc.max_frames;
-  if (window_ > vc.max_frames)
-    VMP_FAIL("a window of " + std::to_string(window_) + " frames; the video encoder takes at most " + std::to_string(vc.max_frames));
-  overlap_ = o.overlap ? o.overlap : window_ / 4;
-  if (overlap_ >= window_)
-    VMP_FAIL("the overlap (" + std::to_string(overlap_) + ") must be smaller than the window (" + std::to_string(window_) + ")");
+  capture_detail::check_lifter_landmarks(vc);
+  const capture_detail::WindowSizes sizes = capture_detail::window_sizes(o, vc);
+  window_ = sizes.window, overlap_ = sizes.overlap;
   tracker_ = std::make_unique<landmarks::PoseTracker>(model.device(), o.blazepose);
   blend_ = std::make_unique<WindowBlender>(0, kWidth, 0);
 }
@@ -54,12 +48,9 @@ size_t CaptureStream::frames_in() const { return frames_.size(); }
 void CaptureStream::resolve(size_t upto, long from_before, long from_after) {
   constexpr uint32_t F = landmarks::kBodyLandmarks * landmarks::kLandmarkFeatures;
   for (size_t t = resolved_; t < upto; ++t) {
-    const bool before = from_before >= 0 && (from_after < 0 || long(t) - from_before <= from_after - long(t));
-    const landmarks::FramePose& p = frames_[size_t(before ? from_before : from_after)].pose;
-    const landmarks::LandmarkBox b = landmarks::landmark_box(p);
+    const long from = capture_detail::nearest_source(long(t), from_before, from_after);
     frames_[t].features.resize(F);
-    landmarks::landmark_features(p, b, frames_[t].features.data());
-    frames_[t].crop = {b.cx - b.side / 2, b.cy - b.side / 2, b.side};
+    frames_[t].crop = capture_detail::landmark_input(frames_[size_t(from)].pose, frames_[t].features.data());
   }
   resolved_ = std::max(resolved_, upto);
 }
@@ -85,9 +76,8 @@ void CaptureStream::make_ticks() {
 
 void CaptureStream::run_window(uint32_t first, uint32_t length) {
   const size_t F = model_.video_config().input_floats();
-  std::vector<float> inputs(size_t(window_) * F, 0.f);
-  std::copy_n(ticks_.begin() + size_t(first) * F, size_t(length) * F, inputs.begin());
-  std::vector<float> rows = capture_detail::capture_window(model_, inputs, length, window_, up_);
+  std::vector<float> rows =
+      capture_detail::capture_window(model_, capture_detail::window_inputs(ticks_, F, first, length, window_), length, window_, up_);
   if (blend_->frames() < first + length) blend_->grow(first + length);
   blend_->add({first, length}, std::move(rows), overlap_, true);
 }
@@ -168,9 +158,8 @@ std::vector<StreamFrame> CaptureStream::provisional() {
   geo::Vec up = up_;
   const uint32_t length = uint32_t(std::min<size_t>(window_, N)), first = uint32_t(N - length);
   const size_t F = model_.video_config().input_floats();
-  std::vector<float> inputs(size_t(window_) * F, 0.f);
-  std::copy_n(ticks_.begin() + size_t(first) * F, size_t(length) * F, inputs.begin());
-  std::vector<float> rows = capture_detail::capture_window(model_, inputs, length, window_, up);
+  std::vector<float> rows =
+      capture_detail::capture_window(model_, capture_detail::window_inputs(ticks_, F, first, length, window_), length, window_, up);
   if (blend.frames() < N) blend.grow(uint32_t(N));
   blend.add({first, length}, std::move(rows), overlap_, true);
   return frames_from(blend, N, true, up, true);
