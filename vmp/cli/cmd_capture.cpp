@@ -337,7 +337,7 @@ Command add_capture(CLI::App& app) {
                "a stream URL or a video file OpenCV opens. Motion comes out while it plays (the landmark lifter "
                "only); the files are rewritten every --flush seconds and on Ctrl-C, always complete");
   app.add_option("--size", a->size, "with --live -: the raw frames' size, WIDTHxHEIGHT");
-  app.add_option("--flush", a->flush_s, "with --live: seconds between rewrites of the output files")->capture_default_str();
+  app.add_option("--flush", a->flush_s, "with --live: seconds between rewrites of the output files (at least ten times what the last rewrite took)")->capture_default_str();
   app.add_flag("--provisional", a->provisional,
                "with --live: low latency: each rewrite also holds the frames not final yet, posed from the windows so "
                "far and one ending on the newest frame (motion.json's live.final_frames says where they start); "

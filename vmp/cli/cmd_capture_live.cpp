@@ -160,6 +160,7 @@ int run_live(CaptureArgs& a) {
   std::vector<std::chrono::steady_clock::time_point> arrived;
   const auto start = std::chrono::steady_clock::now();
   auto last_flush = start, last_status = start;
+  double flush_every = a.flush_s;
   std::vector<std::string> files;
   const bool tty = isatty(STDERR_FILENO) != 0;
   auto take = [&](std::vector<StreamFrame>&& out) {
@@ -190,7 +191,13 @@ int run_live(CaptureArgs& a) {
     take(stream.push(frame, seconds));
     if (stream.frames_in() < arrived.size()) arrived.pop_back();  // a skipped frame: no slot
     const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_flush).count() >= a.flush_s) flush(false), last_flush = now;
+    if (std::chrono::duration<double>(now - last_flush).count() >= flush_every) {
+      flush(false);
+      last_flush = std::chrono::steady_clock::now();
+      // Every rewrite writes the whole capture so far: a long session spaces them out so that writing
+      // takes at most a tenth of the time, instead of growing to fill it.
+      flush_every = std::max(a.flush_s, 10 * std::chrono::duration<double>(last_flush - now).count());
+    }
     if (!a.common.quiet && std::chrono::duration<double>(now - last_status).count() >= (tty ? 0.5 : 5.0)) {
       const double elapsed = std::chrono::duration<double>(now - start).count();
       std::fprintf(stderr, "%slive: %zu frames in, %zu final, the last final one waited %.2f s, %.1f frames/s%s",
