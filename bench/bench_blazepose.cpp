@@ -18,6 +18,7 @@
 
 #include "bench/entries.h"
 #include "bench/model_weights.h"
+#include "bench/shipped_capture.h"
 #include "vmp/landmarks/landmark_model.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/landmarks/pose_tracker.h"
@@ -185,20 +186,18 @@ void capture_entries(Session& session) {
     const std::string name = std::string("capture, landmark model ") + model + " (pose_squats.mp4)";
     if (!session.wants(name)) continue;
     Row r{name, "pipeline", {}, 0, false};
-    const std::string folder = vmp::shipped_capture_folder(), video = kSource + "/vmp/data/video/pose_squats.mp4";
+    const std::string video = kSource + "/vmp/data/video/pose_squats.mp4";
     const nlohmann::json want =
         nlohmann::json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats.full.json"), nullptr, false);
-    if (folder.empty() || want.is_discarded()) {
+    ShippedCapture shipped = shipped_capture(session.device(), model);
+    if (!shipped.model || want.is_discarded()) {
       r.ok = false;
-      r.note = "the shipped capture model or the clip's expected outputs are missing";
+      r.note = shipped.model ? "the clip's expected outputs are missing" : shipped.missing;
       session.emit(std::move(r));
       continue;
     }
-    vmp::Model m(session.device(), vmp::model_folder(folder));
-    m.set_body(vmp::open_body("", folder));
-    vmp::CaptureOptions o;
-    o.blazepose.landmark_weights = kSource + "/vmp/data/landmarks/pose_landmark_" + model + ".safetensors";
-    o.blazepose.detector_weights = kSource + "/vmp/data/landmarks/pose_detection.safetensors";
+    vmp::Model& m = *shipped.model;
+    const vmp::CaptureOptions& o = shipped.options;
     vmp::VideoMotion out = vmp::capture_video(m, video, o);  // builds the graphs; the check
     double error = 0;
     size_t count = 0;

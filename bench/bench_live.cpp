@@ -11,9 +11,9 @@
 
 #include "bench/entries.h"
 #include "bench/model_weights.h"
+#include "bench/shipped_capture.h"
 #include "vmp/capture/capture_stream.h"
 #include "vmp/landmarks/landmark_model.h"
-#include "vmp/model/model_folder.h"
 
 namespace bench {
 
@@ -21,18 +21,15 @@ void live_capture_entries(Session& session) {
   const std::string name = "capture live, landmark model full (pose_squats.mp4)";
   if (!session.wants(name)) return;
   Row r{name, "pipeline", {}, 0, false};
-  const std::string folder = vmp::shipped_capture_folder(), landmarks = vmp::shipped_landmarks_folder();
-  if (folder.empty() || landmarks.empty()) {
+  ShippedCapture shipped = shipped_capture(session.device(), "full");
+  if (!shipped.model) {
     r.ok = false;
-    r.note = "the shipped capture model or BlazePose's weights are missing";
+    r.note = shipped.missing;
     session.emit(std::move(r));
     return;
   }
-  vmp::Model m(session.device(), vmp::model_folder(folder));
-  m.set_body(vmp::open_body("", folder));
-  vmp::CaptureOptions o;
-  o.blazepose.landmark_weights = landmarks + "/pose_landmark_full.safetensors";
-  o.blazepose.detector_weights = landmarks + "/pose_detection.safetensors";
+  vmp::Model& m = *shipped.model;
+  const vmp::CaptureOptions& o = shipped.options;
   vmp::FrameSource src(std::string(VMP_SOURCE_DIR) + "/vmp/data/video/pose_squats.mp4");
   std::vector<cv::Mat> frames;
   for (cv::Mat f; src.read(f);) frames.push_back(f.clone());
