@@ -41,7 +41,8 @@ import safetensors_io  # noqa: E402
 from metrics import accel_error, mpjpe, pa_mpjpe  # noqa: E402
 from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, landmark_features, load_exported, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
-from train_prior import Body, augmented_window, cosine_schedule, data_terms, load_dataset, rot6d, start_logs  # noqa: E402
+from train_prior import (MIRROR, MIRROR_X, Body, augmented_window, cosine_schedule, data_terms, load_dataset,  # noqa: E402
+                         mirror_rotations, rot6d, start_logs)
 from synth_views import camera_from_world, normalized  # noqa: E402
 from train_video import (decoded_joints_loss, export_lifter, load_generator, prior_encoder,  # noqa: E402
                          project, round_to_half, teacher_targets)
@@ -81,13 +82,36 @@ def geometric_features(points_3d, trans, distance):
     return pinhole_image(X, hips0, distance), body_landmarks.hips_centred(points_3d), hips0
 
 
-def load_rendered(folder, body, encoder, limit=0):
-    """Rendered views with BlazePose's outputs: a dict of stacked tensors (features [N, T, 198] from BlazePose,
-    their boxes, the geometric features of the same views, the 2-D labels in the box, the true joints, the
-    teacher's mu and rotation, the truth for scoring)."""
-    files = sorted(glob.glob(os.path.join(folder, "*.npz")))[: limit or None]
+# BlazePose's 33 points with their mirror images (left <-> right), for a view mirrored in x.
+BP_MIRROR = [0, 4, 5, 6, 1, 2, 3, 8, 7, 10, 9, 12, 11, 14, 13, 16, 15, 18, 17, 20, 19, 22, 21, 24, 23, 26, 25, 28, 27,
+             30, 29, 32, 31]
+
+
+def mirrored_features(f):
+    """Landmark features [..., 33*6] of a view mirrored in x: left and right swapped, the box's u and the world
+    point's x negated (the box of mirrored points is the mirrored box, so u -> -u exactly)."""
+    g = f.reshape(*f.shape[:-1], 33, 6)[..., BP_MIRROR, :].clone()
+    g[..., 0], g[..., 2] = -g[..., 0], -g[..., 2]
+    return g.flatten(-2)
+
+
+def mirrored_camera(yaw, pitch, roll):
+    """The camera that sees the world mirrored in x (x -> -x) as C(yaw, pitch, roll) sees it, mirrored in the
+    camera's x: diag(-1, 1, 1) C = C(-yaw, pitch, -roll) diag(-1, 1, 1), since the reflection turns rotations
+    about y and z backwards and keeps those about x (C = diag(1, -1, -1) Rz Rx Ry)."""
+    return -yaw, pitch, -roll
+
+
+def load_rendered(folders, body, encoder, limit=0, mirror=False):
+    """Rendered views with BlazePose's outputs, from one folder or several: a dict of stacked tensors (features
+    [N, T, 198] from BlazePose, their boxes, the geometric features of the same views, the 2-D labels in the box,
+    the true joints, the teacher's mu and rotation, the truth for scoring). With `mirror` every view also comes
+    mirrored in x (BlazePose's outputs, the labels and the motion), as a second view: training data that
+    BlazePose's errors on real renders carry over to, at no rendering cost."""
+    folders = [folders] if isinstance(folders, str) else folders
+    files = sorted(f for folder in folders for f in glob.glob(os.path.join(folder, "*.npz")))[: limit or None]
     if not files:
-        sys.exit(f"train_landmarks: no .npz views in {folder}")
+        sys.exit(f"train_landmarks: no .npz views in {', '.join(folders)}")
     keep, views, dropped = [], [], 0
     for f in files:
         d = np.load(f)
@@ -125,9 +149,21 @@ def load_rendered(folder, body, encoder, limit=0):
         out["j2d"].append((j_px - c[:, None]) / side[:, None, None] * 2), out["j2d_px"].append(j_px)
         out["size"].append(S), out["X"].append(joints), out["bp_world"].append(world)
         out["found"].append(torch.tensor(d["found"] > 0.5))
+        if mirror:
+            yaw, pitch, roll = mirrored_camera(*(float(d[k]) for k in ("yaw_deg", "pitch_deg", "roll_deg")))
+            Rm = mirror_rotations(R)
+            target_m = torch.cat([(tr - tr[0]) @ MIRROR_X, rot6d(Rm).reshape(T, 144), betas.expand(T, 10)], 1)
+            flip = torch.tensor([-1.0, 1.0])
+            j2d_m = j2d[:, MIRROR] * flip
+            views.append((None, target_m, j2d_m, torch.ones(T, 24), camera_from_world(yaw, pitch, roll)))
+            out["f_bp"].append(mirrored_features(f_bp)), out["f_geo"].append(mirrored_features(f_geo))
+            out["center"].append(torch.stack([S - c[:, 0], c[:, 1]], -1)), out["side"].append(side)
+            out["j2d"].append(out["j2d"][-1][:, MIRROR] * flip), out["j2d_px"].append((j2d_m + 1) / 2 * S)
+            out["size"].append(S), out["X"].append(joints[:, MIRROR] @ MIRROR_X)
+            out["bp_world"].append(world[:, BP_MIRROR] @ MIRROR_X), out["found"].append(out["found"][-1])
     r = {k: torch.stack(v) if k != "size" else torch.tensor(v) for k, v in out.items()}
     r["mu"], r["R"] = teacher_targets(views, encoder)
-    r["files"] = [k[0] for k in keep]
+    r["files"] = [k[0] for k in keep for _ in range(2 if mirror else 1)]
     r["dropped"] = dropped
     return r
 
@@ -257,7 +293,10 @@ def report(step, e):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--dataset", required=True, help="`vmp dataset` folder (its training split gives the geometric views)")
-    ap.add_argument("--rendered", required=True, help="training views from `vmp synth --landmarks` (training takes)")
+    ap.add_argument("--rendered", required=True, nargs="+",
+                    help="folders of training views from `vmp synth --landmarks` (training takes)")
+    ap.add_argument("--mirror", action="store_true",
+                    help="also train on every rendered view mirrored in x (left and right swapped)")
     ap.add_argument("--holdout", required=True, help="held-out views from `vmp synth --landmarks` (validation takes)")
     ap.add_argument("--prior", required=True, help="model folder with motion_encoder and motion_generator")
     ap.add_argument("--body", required=True)
@@ -294,7 +333,7 @@ def main():
     if args.init:
         load_exported(enc, os.path.join(args.init, "video_encoder.safetensors"))
     t0 = time.time()
-    rendered = load_rendered(args.rendered, body, encoder)
+    rendered = load_rendered(args.rendered, body, encoder, mirror=args.mirror)
     held = load_rendered(args.holdout, body, encoder)
     T = rendered["f_bp"].shape[1]
     if T > cfg["max_frames"]:
@@ -366,7 +405,7 @@ def main():
         hrnet = {"heldout_hrnet_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES[:4], h)}
     terms = data_terms(summary)
     meta = dict(cfg, trained={"stage": "II (landmark lifter)", "steps": args.steps, "batch": args.batch, "lr": args.lr,
-                              "rendered_views": rendered["f_bp"].shape[0], "heldout_views": held["f_bp"].shape[0],
+                              "rendered_views": rendered["f_bp"].shape[0], "mirrored": args.mirror, "heldout_views": held["f_bp"].shape[0],
                               "dataset": args.dataset, "prior": args.prior, "landmark_model": "full",
                               "joints_weight": args.joints_weight, "init": args.init,
                               "float16": args.half, "data_terms": terms,
