@@ -110,7 +110,7 @@ if(at EQUAL -1)
 endif()
 # Stage 0, the backbone alone on keypoint heatmaps: held-out rows at steps 0, 2 and 4, --resume appends; its
 # export starts stage II's backbone and, with --heatmap, stage II's heatmap head.
-run(${python} -c "import sys; sys.path.insert(0, '${SOURCE}/vmp/reference'); import train_keypoints, train_video; train_keypoints.self_check(); train_video.self_check()")
+run(${python} -c "import sys; sys.path.insert(0, '${SOURCE}/vmp/reference'); import train_keypoints, train_video, train_landmarks; train_keypoints.self_check(); train_video.self_check(); train_landmarks.self_check()")
 run(${python} ${SOURCE}/vmp/reference/train_keypoints.py ${OUT}/views --holdout ${OUT}/held --out ${OUT}/keypoints
     --steps 4 --batch 4 --save-every 2)
 expect_said_and_rows("step 4: 2 held-out clips" ${OUT}/keypoints/heldout.csv 4 "train_keypoints.py (held-out rows for steps 0-4)")
@@ -155,7 +155,7 @@ run(${VMP} synth ${walk} -o ${OUT}/lm_held --views 2 --frames 8 --size 96 --land
     --body ${OUT}/random/body.safetensors --seed 1 -q)
 run(${python} ${SOURCE}/vmp/reference/train_landmarks.py --dataset ${OUT}/dataset --rendered ${OUT}/lm_views
     --holdout ${OUT}/lm_held --prior ${OUT}/prior --body ${OUT}/random/body.safetensors --out ${OUT}/landmark_lifter
-    --steps 2 --batch 2 --save-every 2 --joints-weight 1 --half)
+    --steps 2 --batch 2 --save-every 2 --joints-weight 1 --half --mirror)
 expect_said_and_rows("the prior's own floor on the held-out views" ${OUT}/landmark_lifter/heldout.csv 2
                      "train_landmarks.py (a held-out row for step 2)")
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)

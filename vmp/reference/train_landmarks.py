@@ -102,6 +102,22 @@ def mirrored_camera(yaw, pitch, roll):
     return -yaw, pitch, -roll
 
 
+def self_check():
+    """The mirror of a view is a view: diag(-1, 1, 1) C = C' diag(-1, 1, 1) with C' = mirrored_camera's camera,
+    BP_MIRROR swaps left and right (an involution fixing only the nose), and mirroring features twice gives
+    them back. Raises AssertionError otherwise."""
+    M = MIRROR_X
+    for yaw, pitch, roll in ((0, 0, 0), (130, 25, -7), (-75, -15, 12), (200, 35, 3)):
+        assert torch.allclose(M @ camera_from_world(yaw, pitch, roll),
+                              camera_from_world(*mirrored_camera(yaw, pitch, roll)) @ M, atol=1e-6)
+    assert sorted(BP_MIRROR) == list(range(33)) and all(BP_MIRROR[BP_MIRROR[i]] == i for i in range(33))
+    assert [i for i in range(33) if BP_MIRROR[i] == i] == [0]
+    assert all(BP_MIRROR[a] == b for a, b in ((11, 12), (23, 24), (27, 28), (31, 32), (1, 4), (9, 10)))
+    f = torch.randn(4, 33 * 6, generator=torch.Generator().manual_seed(5))
+    assert torch.equal(mirrored_features(mirrored_features(f)), f)
+    print("train_landmarks.self_check: a view's mirror is a view of the mirrored world from the mirrored camera")
+
+
 def load_rendered(folders, body, encoder, limit=0, mirror=False):
     """Rendered views with BlazePose's outputs, from one folder or several: a dict of stacked tensors (features
     [N, T, 198] from BlazePose, their boxes, the geometric features of the same views, the 2-D labels in the box,
