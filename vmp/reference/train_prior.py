@@ -251,6 +251,17 @@ def vmp_loss(body, pred, target, mu, logvar):
     return l3d + 100 * llimb + lvert + 1e-5 * kl, (l3d, llimb, lvert, kl)
 
 
+def rotation_loss(pred, target):
+    """The mean squared Frobenius distance between the predicted and the true rotation of every joint and frame
+    (ACTOR's rc term, on matrices): the positions and the vertices leave a bone's turn about its own axis
+    nearly free, and without this the generator invents such twists (a knee turned 145 degrees about the shin,
+    the ankle turned back), which a skinned character shows and rectify's guard reads as disagreement."""
+    B, T, _ = pred.shape
+    Rp = rot6d_to_matrix(pred[..., 3:147].reshape(B * T, 24, 6))
+    Rt = rot6d_to_matrix(target[..., 3:147].reshape(B * T, 24, 6))
+    return ((Rp - Rt) ** 2).sum((-1, -2)).mean()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("clips", nargs="*", help="training motions: .bvh (any rig vmp knows), .amc or AMASS-style .npz")
@@ -286,6 +297,9 @@ def main():
                     help="training windows from clips drawn uniformly (clip), or in proportion to their length "
                          "(duration: every second of motion as likely; long takes are not under-weighted), or by the "
                          "dataset's weights (weight: balanced by source and kind of motion, dataset.json's weight_rule)")
+    ap.add_argument("--rotation-weight", type=float, default=0.0,
+                    help="weight of a term on the joints' rotations themselves (rotation_loss), beside L_vmp's "
+                         "positions and vertices")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--resume", action="store_true", help="continue from OUT/checkpoint.pt")
@@ -342,7 +356,7 @@ def main():
 
     def validation_loss():
         enc.eval(), gen.eval()
-        total, count = 0.0, 0
+        total, rotations, count = 0.0, 0.0, 0
         with torch.no_grad():
             for target, noisy in val_batches:
                 valid_v = torch.ones(target.shape[0], target.shape[1], dtype=torch.bool)
@@ -350,7 +364,9 @@ def main():
                 pred, _ = gen(mu, valid_v)  # the mean, as rectify decodes it
                 loss_v, _ = vmp_loss(body, pred, target, mu, logvar)
                 total, count = total + loss_v.item() * target.shape[0], count + target.shape[0]
+                rotations += rotation_loss(pred, target).item() * target.shape[0]
         enc.train(), gen.train()
+        print(f"validation rotation term {rotations / count:.4f}", file=sys.stderr, flush=True)
         return total / count
 
     losses_csv = os.path.join(args.out, "losses.csv")
@@ -397,6 +413,9 @@ def main():
         z = mu + args.sample_scale * torch.exp(0.5 * logvar) * torch.randn_like(mu)
         pred, _ = gen(z, valid)
         loss, (l3d, llimb, lvert, kl) = vmp_loss(body, pred, target, mu, logvar)
+        lrot = rotation_loss(pred, target)
+        if args.rotation_weight:
+            loss = loss + args.rotation_weight * lrot
         opt.zero_grad()
         loss.backward()
         opt.step()
@@ -406,7 +425,7 @@ def main():
         if step % 20 == 0 or step == args.steps:
             rate = step / max(1e-9, time.time() - start) if not args.resume else 0
             line = (f"step {step}/{args.steps} loss {running:.5f} (3D {l3d.item():.5f} limb {llimb.item():.6f} "
-                    f"verts {lvert.item():.5f} KL {kl.item():.1f})" + (f" {rate:.1f} steps/s" if rate else ""))
+                    f"verts {lvert.item():.5f} rotations {lrot.item():.4f} KL {kl.item():.1f})" + (f" {rate:.1f} steps/s" if rate else ""))
             print(("\r" + line) if tty else line, end="" if tty else "\n", file=sys.stderr, flush=True)
         if step % args.save_every == 0 or step == args.steps:
             val = validation_loss() if val_batches else float("nan")
@@ -424,7 +443,7 @@ def main():
                               "sample_scale": args.sample_scale, "init": args.init, "draw": args.draw,
                               "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
                               "weight_decay": args.weight_decay, "cosine": args.cosine, "cosine_steps": horizon,
-                              "noise_trans": args.noise_trans})
+                              "noise_trans": args.noise_trans, "rotation_weight": args.rotation_weight})
     if summary is not None:
         meta["terms"] = data_terms(summary)
     if running is None and os.path.exists(losses_csv):  # resumed at the end: the last logged loss
