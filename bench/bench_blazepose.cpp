@@ -175,7 +175,7 @@ namespace {
 // and the full landmark model. Verified: the captured skeleton's 12 points that BlazePose shares with SMPL
 // (hips, knees, ankles, shoulders, elbows, wrists), projected into the frame, against MediaPipe's own
 // landmarks for the clip: mean within kCaptureBoundPx. Work: the landmark model's FLOPs a frame.
-constexpr double kCaptureBoundPx = 100;  // the shipped model: 44.5 px; barely trained weights: 640 px
+constexpr double kCaptureBoundPx = 100;  // the shipped model: 42.9 px; barely trained weights: 640 px
 const int kSmplOfBlazePose[12][2] = {{23, 1}, {24, 2}, {25, 4}, {26, 5}, {27, 7}, {28, 8},
                                      {11, 16}, {12, 17}, {13, 18}, {14, 19}, {15, 20}, {16, 21}};
 

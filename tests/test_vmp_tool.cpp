@@ -657,7 +657,7 @@ TEST_F(VmpTool, CaptureOfARealPersonWithTheShippedLandmarkModel) {
       error += std::hypot(got[0].get<double>() - want[t][size_t(p[0])][0].get<double>(),
                           got[1].get<double>() - want[t][size_t(p[0])][1].get<double>());
     }
-  // The shipped model: 47.0 px (most of it wrists and elbows); a lifter after 20 training steps: 640 px.
+  // The shipped model: 42.9 px (most of it wrists and elbows); a lifter after 20 training steps: 640 px.
   EXPECT_LT(error / (65 * 12), 100.0) << "the captured skeleton is far from the person";
   expect_clear_error("capture " + clip + " -o " + dir() + "/b1 --boxes " + dir() + "/none.json -q", "person boxes are for the image",
                      dir() + "/b1");
