@@ -170,10 +170,11 @@ int run_live(CaptureArgs& a) {
       final_frames.push_back(std::move(f));
     }
   };
-  auto flush = [&](bool at_end) {
+  // Returns the seconds the files took to write (what grows with the capture's length).
+  auto flush = [&](bool at_end) -> double {
     std::vector<StreamFrame> early;
     if (a.provisional && !at_end) early = stream.provisional();
-    if (final_frames.empty() && early.empty()) return;
+    if (final_frames.empty() && early.empty()) return 0;
     nlohmann::json extra = {{"live", {{"source", a.input}, {"complete", at_end}, {"frames_in", stream.frames_in()},
                                       {"skipped", stream.skipped()}, {"final_frames", final_frames.size()},
                                       {"provisional_frames", early.size()},
@@ -182,7 +183,9 @@ int run_live(CaptureArgs& a) {
     std::vector<StreamFrame> frames = final_frames;
     frames.insert(frames.end(), early.begin(), early.end());
     VideoMotion r = as_capture(frames, stream, src);
+    const auto started = std::chrono::steady_clock::now();
     files = write_capture_files(*model, a, a.input, r, weights, a.out, extra);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
   cv::Mat frame;
   double seconds = 0;
@@ -192,11 +195,10 @@ int run_live(CaptureArgs& a) {
     if (stream.frames_in() < arrived.size()) arrived.pop_back();  // a skipped frame: no slot
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last_flush).count() >= flush_every) {
-      flush(false);
-      last_flush = std::chrono::steady_clock::now();
       // Every rewrite writes the whole capture so far: a long session spaces them out so that writing
       // takes at most a tenth of the time, instead of growing to fill it.
-      flush_every = std::max(a.flush_s, 10 * std::chrono::duration<double>(last_flush - now).count());
+      flush_every = std::max(a.flush_s, 10 * flush(false));
+      last_flush = std::chrono::steady_clock::now();
     }
     if (!a.common.quiet && std::chrono::duration<double>(now - last_status).count() >= (tty ? 0.5 : 5.0)) {
       const double elapsed = std::chrono::duration<double>(now - start).count();
