@@ -22,7 +22,6 @@
 #include "vmp/landmarks/landmark_model.h"
 #include "vmp/capture/capture_pipeline.h"
 #include "vmp/landmarks/pose_tracker.h"
-#include "vmp/model/model_folder.h"
 
 namespace bench {
 

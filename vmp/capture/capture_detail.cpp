@@ -28,7 +28,6 @@ std::vector<float> resample_rows(const std::vector<float>& rows, size_t width, d
   return out;
 }
 
-
 WindowSizes window_sizes(const CaptureOptions& o, const VideoEncoderConfig& vc) {
   WindowSizes w;
   w.window = o.window ? o.window : vc.max_frames;

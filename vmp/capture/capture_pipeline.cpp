@@ -109,8 +109,8 @@ std::vector<float> track_landmarks(Model& model, FrameSource& src, const Capture
   std::vector<float> features(T * F);
   for (size_t t = 0; t < T; ++t) {
     const long from = capture_detail::nearest_source(long(t), before[t], after[t]);
-    r.crops.push_back(capture_detail::landmark_input(r.poses[size_t(from)], &features[t * F]));
-    r.track.boxes.push_back({r.crops.back().x0, r.crops.back().y0, r.crops.back().side, r.crops.back().side});
+    const CropWindow& crop = r.crops.emplace_back(capture_detail::landmark_input(r.poses[size_t(from)], &features[t * F]));
+    r.track.boxes.push_back({crop.x0, crop.y0, crop.side, crop.side});
     r.track.found.push_back(r.poses[t].found);
   }
   return features;
