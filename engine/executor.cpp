@@ -361,7 +361,9 @@ std::vector<NodeProfile> Executor::profile() const {
   for (size_t i = 0; i < node_timestamps_.size(); ++i)
     out.push_back(NodeProfile{graph_.nodes()[i].name, graph_.nodes()[i].op,
                               stream_->elapsed_ms(node_timestamps_[i].first, node_timestamps_[i].second),
-                              kernels_[i]->flops(), kernels_[i]->bytes()});
+                              kernels_[i]->flops(), kernels_[i]->bytes(),
+                              graph_.nodes()[i].outputs.empty() ? std::vector<uint32_t>{}
+                                                                : graph_.desc(graph_.nodes()[i].outputs[0]).shape});
   std::sort(out.begin(), out.end(), [](const NodeProfile& a, const NodeProfile& b) { return a.ms > b.ms; });
   return out;
 }
@@ -373,19 +375,20 @@ std::string Executor::profile_table() const {
   for (const auto& r : rows) total += r.ms;
   std::string s;
   char line[256];
-  std::snprintf(line, sizeof line, "%-32s %-14s %10s %6s %12s\n", "node", "op", "ms", "%", "rate");
+  std::snprintf(line, sizeof line, "%-32s %-16s %-18s %10s %6s %s\n", "node", "op", "output", "ms", "%", "rate");
   s += line;
   for (const auto& r : rows) {
-    char rate[32] = "";
-    if (r.flops > 0 && r.ms > 0)
-      std::snprintf(rate, sizeof rate, "%.2f GFLOP/s", r.flops / (r.ms * 1e6));
-    else if (r.bytes > 0 && r.ms > 0)
-      std::snprintf(rate, sizeof rate, "%.2f GB/s", r.bytes / (r.ms * 1e6));
-    std::snprintf(line, sizeof line, "%-32s %-14s %10.3f %5.1f%% %12s\n", r.name.c_str(), r.op.c_str(), r.ms,
-                  total > 0 ? 100.0 * r.ms / total : 0.0, rate);
+    std::string rate, shape;
+    char part[64];
+    if (r.flops > 0 && r.ms > 0) std::snprintf(part, sizeof part, "%.2f GFLOP/s", r.flops / (r.ms * 1e6)), rate += part;
+    if (r.bytes > 0 && r.ms > 0)
+      std::snprintf(part, sizeof part, "%s%.2f GB/s", rate.empty() ? "" : ", ", r.bytes / (r.ms * 1e6)), rate += part;
+    for (size_t a = 0; a < r.shape.size(); ++a) shape += (a ? "x" : "") + std::to_string(r.shape[a]);
+    std::snprintf(line, sizeof line, "%-32s %-16s %-18s %10.3f %5.1f%% %s\n", r.name.c_str(), r.op.c_str(), shape.c_str(),
+                  r.ms, total > 0 ? 100.0 * r.ms / total : 0.0, rate.c_str());
     s += line;
   }
-  std::snprintf(line, sizeof line, "%-32s %-14s %10.3f\n", "total (node time)", "", total);
+  std::snprintf(line, sizeof line, "%-32s %-16s %-18s %10.3f\n", "total (node time)", "", "", total);
   return s + line;
 }
 

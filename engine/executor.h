@@ -41,6 +41,7 @@ struct ExecutorOptions {
 struct NodeProfile {
   std::string name, op;
   double ms = 0, flops = 0, bytes = 0;
+  std::vector<uint32_t> shape;  // the node's first output
 };
 
 class Executor {

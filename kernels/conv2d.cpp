@@ -60,7 +60,7 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   const uint64_t M = uint64_t(sh.N) * sh.Ho() * sh.Wo();
   require_floats("conv2d", "x", x, uint64_t(sh.N) * sh.H * sh.W * cp);
   require_floats("conv2d", "weight", w, uint64_t(sh.KH) * sh.KW * cp * ldo);
-  require_floats("conv2d", "out", out, (M - 1) * ldo + sh.Cout);
+  require_floats("conv2d", "out", out, M * ldo);  // whole rows: the last quad's padding is written as zero
   if (bias) require_floats("conv2d", "bias", *bias, sh.Cout);
   if (residual) require_floats("conv2d", "residual", *residual, (M - 1) * ldo + sh.Cout);
   Conv2dPush p{sh.N, sh.H, sh.W, cp, sh.Cin, sh.Ho(), sh.Wo(), sh.Cout, ldo, sh.KH, sh.KW, sh.stride, sh.pad,
@@ -70,6 +70,7 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
                    BindingKind::texel_rgba32f, BindingKind::storage};
   desc.push_bytes = sizeof(Conv2dPush);
   desc.local_size = {kLocalSize, 1, 1};
+  desc.spec = epilogue_spec(p.act, p.flags);
   engine::Groups g;
   if (variant_ == Variant::subgroup) {
     const bool ragged = sh.Cin % 4 != 0;
@@ -90,7 +91,7 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   } else {
     desc.spirv = &shaders::conv2d_simple;
     if (M > device_.caps().max_group_count[1]) VMP_FAIL("conv2d: too many output pixels for one dispatch");
-    g = {(sh.Cout + kLocalSize - 1) / kLocalSize, static_cast<uint32_t>(M), 1};
+    g = {(ldo + kLocalSize - 1) / kLocalSize, static_cast<uint32_t>(M), 1};
   }
   s.dispatch(device_.pipeline(desc), {x, w, bias ? *bias : x, residual ? *residual : x, out}, p, g);
 }
@@ -161,6 +162,11 @@ class Conv2dOp : public engine::OpKernel {
                  out[0].binding, e_);
   }
   double flops() const override { return s_.flops(); }
+  // The input, output, weights (and residual) once each: what a memory-bound layer must move.
+  double bytes() const override {
+    const double in = double(s_.N) * s_.H * s_.W * round_up4(s_.Cin), out = double(s_.N) * s_.Ho() * s_.Wo() * round_up4(s_.Cout);
+    return 4.0 * (in + out * (has_res_ ? 2 : 1) + double(s_.KH) * s_.KW * round_up4(s_.Cin) * round_up4(s_.Cout));
+  }
 
  private:
   Conv2d conv_;

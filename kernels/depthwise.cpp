@@ -10,17 +10,17 @@ namespace kernels {
 using engine::BindingKind;
 constexpr BindingKind kTex = BindingKind::texel_rgba32f;
 
-DepthwiseConv2d::DepthwiseConv2d(engine::Device& d)
-    : device_(d),
-      pipeline_(elementwise_pipeline(d, shaders::depthwise_conv2d, {kTex, kTex, kTex, BindingKind::storage},
-                                     sizeof(DepthwiseConv2dPush))) {}
+DepthwiseConv2d::DepthwiseConv2d(engine::Device& d) : device_(d) {}
 
-const engine::Pipeline& DepthwiseConv2d::pipeline_for(const DepthwiseShape& s) const {
-  if (s.KH != s.KW || (s.KH != 3 && s.KH != 5) || (s.stride != 1 && s.stride != 2)) return pipeline_;
-  const std::string name = "depthwise_conv2d_k" + std::to_string(s.KH) + "_s" + std::to_string(s.stride);
-  const engine::SpirvBlob* blob = shaders::find(name);
-  if (!blob) VMP_FAIL("depthwise_conv2d: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
-  return elementwise_pipeline(device_, *blob, {kTex, kTex, kTex, BindingKind::storage}, sizeof(DepthwiseConv2dPush));
+const engine::Pipeline& DepthwiseConv2d::pipeline_for(const DepthwiseShape& s, const DepthwiseConv2dPush& p) const {
+  const engine::SpirvBlob* blob = &shaders::depthwise_conv2d;
+  if (s.KH == s.KW && (s.KH == 3 || s.KH == 5) && (s.stride == 1 || s.stride == 2)) {
+    const std::string name = "depthwise_conv2d_k" + std::to_string(s.KH) + "_s" + std::to_string(s.stride);
+    blob = shaders::find(name);
+    if (!blob) VMP_FAIL("depthwise_conv2d: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
+  }
+  return elementwise_pipeline(device_, *blob, {kTex, kTex, kTex, BindingKind::storage}, sizeof(DepthwiseConv2dPush),
+                              epilogue_spec(p.act, p.flags));
 }
 
 double DepthwiseConv2d::bytes(const DepthwiseShape& s) {
@@ -45,7 +45,7 @@ void DepthwiseConv2d::record(engine::Stream& s, const DepthwiseShape& sh, const 
   const DepthwiseConv2dPush p{sh.N, sh.H, sh.W, cq, sh.C, Ho, Wo, sh.KH, sh.KW, sh.stride,
                               sh.pad_y, sh.pad_x, static_cast<uint32_t>(act), bias ? 1u : 0u};
   const uint64_t runs = uint64_t(sh.N) * Ho * ((Wo + kPixelsPerInvocation - 1) / kPixelsPerInvocation) * cq;
-  s.dispatch(pipeline_for(sh), {x, w, bias ? *bias : w, out}, p, engine::grid_1d(device_, runs, kLocalSize));
+  s.dispatch(pipeline_for(sh, p), {x, w, bias ? *bias : w, out}, p, engine::grid_1d(device_, runs, kLocalSize));
 }
 
 // The graph op on this launcher (an engine::OpKernel adapter) and its registration, which

@@ -38,10 +38,10 @@ class DepthwiseConv2d {
   static double bytes(const DepthwiseShape& s);  // the input and output once, the weights once
 
  private:
-  // The pipeline for a shape: an unrolled variant for 3x3 and 5x5 at stride 1 or 2, else the general one.
-  const engine::Pipeline& pipeline_for(const DepthwiseShape& s) const;
+  // The pipeline for a shape and epilogue: an unrolled variant for 3x3 and 5x5 at stride 1 or 2, else
+  // the general one.
+  const engine::Pipeline& pipeline_for(const DepthwiseShape& s, const DepthwiseConv2dPush& p) const;
   engine::Device& device_;
-  const engine::Pipeline& pipeline_;
 };
 
 // Reference in double on the padded layouts: weight [KH*KW, round_up4(C)], bias [C] or null.

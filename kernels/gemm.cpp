@@ -115,7 +115,8 @@ void Gemm::record(engine::Stream& s, const GemmShape& sh, const MatrixView& a, c
   if (batches > 0xFFFFFFFFu) VMP_FAIL("gemm: too many batches");
   p.wn = wn;
   p.act = static_cast<uint32_t>(ep.act);
-  p.flags = (bias ? 1u : 0u) | (residual ? 2u : 0u) | (sh.b_is_kn ? 4u : 0u);
+  p.flags = (bias ? 1u : 0u) | (residual ? 2u : 0u) | (sh.b_is_kn ? 4u : 0u) | (sh.N % 4 ? 8u : 0u);
+  desc.spec = epilogue_spec(p.act, p.flags);
   const engine::Pipeline& pipe = device_.pipeline(desc);
   s.dispatch(pipe, {a.binding, b.binding, bias ? *bias : a.binding, residual ? *residual : a.binding, c.binding}, p, g);
 }

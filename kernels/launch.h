@@ -11,9 +11,15 @@ namespace kernels {
 
 constexpr uint32_t kLocalSize = 64;  // one workgroup size for every elementwise kernel
 
+// Specialization constants 0 and 1 of common.glsl: the activation code and the epilogue flags a
+// pipeline is compiled for. lavapipe pays for every branch of a push-constant choice, taken or
+// not; fixed per pipeline, the driver folds the unused ones away.
+inline std::vector<uint32_t> epilogue_spec(uint32_t act, uint32_t flags) { return {act, flags}; }
+
 inline const engine::Pipeline& elementwise_pipeline(engine::Device& device, const engine::SpirvBlob& blob,
-                                                    std::vector<engine::BindingKind> bindings, uint32_t push_bytes) {
-  return device.pipeline(engine::PipelineDesc{&blob, std::move(bindings), push_bytes, {kLocalSize, 1, 1}, {}});
+                                                    std::vector<engine::BindingKind> bindings, uint32_t push_bytes,
+                                                    std::vector<uint32_t> spec = {}) {
+  return device.pipeline(engine::PipelineDesc{&blob, std::move(bindings), push_bytes, {kLocalSize, 1, 1}, std::move(spec)});
 }
 
 // Offsets and strides read through RGBA32F texels must be whole texels.

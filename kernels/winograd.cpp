@@ -94,7 +94,7 @@ void WinogradConv3x3::record(engine::Stream& s, const Conv2dShape& sh, const eng
     VMP_FAIL("winograd: the transformed tiles of this convolution exceed one storage binding; use conv2d");
   require_floats("winograd", "x", x, uint64_t(sh.N) * sh.H * sh.W * cp);
   require_floats("winograd", "weight", w, uint64_t(16) * cp * ldo);
-  require_floats("winograd", "out", out, (M - 1) * ldo + sh.Cout);
+  require_floats("winograd", "out", out, M * ldo);  // whole rows: the last quad's padding is written as zero
   if (bias) require_floats("winograd", "bias", *bias, sh.Cout);
   if (residual) require_floats("winograd", "residual", *residual, (M - 1) * ldo + sh.Cout);
   if (scratch.range < scratch_bytes(sh))
@@ -128,7 +128,7 @@ void WinogradConv3x3::record(engine::Stream& s, const Conv2dShape& sh, const eng
   const auto& output = device_.pipeline(engine::PipelineDesc{
       &shaders::winograd_output,
       {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::storage},
-      sizeof(WinogradPush), {kLocalSize, 1, 1}, {}});
+      sizeof(WinogradPush), {kLocalSize, 1, 1}, epilogue_spec(p.act, p.flags)});
   s.dispatch(output, {Mx, bias ? *bias : Mx, residual ? *residual : Mx, out}, p,
              engine::grid_1d(device_, t.count * (ldo / 4), kLocalSize));
 }

@@ -26,6 +26,17 @@ float vmp_erf(float x) {
 }
 vec4 vmp_erf(vec4 x) { return vec4(vmp_erf(x.x), vmp_erf(x.y), vmp_erf(x.z), vmp_erf(x.w)); }
 
+// Epilogue choices fixed when the pipeline is made: specialization constants 0 and 1
+// (kernels::epilogue_spec), folded by the driver's compiler. Mesa 22.3's lavapipe runs both sides of
+// every branch, uniform ones too, so an activation chosen by a push constant made every output pay
+// for GELU's erf and the sigmoid's exp, and an unused residual branch for its fetch (BlazePose full
+// 35 -> 29 ms a crop). VMP_RUNTIME leaves the choice to the push constant given to vmp_act/vmp_flags.
+#define VMP_RUNTIME 0xFFFFFFFFu
+layout(constant_id = 0) const uint VMP_SPEC_ACT = VMP_RUNTIME;
+layout(constant_id = 1) const uint VMP_SPEC_FLAGS = VMP_RUNTIME;
+uint vmp_act(uint runtime) { return VMP_SPEC_ACT != VMP_RUNTIME ? VMP_SPEC_ACT : runtime; }
+uint vmp_flags(uint runtime) { return VMP_SPEC_FLAGS != VMP_RUNTIME ? VMP_SPEC_FLAGS : runtime; }
+
 // Activations fused into producers. Codes match kernels::Activation.
 #define VMP_ACT_NONE 0u
 #define VMP_ACT_RELU 1u

@@ -37,13 +37,13 @@ layout(binding = 1) uniform samplerBuffer w_tex;     // [KH*KW*Cp, ldb]
 layout(binding = 2) uniform samplerBuffer bias_tex;  // [Cout]
 layout(binding = 3) uniform samplerBuffer r_tex;     // residual, [N, Ho, Wo, ldb]
 layout(binding = 4) writeonly buffer OV { vec4 o_v[]; };
-layout(binding = 4) writeonly buffer OS { float o_s[]; };
 
 layout(push_constant) uniform Push {  // kernels::Conv2dPush
   uint N, H, W, Cp, Cin;
   uint Ho, Wo, Cout, ldb;
   uint KH, KW, stride, pad;
   uint wn, act, flags;               // flags: 1 bias, 2 residual, 4 activation after the residual
+                                     // (both also fixed per pipeline: common.glsl, vmp_act)
   float slope, gain;
 } pc;
 
@@ -114,10 +114,12 @@ void main() {
   }
 
   if (n0 >= Cout) return;
-  const uint act = pc.act, flags = pc.flags, ldo = pc.ldb;
+  const uint act = vmp_act(pc.act), flags = vmp_flags(pc.flags), ldo = pc.ldb;
   const float slope = pc.slope, gain = pc.gain;
   const vec4 bias = (flags & 1u) != 0u ? texelFetch(bias_tex, int(n0 >> 2)) : vec4(0.0);
-  const bool full = n0 + 4u <= Cout;
+  // The last quad's padding channels are written as zero: one vec4 store per row, no scalar path
+  // (lavapipe would run it for every row, taken or not). Rows are round_up4(Cout) floats apart.
+  const bvec4 real = lessThan(uvec4(n0) + uvec4(0u, 1u, 2u, 3u), uvec4(Cout));
   [[unroll]] for (uint i = 0; i < TM; ++i) {
     const uint m = m0 + half_index * TM + i;
     if (m < M) {
@@ -129,14 +131,7 @@ void main() {
         v = vmp_activate(v, act, slope, gain);
         if ((flags & 2u) != 0u) v += texelFetch(r_tex, int(at >> 2));
       }
-      // No loop here (see gemm.comp): it would stop the unrolling and move acc[] to memory.
-      if (full) {
-        o_v[at >> 2] = v;
-      } else {
-        o_s[at] = v.x;
-        if (n0 + 1u < Cout) o_s[at + 1u] = v.y;
-        if (n0 + 2u < Cout) o_s[at + 2u] = v.z;
-      }
+      o_v[at >> 2] = mix(vec4(0.0), v, real);
     }
   }
 }

@@ -23,7 +23,11 @@ float component(vec4 v, uint i) { return i == 0u ? v.x : i == 1u ? v.y : i == 2u
 void main() {
   const uint co = gl_GlobalInvocationID.x, m = gl_WorkGroupID.y;
   const uint M = pc.N * pc.Ho * pc.Wo;
-  if (co >= pc.Cout || m >= M) return;
+  if (co >= pc.ldb || m >= M) return;
+  if (co >= pc.Cout) {  // the last quad's padding channels are written as zero, as conv2d.comp does
+    o_s[m * pc.ldb + co] = 0.0;
+    return;
+  }
   const uint ox = m % pc.Wo, oy = (m / pc.Wo) % pc.Ho, n = m / (pc.Wo * pc.Ho);
   const uint cq = pc.Cp >> 2;
   float sum = 0.0;

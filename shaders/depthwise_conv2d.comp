@@ -41,7 +41,8 @@ void main() {
   const uint q = g % cq, run = g / cq;
   const uint ox0 = (run % runs_per_row) * PIX, oy = (run / runs_per_row) % pc.Ho, n = run / (runs_per_row * pc.Ho);
   const int H = int(pc.H), W = int(pc.W);
-  const vec4 bias = (pc.flags & 1u) != 0u ? texelFetch(b_tex, int(q)) : vec4(0.0);
+  const vec4 bias = (vmp_flags(pc.flags) & 1u) != 0u ? texelFetch(b_tex, int(q)) : vec4(0.0);
+  const uint act = vmp_act(pc.act);
   vec4 acc[PIX];
   [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[p] = bias;
   const int ix_first = int(ox0 * ST) - int(pc.pad_x);
@@ -63,7 +64,7 @@ void main() {
   const bvec4 real = lessThan(uvec4(q * 4u) + uvec4(0u, 1u, 2u, 3u), uvec4(pc.C));
   const uint base = ((n * pc.Ho + oy) * Wo) * cq + q;
   [[unroll]] for (uint p = 0u; p < PIX; ++p) {
-    if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], pc.act, 0.2, 1.0), real);
+    if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], act, 0.2, 1.0), real);
   }
 }
 #else
@@ -77,7 +78,8 @@ void main() {
 
   vec4 wt[KMAX * KMAX];
   for (uint t = 0u; t < KH * KW; ++t) wt[t] = texelFetch(w_tex, int(t * cq + q));
-  const vec4 bias = (pc.flags & 1u) != 0u ? texelFetch(b_tex, int(q)) : vec4(0.0);
+  const vec4 bias = (vmp_flags(pc.flags) & 1u) != 0u ? texelFetch(b_tex, int(q)) : vec4(0.0);
+  const uint act = vmp_act(pc.act);
   vec4 acc[PIX];
   [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[p] = bias;
 
@@ -103,7 +105,7 @@ void main() {
   const bvec4 real = lessThan(uvec4(q * 4u) + uvec4(0u, 1u, 2u, 3u), uvec4(pc.C));
   const uint base = ((n * pc.Ho + oy) * Wo) * cq + q;
   [[unroll]] for (uint p = 0u; p < PIX; ++p) {
-    if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], pc.act, 0.2, 1.0), real);
+    if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], act, 0.2, 1.0), real);
   }
 }
 #endif

@@ -30,6 +30,7 @@
 #endif
 #define GEMM_HAS_BIAS 1u
 #define GEMM_HAS_RES 2u
+#define GEMM_RAGGED_N 8u  // N % 4 != 0: the last quad of a row is written float by float
 
 layout(binding = 0) uniform samplerBuffer a_tex;
 layout(binding = 1) uniform samplerBuffer b_tex;
@@ -49,7 +50,7 @@ layout(push_constant) uniform Push {  // kernels::GemmPush
   float alpha, slope, gain;
   uint wn;                  // subgroups side by side along N in a workgroup
   uint act;                 // VMP_ACT_*
-  uint flags;               // GEMM_HAS_BIAS | GEMM_HAS_RES (and, for gemm_simple, 4 = B is [K, N])
+  uint flags;               // GEMM_HAS_BIAS | GEMM_HAS_RES | GEMM_RAGGED_N (and, for gemm_simple, 4 = B is [K, N])
 } pc;
 
 void main() {
@@ -134,12 +135,12 @@ void main() {
   }
 
   if (n0 >= N) return;
-  // Epilogue options are uniform push-constant branches, outside the hot loop.
-  const uint act = pc.act, flags = pc.flags;
+  // Epilogue options, fixed per pipeline where the launcher says so (common.glsl, vmp_act).
+  const uint act = vmp_act(pc.act), flags = vmp_flags(pc.flags);
   const vec4 bias = (flags & GEMM_HAS_BIAS) != 0u ? texelFetch(bias_tex, int(n0 >> 2)) : vec4(0.0);
   const uint ldc = pc.ldc;
   const float alpha = pc.alpha, slope = pc.slope, gain = pc.gain;
-  const bool full = n0 + 4u <= N;
+  const bool full = (flags & GEMM_RAGGED_N) == 0u || n0 + 4u <= N;
   [[unroll]] for (uint i = 0; i < TM; ++i) {
     const uint m = m0 + i;
     if (m < M) {

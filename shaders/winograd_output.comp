@@ -12,7 +12,6 @@ layout(binding = 0) uniform samplerBuffer m_tex;     // [16, tiles, ldo]
 layout(binding = 1) uniform samplerBuffer bias_tex;  // [Cout]
 layout(binding = 2) uniform samplerBuffer r_tex;     // residual, [N, Ho, Wo, ldo]
 layout(binding = 3) writeonly buffer OV { vec4 o_v[]; };
-layout(binding = 3) writeonly buffer OS { float o_s[]; };
 
 layout(push_constant) uniform Push {  // kernels::WinogradPush
   uint N, H, W, Cp, Cin;
@@ -49,11 +48,12 @@ void main() {
     y[i][1] = s[i][1] - s[i][2] - s[i][3];
   }
 
-  const uint flags = pc.flags, act = pc.act, Cout = pc.Cout, ldo = pc.ldo;
+  const uint flags = vmp_flags(pc.flags), act = vmp_act(pc.act), Cout = pc.Cout, ldo = pc.ldo;
   const float slope = pc.slope, gain = pc.gain;
   const uint c0 = q * 4u;
   const vec4 bias = (flags & 1u) != 0u ? texelFetch(bias_tex, int(q)) : vec4(0.0);
-  const bool full = c0 + 4u <= Cout;
+  // The last quad's padding channels are written as zero (one vec4 store, as conv2d.comp).
+  const bvec4 real = lessThan(uvec4(c0) + uvec4(0u, 1u, 2u, 3u), uvec4(Cout));
   [[unroll]] for (uint i = 0u; i < 2u; ++i)
     [[unroll]] for (uint j = 0u; j < 2u; ++j) {
       const uint oy = ty * 2u + i, ox = tx * 2u + j;
@@ -66,13 +66,7 @@ void main() {
           v = vmp_activate(v, act, slope, gain);
           if ((flags & 2u) != 0u) v += texelFetch(r_tex, int(o >> 2));
         }
-        if (full) {
-          o_v[o >> 2] = v;
-        } else {
-          o_s[o] = v.x;
-          if (c0 + 1u < Cout) o_s[o + 1u] = v.y;
-          if (c0 + 2u < Cout) o_s[o + 2u] = v.z;
-        }
+        o_v[o >> 2] = mix(vec4(0.0), v, real);
       }
     }
 }

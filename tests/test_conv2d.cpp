@@ -63,7 +63,7 @@ void check(const Conv2dShape& s, bool bias, bool residual, kernels::Activation a
         conv.record(st, s, ib[0], ib[1], bias ? &ib[2] : nullptr, residual ? &ib[3] : nullptr, ob[0], ep);
       },
       [&](const Tensors& ih, Tensors& oh) {
-        std::fill(oh[0].begin(), oh[0].end(), kNaN);  // output channel padding is never written
+        std::fill(oh[0].begin(), oh[0].end(), 0.f);  // output channel padding is written as zero
         kernels::conv2d_ref(s, ih[0].data(), w.data(), bias ? ih[2].data() : nullptr,
                             residual ? ih[3].data() : nullptr, oh[0].data(), ep);
       });
@@ -118,7 +118,7 @@ TEST_P(Conv2dTest, FoldedBatchNormMatchesConvThenBatchNorm) {
   auto x = random_nhwc4(s.N, s.H, s.W, s.Cin, 7);
   // Unfolded on the CPU: conv, then BN, then ReLU.
   const size_t out_n = size_t(s.N) * s.Ho() * s.Wo() * ldo;
-  std::vector<float> conv(out_n, kNaN), want(out_n, kNaN);
+  std::vector<float> conv(out_n, kNaN), want(out_n, 0.f);  // padding channels come out zero
   kernels::conv2d_ref(s, x.data(), w.data(), b.data(), nullptr, conv.data(), {});
   for (size_t i = 0; i < out_n; ++i) {
     const uint32_t co = i % ldo;

@@ -55,7 +55,7 @@ void check(const Conv2dShape& s, bool bias, bool residual, kernels::Activation a
         conv.record(st, s, ib[0], ib[1], bias ? &ib[2] : nullptr, residual ? &ib[3] : nullptr, ob[0], scratch.all(), ep);
       },
       [&](const Tensors& ih, Tensors& oh) {
-        std::fill(oh[0].begin(), oh[0].end(), kNaN);  // output channel padding is never written
+        std::fill(oh[0].begin(), oh[0].end(), 0.f);  // output channel padding is written as zero
         kernels::conv2d_ref(s, ih[0].data(), w.data(), bias ? ih[2].data() : nullptr,
                             residual ? ih[3].data() : nullptr, oh[0].data(), ep);
       });
