@@ -82,6 +82,7 @@ void bench_elementwise(Session& s);
 void bench_gemm(Session& s);
 void bench_transformer(Session& s);
 void bench_conv(Session& s);
+void bench_mobile(Session& s);  // BlazePose's depthwise and 1x1 layers
 void bench_hrnet(Session& s);
 void bench_smpl(Session& s);
 void bench_motion(Session& s);

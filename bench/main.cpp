@@ -139,6 +139,7 @@ int main(int argc, char** argv) {
       bench::bench_gemm(session);
       bench::bench_transformer(session);
       bench::bench_conv(session);
+      bench::bench_mobile(session);
     }
     if (mode == "stages" || mode == "all") {
       bench::bench_hrnet(session);

@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 namespace bench {
 namespace {
@@ -55,10 +57,17 @@ TorchPeer run_torch_peer(std::vector<Row>& rows, int repeat, const std::string& 
       env += std::string(" LD_LIBRARY_PATH=") + dir + (old && *old ? std::string(":") + old : "");
       break;
     }
+  // The entries this run measured, so that a --filter narrows the peer's work too.
+  const std::filesystem::path names = std::filesystem::temp_directory_path() / ("vmp_bench_peer_entries_" + std::to_string(::getpid()));
+  {
+    std::ofstream f(names);
+    for (const Row& r : rows) f << r.name << '\n';
+  }
   const std::string cmd = env + " " + peer.interpreter + " '" + script + "' --repeat " + std::to_string(std::max(3, repeat)) +
-                          " --config " + config;
+                          " --config " + config + " --entries '" + names.string() + "'";
   int status = 0;
   const std::string out = run_command(cmd + " 2>/dev/null", status);
+  std::filesystem::remove(names);
   if (status != 0) {
     peer.why_not = "the PyTorch peer script failed (" + cmd + ")";
     return peer;

@@ -38,6 +38,11 @@ for _ref in (os.path.join("..", "vmp", "reference"), os.path.join("..", "referen
         break
 import hrnet  # noqa: E402
 import model  # noqa: E402
+import tflite_graph  # noqa: E402
+
+# BlazePose's converted weights: vmp/data/landmarks in the source tree, PREFIX/share/vmp/landmarks installed.
+LANDMARK_DIRS = [os.path.join(os.path.dirname(os.path.abspath(__file__)), d)
+                 for d in (os.path.join("..", "vmp", "data", "landmarks"), os.path.join("..", "landmarks"))]
 
 
 def timed(fn, repeat, warmups=3, grad_mode=torch.inference_mode):
@@ -163,7 +168,17 @@ def main():
     ap.add_argument("--repeat", type=int, default=15)
     ap.add_argument("--config", choices=["base", "tiny"], default="base",
                     help="tiny: 64 tokens and 2 clips, as vmp_bench --config tiny")
+    ap.add_argument("--entries", help="a file of entry names, one a line: time only these (vmp_bench passes the "
+                                      "entries it ran, so that --filter narrows the peer too)")
     args = ap.parse_args()
+    wanted = None
+    if args.entries:
+        with open(args.entries) as f:
+            wanted = {line.rstrip("\n") for line in f if line.strip()}
+
+    def wants(*names):
+        return wanted is None or any(n in wanted for n in names)
+
     threads = os.cpu_count() or 1
     torch.set_num_threads(threads)
     torch.manual_seed(0)
@@ -173,24 +188,27 @@ def main():
     m = 64 if args.config == "tiny" else 1024
     clips = 2 if args.config == "tiny" else 16
     for n, k in [(256, 256), (768, 256), (1024, 256), (256, 1024), (1024, 1024)]:
-        entries[f"linear M={m} N={n} K={k}"] = best_of_modes(torch.nn.Linear(k, n), [torch.randn(m, k)], args.repeat)
+        if wants(f"linear M={m} N={n} K={k}"):
+            entries[f"linear M={m} N={n} K={k}"] = best_of_modes(torch.nn.Linear(k, n), [torch.randn(m, k)], args.repeat)
 
     qkv = [torch.randn(clips, 4, 64, 64) for _ in range(3)]
     attention = Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / 8.0, dim=-1) @ v)
-    entries[f"attention B={clips} H=4 L=64 dh=64"] = best_of_modes(attention, qkv, args.repeat)
+    if wants(f"attention B={clips} H=4 L=64 dh=64"):
+        entries[f"attention B={clips} H=4 L=64 dh=64"] = best_of_modes(attention, qkv, args.repeat)
 
     # (T, B, C), batch_first=False as ACTOR uses it; batch_first=True (PyTorch's fused fast path in
     # inference) is a mode of its own.
-    layer = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu")
-    name = f"TransformerEncoderLayer {clips}x64x256 ff1024"
-    entries[name] = best_of_modes(layer, [torch.randn(64, clips, 256)], args.repeat)
-    fast = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu", batch_first=True).eval()
-    fast.load_state_dict(layer.state_dict())
-    xb = torch.randn(clips, 64, 256)
-    r = timed(lambda: fast(xb), args.repeat)
-    if r["median_ms"] < entries[name]["median_ms"]:
-        entries[name].update(r, mode="batch_first fast path")
-    entries[name]["modes"]["batch_first fast path"] = r["median_ms"]
+    if wants(f"TransformerEncoderLayer {clips}x64x256 ff1024"):
+        layer = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu")
+        name = f"TransformerEncoderLayer {clips}x64x256 ff1024"
+        entries[name] = best_of_modes(layer, [torch.randn(64, clips, 256)], args.repeat)
+        fast = torch.nn.TransformerEncoderLayer(256, 4, 1024, dropout=0.0, activation="gelu", batch_first=True).eval()
+        fast.load_state_dict(layer.state_dict())
+        xb = torch.randn(clips, 64, 256)
+        r = timed(lambda: fast(xb), args.repeat)
+        if r["median_ms"] < entries[name]["median_ms"]:
+            entries[name].update(r, mode="batch_first fast path")
+        entries[name]["modes"]["batch_first fast path"] = r["median_ms"]
 
     # Convolutions as vmp_bench names them: batch 1, with bias and ReLU.
     convs = ([("conv3x3 64->64 @14x14", 64, 64, 14, 3, 1), ("conv1x1 64->32 @14x14", 64, 32, 14, 1, 1),
@@ -200,6 +218,8 @@ def main():
               ("conv3x3 256->256 @7x7", 256, 256, 7, 3, 1), ("conv1x1 256->64 @56x56", 256, 64, 56, 1, 1),
               ("stem conv3x3 s2 3->64 @224x224", 3, 64, 224, 3, 2)])
     for name, cin, cout, hw, k, stride in convs:
+        if not wants(name):
+            continue
         conv = torch.nn.Sequential(torch.nn.Conv2d(cin, cout, k, stride=stride, padding=k // 2), torch.nn.ReLU())
         entries[name] = best_of_modes(conv, [torch.randn(1, cin, hw, hw)], args.repeat)
 
@@ -210,11 +230,33 @@ def main():
     else:
         net, size, tag = hrnet.HRNet(), 224, "HRNet-W32 224x224"
     per_frame = {}
+    video_names = [f"video encoder {args.config} T={8 if args.config == 'tiny' else 16}",
+                   f"video encoder {args.config} 4 clips T={8 if args.config == 'tiny' else 16}",
+                   f"capture {args.config} T={8 if args.config == 'tiny' else 16}"]
     for batch in (1, 4):
+        # The video entries pick their backbone's mode and chunk from these timings.
+        if not wants(f"{tag} batch {batch}", *video_names):
+            continue
         e = best_of_modes(net, [torch.randn(batch, 3, size, size)], heavy)
         entries[f"{tag} batch {batch}"] = e
         for mode, ms in e["modes"].items():
             per_frame[(mode, batch)] = ms / batch
+
+    # BlazePose's landmark models on 256x256 crops, the heads the lifter reads (landmarks, flag, world
+    # points), from the same weights file and graph the engine runs (vmp/reference/tflite_graph.py).
+    for model_name in ("lite", "full"):
+        path = next((os.path.join(d, f"pose_landmark_{model_name}.safetensors") for d in LANDMARK_DIRS
+                     if os.path.exists(os.path.join(d, f"pose_landmark_{model_name}.safetensors"))), None)
+        if path is None:
+            print(f"torch_peer: pose_landmark_{model_name}.safetensors not found; BlazePose {model_name} not timed",
+                  file=sys.stderr)
+            continue
+        net = tflite_graph.TfliteGraph(path, tflite_graph.LANDMARK_OUTPUTS).eval()
+        for batch in (1, 4):
+            if not wants(f"blazepose {model_name}" + ("" if batch == 1 else " batch 4")):
+                continue
+            entries[f"blazepose {model_name}" + ("" if batch == 1 else " batch 4")] = best_of_modes(
+                net, [torch.rand(batch, 3, 256, 256)], args.repeat)
 
     # The motion VAE, batch 1, as vmp_bench names it.
     cfg = dict(model.TINY, mapping_layers=3) if args.config == "tiny" else model.BASE
@@ -222,48 +264,51 @@ def main():
     enc, gen = model.MotionEncoder(cfg).eval(), model.MotionGenerator(cfg).eval()
     generate = Fn(lambda z, valid: gen.raw(z, valid), gen)
     for T in (16, 128):
+        if not wants(f"motion encoder {tag} T={T}", f"motion generator {tag} T={T}"):
+            continue
         x = torch.randn(1, T, cfg["features"])
         valid = torch.ones(1, T, dtype=torch.bool)
         z = torch.randn(1, cfg["d_model"])
         entries[f"motion encoder {tag} T={T}"] = best_of_modes(enc, [x, valid], args.repeat)
         entries[f"motion generator {tag} T={T}"] = best_of_modes(generate, [z, valid], args.repeat)
 
-    # The video encoder on one clip, images [1, T, 3, S, S], every frame valid; then four clips. The
-    # eager run pushes the whole clip through HRNet as one batch: its per-frame time is a candidate too.
-    vcfg = model.VIDEO_TINY if args.config == "tiny" else model.VIDEO_BASE
-    T = 8 if args.config == "tiny" else 16
-    venc = model.VideoEncoder(vcfg).eval()
-    clip = torch.randn(1, T, 3, vcfg["image"], vcfg["image"])
-    valid = torch.ones(1, T, dtype=torch.bool)
-    one_batch = timed(lambda: venc.backbone(clip.flatten(0, 1)), 1, 1, torch.no_grad)["median_ms"]
-    per_frame[("eager", T)] = one_batch / T
-    # The fastest per frame, prepared once for the three entries below (HRNet ran in that mode above).
-    mode, chunk = min(per_frame, key=per_frame.get)
-    backbone, label = chunked_backbone(venc.backbone, vcfg["image"], mode, chunk), f"{mode}, backbone in chunks of {chunk}"
-    entries[f"video encoder {tag} T={T}"] = video_modes(venc, lambda: venc(clip, valid), backbone, label, heavy, 2)
-    clips4, valid4 = torch.randn(4, T, 3, vcfg["image"], vcfg["image"]), torch.ones(4, T, dtype=torch.bool)
-    entries[f"video encoder {tag} 4 clips T={T}"] = video_modes(venc, lambda: venc(clips4, valid4), backbone, label,
-                                                               max(2, args.repeat // 5), 1)
+    if wants(*video_names):
+        # The video encoder on one clip, images [1, T, 3, S, S], every frame valid; then four clips. The
+        # eager run pushes the whole clip through HRNet as one batch: its per-frame time is a candidate too.
+        vcfg = model.VIDEO_TINY if args.config == "tiny" else model.VIDEO_BASE
+        T = 8 if args.config == "tiny" else 16
+        venc = model.VideoEncoder(vcfg).eval()
+        clip = torch.randn(1, T, 3, vcfg["image"], vcfg["image"])
+        valid = torch.ones(1, T, dtype=torch.bool)
+        one_batch = timed(lambda: venc.backbone(clip.flatten(0, 1)), 1, 1, torch.no_grad)["median_ms"]
+        per_frame[("eager", T)] = one_batch / T
+        # The fastest per frame, prepared once for the three entries below (HRNet ran in that mode above).
+        mode, chunk = min(per_frame, key=per_frame.get)
+        backbone, label = chunked_backbone(venc.backbone, vcfg["image"], mode, chunk), f"{mode}, backbone in chunks of {chunk}"
+        entries[f"video encoder {tag} T={T}"] = video_modes(venc, lambda: venc(clip, valid), backbone, label, heavy, 2)
+        clips4, valid4 = torch.randn(4, T, 3, vcfg["image"], vcfg["image"]), torch.ones(4, T, dtype=torch.bool)
+        entries[f"video encoder {tag} 4 clips T={T}"] = video_modes(venc, lambda: venc(clips4, valid4), backbone, label,
+                                                                   max(2, args.repeat // 5), 1)
 
-    # The capture path: video encoder -> mu -> generator -> finished motion -> SMPL, with a random body
-    # of SMPL's sizes (vmp_bench uses its synthetic body; the timing does not depend on the values).
-    import smpl  # noqa: E402
-    mcfg = dict(model.TINY, mapping_layers=3) if args.config == "tiny" else model.BASE
-    gen = model.MotionGenerator(mcfg).eval()
-    V = 6890
-    body = {"v_template": torch.randn(V, 3), "shapedirs": torch.randn(V, 3, 10) * 0.01,
-            "posedirs": torch.randn(V, 3, 207) * 0.01, "J_regressor": torch.softmax(torch.randn(24, V), 1),
-            "weights": torch.softmax(torch.randn(V, 24), 1),
-            "parents": torch.tensor([-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21])}
+        # The capture path: video encoder -> mu -> generator -> finished motion -> SMPL, with a random body
+        # of SMPL's sizes (vmp_bench uses its synthetic body; the timing does not depend on the values).
+        import smpl  # noqa: E402
+        mcfg = dict(model.TINY, mapping_layers=3) if args.config == "tiny" else model.BASE
+        gen = model.MotionGenerator(mcfg).eval()
+        V = 6890
+        body = {"v_template": torch.randn(V, 3), "shapedirs": torch.randn(V, 3, 10) * 0.01,
+                "posedirs": torch.randn(V, 3, 207) * 0.01, "J_regressor": torch.softmax(torch.randn(24, V), 1),
+                "weights": torch.softmax(torch.randn(V, 24), 1),
+                "parents": torch.tensor([-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19, 20, 21])}
 
-    def capture():
-        mu, _, cam, _, orient = venc(clip, valid)
-        motion = model.to_camera(gen(mu, valid)[0], orient, valid)
-        m = motion.flatten(0, 1)
-        rot = smpl.rot6d_to_matrix(m[:, 3:147].reshape(-1, 24, 6))
-        return smpl.smpl_forward(body, rot, m[:, 147:157], m[:, :3]), cam
+        def capture():
+            mu, _, cam, _, orient = venc(clip, valid)
+            motion = model.to_camera(gen(mu, valid)[0], orient, valid)
+            m = motion.flatten(0, 1)
+            rot = smpl.rot6d_to_matrix(m[:, 3:147].reshape(-1, 24, 6))
+            return smpl.smpl_forward(body, rot, m[:, 147:157], m[:, :3]), cam
 
-    entries[f"capture {tag} T={T}"] = video_modes(venc, capture, backbone, label, heavy, 2)
+        entries[f"capture {tag} T={T}"] = video_modes(venc, capture, backbone, label, heavy, 2)
 
     print(json.dumps({"entries": entries, "threads": threads, "torch": torch.__version__, "blas": loaded_blas(),
                       "omp_wait_policy": os.environ.get("OMP_WAIT_POLICY", "")}))

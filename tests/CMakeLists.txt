@@ -177,6 +177,9 @@ set_tests_properties(gltf_in_blender PROPERTIES ENVIRONMENT "VMP_LOG=warn" TIMEO
 vmp_test(test_blazepose test_blazepose.cpp)
 target_link_libraries(test_blazepose PRIVATE vmp_landmarks ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_compile_definitions(test_blazepose PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME blazepose_torch_port COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/blazepose_torch_port.cmake)
+set_tests_properties(blazepose_torch_port PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED:")
 vmp_test(test_tflite test_tflite.cpp)
 target_link_libraries(test_tflite PRIVATE vmp_tflite)
 target_include_directories(test_tflite PRIVATE ${PROJECT_SOURCE_DIR})

@@ -26,7 +26,8 @@ set(peer_entries
   "TransformerEncoderLayer 2x64x256 ff1024" "conv3x3 64->64 @14x14" "conv1x1 64->32 @14x14"
   "stem conv3x3 s2 3->64 @32x32" "HRNet-W8 64x64 batch 1" "HRNet-W8 64x64 batch 4"
   "motion encoder tiny T=16" "motion generator tiny T=128"
-  "video encoder tiny T=8" "video encoder tiny 4 clips T=8" "capture tiny T=8")
+  "video encoder tiny T=8" "video encoder tiny 4 clips T=8" "capture tiny T=8"
+  "blazepose lite" "blazepose full" "blazepose lite batch 4" "blazepose full batch 4")
 set(modes eager inference_mode channels_last torchscript_frozen optimize_for_inference "batch_first fast path")
 string(JSON n LENGTH "${report}" entries)
 math(EXPR last "${n} - 1")
