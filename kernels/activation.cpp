@@ -9,16 +9,16 @@ namespace kernels {
 
 using engine::BindingKind;
 
-ActivationOp::ActivationOp(engine::Device& device)
-    : device_(device),
-      pipeline_(elementwise_pipeline(device, shaders::activation, {BindingKind::texel_rgba32f, BindingKind::storage},
-                                     sizeof(ActivationPush))) {}
+ActivationOp::ActivationOp(engine::Device& device) : device_(device) {}
 
 void ActivationOp::record(engine::Stream& s, const engine::Binding& x, const engine::Binding& out, uint32_t n,
                           const Epilogue& act) const {
   require_floats("activation", "x", x, n);
   require_floats("activation", "out", out, n);
-  s.dispatch(pipeline_, {x, out}, ActivationPush{n, static_cast<uint32_t>(act.act), act.slope, act.gain},
+  // One pipeline per activation (common.glsl, vmp_act): lavapipe would run every activation's branch.
+  const auto& pipeline = elementwise_pipeline(device_, shaders::activation, {BindingKind::texel_rgba32f, BindingKind::storage},
+                                              sizeof(ActivationPush), epilogue_spec(static_cast<uint32_t>(act.act), 0));
+  s.dispatch(pipeline, {x, out}, ActivationPush{n, static_cast<uint32_t>(act.act), act.slope, act.gain},
              engine::grid_1d(device_, n, kLocalSize * 4));
 }
 

@@ -22,7 +22,6 @@ class ActivationOp {
 
  private:
   engine::Device& device_;
-  const engine::Pipeline& pipeline_;
 };
 
 void activation_ref(const float* x, float* out, size_t n, const Epilogue& act);

@@ -10,9 +10,7 @@ namespace kernels {
 using engine::BindingKind;
 constexpr BindingKind kTex = BindingKind::texel_rgba32f;
 
-UpsampleAdd::UpsampleAdd(engine::Device& d)
-    : device_(d),
-      pipeline_(elementwise_pipeline(d, shaders::upsample_add, {kTex, kTex, BindingKind::storage}, sizeof(UpsampleAddPush))) {}
+UpsampleAdd::UpsampleAdd(engine::Device& d) : device_(d) {}
 
 void UpsampleAdd::record(engine::Stream& s, const engine::Binding& a, const engine::Binding& b,
                          const engine::Binding& out, uint32_t N, uint32_t H, uint32_t W, uint32_t C, uint32_t factor,
@@ -23,7 +21,10 @@ void UpsampleAdd::record(engine::Stream& s, const engine::Binding& a, const engi
   require_floats("upsample_add", "a", a, quads * 4);
   require_floats("upsample_add", "out", out, quads * 4);
   require_floats("upsample_add", "b", b, quads * 4 / (uint64_t(factor) * factor));
-  s.dispatch(pipeline_, {a, b, out}, UpsampleAddPush{N, H, W, round_up4(C) / 4, factor, static_cast<uint32_t>(act)},
+  // One pipeline per activation (common.glsl, vmp_act): lavapipe would run every activation's branch.
+  const auto& pipeline = elementwise_pipeline(device_, shaders::upsample_add, {kTex, kTex, BindingKind::storage},
+                                              sizeof(UpsampleAddPush), epilogue_spec(static_cast<uint32_t>(act), 0));
+  s.dispatch(pipeline, {a, b, out}, UpsampleAddPush{N, H, W, round_up4(C) / 4, factor, static_cast<uint32_t>(act)},
              engine::grid_1d(device_, uint64_t(N) * H * W, kLocalSize));
 }
 

@@ -24,7 +24,6 @@ class UpsampleAdd {
 
  private:
   engine::Device& device_;
-  const engine::Pipeline& pipeline_;
 };
 void upsample_add_ref(const float* a, const float* b, float* out, uint32_t N, uint32_t H, uint32_t W, uint32_t C,
                       uint32_t factor, Activation act);

@@ -2,6 +2,7 @@
 #include "kernels/scaled_add.h"
 
 #include "engine/error.h"
+#include "kernels/launch.h"
 #include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
@@ -9,21 +10,18 @@ namespace kernels {
 
 using engine::BindingKind;
 
-ScaledAdd::ScaledAdd(engine::Device& device)
-    : device_(device),
-      pipeline_(device.pipeline(engine::PipelineDesc{
-          &shaders::scaled_add,
-          {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::storage},
-          sizeof(Push),
-          {kLocalSize, 1, 1},
-          {}})) {}
+ScaledAdd::ScaledAdd(engine::Device& device) : device_(device) {}
 
 void ScaledAdd::record(engine::Stream& s, const engine::Binding& x, const engine::Binding& y,
                        const engine::Binding& out, uint32_t n, float alpha, float beta, Activation act) const {
   const uint64_t bytes = uint64_t(n) * 4;
   if (x.range < bytes || y.range < bytes || out.range < bytes)
     VMP_FAIL("scaled_add: a binding is smaller than n = " + std::to_string(n) + " floats");
-  s.dispatch(pipeline_, {x, y, out}, Push{n, alpha, beta, static_cast<uint32_t>(act)}, engine::grid_1d(device_, n, kLocalSize * kPerInvocation));
+  // One pipeline per activation (common.glsl, vmp_act): lavapipe would run every activation's branch.
+  const auto& pipeline = elementwise_pipeline(
+      device_, shaders::scaled_add, {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::storage},
+      sizeof(Push), epilogue_spec(static_cast<uint32_t>(act), 0));
+  s.dispatch(pipeline, {x, y, out}, Push{n, alpha, beta, static_cast<uint32_t>(act)}, engine::grid_1d(device_, n, kLocalSize * kPerInvocation));
 }
 
 // The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and

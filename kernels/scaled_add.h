@@ -31,7 +31,6 @@ class ScaledAdd {
 
  private:
   engine::Device& device_;
-  const engine::Pipeline& pipeline_;
 };
 
 void scaled_add_ref(const float* x, const float* y, float* out, size_t n, float alpha, float beta,

@@ -15,7 +15,7 @@ layout(push_constant) uniform Push {  // kernels::ActivationPush
 void main() {
   const uint q = vmp_global_index(), first = q * 4u;
   if (first >= pc.n) return;
-  const vec4 v = vmp_activate(texelFetch(x_tex, int(q)), pc.act, pc.slope, pc.gain);
+  const vec4 v = vmp_activate(texelFetch(x_tex, int(q)), vmp_act(pc.act), pc.slope, pc.gain);
   if (first + 4u <= pc.n) {
     out_v[q] = v;
   } else {

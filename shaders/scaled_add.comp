@@ -19,7 +19,7 @@ void main() {
   const uint q = vmp_global_index();
   const uint first = q * 4u;
   if (first >= pc.n) return;
-  const vec4 r = vmp_activate(pc.alpha * texelFetch(x_tex, int(q)) + pc.beta * texelFetch(y_tex, int(q)), pc.act, 0.2, 1.0);
+  const vec4 r = vmp_activate(pc.alpha * texelFetch(x_tex, int(q)) + pc.beta * texelFetch(y_tex, int(q)), vmp_act(pc.act), 0.2, 1.0);
   if (first + 4u <= pc.n) {
     out_v[q] = r;
   } else {

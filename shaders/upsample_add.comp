@@ -18,7 +18,7 @@ void main() {
   const uint pix = vmp_global_index(), cq = pc.cq, W = pc.W, H = pc.H;
   if (pix >= pc.N * H * W) return;
   const uint x = pix % W, y = (pix / W) % H, n = pix / (W * H);
-  const uint f = pc.factor, act = pc.act;
+  const uint f = pc.factor, act = vmp_act(pc.act);
   const int src = int(((n * (H / f) + y / f) * (W / f) + x / f) * cq), dst = int(pix * cq);
   for (uint q = 0u; q < cq; ++q)
     out_v[dst + int(q)] = vmp_activate(texelFetch(a_tex, dst + int(q)) + texelFetch(b_tex, src + int(q)), act, 0.0, 1.0);
