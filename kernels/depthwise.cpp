@@ -14,7 +14,7 @@ DepthwiseConv2d::DepthwiseConv2d(engine::Device& d) : device_(d) {}
 
 const engine::Pipeline& DepthwiseConv2d::pipeline_for(const DepthwiseShape& s, const DepthwiseConv2dPush& p) const {
   const engine::SpirvBlob* blob = &shaders::depthwise_conv2d;
-  if (s.KH == s.KW && (s.KH == 3 || s.KH == 5) && (s.stride == 1 || s.stride == 2)) {
+  if (unrolled(s)) {
     const std::string name = "depthwise_conv2d_k" + std::to_string(s.KH) + "_s" + std::to_string(s.stride);
     blob = shaders::find(name);
     if (!blob) VMP_FAIL("depthwise_conv2d: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
@@ -44,7 +44,8 @@ void DepthwiseConv2d::record(engine::Stream& s, const DepthwiseShape& sh, const 
   if (bias) require_floats("depthwise_conv2d", "bias", *bias, uint64_t(cq) * 4);
   const DepthwiseConv2dPush p{sh.N, sh.H, sh.W, cq, sh.C, Ho, Wo, sh.KH, sh.KW, sh.stride,
                               sh.pad_y, sh.pad_x, static_cast<uint32_t>(act), bias ? 1u : 0u};
-  const uint64_t runs = uint64_t(sh.N) * Ho * ((Wo + kPixelsPerInvocation - 1) / kPixelsPerInvocation) * cq;
+  const uint32_t rows = unrolled(sh) ? kBlockRows : 1, pix = unrolled(sh) ? kBlockPixels : kPixelsPerInvocation;
+  const uint64_t runs = uint64_t(sh.N) * ((Ho + rows - 1) / rows) * ((Wo + pix - 1) / pix) * cq;
   s.dispatch(pipeline_for(sh, p), {x, w, bias ? *bias : w, out}, p, engine::grid_1d(device_, runs, kLocalSize));
 }
 

@@ -29,7 +29,13 @@ static_assert(sizeof(DepthwiseConv2dPush) == 56, "push block layout");
 
 class DepthwiseConv2d {
  public:
-  static constexpr uint32_t kPixelsPerInvocation = 4, kMaxKernel = 5;  // PIX and KMAX in the shader
+  // PIX and KMAX of the general shader; the unrolled 3x3 and 5x5 variants take blocks of
+  // kBlockRows x kBlockPixels outputs (ROWS and PIX, kernels/CMakeLists.txt).
+  static constexpr uint32_t kPixelsPerInvocation = 4, kMaxKernel = 5;
+  static constexpr uint32_t kBlockRows = 4, kBlockPixels = 4;
+  static bool unrolled(const DepthwiseShape& s) {
+    return s.KH == s.KW && (s.KH == 3 || s.KH == 5) && (s.stride == 1 || s.stride == 2);
+  }
   explicit DepthwiseConv2d(engine::Device& device);
   // x [N, H, W, round_up4(C)], weight [KH*KW, round_up4(C)], bias [round_up4(C)] (optional),
   // out [N, Ho, Wo, round_up4(C)].

@@ -31,40 +31,54 @@ layout(push_constant) uniform Push {  // kernels::DepthwiseConv2dPush
 
 #ifdef KS
 // The variants for BlazePose's kernels: KS x KS at stride ST, known when compiled, so that every loop
-// unrolls, the weights and the row of input columns a run needs stay in registers (no array
-// indexed at run time, which lavapipe would keep in memory), and each input texel is loaded once per
-// row for all PIX outputs that use it.
+// unrolls and the weights and the row of input columns a run needs stay in registers (no array
+// indexed at run time, which lavapipe would keep in memory). An invocation owns ROWS x PIX outputs:
+// each input texel is loaded once for every output of the block that uses it, so the loads per
+// output fall from KS * (PIX - 1 + KS) / PIX (one row) to about that over ROWS (docs/PERFORMANCE.md).
+#ifndef ROWS
+#define ROWS 1u
+#endif
 void main() {
-  const uint g = vmp_global_index(), cq = pc.cq, Wo = pc.Wo;
-  const uint runs_per_row = (Wo + PIX - 1u) / PIX;
-  if (g >= pc.N * pc.Ho * runs_per_row * cq) return;
+  const uint g = vmp_global_index(), cq = pc.cq, Wo = pc.Wo, Ho = pc.Ho;
+  const uint runs_per_row = (Wo + PIX - 1u) / PIX, row_blocks = (Ho + ROWS - 1u) / ROWS;
+  if (g >= pc.N * row_blocks * runs_per_row * cq) return;
   const uint q = g % cq, run = g / cq;
-  const uint ox0 = (run % runs_per_row) * PIX, oy = (run / runs_per_row) % pc.Ho, n = run / (runs_per_row * pc.Ho);
+  const uint ox0 = (run % runs_per_row) * PIX, oy0 = ((run / runs_per_row) % row_blocks) * ROWS;
+  const uint n = run / (runs_per_row * row_blocks);
   const int H = int(pc.H), W = int(pc.W);
   const vec4 bias = (vmp_flags(pc.flags) & 1u) != 0u ? texelFetch(b_tex, int(q)) : vec4(0.0);
   const uint act = vmp_act(pc.act);
-  vec4 acc[PIX];
-  [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[p] = bias;
+  vec4 wt[KS * KS];
+  [[unroll]] for (uint t = 0u; t < KS * KS; ++t) wt[t] = texelFetch(w_tex, int(t * cq + q));
+  vec4 acc[ROWS * PIX];
+  [[unroll]] for (uint p = 0u; p < ROWS * PIX; ++p) acc[p] = bias;
   const int ix_first = int(ox0 * ST) - int(pc.pad_x);
-  const uint SPAN = (PIX - 1u) * ST + KS;
-  [[unroll]] for (uint ky = 0u; ky < KS; ++ky) {
-    const int iy = int(oy * ST + ky) - int(pc.pad_y);
-    if (iy < 0 || iy >= H) continue;
-    const int row = (int(n) * H + iy) * W;
+  const uint SPAN = (PIX - 1u) * ST + KS, IN_ROWS = (ROWS - 1u) * ST + KS;
+  [[unroll]] for (uint i = 0u; i < IN_ROWS; ++i) {
+    const int iy = int(oy0 * ST + i) - int(pc.pad_y);
+    const bool row_in = iy >= 0 && iy < H;
+    const int row = (int(n) * H + clamp(iy, 0, H - 1)) * W;
     vec4 col[SPAN];
     [[unroll]] for (uint c = 0u; c < SPAN; ++c) {
       const int ix = ix_first + int(c);
-      col[c] = (ix >= 0 && ix < W) ? texelFetch(x_tex, (row + ix) * int(cq) + int(q)) : vec4(0.0);
+      col[c] = (row_in && ix >= 0 && ix < W) ? texelFetch(x_tex, (row + ix) * int(cq) + int(q)) : vec4(0.0);
     }
-    [[unroll]] for (uint kx = 0u; kx < KS; ++kx) {
-      const vec4 w = texelFetch(w_tex, int((ky * KS + kx) * cq + q));
-      [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[p] += col[p * ST + kx] * w;
+    // Output row r uses this input row at tap ky = i - r * ST (known once unrolled).
+    [[unroll]] for (uint r = 0u; r < ROWS; ++r) {
+      const int ky = int(i) - int(r * ST);
+      if (ky >= 0 && ky < int(KS)) {
+        [[unroll]] for (uint kx = 0u; kx < KS; ++kx)
+          [[unroll]] for (uint p = 0u; p < PIX; ++p) acc[r * PIX + p] += col[p * ST + kx] * wt[uint(ky) * KS + kx];
+      }
     }
   }
   const bvec4 real = lessThan(uvec4(q * 4u) + uvec4(0u, 1u, 2u, 3u), uvec4(pc.C));
-  const uint base = ((n * pc.Ho + oy) * Wo) * cq + q;
-  [[unroll]] for (uint p = 0u; p < PIX; ++p) {
-    if (ox0 + p < Wo) out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[p], act, 0.2, 1.0), real);
+  [[unroll]] for (uint r = 0u; r < ROWS; ++r) {
+    const uint base = ((n * Ho + oy0 + r) * Wo) * cq + q;
+    [[unroll]] for (uint p = 0u; p < PIX; ++p) {
+      if (oy0 + r < Ho && ox0 + p < Wo)
+        out_v[base + (ox0 + p) * cq] = mix(vec4(0.0), vmp_activate(acc[r * PIX + p], act, 0.2, 1.0), real);
+    }
   }
 }
 #else

@@ -28,6 +28,8 @@ TEST_F(DepthwiseTest, MatchesTheReferenceOnAwkwardShapes) {
                         Case{1, 9, 17, 13, 5, 1, 2, 2, A::relu6, true}, Case{3, 10, 10, 7, 5, 2, 1, 2, A::none, false},
                         Case{1, 20, 20, 8, 5, 2, 2, 2, A::relu6, true},   // PAD 2 folded, then VALID stride 2
                         Case{1, 3, 5, 3, 3, 2, 0, 0, A::none, true},      // VALID
+                        // Row blocks (kBlockRows) that end past the image, in every batch item.
+                        Case{2, 17, 3, 9, 3, 1, 1, 1, A::relu6, true}, Case{2, 13, 6, 5, 5, 1, 2, 2, A::none, true},
                         // The general kernel (no unrolled variant): 2x2, 4x4, 3x3 at stride 3.
                         Case{2, 6, 7, 6, 2, 1, 0, 1, A::relu6, true}, Case{1, 9, 9, 5, 4, 2, 1, 2, A::none, true},
                         Case{1, 10, 11, 7, 3, 3, 1, 1, A::none, false}}) {
