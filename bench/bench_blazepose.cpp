@@ -97,11 +97,13 @@ void bench_blazepose(Session& session) {
       }
       r.timing.wall_ms = time_calls(session.repeat(), [&] { m.run(images); });
       const double fps = batch * 1000.0 / r.timing.wall_ms.median;
+      r.items = batch, r.item_unit = "crops";
       session.emit(std::move(r));
       std::printf("  %-48s   %.1f crops/s | %zu nodes, %u ADDs fused | %.1f MiB activations\n", "", fps,
                   m.graph().graph.nodes().size(), m.graph().fused_adds, m.executor().plan().peak / 1048576.0);
       if (batch == 1) {
         const double peer = tflite_peer_ms(model, crop, session.repeat());
+        session.rows().back().tflite_ms = peer;
         if (peer > 0)
           std::printf("  %-48s   original TFLite runtime (WASM + XNNPACK, Node, 1 thread): %.1f ms -> vmp %.2fx its speed\n", "",
                       peer, peer / session.rows().back().timing.wall_ms.median);
@@ -159,6 +161,7 @@ void bench_blazepose(Session& session) {
       }
     });
     const double fps = frames.size() * 1000.0 / r.timing.wall_ms.median;
+    r.items = double(frames.size()), r.item_unit = "frames";
     session.emit(std::move(r));
     std::printf("  %-48s   %.1f frames/s over %zu frames of 720x1280 (tracking, heatmap refinement on; %.2f px from "
                 "MediaPipe's points on average)\n", "", fps, frames.size(), mean);
@@ -218,6 +221,7 @@ void capture_entries(Session& session) {
     r.work = graph_flops(vmp::landmarks::LandmarkModel(session.device(), o.blazepose.landmark_weights).graph().graph) * double(T);
     r.timing.wall_ms = time_calls(session.repeat(), [&] { out = vmp::capture_video(m, video, o); });
     const double fps = double(T) * 1000.0 / r.timing.wall_ms.median;
+    r.items = double(T), r.item_unit = "frames";
     session.emit(std::move(r));
     std::printf("  %-48s   %.1f frames/s end to end over %zu frames of 720x1280 at 5 fps (%zu lifter windows at 25 fps); "
                 "the skeleton %.1f px from MediaPipe's points on average\n", "", fps, T, out.windows, mean);

@@ -124,6 +124,7 @@ void bench_hrnet(Session& session) {
     ex.set_input("images", random_floats(size_t(batch) * cfg.height * cfg.width_px * 3, 10));
     r.timing.wall_ms = time_calls(session.repeat(), [&] { ex.run(); });
     const double fps = batch * 1000.0 / r.timing.wall_ms.median;
+    r.items = batch, r.item_unit = "frames";
     const uint64_t peak = ex.plan().peak, total = ex.plan().total;
     const size_t nodes = b->graph.nodes().size();
     session.emit(std::move(r));

@@ -63,6 +63,7 @@ void live_capture_entries(Session& session) {
            double(frames.size());
   r.timing.wall_ms = time_calls(session.repeat(), [&] { run(nullptr, nullptr); });
   const double sustained = frames.size() * 1000.0 / r.timing.wall_ms.median;
+  r.items = double(frames.size()), r.item_unit = "frames";
   std::vector<double> waits;
   for (size_t i = 0; i < frames.size(); ++i)
     if (final_at[i] < frames.size()) waits.push_back(double(final_at[i] - i) / fps + push_s[final_at[i]]);

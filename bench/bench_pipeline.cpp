@@ -63,6 +63,7 @@ void bench_pipeline(Session& session) {
     }
   if (out.vertices.size() != size_t(T) * src.body->arrays.V * 3) r.ok = false, r.note = "wrong vertex count";
   const double fps = T * 1000.0 / r.timing.wall_ms.median;
+  r.items = T, r.item_unit = "frames";
   const double act = model.activation_bytes() / 1048576.0, weights = model.weight_bytes() / 1048576.0;
   session.emit(std::move(r));
   std::printf("  %-48s   %.2f frames/s | activations %.1f MiB, weights %.1f MiB (video encoder + generator)\n", "",

@@ -53,6 +53,7 @@ void bench_smpl(Session& session) {
     }
     if (r.ok) r.timing = time_work(dev, session.repeat(), rec);
     const double fps = r.ok ? F * 1000.0 / r.timing.best_estimate_ms() : 0;
+    r.items = F, r.item_unit = "frames";
     session.emit(std::move(r));
     if (fps > 0) std::printf("  %-48s   %.1f frames/s\n", "", fps);
   }

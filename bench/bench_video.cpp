@@ -56,6 +56,7 @@ void bench_video(Session& session) {
         break;
       }
     const double cps = cfg.clips * 1000.0 / r.timing.wall_ms.median;
+    r.items = double(cfg.clips) * cfg.frames, r.item_unit = "frames";
     session.emit(std::move(r));
     std::printf("  %-48s   %.2f clips/s = %.2f frames/s | %zu nodes | activations %.1f MiB | weights %.1f MiB\n", "", cps,
                 cps * cfg.frames, g.nodes().size(), model.activation_bytes() / 1048576.0, model.weight_bytes() / 1048576.0);

@@ -28,6 +28,9 @@ struct Row {
   double torch_ms = 0;    // the PyTorch CPU peer's median for the same entry at its fastest, 0 if not measured
   std::string torch_mode;  // which of the peer's modes that was (bench/torch_peer.py, MODES)
   double torch_eager_ms = 0;  // the peer in eager NCHW (the peer vmp_bench compared against before), 0 if none
+  double tflite_ms = 0;   // BlazePose entries: the original TFLite runtime's median on the same crop, 0 if not run
+  double items = 0;       // what one run processes, for a per-second figure ("frames", "crops"); 0: none
+  std::string item_unit;
 
   double rate() const;    // GFLOP/s or GB/s
 };

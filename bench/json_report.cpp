@@ -86,6 +86,10 @@ void write_report(const std::string& path, const engine::Device& dev, const Opti
       const double ceiling = r.memory_bound ? c.shader_copy_gbps : c.gflops;
       e.update({{"timing", timing(r.timing)}, {"work", r.work}, {"rate", r.rate()},
                 {"unit", r.memory_bound ? "GB/s" : "GFLOP/s"}, {"ceiling", ceiling}, {"ratio", r.rate() / ceiling}});
+      if (r.items > 0 && r.timing.wall_ms.median > 0)
+        e.update({{"items", r.items}, {"item_unit", r.item_unit}, {"items_per_s", r.items * 1000.0 / r.timing.wall_ms.median}});
+      if (r.tflite_ms > 0)
+        e.update({{"tflite_ms", r.tflite_ms}, {"speed_vs_tflite", r.tflite_ms / r.timing.best_estimate_ms()}});
       if (r.torch_ms > 0)
         e.update({{"torch_ms", r.torch_ms}, {"torch_mode", r.torch_mode}, {"speed_vs_torch", r.torch_ms / r.timing.best_estimate_ms()}});
       if (r.torch_eager_ms > 0)

@@ -2,6 +2,7 @@
 #include "kernels/softmax.h"
 
 #include "engine/error.h"
+#include "kernels/launch.h"
 #include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
@@ -10,14 +11,7 @@ namespace kernels {
 using engine::BindingKind;
 constexpr uint32_t kLocal = 64;
 
-Softmax::Softmax(engine::Device& device)
-    : device_(device),
-      pipeline_(device.pipeline(engine::PipelineDesc{
-          &shaders::softmax,
-          {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::storage},
-          sizeof(SoftmaxPush),
-          {kLocal, 1, 1},
-          {}})) {}
+Softmax::Softmax(engine::Device& device) : device_(device) {}
 
 void Softmax::record(engine::Stream& s, const engine::Binding& x, const engine::Binding& out, uint32_t rows,
                      uint32_t L, uint32_t ld, float scale, const engine::Binding* mask, uint32_t rows_per_batch,
@@ -31,7 +25,11 @@ void Softmax::record(engine::Stream& s, const engine::Binding& x, const engine::
   const uint32_t batches = mask ? (rows + rows_per_batch - 1) / rows_per_batch : 0;
   if (mask && mask->range < uint64_t(batches) * ldm * 4) VMP_FAIL("softmax: mask holds fewer than batches * ldm floats");
   SoftmaxPush p{rows, L, ld, rows_per_batch ? rows_per_batch : 1, mask ? ldm : 0, mask ? 1u : 0u, scale};
-  s.dispatch(pipeline_, {x, mask ? *mask : x, out}, p, engine::grid_1d(device_, rows, kLocal));
+  // With or without the mask, fixed per pipeline (common.glsl, vmp_flags).
+  const auto& pipeline = device_.pipeline(engine::PipelineDesc{
+      &shaders::softmax, {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::storage},
+      sizeof(SoftmaxPush), {kLocal, 1, 1}, epilogue_spec(0, p.has_mask)});
+  s.dispatch(pipeline, {x, mask ? *mask : x, out}, p, engine::grid_1d(device_, rows, kLocal));
 }
 
 // The graph ops on these launchers: engine::OpKernel adapters, each with what it computes, and

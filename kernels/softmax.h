@@ -26,7 +26,6 @@ class Softmax {
 
  private:
   engine::Device& device_;
-  const engine::Pipeline& pipeline_;
 };
 
 void softmax_ref(const float* x, float* out, uint32_t rows, uint32_t L, uint32_t ld, float scale, const float* mask,
