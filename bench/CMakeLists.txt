@@ -12,4 +12,4 @@ target_link_libraries(vmp_bench PRIVATE vmp_kernels vmp_capture vmp_io vmp_landm
 target_compile_definitions(vmp_bench PRIVATE VMP_BUILD_TYPE="${CMAKE_BUILD_TYPE}" VMP_GIT_REVISION="${VMP_GIT_REVISION}"
                            VMP_TORCH_PEER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/torch_peer.py"
                            VMP_TORCH_GOLDENS_SCRIPT="${PROJECT_SOURCE_DIR}/tests/torch_goldens.py"
-                           VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+                           VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VMP_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -178,6 +178,7 @@ namespace {
 // (hips, knees, ankles, shoulders, elbows, wrists), projected into the frame, against MediaPipe's own
 // landmarks for the clip: mean within kCaptureBoundPx. Work: the landmark model's FLOPs a frame.
 constexpr double kCaptureBoundPx = 100;  // the shipped model: 42.9 px; barely trained weights: 640 px
+constexpr double kWalkBoundPx = 30;      // the walk against its render's joints: the shipped model 5.2 px
 const int kSmplOfBlazePose[12][2] = {{23, 1}, {24, 2}, {25, 4}, {26, 5}, {27, 7}, {28, 8},
                                      {11, 16}, {12, 17}, {13, 18}, {14, 19}, {15, 20}, {16, 21}};
 
@@ -226,6 +227,47 @@ void capture_entries(Session& session) {
     std::printf("  %-48s   %.1f frames/s end to end over %zu frames of 720x1280 at 5 fps (%zu lifter windows at 25 fps); "
                 "the skeleton %.1f px from MediaPipe's points on average\n", "", fps, T, out.windows, mean);
   }
+  // The quick start's accuracy clip (CMU 35_03 drawn on the stand-in body, 640x480 at 25 fps, built
+  // into build/share/vmp): video at the lifter's own rate, so one lifter frame per video frame where
+  // the 5 fps squats clip has five. Verified: the captured joints against the render's true 2-D joints.
+  const std::string walk = std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4";
+  const std::string name = "capture, landmark model full (walk.mp4, 25 fps)";
+  if (!session.wants(name)) return;
+  Row r{name, "pipeline", {}, 0, false};
+  const nlohmann::json labels =
+      nlohmann::json::parse(std::ifstream(std::string(VMP_BINARY_DIR) + "/share/vmp/walk_labels.json"), nullptr, false);
+  ShippedCapture shipped = shipped_capture(session.device(), "full");
+  if (!shipped.model || labels.is_discarded() || !fs::exists(walk)) {
+    r.ok = false;
+    r.note = shipped.model ? "build/share/vmp/walk.mp4 or its labels are missing (built with vmp)" : shipped.missing;
+    session.emit(std::move(r));
+    return;
+  }
+  vmp::VideoMotion out = vmp::capture_video(*shipped.model, walk, shipped.options);
+  double error = 0;
+  size_t count = 0;
+  for (size_t t = 0; t < out.motion.frames && t < labels["per_frame"].size(); ++t)
+    for (size_t j = 0; j < 24; ++j, ++count) {
+      const auto& p = labels["per_frame"][t]["joints_2d"];
+      error += std::hypot(out.joints_2d[t * 48 + 2 * j] - p[j][0].get<double>(), out.joints_2d[t * 48 + 2 * j + 1] - p[j][1].get<double>());
+    }
+  const double mean = count ? error / double(count) : 1e9;
+  r.verified = mean <= kWalkBoundPx;
+  if (!r.verified) {
+    r.ok = false;
+    r.note = "the captured joints are " + std::to_string(mean) + " px from the render's on average";
+    session.emit(std::move(r));
+    return;
+  }
+  const size_t T = out.motion.frames;
+  r.work = graph_flops(vmp::landmarks::LandmarkModel(session.device(), shipped.options.blazepose.landmark_weights).graph().graph) *
+           double(T);
+  r.timing.wall_ms = time_calls(session.repeat(), [&] { out = vmp::capture_video(*shipped.model, walk, shipped.options); });
+  r.items = double(T), r.item_unit = "frames";
+  const double fps = double(T) * 1000.0 / r.timing.wall_ms.median;
+  session.emit(std::move(r));
+  std::printf("  %-48s   %.1f frames/s end to end over %zu frames of 640x480 at 25 fps (%zu lifter windows); the joints "
+              "%.1f px from the render's on average\n", "", fps, T, out.windows, mean);
 }
 
 }  // namespace bench

@@ -12,8 +12,11 @@
 #   - docs/images/synth_views.png     randomised training views (`vmp synth`)
 #   - README.md's table between <!-- accuracy:begin --> and <!-- accuracy:end -->, and docs/TRAINING.md's
 #     held-out tables of the prior between <!-- prior-heldout:begin --> and <!-- prior-heldout:end -->
+#   - the speed tables of README.md (<!-- speed:begin -->) and docs/PERFORMANCE.md (<!-- speed-all:begin -->)
+#     from the recorded run docs/bench/vmp_bench.json; with --bench, `vmp_bench all --torch` first
+#     rewrites that file (about 8 more minutes; run it on a quiet machine)
 # Work files go to build/figures/. About 5 minutes on 2 cores. Look at every picture afterwards.
-#   bash docs/make_figures.sh        (after bash .ci/build; chromium from .ci/install-deps --with-browser)
+#   bash docs/make_figures.sh [--bench]   (after bash .ci/build; chromium from .ci/install-deps --with-browser)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VMP=./build/vmp/vmp
@@ -70,4 +73,13 @@ $PY docs/figures/accuracy_table.py --capture vmp/data/capture --squats $OUT/squa
   --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md --walk-eval $OUT/walk_eval.txt \
   > $OUT/accuracy.md
 $PY docs/figures/fill_block.py README.md accuracy $OUT/accuracy.md
-step "done: look at docs/images/*.png and git diff README.md docs/TRAINING.md"
+step "the speed tables (docs/bench/vmp_bench.json)"
+if [[ ${1:-} == --bench ]]; then
+  mkdir -p docs/bench
+  ./build/bench/vmp_bench all --torch --json docs/bench/vmp_bench.json > $OUT/vmp_bench.txt  # written whole or not at all
+fi
+$PY docs/figures/performance_table.py docs/bench/vmp_bench.json --summary > $OUT/speed.md
+$PY docs/figures/fill_block.py README.md speed $OUT/speed.md
+$PY docs/figures/performance_table.py docs/bench/vmp_bench.json --all > $OUT/speed_all.md
+$PY docs/figures/fill_block.py docs/PERFORMANCE.md speed-all $OUT/speed_all.md
+step "done: look at docs/images/*.png and git diff README.md docs/TRAINING.md docs/PERFORMANCE.md"

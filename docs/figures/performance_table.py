@@ -16,8 +16,9 @@ import sys
 
 # README.md's rows: what a user of capture and of the engine asks first.
 SUMMARY = [
-    ("capture, landmark model full (pose_squats.mp4)", "capture, the default (BlazePose full + lifter + prior), 720x1280"),
-    ("capture, landmark model lite (pose_squats.mp4)", "capture with `--landmarks lite`"),
+    ("capture, landmark model full (walk.mp4, 25 fps)", "capture, the default (BlazePose full + lifter + prior), 640x480 video at 25 fps"),
+    ("capture, landmark model full (pose_squats.mp4)", "the same on 720x1280 video at 5 fps (five lifter frames a video frame)"),
+    ("capture, landmark model lite (pose_squats.mp4)", "the same with `--landmarks lite`"),
     ("blazepose full", "BlazePose full, one 256x256 crop"),
     ("blazepose lite", "BlazePose lite, one crop"),
     ("linear M=1024 N=1024 K=1024", "GEMM 1024 x 1024 x 1024"),
