@@ -16,8 +16,8 @@ def main():
     target, name, source = sys.argv[1:]
     text = open(source).read().strip()
     doc = open(target).read()
-    pattern = rf"(<!-- {re.escape(name)}:begin -->\n).*?(\n<!-- {re.escape(name)}:end -->)"
-    new, n = re.subn(pattern, lambda m: m.group(1) + text + m.group(2), doc, flags=re.S)
+    pattern = rf"(<!-- {re.escape(name)}:begin -->\n)(?:.*?\n)?(<!-- {re.escape(name)}:end -->)"  # the block may be empty
+    new, n = re.subn(pattern, lambda m: m.group(1) + text + "\n" + m.group(2), doc, flags=re.S)
     if n != 1:
         sys.exit(f"fill_block: {target} has no (or more than one) <!-- {name}:begin --> ... <!-- {name}:end --> block")
     with open(target + ".tmp", "w") as f:
