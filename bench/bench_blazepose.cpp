@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -184,90 +185,85 @@ const int kSmplOfBlazePose[12][2] = {{23, 1}, {24, 2}, {25, 4}, {26, 5}, {27, 7}
 
 }  // namespace
 
-void capture_entries(Session& session) {
-  for (const char* model : {"lite", "full"}) {
-    const std::string name = std::string("capture, landmark model ") + model + " (pose_squats.mp4)";
-    if (!session.wants(name)) continue;
-    Row r{name, "pipeline", {}, 0, false};
-    const std::string video = kSource + "/vmp/data/video/pose_squats.mp4";
-    const nlohmann::json want =
-        nlohmann::json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats.full.json"), nullptr, false);
-    ShippedCapture shipped = shipped_capture(session.device(), model);
-    if (!shipped.model || want.is_discarded()) {
-      r.ok = false;
-      r.note = shipped.model ? "the clip's expected outputs are missing" : shipped.missing;
-      session.emit(std::move(r));
-      continue;
-    }
-    vmp::Model& m = *shipped.model;
-    const vmp::CaptureOptions& o = shipped.options;
-    vmp::VideoMotion out = vmp::capture_video(m, video, o);  // builds the graphs; the check
-    double error = 0;
-    size_t count = 0;
-    for (size_t t = 0; t < out.motion.frames && t < want.size(); ++t)
-      for (const auto& jb : kSmplOfBlazePose) {
-        error += std::hypot(out.joints_2d[t * 48 + 2 * jb[1]] - want[t][jb[0]][0].get<double>(),
-                            out.joints_2d[t * 48 + 2 * jb[1] + 1] - want[t][jb[0]][1].get<double>());
-        ++count;
-      }
-    const double mean = count ? error / double(count) : 1e9;
-    r.verified = mean <= kCaptureBoundPx;
-    if (!r.verified) {
-      r.ok = false;
-      r.note = "the captured joints are " + std::to_string(mean) + " px from MediaPipe's points on average";
-      session.emit(std::move(r));
-      continue;
-    }
-    const size_t T = out.motion.frames;
-    r.work = graph_flops(vmp::landmarks::LandmarkModel(session.device(), o.blazepose.landmark_weights).graph().graph) * double(T);
-    r.timing.wall_ms = time_calls(session.repeat(), [&] { out = vmp::capture_video(m, video, o); });
-    const double fps = double(T) * 1000.0 / r.timing.wall_ms.median;
-    r.items = double(T), r.item_unit = "frames";
-    session.emit(std::move(r));
-    std::printf("  %-48s   %.1f frames/s end to end over %zu frames of 720x1280 at 5 fps (%zu lifter windows at 25 fps); "
-                "the skeleton %.1f px from MediaPipe's points on average\n", "", fps, T, out.windows, mean);
-  }
-  // The quick start's accuracy clip (CMU 35_03 drawn on the stand-in body, 640x480 at 25 fps, built
-  // into build/share/vmp): video at the lifter's own rate, so one lifter frame per video frame where
-  // the 5 fps squats clip has five. Verified: the captured joints against the render's true 2-D joints.
-  const std::string walk = std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4";
-  const std::string name = "capture, landmark model full (walk.mp4, 25 fps)";
-  if (!session.wants(name)) return;
+namespace {
+
+// One capture entry: the clip captured once (building the graphs) and checked by `error_px` (the
+// captured 2-D joints' mean distance from the clip's reference, px) against `bound_px`, then timed.
+void capture_entry(Session& session, const std::string& name, const char* model, const std::string& video,
+                   const std::string& missing_why, bool have_reference, double bound_px, const char* against,
+                   const std::function<double(const vmp::VideoMotion&)>& error_px, const char* clip) {
   Row r{name, "pipeline", {}, 0, false};
-  const nlohmann::json labels =
-      nlohmann::json::parse(std::ifstream(std::string(VMP_BINARY_DIR) + "/share/vmp/walk_labels.json"), nullptr, false);
-  ShippedCapture shipped = shipped_capture(session.device(), "full");
-  if (!shipped.model || labels.is_discarded() || !fs::exists(walk)) {
+  ShippedCapture shipped = shipped_capture(session.device(), model);
+  if (!shipped.model || !have_reference || !fs::exists(video)) {
     r.ok = false;
-    r.note = shipped.model ? "build/share/vmp/walk.mp4 or its labels are missing (built with vmp)" : shipped.missing;
+    r.note = shipped.model ? missing_why : shipped.missing;
     session.emit(std::move(r));
     return;
   }
-  vmp::VideoMotion out = vmp::capture_video(*shipped.model, walk, shipped.options);
-  double error = 0;
-  size_t count = 0;
-  for (size_t t = 0; t < out.motion.frames && t < labels["per_frame"].size(); ++t)
-    for (size_t j = 0; j < 24; ++j, ++count) {
-      const auto& p = labels["per_frame"][t]["joints_2d"];
-      error += std::hypot(out.joints_2d[t * 48 + 2 * j] - p[j][0].get<double>(), out.joints_2d[t * 48 + 2 * j + 1] - p[j][1].get<double>());
-    }
-  const double mean = count ? error / double(count) : 1e9;
-  r.verified = mean <= kWalkBoundPx;
+  vmp::Model& m = *shipped.model;
+  const vmp::CaptureOptions& o = shipped.options;
+  vmp::VideoMotion out = vmp::capture_video(m, video, o);  // builds the graphs; the check
+  const double mean = error_px(out);
+  r.verified = mean <= bound_px;
   if (!r.verified) {
     r.ok = false;
-    r.note = "the captured joints are " + std::to_string(mean) + " px from the render's on average";
+    r.note = "the captured joints are " + std::to_string(mean) + " px from " + against + " on average";
     session.emit(std::move(r));
     return;
   }
   const size_t T = out.motion.frames;
-  r.work = graph_flops(vmp::landmarks::LandmarkModel(session.device(), shipped.options.blazepose.landmark_weights).graph().graph) *
-           double(T);
-  r.timing.wall_ms = time_calls(session.repeat(), [&] { out = vmp::capture_video(*shipped.model, walk, shipped.options); });
+  r.work = graph_flops(vmp::landmarks::LandmarkModel(session.device(), o.blazepose.landmark_weights).graph().graph) * double(T);
+  r.timing.wall_ms = time_calls(session.repeat(), [&] { out = vmp::capture_video(m, video, o); });
   r.items = double(T), r.item_unit = "frames";
   const double fps = double(T) * 1000.0 / r.timing.wall_ms.median;
   session.emit(std::move(r));
-  std::printf("  %-48s   %.1f frames/s end to end over %zu frames of 640x480 at 25 fps (%zu lifter windows); the joints "
-              "%.1f px from the render's on average\n", "", fps, T, out.windows, mean);
+  std::printf("  %-48s   %.1f frames/s end to end over %zu frames of %s (%zu lifter windows at 25 fps); the joints %.1f px "
+              "from %s on average\n", "", fps, T, clip, out.windows, mean, against);
+}
+
+}  // namespace
+
+void capture_entries(Session& session) {
+  const nlohmann::json mediapipe =
+      nlohmann::json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats.full.json"), nullptr, false);
+  // The 12 points BlazePose shares with SMPL, projected into the frame, against MediaPipe's landmarks.
+  const auto from_mediapipe = [&](const vmp::VideoMotion& out) {
+    double error = 0;
+    size_t count = 0;
+    for (size_t t = 0; t < out.motion.frames && t < mediapipe.size(); ++t)
+      for (const auto& jb : kSmplOfBlazePose) {
+        error += std::hypot(out.joints_2d[t * 48 + 2 * jb[1]] - mediapipe[t][jb[0]][0].get<double>(),
+                            out.joints_2d[t * 48 + 2 * jb[1] + 1] - mediapipe[t][jb[0]][1].get<double>());
+        ++count;
+      }
+    return count ? error / double(count) : 1e9;
+  };
+  for (const char* model : {"lite", "full"}) {
+    const std::string name = std::string("capture, landmark model ") + model + " (pose_squats.mp4)";
+    if (session.wants(name))
+      capture_entry(session, name, model, kSource + "/vmp/data/video/pose_squats.mp4", "the clip's expected outputs are missing",
+                    !mediapipe.is_discarded(), kCaptureBoundPx, "MediaPipe's points", from_mediapipe, "720x1280 at 5 fps");
+  }
+  // The quick start's accuracy clip (CMU 35_03 drawn on the stand-in body, 640x480 at 25 fps, built
+  // into build/share/vmp): video at the lifter's own rate, so one lifter frame per video frame where
+  // the 5 fps squats clip has five. Verified: all 24 captured joints against the render's true ones.
+  const std::string name = "capture, landmark model full (walk.mp4, 25 fps)";
+  if (!session.wants(name)) return;
+  const nlohmann::json labels =
+      nlohmann::json::parse(std::ifstream(std::string(VMP_BINARY_DIR) + "/share/vmp/walk_labels.json"), nullptr, false);
+  const auto from_render = [&](const vmp::VideoMotion& out) {
+    double error = 0;
+    size_t count = 0;
+    for (size_t t = 0; t < out.motion.frames && t < labels["per_frame"].size(); ++t)
+      for (size_t j = 0; j < 24; ++j, ++count) {
+        const auto& p = labels["per_frame"][t]["joints_2d"][j];
+        error += std::hypot(out.joints_2d[t * 48 + 2 * j] - p[0].get<double>(), out.joints_2d[t * 48 + 2 * j + 1] - p[1].get<double>());
+      }
+    return count ? error / double(count) : 1e9;
+  };
+  capture_entry(session, name, "full", std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4",
+                "build/share/vmp/walk.mp4 or its labels are missing (made by the build)", !labels.is_discarded(), kWalkBoundPx,
+                "the render's joints", from_render, "640x480 at 25 fps");
 }
 
 }  // namespace bench
