@@ -8,10 +8,7 @@
 #   cmake -DBENCH=<vmp_bench> -DOUT=<scratch dir> -P bench_torch_peer.cmake
 cmake_minimum_required(VERSION 3.20)
 include(${CMAKE_CURRENT_LIST_DIR}/torch_python.cmake)
-include(${CMAKE_CURRENT_LIST_DIR}/skip.cmake)
-if(NOT torch_python)
-  vmp_skip(torch "no python3 that imports torch (Debian: apt-get install python3-torch)")
-endif()
+vmp_require_torch()
 file(MAKE_DIRECTORY "${OUT}")
 include(${CMAKE_CURRENT_LIST_DIR}/run_bench.cmake)
 run_bench("${OUT}/bench_torch.json" all --config tiny --repeat 1 --torch)

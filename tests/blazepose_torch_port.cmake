@@ -6,10 +6,7 @@
 #   cmake -DSOURCE=<source dir> -P blazepose_torch_port.cmake
 cmake_minimum_required(VERSION 3.20)
 include(${CMAKE_CURRENT_LIST_DIR}/torch_python.cmake)
-include(${CMAKE_CURRENT_LIST_DIR}/skip.cmake)
-if(NOT torch_python)
-  vmp_skip(torch "no python3 that imports torch (Debian: apt-get install python3-torch)")
-endif()
+vmp_require_torch()
 execute_process(COMMAND ${torch_python} ${SOURCE}/tests/blazepose/torch_port_check.py lite full RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "the PyTorch port of BlazePose disagrees with the original runtime's goldens")

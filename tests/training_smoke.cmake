@@ -5,11 +5,8 @@
 # failure under VMP_REQUIRE_ALL=1).
 #   cmake -DVMP=<vmp> -DSOURCE=<source dir> -DOUT=<scratch> -P training_smoke.cmake
 include(${CMAKE_CURRENT_LIST_DIR}/torch_python.cmake)
-include(${CMAKE_CURRENT_LIST_DIR}/skip.cmake)
+vmp_require_torch()
 set(python ${torch_python})
-if(NOT python)
-  vmp_skip(torch "no python3 that imports torch (Debian: apt-get install python3-torch)")
-endif()
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 function(run)
