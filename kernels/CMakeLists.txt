@@ -50,7 +50,16 @@ endforeach()
 vmp_kernel(gemm GRAPH_OPS SHADERS gemm_simple)
 
 vmp_kernel(softmax GRAPH_OPS SHADERS softmax)
-vmp_kernel(attention GRAPH_OPS)  # GEMM and softmax launchers, no shader of its own
+# Fused attention: by subgroup size (TM query rows, kernels/attention.cpp fused_rows) x column groups
+# of 4 * SGS head channels.
+foreach(sgs_tm IN ITEMS "8;16" "16;32" "32;32")
+  list(GET sgs_tm 0 sgs)
+  list(GET sgs_tm 1 tm)
+  foreach(dg IN ITEMS 1 2)
+    vmp_shader(NAME attention_fused_sg${sgs}_dg${dg} SOURCE ${VMP_SHADER_DIR}/attention_fused.comp DEFINES SGS=${sgs} TM=${tm} DG=${dg})
+  endforeach()
+endforeach()
+vmp_kernel(attention GRAPH_OPS)  # the fused shader above, and the GEMM and softmax launchers
 vmp_kernel(layernorm GRAPH_OPS SHADERS layernorm)
 vmp_kernel(sequence GRAPH_OPS SHADERS add_broadcast reparameterize masked_mean copy_rows gate_mix)
 

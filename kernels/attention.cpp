@@ -2,28 +2,122 @@
 #include "kernels/attention.h"
 
 #include <cmath>
+#include <string>
 
 #include "engine/error.h"
+#include "kernels/launch.h"
 #include "kernels/op_adapter.h"
+#include "vmp_shaders.h"
 
 namespace kernels {
 
-Attention::Attention(engine::Device& device, const Gemm& gemm) : gemm_(gemm), softmax_(device) {}
+Attention::Attention(engine::Device& device, const Gemm& gemm, Path path)
+    : device_(device), gemm_(gemm), softmax_(device), path_(path) {
+  if (subgroup_core_fits(device.caps())) sgs_ = device.caps().subgroup_size;
+  if (path_ == Path::fused && !sgs_)
+    VMP_FAIL("attention: the fused path needs shuffles and a fixed subgroup size of 8, 16 or 32 (device has " +
+             std::to_string(device.caps().subgroup_size) + ")");
+}
+
+bool Attention::fused(const AttentionArgs& a) const {
+  if (path_ == Path::unfused || !sgs_) return false;
+  return a.head_dim <= kMaxColumnGroups * 4 * sgs_;
+}
 
 void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
   if (!a.batch || !a.heads || !a.q_len || !a.kv_len || !a.head_dim) VMP_FAIL("attention: empty shape");
   if (a.head_dim % 4) VMP_FAIL("attention: head_dim must be a multiple of 4");
-  if (a.scores.range < scores_floats(a) * 4) VMP_FAIL("attention: scores scratch is too small");
-  auto stride = [](const SequenceView& v, uint32_t len) { return v.batch_stride ? v.batch_stride : len * v.ld; };
-  const uint32_t lds = round_up4(a.kv_len);
+  if (a.inner == 0) VMP_FAIL("attention: inner must be at least 1");
   const float scale = a.scale != 0.f ? a.scale : 1.f / std::sqrt(float(a.head_dim));
+  if (fused(a)) {
+    record_fused(s, a, scale);
+  } else {
+    if (path_ == Path::fused)
+      VMP_FAIL("attention: head_dim " + std::to_string(a.head_dim) + " is past the fused path's " +
+               std::to_string(kMaxColumnGroups * 4 * sgs_));
+    record_unfused(s, a, scale);
+  }
+}
+
+namespace {
+
+// TM of each compiled fused variant (kernels/CMakeLists.txt): query rows per subgroup.
+uint32_t fused_rows(uint32_t sgs) { return sgs == 8 ? 16 : 32; }
+
+uint32_t batch_stride(const SequenceView& v, uint32_t len) { return v.batch_stride ? v.batch_stride : len * v.ld; }
+
+// The fused shader reads whole texels of every row it touches; the output is written a quad at a time.
+void check_sequence(const char* name, const SequenceView& v, const AttentionArgs& a, uint32_t len) {
+  const std::string what = std::string("attention: ") + name;
+  if (!v.binding.buffer) VMP_FAIL(what + " has no buffer");
+  if ((v.offset | v.ld | v.batch_stride | v.inner_stride) & 3u)
+    VMP_FAIL(what + ": offset and strides must be multiples of 4 floats");
+  if (len > 1 && v.ld < a.heads * a.head_dim) VMP_FAIL(what + ": row stride is shorter than heads * head_dim");
+  const uint64_t last = v.offset + uint64_t(a.batch - 1) * batch_stride(v, len) + uint64_t(a.inner - 1) * v.inner_stride +
+                        uint64_t(len - 1) * v.ld + uint64_t(a.heads) * a.head_dim;
+  if (last > v.binding.range / 4)
+    VMP_FAIL(what + " needs " + std::to_string(last) + " floats but its binding holds " + std::to_string(v.binding.range / 4));
+}
+
+}  // namespace
+
+void Attention::record_fused(engine::Stream& s, const AttentionArgs& a, float scale) const {
+  check_sequence("q", a.q, a, a.q_len);
+  check_sequence("k", a.k, a, a.kv_len);
+  check_sequence("v", a.v, a, a.kv_len);
+  check_sequence("out", a.out, a, a.q_len);
+  if (a.key_padding_mask) {
+    if (a.mask_ld % 4 || a.mask_ld < a.kv_len) VMP_FAIL("attention: mask row stride must be a multiple of 4 and at least kv_len");
+    if (a.key_padding_mask->range < uint64_t(a.batch) * a.mask_ld * 4) VMP_FAIL("attention: mask holds fewer than batch * mask_ld floats");
+  }
+  const uint32_t groups = (a.head_dim + 4 * sgs_ - 1) / (4 * sgs_);
+  const std::string name = "attention_fused_sg" + std::to_string(sgs_) + "_dg" + std::to_string(groups);
+  const engine::SpirvBlob* blob = shaders::find(name);
+  if (!blob) VMP_FAIL("attention: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
+
+  AttentionPush p{};
+  p.q_len = a.q_len;
+  p.kv_len = a.kv_len;
+  p.head_dim = a.head_dim;
+  p.inner = a.inner;
+  p.heads = a.heads;
+  p.mask_ld = a.key_padding_mask ? a.mask_ld : 0;
+  p.scale = scale;
+  p.flags = a.key_padding_mask ? 1u : 0u;
+  auto view = [&](const SequenceView& v, uint32_t len) {
+    return AttentionPush::View{v.offset, v.ld, batch_stride(v, len), v.inner_stride};
+  };
+  p.q = view(a.q, a.q_len);
+  p.k = view(a.k, a.kv_len);
+  p.v = view(a.v, a.kv_len);
+  p.o = view(a.out, a.q_len);
+
+  using engine::BindingKind;
+  // With or without the mask, fixed per pipeline (common.glsl, vmp_flags).
+  const engine::Pipeline& pipe = device_.pipeline(engine::PipelineDesc{
+      blob,
+      {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
+       BindingKind::storage},
+      sizeof(AttentionPush), {kLocalSize, 1, 1}, epilogue_spec(0, p.flags)});
+  const uint32_t rows_per_group = (kLocalSize / sgs_) * fused_rows(sgs_);
+  const uint64_t z = uint64_t(a.batch) * a.inner * a.heads;
+  if (z > 0xFFFFu) VMP_FAIL("attention: batch * inner * heads is past the fused path's grid");
+  const engine::Groups g{(a.q_len + rows_per_group - 1) / rows_per_group, 1, static_cast<uint32_t>(z)};
+  s.dispatch(pipe, {a.q.binding, a.k.binding, a.v.binding, a.key_padding_mask ? *a.key_padding_mask : a.q.binding,
+                    a.out.binding},
+             p, g);
+}
+
+void Attention::record_unfused(engine::Stream& s, const AttentionArgs& a, float scale) const {
+  if (a.scores.range < scores_floats(a) * 4) VMP_FAIL("attention: scores scratch is too small");
+  auto stride = batch_stride;
+  const uint32_t lds = round_up4(a.kv_len);
 
   // scores[b, h, i, j] = scale * q_i . k_j
   GemmShape qk;
   qk.M = a.q_len;
   qk.N = a.kv_len;
   qk.K = a.head_dim;
-  if (a.inner == 0) VMP_FAIL("attention: inner must be at least 1");
   qk.batch[0] = a.batch;
   qk.batch[1] = a.inner;
   qk.batch[2] = a.heads;
@@ -66,7 +160,7 @@ using namespace adapter;
 class AttentionOpBase : public engine::OpKernel {
  public:
   explicit AttentionOpBase(engine::Device& d) : gemm_(d), attention_(d, gemm_) {}
-  uint64_t scratch_bytes() const override { return Attention::scores_floats(a_) * 4; }
+  uint64_t scratch_bytes() const override { return attention_.scratch_floats(a_) * 4; }
   void set_scratch(const engine::Binding& b) override { a_.scores = b; }
   double flops() const override { return Attention::flops(a_); }
 

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
-// Multi-head scaled dot-product attention, softmax(Q K^T / sqrt(d_h) + mask) V, as three dispatches:
-// batched GEMM (scores), masked row softmax, batched GEMM (weighted values).
+// Multi-head scaled dot-product attention, softmax(Q K^T / sqrt(d_h) + mask) V. Two paths:
+// - fused (shaders/attention_fused.comp): scores, mask, softmax and the value product in one
+//   dispatch, the scores never leaving registers; where the subgroup GEMM core runs and head_dim
+//   fits its column groups;
+// - unfused, anywhere: batched GEMM (scores into a scratch), masked row softmax, batched GEMM.
 #pragma once
 #include <cstdint>
 
@@ -28,25 +31,48 @@ struct AttentionArgs {
   SequenceView q, k, v, out;
   const engine::Binding* key_padding_mask = nullptr;  // [batch, mask_ld]; > 0.5 = ignore that key
   uint32_t mask_ld = 0;
-  engine::Binding scores;  // scratch of scores_floats() floats
+  engine::Binding scores;  // scratch of scratch_floats() floats (none on the fused path)
   float scale = 0.f;       // 0: 1/sqrt(head_dim)
 };
 
+struct AttentionPush {  // mirrors `Push` in shaders/attention_fused.comp
+  uint32_t q_len, kv_len, head_dim, inner, heads, mask_ld;
+  float scale;
+  uint32_t flags;
+  struct View {
+    uint32_t off, ld, s0, s1;
+  } q, k, v, o;
+};
+static_assert(sizeof(AttentionPush) == 96, "push block layout");
+
 class Attention {
  public:
-  Attention(engine::Device& device, const Gemm& gemm);
-  // Records the three stages with the barriers between them; the caller orders the output's uses.
+  enum class Path { automatic, fused, unfused };
+  // automatic: fused wherever it runs (fused_fits), else unfused. fused fails where it cannot run.
+  Attention(engine::Device& device, const Gemm& gemm, Path path = Path::automatic);
+  // Records the stages with the barriers between them; the caller orders the output's uses.
   void record(engine::Stream& s, const AttentionArgs& a) const;
+  // Whether this launcher takes the fused path for these arguments.
+  bool fused(const AttentionArgs& a) const;
+  // The scores scratch record() needs: 0 on the fused path.
+  uint64_t scratch_floats(const AttentionArgs& a) const { return fused(a) ? 0 : scores_floats(a); }
   static uint64_t scores_floats(const AttentionArgs& a) {
     return uint64_t(a.batch) * a.inner * a.heads * a.q_len * round_up4(a.kv_len);
   }
+  static constexpr uint32_t kMaxColumnGroups = 2;  // fused: head_dim <= 2 * 4 * subgroup size
   static double flops(const AttentionArgs& a) {
     return 4.0 * a.batch * a.inner * a.heads * a.q_len * a.kv_len * a.head_dim;
   }
 
  private:
+  void record_fused(engine::Stream& s, const AttentionArgs& a, float scale) const;
+  void record_unfused(engine::Stream& s, const AttentionArgs& a, float scale) const;
+
+  engine::Device& device_;
   const Gemm& gemm_;
   Softmax softmax_;
+  Path path_;
+  uint32_t sgs_ = 0;  // subgroup size the fused shader is built for; 0: no fused path here
 };
 
 // Reference in double, same layouts (inner = 1).

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -78,9 +79,16 @@ struct AttnCase {
   float magnitude = 1.f;
 };
 
-class AttentionTest : public vmp_test::DeviceTest, public ::testing::WithParamInterface<kernels::Gemm::Variant> {};
+// The fused one-pass kernel, and the three-dispatch path on either GEMM.
+struct AttnPath {
+  kernels::Gemm::Variant gemm;
+  kernels::Attention::Path path;
+  const char* name;
+};
 
-void check_attention(const AttnCase& a, kernels::Gemm::Variant variant, uint32_t seed) {
+class AttentionTest : public vmp_test::DeviceTest, public ::testing::WithParamInterface<AttnPath> {};
+
+void check_attention(const AttnCase& a, const AttnPath& path, uint32_t seed) {
   engine::Device& dev = vmp_test::device();
   const uint32_t C = a.heads * a.head_dim;
   kernels::AttentionArgs args;
@@ -114,13 +122,18 @@ void check_attention(const AttnCase& a, kernels::Gemm::Variant variant, uint32_t
       if (a.mask_mode == 2) m = j == (b % a.kv_len) ? 0.f : 1.f;
     }
   in.push_back(mask);
-  in.push_back(std::vector<float>(kernels::Attention::scores_floats(args), 0.f));
+  kernels::Gemm gemm(dev, path.gemm);
+  kernels::Attention attn(dev, gemm, path.path);
+  // Wider heads than the fused kernel's column groups take the unfused path (8-lane devices: 64).
+  if (path.path == kernels::Attention::Path::fused &&
+      a.head_dim > kernels::Attention::kMaxColumnGroups * 4 * dev.caps().subgroup_size)
+    return;
+  EXPECT_EQ(attn.fused(args), path.path == kernels::Attention::Path::fused);
+  in.push_back(std::vector<float>(std::max<uint64_t>(attn.scratch_floats(args), 1), 0.f));
 
   std::ostringstream name;
   name << "attention B=" << a.batch << " H=" << a.heads << " Lq=" << a.q_len << " Lkv=" << a.kv_len
-       << " dh=" << a.head_dim << (a.packed ? " self" : " cross") << " mask=" << a.mask_mode;
-  kernels::Gemm gemm(dev, variant);
-  kernels::Attention attn(dev, gemm);
+       << " dh=" << a.head_dim << (a.packed ? " self" : " cross") << " mask=" << a.mask_mode << " " << path.name;
   vmp_test::OpCase c{name.str(), in, {size_t(a.batch) * a.q_len * C}, {}};
   // Logits in the thousands carry fp32 rounding of ~1e-7 * |logit| into exp(): the normalized error
   // stays within 1e-5, single elements may not.
@@ -136,7 +149,7 @@ void check_attention(const AttnCase& a, kernels::Gemm::Variant variant, uint32_t
         x.out = {ob[0], 0, C};
         x.key_padding_mask = a.mask_mode ? &ib[2] : nullptr;
         x.mask_ld = mask_ld;
-        x.scores = ib[3];
+        if (!attn.fused(x)) x.scores = ib[3];
         attn.record(s, x);
       },
       [&](const Tensors& ih, Tensors& oh) {
@@ -153,15 +166,19 @@ TEST_P(AttentionTest, SelfAndCrossAttentionWithMasks) {
       {1, 1, 1, 1, 4, true, 0},      {2, 4, 18, 18, 64, true, 0},  {2, 4, 18, 18, 64, true, 1},
       {3, 4, 18, 18, 64, true, 2},   {3, 4, 16, 1, 64, false, 0},  {2, 2, 37, 148, 32, false, 1},
       {1, 3, 5, 7, 8, false, 2},     {2, 4, 17, 17, 64, true, 0, 30.f},
+      // Several key blocks of the fused kernel (64 keys a block at 16 lanes), the online softmax's
+      // rescaling with masked tails, and a second column group of head channels.
+      {2, 2, 33, 131, 16, false, 1}, {1, 2, 70, 70, 128, true, 2}, {2, 1, 3, 200, 100, false, 1, 8.f},
   };
   uint32_t seed = 10;
   for (const AttnCase& a : cases) check_attention(a, GetParam(), seed += 10);
 }
 
-INSTANTIATE_TEST_SUITE_P(Variants, AttentionTest,
-                         ::testing::Values(kernels::Gemm::Variant::subgroup, kernels::Gemm::Variant::simple),
-                         [](const auto& p) {
-                           return std::string(p.param == kernels::Gemm::Variant::subgroup ? "subgroup" : "simple");
-                         });
+INSTANTIATE_TEST_SUITE_P(
+    Paths, AttentionTest,
+    ::testing::Values(AttnPath{kernels::Gemm::Variant::subgroup, kernels::Attention::Path::fused, "fused"},
+                      AttnPath{kernels::Gemm::Variant::subgroup, kernels::Attention::Path::unfused, "subgroup_gemm"},
+                      AttnPath{kernels::Gemm::Variant::simple, kernels::Attention::Path::unfused, "simple_gemm"}),
+    [](const auto& p) { return std::string(p.param.name); });
 
 }  // namespace
