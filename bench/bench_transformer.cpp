@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "bench/entries.h"
 #include "engine/executor.h"
@@ -41,7 +43,7 @@ void bench_transformer(Session& session) {
   const std::string attn_name = session.tiny() ? "attention B=2 H=4 L=64 dh=64" : "attention B=16 H=4 L=64 dh=64";
   const std::string layer_name =
       session.tiny() ? "TransformerEncoderLayer 2x64x256 ff1024" : "TransformerEncoderLayer 16x64x256 ff1024";
-  if (!session.wants(attn_name) && !session.wants(layer_name)) return;
+  if (!session.wants(attn_name) && !session.wants(attn_name + ", three dispatches") && !session.wants(layer_name)) return;
   session.section("kernels: attention and a transformer layer (ratio to the arithmetic ceiling)");
   Dev h{dev};
   kernels::Gemm gemm(dev);
@@ -63,15 +65,24 @@ void bench_transformer(Session& session) {
   args.out = {att_b.all(), 0, C};
   engine::Buffer scores = h.zeros(kernels::Attention::scores_floats(args), "scores");
   args.scores = scores.all();
-  if (session.wants(attn_name)) {
-    Row r{attn_name, "kernels", {}, kernels::Attention::flops(args), false};
-    auto rec = [&](engine::Stream& s) { attention.record(s, args); };
+  // The fused one-pass kernel (the default), and the three-dispatch path it replaces beside it.
+  kernels::Attention unfused(dev, gemm, kernels::Attention::Path::unfused);
+  const std::string unfused_name = attn_name + ", three dispatches";
+  std::vector<float> want;
+  for (const auto& [name, launcher] : {std::pair<const std::string&, const kernels::Attention&>{attn_name, attention},
+                                       std::pair<const std::string&, const kernels::Attention&>{unfused_name, unfused}}) {
+    if (!session.wants(name)) continue;
+    Row r{name, "kernels", {}, kernels::Attention::flops(args), false};
+    const kernels::Attention& launch = launcher;
+    auto rec = [&](engine::Stream& s) { launch.record(s, args); };
     engine::Stream check(dev);
     rec(check);
     check.submit_and_wait();
-    std::vector<float> want(size_t(N) * C);
-    kernels::attention_ref(B, H, T, T, C / H, {qkv.data(), 0, 3 * C, 0}, {qkv.data(), C, 3 * C, 0},
-                           {qkv.data(), 2 * C, 3 * C, 0}, want.data(), 0, C, 0, nullptr, 0, 0.f);
+    if (want.empty()) {
+      want.resize(size_t(N) * C);
+      kernels::attention_ref(B, H, T, T, C / H, {qkv.data(), 0, 3 * C, 0}, {qkv.data(), C, 3 * C, 0},
+                             {qkv.data(), 2 * C, 3 * C, 0}, want.data(), 0, C, 0, nullptr, 0, 0.f);
+    }
     session.verify(r, h.read(att_b, want.size()), want, 1e-4f);
     if (r.ok) r.timing = time_work(dev, repeat, rec);
     session.emit(std::move(r));
