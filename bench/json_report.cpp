@@ -10,12 +10,10 @@
 #include <thread>
 
 #include "engine/error.h"
+#include "vmp_revision.h"  // VMP_GIT_REVISION, written at every build (bench/revision.cmake)
 
 #ifndef VMP_BUILD_TYPE
 #define VMP_BUILD_TYPE "unknown"
-#endif
-#ifndef VMP_GIT_REVISION
-#define VMP_GIT_REVISION "unknown"
 #endif
 
 namespace bench {
