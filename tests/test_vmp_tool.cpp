@@ -92,10 +92,14 @@ class VmpTool : public vmp_test::DeviceTest {
     EXPECT_FALSE(fs::exists(output)) << args;
   }
 
-  static bool has_partial_files(const std::string& folder) {
+  // Any output's temporary file (vmp::PendingFile: `<stem>.partial-<pid><ext>`), or only the one
+  // of the output whose stem is given.
+  static bool has_partial_files(const std::string& folder, const std::string& stem = "") {
     std::error_code ec;
-    for (const auto& e : fs::recursive_directory_iterator(folder, ec))
-      if (e.path().filename().string().find(".partial-") != std::string::npos) return true;
+    for (const auto& e : fs::recursive_directory_iterator(folder, ec)) {
+      const std::string name = e.path().filename().string();
+      if (name.find(".partial-") != std::string::npos && name.rfind(stem, 0) == 0) return true;
+    }
     return false;
   }
 };
@@ -430,7 +434,9 @@ TEST_F(VmpTool, InterruptingCaptureLeavesNoPartialFile) {
   bool partial = false;
   for (int i = 0; i < 600 && !partial; ++i) {  // up to a minute for the model to run
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    partial = has_partial_files(out);
+    // The overlay's own: motion.npz's temporary file comes first, and a signal then would lose it
+    // (seen under the sanitizers, where writing it is slow enough for a poll to land on it).
+    partial = has_partial_files(out, "overlay.partial-");
   }
   ASSERT_TRUE(partial) << "the overlay's temporary file never appeared";
   kill(pid, SIGINT);
