@@ -93,6 +93,7 @@ install(DIRECTORY engine kernels vmp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp
         PATTERN "reference" EXCLUDE PATTERN "cli" EXCLUDE PATTERN "examples" EXCLUDE PATTERN "data" EXCLUDE)
 install(FILES ${PROJECT_BINARY_DIR}/vmp/generated/vmp/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp/vmp)
 install(FILES ${PROJECT_BINARY_DIR}/shaders/generated/vmp_shaders.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp)
+install(FILES ${PROJECT_BINARY_DIR}/kernels/generated/kernels/shader_tiles.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vmp/kernels)
 install(FILES vmp/data/walk_131_01.npz vmp/data/walk_35_03.npz vmp/data/README.md ${PROJECT_BINARY_DIR}/share/vmp/walk.mp4
               ${PROJECT_BINARY_DIR}/share/vmp/walk_labels.json DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)
 install(DIRECTORY vmp/data/prior vmp/data/capture vmp/data/capture_hrnet vmp/data/landmarks vmp/data/video DESTINATION ${CMAKE_INSTALL_DATADIR}/vmp)

@@ -41,9 +41,6 @@ void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
 
 namespace {
 
-// TM of each compiled fused variant (kernels/CMakeLists.txt): query rows per subgroup.
-uint32_t fused_rows(uint32_t sgs) { return sgs == 8 ? 16 : 32; }
-
 uint32_t batch_stride(const SequenceView& v, uint32_t len) { return v.batch_stride ? v.batch_stride : len * v.ld; }
 
 // The fused shader reads whole texels of every row it touches; the output is written a quad at a time.
@@ -99,7 +96,7 @@ void Attention::record_fused(engine::Stream& s, const AttentionArgs& a, float sc
       {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
        BindingKind::storage},
       sizeof(AttentionPush), {kLocalSize, 1, 1}, epilogue_spec(0, p.flags)});
-  const uint32_t rows_per_group = (kLocalSize / sgs_) * fused_rows(sgs_);
+  const uint32_t rows_per_group = (kLocalSize / sgs_) * tiles::attention_tile_rows(sgs_);
   const uint64_t z = uint64_t(a.batch) * a.inner * a.heads;
   if (z > 0xFFFFu) VMP_FAIL("attention: batch * inner * heads is past the fused path's grid");
   const engine::Groups g{(a.q_len + rows_per_group - 1) / rows_per_group, 1, static_cast<uint32_t>(z)};
