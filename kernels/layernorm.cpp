@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "engine/error.h"
+#include "kernels/launch.h"
 #include "kernels/op_adapter.h"
 #include "vmp_shaders.h"
 
@@ -13,22 +14,15 @@ using engine::BindingKind;
 constexpr uint32_t kLocal = 64;
 
 namespace {
-const engine::Pipeline& make_pipeline(engine::Device& device) {
+void check_device(const engine::Device& device) {
   const engine::Caps& c = device.caps();
   if (!c.has_subgroup_ops(VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT))
     VMP_FAIL("layernorm needs subgroup arithmetic in compute shaders, which " + c.name + " lacks");
   if (kLocal % c.subgroup_size) VMP_FAIL("layernorm: subgroup size does not divide the workgroup");
-  return device.pipeline(engine::PipelineDesc{
-      &shaders::layernorm,
-      {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
-       BindingKind::storage},
-      sizeof(LayerNormPush),
-      {kLocal, 1, 1},
-      {}});
 }
 }  // namespace
 
-LayerNorm::LayerNorm(engine::Device& device) : device_(device), pipeline_(make_pipeline(device)) {}
+LayerNorm::LayerNorm(engine::Device& device) : device_(device) { check_device(device); }
 
 void LayerNorm::record(engine::Stream& s, const LayerNormArgs& a) const {
   const uint32_t ldx = a.ldx ? a.ldx : a.C, ldo = a.ldo ? a.ldo : a.C;
@@ -51,7 +45,13 @@ void LayerNorm::record(engine::Stream& s, const LayerNormArgs& a) const {
                   a.mode == NormMode::adain ? a.rows_per_sample : 1u, a.gamma_off, a.beta_off,
                   a.mode == NormMode::adain ? a.mod_ld : 0u};
   const uint32_t rows_per_group = kLocal / device_.caps().subgroup_size;
-  s.dispatch(pipeline_, {a.x, a.residual ? *a.residual : a.x, needs_mod ? *a.gamma : a.x, needs_mod ? *a.beta : a.x, a.out}, p,
+  // The mode and the residual are fixed per pipeline (layernorm.comp, vmp_flags).
+  const engine::Pipeline& pipeline = device_.pipeline(engine::PipelineDesc{
+      &shaders::layernorm,
+      {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
+       BindingKind::storage},
+      sizeof(LayerNormPush), {kLocal, 1, 1}, epilogue_spec(0, p.mode | (p.has_res << 2))});
+  s.dispatch(pipeline, {a.x, a.residual ? *a.residual : a.x, needs_mod ? *a.gamma : a.x, needs_mod ? *a.beta : a.x, a.out}, p,
              engine::grid_1d(device_, a.rows, rows_per_group));
 }
 

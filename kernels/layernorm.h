@@ -40,7 +40,6 @@ class LayerNorm {
 
  private:
   engine::Device& device_;
-  const engine::Pipeline& pipeline_;
 };
 
 // Reference in double; host pointers with the same layout as the device bindings.

@@ -38,8 +38,12 @@ void main() {
   const uint quads = pc.C >> 2, lane = gl_SubgroupInvocationID, step = gl_SubgroupSize;
   const int xb = int((row * pc.ldx) >> 2);
   const int ob = int((row * pc.ldo) >> 2);
-  const bool res = pc.has_res != 0u;
-  const uint mode = pc.mode;
+  // Mode and residual fixed per pipeline (spec constant 1: mode | 4 if residual; common.glsl,
+  // vmp_flags): lavapipe would otherwise fetch the residual and both modes' gamma and beta for every
+  // element whichever was asked for.
+  const uint flags = vmp_flags(pc.mode | (pc.has_res << 2u));
+  const bool res = (flags & 4u) != 0u;
+  const uint mode = flags & 3u;
   const float inv_c = 1.0 / float(pc.C);
 
   float mean = 0.0;
