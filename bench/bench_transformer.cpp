@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <map>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "bench/entries.h"
@@ -69,24 +68,24 @@ void bench_transformer(Session& session) {
   kernels::Attention unfused(dev, gemm, kernels::Attention::Path::unfused);
   const std::string unfused_name = attn_name + ", three dispatches";
   std::vector<float> want;
-  for (const auto& [name, launcher] : {std::pair<const std::string&, const kernels::Attention&>{attn_name, attention},
-                                       std::pair<const std::string&, const kernels::Attention&>{unfused_name, unfused}}) {
-    if (!session.wants(name)) continue;
+  if (session.wants(attn_name) || session.wants(unfused_name)) {
+    want.resize(size_t(N) * C);
+    kernels::attention_ref(B, H, T, T, C / H, {qkv.data(), 0, 3 * C, 0}, {qkv.data(), C, 3 * C, 0},
+                           {qkv.data(), 2 * C, 3 * C, 0}, want.data(), 0, C, 0, nullptr, 0, 0.f);
+  }
+  auto attention_entry = [&](const std::string& name, const kernels::Attention& launcher) {
+    if (!session.wants(name)) return;
     Row r{name, "kernels", {}, kernels::Attention::flops(args), false};
-    const kernels::Attention& launch = launcher;
-    auto rec = [&](engine::Stream& s) { launch.record(s, args); };
+    auto rec = [&](engine::Stream& s) { launcher.record(s, args); };
     engine::Stream check(dev);
     rec(check);
     check.submit_and_wait();
-    if (want.empty()) {
-      want.resize(size_t(N) * C);
-      kernels::attention_ref(B, H, T, T, C / H, {qkv.data(), 0, 3 * C, 0}, {qkv.data(), C, 3 * C, 0},
-                             {qkv.data(), 2 * C, 3 * C, 0}, want.data(), 0, C, 0, nullptr, 0, 0.f);
-    }
     session.verify(r, h.read(att_b, want.size()), want, 1e-4f);
     if (r.ok) r.timing = time_work(dev, repeat, rec);
     session.emit(std::move(r));
-  }
+  };
+  attention_entry(attn_name, attention);
+  attention_entry(unfused_name, unfused);
   if (!session.wants(layer_name)) return;
 
   // --- the encoder layer

@@ -107,7 +107,6 @@ void Attention::record_fused(engine::Stream& s, const AttentionArgs& a, float sc
 
 void Attention::record_unfused(engine::Stream& s, const AttentionArgs& a, float scale) const {
   if (a.scores.range < scores_floats(a) * 4) VMP_FAIL("attention: scores scratch is too small");
-  auto stride = batch_stride;
   const uint32_t lds = round_up4(a.kv_len);
 
   // scores[b, h, i, j] = scale * q_i . k_j
@@ -119,8 +118,8 @@ void Attention::record_unfused(engine::Stream& s, const AttentionArgs& a, float 
   qk.batch[1] = a.inner;
   qk.batch[2] = a.heads;
   const uint32_t per_inner = a.heads * a.q_len * lds;
-  MatrixView qv{a.q.binding, a.q.offset, a.q.ld, {stride(a.q, a.q_len), a.q.inner_stride, a.head_dim}};
-  MatrixView kv{a.k.binding, a.k.offset, a.k.ld, {stride(a.k, a.kv_len), a.k.inner_stride, a.head_dim}};
+  MatrixView qv{a.q.binding, a.q.offset, a.q.ld, {batch_stride(a.q, a.q_len), a.q.inner_stride, a.head_dim}};
+  MatrixView kv{a.k.binding, a.k.offset, a.k.ld, {batch_stride(a.k, a.kv_len), a.k.inner_stride, a.head_dim}};
   MatrixView sv{a.scores, 0, lds, {a.inner * per_inner, per_inner, a.q_len * lds}};
   Epilogue ep;
   ep.alpha = scale;
@@ -140,8 +139,8 @@ void Attention::record_unfused(engine::Stream& s, const AttentionArgs& a, float 
   pv.batch[1] = a.inner;
   pv.batch[2] = a.heads;
   pv.b_is_kn = true;
-  MatrixView vv{a.v.binding, a.v.offset, a.v.ld, {stride(a.v, a.kv_len), a.v.inner_stride, a.head_dim}};
-  MatrixView ov{a.out.binding, a.out.offset, a.out.ld, {stride(a.out, a.q_len), a.out.inner_stride, a.head_dim}};
+  MatrixView vv{a.v.binding, a.v.offset, a.v.ld, {batch_stride(a.v, a.kv_len), a.v.inner_stride, a.head_dim}};
+  MatrixView ov{a.out.binding, a.out.offset, a.out.ld, {batch_stride(a.out, a.q_len), a.out.inner_stride, a.head_dim}};
   gemm_.record(s, pv, sv, vv, ov);
 }
 

@@ -48,7 +48,7 @@ static_assert(sizeof(AttentionPush) == 96, "push block layout");
 class Attention {
  public:
   enum class Path { automatic, fused, unfused };
-  // automatic: fused wherever it runs (fused_fits), else unfused. fused fails where it cannot run.
+  // automatic: fused wherever it runs (fused()), else unfused. fused fails where it cannot run.
   Attention(engine::Device& device, const Gemm& gemm, Path path = Path::automatic);
   // Records the stages with the barriers between them; the caller orders the output's uses.
   void record(engine::Stream& s, const AttentionArgs& a) const;
