@@ -56,11 +56,12 @@ vmp_kernel(gemm GRAPH_OPS SHADERS gemm_simple)
 vmp_kernel(softmax GRAPH_OPS SHADERS softmax)
 # Fused attention: by subgroup size (TM query rows) x column groups of 4 * SGS head channels.
 set(VMP_ATTENTION_TILES 8:16 16:32 32:32)
+set(VMP_ATTENTION_COLUMN_GROUPS 2)  # variants dg1 .. dgN: head_dim <= N * 4 * SGS
 foreach(tile IN LISTS VMP_ATTENTION_TILES)
   string(REPLACE ":" ";" sgs_tm ${tile})
   list(GET sgs_tm 0 sgs)
   list(GET sgs_tm 1 tm)
-  foreach(dg IN ITEMS 1 2)
+  foreach(dg RANGE 1 ${VMP_ATTENTION_COLUMN_GROUPS})
     vmp_shader(NAME attention_fused_sg${sgs}_dg${dg} SOURCE ${VMP_SHADER_DIR}/attention_fused.comp DEFINES SGS=${sgs} TM=${tm} DG=${dg})
   endforeach()
 endforeach()
@@ -144,7 +145,9 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/kernels/shader_tiles
 namespace kernels::tiles {
 // Rows of the subgroup GEMM core's tile (TM of gemm.comp and conv2d.comp) at a subgroup size; 0: none built.
 ${gemm_fn}// Query rows a subgroup of attention_fused.comp owns at a subgroup size; 0: none built.
-${attention_fn}// Outputs of a block of the unrolled depthwise variants (ROWS x PIX of depthwise_conv2d.comp).
+${attention_fn}// Column groups of 4 * subgroup size head channels the fused attention variants go up to (dg1 .. dgN).
+constexpr uint32_t kAttentionColumnGroups = ${VMP_ATTENTION_COLUMN_GROUPS};
+// Outputs of a block of the unrolled depthwise variants (ROWS x PIX of depthwise_conv2d.comp).
 constexpr uint32_t kDepthwiseBlockRows = ${VMP_DW_ROWS}, kDepthwiseBlockPixels = ${VMP_DW_PIX};
 }  // namespace kernels::tiles
 ")

@@ -21,7 +21,7 @@ Attention::Attention(engine::Device& device, const Gemm& gemm, Path path)
 
 bool Attention::fused(const AttentionArgs& a) const {
   if (path_ == Path::unfused || !sgs_) return false;
-  return a.head_dim <= kMaxColumnGroups * 4 * sgs_;
+  return a.head_dim <= tiles::kAttentionColumnGroups * 4 * sgs_;
 }
 
 void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
@@ -34,7 +34,7 @@ void Attention::record(engine::Stream& s, const AttentionArgs& a) const {
   } else {
     if (path_ == Path::fused)
       VMP_FAIL("attention: head_dim " + std::to_string(a.head_dim) + " is past the fused path's " +
-               std::to_string(kMaxColumnGroups * 4 * sgs_));
+               std::to_string(tiles::kAttentionColumnGroups * 4 * sgs_));
     record_unfused(s, a, scale);
   }
 }

@@ -59,7 +59,6 @@ class Attention {
   static uint64_t scores_floats(const AttentionArgs& a) {
     return uint64_t(a.batch) * a.inner * a.heads * a.q_len * round_up4(a.kv_len);
   }
-  static constexpr uint32_t kMaxColumnGroups = 2;  // fused: head_dim <= 2 * 4 * subgroup size
   static double flops(const AttentionArgs& a) {
     return 4.0 * a.batch * a.inner * a.heads * a.q_len * a.kv_len * a.head_dim;
   }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "kernels/attention.h"
+#include "kernels/shader_tiles.h"
 #include "kernels/softmax.h"
 #include "tests/kernel_check.h"
 
@@ -126,7 +127,7 @@ void check_attention(const AttnCase& a, const AttnPath& path, uint32_t seed) {
   kernels::Attention attn(dev, gemm, path.path);
   // Wider heads than the fused kernel's column groups take the unfused path (8-lane devices: 64).
   if (path.path == kernels::Attention::Path::fused &&
-      a.head_dim > kernels::Attention::kMaxColumnGroups * 4 * dev.caps().subgroup_size)
+      a.head_dim > kernels::tiles::kAttentionColumnGroups * 4 * dev.caps().subgroup_size)
     return;
   EXPECT_EQ(attn.fused(args), path.path == kernels::Attention::Path::fused);
   in.push_back(std::vector<float>(std::max<uint64_t>(attn.scratch_floats(args), 1), 0.f));
