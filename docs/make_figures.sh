@@ -10,6 +10,8 @@
 #                                     (`vmp eval --dataset`; needs ../shared/data)
 #   - docs/images/prior_losses.png, capture_losses.png   the shipped runs' losses.csv (`vmp plot`)
 #   - docs/images/synth_views.png     randomised training views (`vmp synth`)
+#   - every figure written <!--f:NAME-->text<!--/f--> in README.md and docs/*.md (docs/figures/figures.py names
+#     them: the shipped weights' metadata, the measurements above, the tests that print them, the recorded benchmark run)
 #   - README.md's table between <!-- accuracy:begin --> and <!-- accuracy:end -->, and docs/TRAINING.md's
 #     held-out tables of the prior between <!-- prior-heldout:begin --> and <!-- prior-heldout:end -->
 #   - the speed tables of README.md (<!-- speed:begin -->) and docs/PERFORMANCE.md (<!-- speed-all:begin -->)
@@ -46,6 +48,11 @@ step "the accuracy clip of the quick start (build/share/vmp/walk.mp4, CMU 35_03 
 $VMP capture build/share/vmp/walk.mp4 -o $OUT/walk -q
 $VMP eval --capture $OUT/walk/motion.json --labels build/share/vmp/walk_labels.json | tail -1 > $OUT/walk_eval.txt
 
+step "the tests whose measurements the docs quote: BlazePose against its original and MediaPipe, rectify's guard, live capture"
+for t in test_blazepose test_rectify_guard test_capture_stream; do  # the figures they print are quoted in docs/
+  ./build/tests/$t > $OUT/$t.txt || { cat $OUT/$t.txt >&2; exit 1; }
+done
+
 step "the shipped prior: a noisy walk rectified"
 $PY vmp/reference/noisy_motion.py vmp/data/walk_35_03.npz $OUT/noisy.npz
 $VMP rectify $OUT/noisy.npz -o $OUT/rectified.npz -q
@@ -68,16 +75,19 @@ step "randomised training views"
 $VMP synth vmp/data/walk_131_01.npz -o $OUT/views --views 8 --frames 8 --size 192 --seed 3 -q
 $PY docs/figures/views_sheet.py $OUT/views $IMG/synth_views.png
 
-step "README.md's accuracy table"
-$PY docs/figures/accuracy_table.py --capture vmp/data/capture --squats $OUT/squats/motion.json \
-  --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md --walk-eval $OUT/walk_eval.txt \
-  > $OUT/accuracy.md
-$PY docs/figures/fill_block.py README.md accuracy $OUT/accuracy.md
 step "the speed tables (docs/bench/vmp_bench.json)"
 if [[ ${1:-} == --bench ]]; then
   mkdir -p docs/bench
   ./build/bench/vmp_bench all --torch --json docs/bench/vmp_bench.json > $OUT/vmp_bench.txt  # written whole or not at all
 fi
+step "the figures in README.md and docs/ (<!--f:NAME--> and the accuracy table)"
+$PY docs/figures/figures.py --capture vmp/data/capture --squats $OUT/squats/motion.json \
+  --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md --walk-eval $OUT/walk_eval.txt \
+  --blazepose-log $OUT/test_blazepose.txt --rectify-log $OUT/test_rectify_guard.txt \
+  --stream-log $OUT/test_capture_stream.txt --bench docs/bench/vmp_bench.json -o $OUT/figures.json
+$PY docs/figures/accuracy_table.py $OUT/figures.json > $OUT/accuracy.md
+$PY docs/figures/fill_block.py README.md accuracy $OUT/accuracy.md
+$PY docs/figures/fill_inline.py $OUT/figures.json README.md docs/*.md
 $PY docs/figures/performance_table.py docs/bench/vmp_bench.json --summary > $OUT/speed.md
 $PY docs/figures/fill_block.py README.md speed $OUT/speed.md
 $PY docs/figures/performance_table.py docs/bench/vmp_bench.json --all > $OUT/speed_all.md

@@ -115,6 +115,10 @@ add_executable(vmp_load_body load_body_main.cpp)
 target_link_libraries(vmp_load_body PRIVATE vmp_body vmp_warnings)
 add_test(NAME convert_smpl_pickle
          COMMAND sh -c "/usr/bin/python3 ${PROJECT_SOURCE_DIR}/vmp/reference/convert_smpl.py --self-test ${CMAKE_CURRENT_BINARY_DIR} && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.safetensors && $<TARGET_FILE:vmp_load_body> ${CMAKE_CURRENT_BINARY_DIR}/fake_smpl.npz")
+# The docs' generated figures: the filler, and every figure drawn from the shipped weights or the recorded
+# benchmark run equal to what those files say (docs/DEVELOPMENT.md, "Pictures and headline figures").
+add_test(NAME docs_figures
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_figures_test.py ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/docs_figures)
 vmp_test(test_motion_model test_motion_model.cpp)
 target_compile_definitions(test_motion_model PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmp_test(test_motion_files test_motion_files.cpp)
