@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+"""Where a landmark lifter's error on held-out rendered views comes from (docs/BLAZEPOSE.md, "Where the error
+comes from"): the same views scored as train_landmarks.py scores them, then with one part replaced by the truth
+or by a cleaner input, so that each row says how much that part costs.
+
+    /usr/bin/python3 vmp/reference/lifter_diagnosis.py --holdout build/lm_views_held --model vmp/data/capture \\
+        --prior vmp/data/prior --body build/random/body.safetensors
+
+Rows (MPJPE pelvis-aligned and PA-MPJPE over SMPL's 24 joints, mean and median over the views):
+  - as scored: BlazePose's features, the lifter's latent and clip rotation;
+  - the true clip rotation: the lifter's latent, the rotation of the truth;
+  - the true latent: the prior's encoder on the true motion, the lifter's rotation;
+  - the prior's floor: both true;
+  - clean landmarks: the lifter on the geometric features of the same views (BlazePose's points placed on the
+    body and projected by the view's own camera, world points exact): what the lifter does with a perfect
+    detector;
+  - mirror-averaged: the mean of the joints from the features and from their mirror image (mirrored back).
+and the clip rotation's error in degrees (the best rotation between the decoded and true joints over the clip).
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from metrics import mpjpe, pa_mpjpe  # noqa: E402
+from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, load_exported, to_camera  # noqa: E402
+from train_landmarks import load_rendered, mirrored_features  # noqa: E402
+from train_prior import MIRROR, MIRROR_X, Body  # noqa: E402
+from train_video import load_generator, prior_encoder, project  # noqa: E402
+
+
+def clip_rotation_error_deg(j, jt):
+    """The angle of the best rotation taking the decoded joints onto the true ones, pooled over the clip."""
+    a = (j - j[:, :1]).reshape(-1, 3).double()
+    b = (jt - jt[:, :1]).reshape(-1, 3).double()
+    u, _, vt = torch.linalg.svd(a.T @ b)
+    d = torch.sign(torch.det(vt.T @ u.T)).item()
+    r = vt.T @ torch.diag(torch.tensor([1.0, 1.0, d], dtype=torch.double)) @ u.T
+    return float(np.degrees(np.arccos(np.clip((torch.trace(r).item() - 1) / 2, -1, 1))))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--holdout", required=True, help="held-out views from `vmp synth --landmarks`")
+    ap.add_argument("--model", required=True, help="a landmark capture model folder (video_encoder.safetensors)")
+    ap.add_argument("--prior", required=True, help="model folder with motion_encoder and motion_generator")
+    ap.add_argument("--body", required=True)
+    ap.add_argument("--threads", type=int, default=2)
+    a = ap.parse_args()
+    torch.set_num_threads(a.threads)
+    gen, gen_cfg, _ = load_generator(a.prior)
+    body = Body(a.body)
+    enc = LandmarkVideoEncoder(dict(VIDEO_LANDMARKS, d_model=gen_cfg["d_model"]))
+    load_exported(enc, os.path.join(a.model, "video_encoder.safetensors"))
+    enc.eval()
+    held = load_rendered(a.holdout, body, prior_encoder(a.prior))
+    n, T = held["f_bp"].shape[:2]
+    valid = torch.ones(1, T, dtype=torch.bool)
+
+    def joints(mu, orient):
+        return project(body, to_camera(gen(mu, valid)[0], orient, valid), torch.ones(1, T, 3))[1][0]
+
+    def lifted(features):
+        mu, _, _, _, orient = enc(features, valid)
+        return mu, orient
+
+    names = ["as scored", "the true clip rotation", "the true latent", "the prior's floor (both true)",
+             "clean landmarks (geometric features)", "mirror-averaged"]
+    rows, rot_err = [], []
+    with torch.no_grad():
+        for i in range(n):
+            jt = held["X"][i]
+            mu_t, orient_t = held["mu"][i:i + 1], held["R"][i:i + 1, :2, :].reshape(1, 6)
+            mu, orient = lifted(held["f_bp"][i:i + 1])
+            j = joints(mu, orient)
+            mirrored = joints(*lifted(mirrored_features(held["f_bp"][i:i + 1])))[:, MIRROR] @ MIRROR_X
+            preds = [j, joints(mu, orient_t), joints(mu_t, orient), joints(mu_t, orient_t),
+                     joints(*lifted(held["f_geo"][i:i + 1])), (j + mirrored) / 2]
+            rows.append([[mpjpe(p, jt).item() * 1000, pa_mpjpe(p.double(), jt.double()).item() * 1000] for p in preds])
+            rot_err.append(clip_rotation_error_deg(j, jt))
+    r = np.array(rows)
+    print(f"{n} held-out views of {a.holdout}, the lifter {a.model}:")
+    print(f"  {'':40s} {'MPJPE mean / median':>22s} {'PA-MPJPE mean / median':>24s}")
+    for k, name in enumerate(names):
+        print(f"  {name:40s} {r[:, k, 0].mean():10.1f} / {np.median(r[:, k, 0]):6.1f} mm "
+              f"{r[:, k, 1].mean():10.1f} / {np.median(r[:, k, 1]):6.1f} mm")
+    e = np.array(rot_err)
+    print(f"  clip rotation error: median {np.median(e):.1f} deg, mean {e.mean():.1f}, over 90 deg (facing the wrong "
+          f"way) in {int((e > 90).sum())} of {n} views")
+
+
+if __name__ == "__main__":
+    main()
