@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "engine/error.h"
 #include "tests/kernel_check.h"
@@ -47,7 +48,13 @@ TEST(LinePlot, DrawsEachSeriesWhereItsValuesAre) {
   // A flat line at 10 and a line falling from 100 to 1, on a log axis: the flat one crosses the middle.
   vmp::PlotSeries flat{"flat", {0, 1, 2, 3}, {10, 10, 10, 10}}, fall{"fall", {0, 1, 2, 3}, {100, 21.5443, 4.6416, 1}};
   o.log_y = true;
-  vmp::write_line_plot(png, {flat, fall}, o);
+  // A series with no value (a losses.csv's empty held-out column) goes before them: it must not take the
+  // first colour, which the check below looks for on the flat line.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  vmp::PlotSeries empty{"empty", {0, 1, 2, 3}, {nan, nan, nan, nan}};
+  EXPECT_EQ(vmp::drawable_points(empty, true), 0u);
+  EXPECT_EQ(vmp::drawable_points(fall, true), 4u);
+  vmp::write_line_plot(png, {empty, flat, fall}, o);
   const cv::Mat img = cv::imread(png);
   ASSERT_EQ(img.cols, o.width);
   ASSERT_EQ(img.rows, o.height);

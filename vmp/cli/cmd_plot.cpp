@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // vmp plot CSV -o PNG: the columns of a CSV (a training run's losses.csv) against its first column.
 #include <cstdio>
+#include <string>
 
 #include "engine/error.h"
 #include "vmp/view/line_plot.h"
@@ -23,9 +24,16 @@ int run_plot(PlotArgs& a) {
   if (a.options.x_label.empty()) a.options.x_label = "step";
   if (a.options.title.empty()) a.options.title = a.csv;
   write_line_plot(a.out, series, a.options);
-  size_t points = 0;
-  for (const PlotSeries& s : series) points += s.x.size();
-  std::printf("wrote %s: %zu series, %zu points%s\n", a.out.c_str(), series.size(), points, a.linear ? "" : " (log y)");
+  size_t points = 0, drawn = 0;
+  std::string left_out;
+  for (const PlotSeries& s : series) {
+    const size_t n = drawable_points(s, a.options.log_y);
+    points += n;
+    drawn += n > 0;
+    if (n == 0) left_out += (left_out.empty() ? "" : ", ") + s.name;
+  }
+  std::printf("wrote %s: %zu series, %zu points%s%s\n", a.out.c_str(), drawn, points, a.linear ? "" : " (log y)",
+              left_out.empty() ? "" : ("; left out, no value to draw: " + left_out).c_str());
   return 0;
 }
 

@@ -20,6 +20,16 @@ namespace {
 
 bool drawable(double y, bool log_y) { return std::isfinite(y) && (!log_y || y > 0); }
 
+}  // namespace
+
+size_t drawable_points(const PlotSeries& s, bool log_y) {
+  size_t n = 0;
+  for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) n += drawable(s.y[i], log_y) && std::isfinite(s.x[i]);
+  return n;
+}
+
+namespace {
+
 // Round tick positions covering [lo, hi]: 1, 2 or 5 times a power of ten apart, about `count` of them.
 std::vector<double> linear_ticks(double lo, double hi, int count) {
   const double raw = (hi - lo) / std::max(1, count);
@@ -90,6 +100,7 @@ void write_line_plot(const std::string& path, const std::vector<PlotSeries>& ser
   cv::rectangle(img, area, ink);
   size_t k = 0;
   for (const PlotSeries& s : series) {
+    if (drawable_points(s, o.log_y) == 0) continue;  // no line, so no legend entry or colour for it either
     const cv::Scalar colour = kColours[k % (sizeof kColours / sizeof kColours[0])];
     std::vector<cv::Point> run;
     auto flush = [&] {

@@ -2,6 +2,7 @@
 // A line chart as a PNG (OpenCV, no plotting library needed): what `vmp plot` draws of a training run's
 // losses.csv, so that a loss curve can be looked at and put in a README on a machine without matplotlib.
 #pragma once
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,11 @@ struct PlotOptions {
   int width = 900, height = 520;
 };
 
-// Throws engine::Error when no series has a point to draw.
+// The points of a series that a chart can draw: finite x and y, and y > 0 on a log axis.
+size_t drawable_points(const PlotSeries& s, bool log_y);
+
+// A series with no point to draw is left out, legend entry and colour too. Throws engine::Error when no
+// series has a point to draw.
 void write_line_plot(const std::string& path, const std::vector<PlotSeries>& series, const PlotOptions& options);
 
 // The columns of a CSV file with a header row: the first is x, every other one a series named by its
