@@ -194,7 +194,8 @@ def random_cameras(n, rng):
 
 
 def geometric_batch(clips, cumulative, T, n, rng, body, encoder, rendered, noise):
-    """n geometric views: (features [n, T, 198], teacher mu, rotation, 2-D labels in the box, true joints)."""
+    """n geometric views: (features [n, T, 198], teacher mu, rotation, 2-D labels in the box, true joints); each with
+    a rendered view's residual track added, or none where `rendered` is None."""
     windows = torch.stack([augmented_window(clips, T, rng, cumulative) for _ in range(n)])
     with torch.no_grad():
         mu = encoder(windows, torch.ones(n, T, dtype=torch.bool))[0]
@@ -212,8 +213,10 @@ def geometric_batch(clips, cumulative, T, n, rng, body, encoder, rendered, noise
     j_img = pinhole_image(joints + trans[..., None, :], hips0, D)
     f, (c, side) = landmark_features(img, world, torch.ones(n, T, 33))
     j2d = (j_img - c[..., None, :]) / side[..., None, None] * 2
-    donor = torch.randint(0, rendered["f_bp"].shape[0], (n,))
-    f = f + (rendered["f_bp"][donor] - rendered["f_geo"][donor]) + torch.randn_like(f) * noise
+    if rendered is not None:  # None: clean views (train_landmarks --clean)
+        donor = torch.randint(0, rendered["f_bp"].shape[0], (n,))
+        f = f + (rendered["f_bp"][donor] - rendered["f_geo"][donor])
+    f = f + torch.randn_like(f) * noise
     return f, mu, C, j2d, joints
 
 
@@ -322,6 +325,9 @@ def main():
     ap.add_argument("--lr", type=float, default=1e-3)
     ap.add_argument("--warmup", type=int, default=150)
     ap.add_argument("--noise", type=float, default=0.005, help="Gaussian noise on the geometric features, beyond the residuals")
+    ap.add_argument("--clean", action="store_true",
+                    help="a diagnosis, not a capture model: every batch geometric, without BlazePose's residuals (what the "
+                         "lifter can learn from perfect landmarks; lifter_diagnosis.py scores it on clean inputs)")
     ap.add_argument("--blocks", type=int, default=VIDEO_LANDMARKS["blocks"])
     ap.add_argument("--save-every", type=int, default=500)
     ap.add_argument("--joints-weight", type=float, default=0.0,
@@ -371,7 +377,7 @@ def main():
     start_logs(args.out, ",".join("heldout_" + n for n in EVAL_NAMES))
     losses_csv = open(os.path.join(args.out, "losses.csv"), "a")
     heldout_csv = open(os.path.join(args.out, "heldout.csv"), "a")
-    nr = args.batch // 2
+    nr = 0 if args.clean else args.batch // 2
     ng = args.batch - nr
     valid = torch.ones(args.batch, T, dtype=torch.bool)
     t0 = time.time()
@@ -379,7 +385,8 @@ def main():
         for g in opt.param_groups:
             g["lr"] = args.lr * schedule(step) * min(1.0, step / max(1, args.warmup))
         idx = torch.randint(0, rendered["f_bp"].shape[0], (nr,))
-        fg, mug, Rg, j2dg, Xg = geometric_batch(clips, cumulative, T, ng, rng, body, encoder, rendered, args.noise)
+        fg, mug, Rg, j2dg, Xg = geometric_batch(clips, cumulative, T, ng, rng, body, encoder, None if args.clean else rendered,
+                                                args.noise)
         f = torch.cat([rendered["f_bp"][idx], fg])
         mu_t = torch.cat([rendered["mu"][idx], mug])
         R_t = torch.cat([rendered["R"][idx], Rg])
