@@ -19,7 +19,7 @@ import figures  # noqa: E402
 import fill_inline  # noqa: E402
 
 FILL = [sys.executable, os.path.join(SOURCE, "docs", "figures", "fill_inline.py")]
-# Names measured by make_figures.sh itself (captures, test_blazepose, vmp eval): checked there, not here.
+# Names measured by make_figures.sh itself (captures, vmp eval, the tests it runs): checked there, not here.
 MEASURED = ("walk.", "squats.", "prior.", "agreement.", "tracker.", "rectify_walk.", "live.")
 failures = []
 

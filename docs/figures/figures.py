@@ -25,6 +25,8 @@ import re
 import struct
 import sys
 
+from performance_table import fmt_ms, median_ms  # the speed tables' own formatting, so that both read alike
+
 # BlazePose point -> SMPL joint (vmp/reference/body_landmarks.py TO_SMPL): hips, knees, ankles, shoulders, elbows, wrists.
 TO_SMPL = {23: 1, 24: 2, 25: 4, 26: 5, 27: 7, 28: 8, 11: 16, 12: 17, 13: 18, 14: 19, 15: 20, 16: 21}
 
@@ -142,10 +144,6 @@ def slug(name):
     return re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_")
 
 
-def fmt_ms(ms):
-    return f"{ms / 1000:.2f} s" if ms >= 1000 else (f"{ms:.1f} ms" if ms >= 10 else f"{ms:.2f} ms")
-
-
 def bench_figures(path):
     report = json.load(open(path))
     meta, host = report["vmp_bench"], report["host"]
@@ -153,10 +151,8 @@ def bench_figures(path):
     for e in report["entries"]:
         if not e.get("ok", True):
             continue
-        t = e["timing"]
-        ms = t["gpu_ms"]["median"] if t.get("gpu_ms", {}).get("median", 0) > 0 else t["wall_ms"]["median"]
         key = "bench." + slug(e["name"])
-        out[key + ".time"] = fmt_ms(ms)
+        out[key + ".time"] = fmt_ms(median_ms(e))
         out[key + ".share"] = f"{e['ratio']:.2f}x"
         if e.get("items_per_s"):
             out[key + ".per_s"] = f"{e['items_per_s']:.1f}"
