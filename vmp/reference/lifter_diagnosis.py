@@ -27,10 +27,10 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from metrics import mpjpe, pa_mpjpe  # noqa: E402
-from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, load_exported, to_camera  # noqa: E402
+from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, load_exported  # noqa: E402
 from train_landmarks import load_rendered, mirrored_features  # noqa: E402
 from train_prior import MIRROR, MIRROR_X, Body  # noqa: E402
-from train_video import load_generator, prior_encoder, project  # noqa: E402
+from train_video import decode_and_project, load_generator, prior_encoder  # noqa: E402
 
 
 def clip_rotation_error_deg(j, jt):
@@ -62,7 +62,7 @@ def main():
     valid = torch.ones(1, T, dtype=torch.bool)
 
     def joints(mu, orient):
-        return project(body, to_camera(gen(mu, valid)[0], orient, valid), torch.ones(1, T, 3))[1][0]
+        return decode_and_project(gen, body, mu, orient, valid, torch.ones(1, T, 3))[1][0]
 
     def lifted(features):
         mu, _, _, _, orient = enc(features, valid)

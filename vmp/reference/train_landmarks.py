@@ -39,13 +39,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import body_landmarks  # noqa: E402
 import safetensors_io  # noqa: E402
 from metrics import accel_error, mpjpe, pa_mpjpe  # noqa: E402
-from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, landmark_features, load_exported, to_camera  # noqa: E402
+from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, landmark_features, load_exported  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from train_prior import (MIRROR, MIRROR_X, Body, augmented_window, cosine_schedule, data_terms, load_dataset,  # noqa: E402
                          mirror_rotations, rot6d, start_logs)
 from synth_views import camera_from_world, normalized  # noqa: E402
-from train_video import (decoded_joints_loss, export_lifter, load_generator, prior_encoder,  # noqa: E402
-                         project, round_to_half, teacher_targets)
+from train_video import (decode_and_project, decoded_joints_loss, export_lifter, load_generator,  # noqa: E402
+                         prior_encoder, round_to_half, teacher_targets)
 
 BP_SMPL = list(body_landmarks.TO_SMPL.keys())
 SMPL_BP = list(body_landmarks.TO_SMPL.values())
@@ -232,8 +232,7 @@ def evaluate(enc, gen, body, held):
         for i in range(n):
             valid = torch.ones(1, T, dtype=torch.bool)
             mu, _, cam, _, orient = enc(held["f_bp"][i:i + 1], valid)
-            motion = to_camera(gen(mu, valid)[0], orient, valid)
-            x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            x2d, j = decode_and_project(gen, body, mu, orient, valid, cam)
             j, jt = j[0], held["X"][i]
             px = x2d[0] * held["side"][i][:, None, None] / 2 + held["center"][i][:, None]
             hips = lambda x: x - (x[:, 1:2] + x[:, 2:3]) / 2  # noqa: E731
@@ -260,8 +259,7 @@ def prior_floor(gen, body, held):
     with torch.no_grad():
         for i in range(held["f_bp"].shape[0]):
             orient = held["R"][i:i + 1, :2, :].reshape(1, 6)  # the first two rows: model.py's 6D
-            motion = to_camera(gen(held["mu"][i:i + 1], valid)[0], orient, valid)
-            _, j = project(body, motion, torch.ones(1, T, 3))
+            _, j = decode_and_project(gen, body, held["mu"][i:i + 1], orient, valid, torch.ones(1, T, 3))
             j, jt = j[0], held["X"][i]
             sums += np.array([mpjpe(j, jt).item() * 1000, pa_mpjpe(j.double(), jt.double()).item() * 1000,
                               accel_error(j - j[:, :1], jt - jt[:, :1]).item() * 1000])
@@ -293,8 +291,7 @@ def hrnet_row(folder, held, body):
             T = img.shape[0]
             valid = torch.ones(1, T, dtype=torch.bool)
             mu, _, cam, _, orient = enc(normalized(img.to(torch.uint8))[None], valid)
-            motion = to_camera(gen(mu, valid)[0], orient, valid)
-            x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            x2d, j = decode_and_project(gen, body, mu, orient, valid, cam)
             j, jt = j[0], held["X"][i]
             px = (x2d[0] + 1) / 2 * size
             sums += np.array([mpjpe(j, jt).item() * 1000, pa_mpjpe(j.double(), jt.double()).item() * 1000,

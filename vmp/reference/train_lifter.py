@@ -36,13 +36,13 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import safetensors_io  # noqa: E402
-from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, load_exported, to_camera  # noqa: E402
+from model import VIDEO_KEYPOINTS, KeypointVideoEncoder, load_exported  # noqa: E402
 from smpl import rot6d_to_matrix  # noqa: E402
 from train_keypoints import load_backbone  # noqa: E402
 from train_prior import Body, cosine_schedule, rot6d, start_logs  # noqa: E402
 from synth_views import load_views, normalized  # noqa: E402
-from train_video import (clip_errors, decoded_joints_loss, export_lifter, load_generator, prior_encoder, project,  # noqa: E402
-                         round_to_half, teacher_targets)
+from train_video import (clip_errors, decode_and_project, decoded_joints_loss, export_lifter, load_generator,  # noqa: E402
+                         prior_encoder, project, round_to_half, teacher_targets)
 
 
 TRAIN_ON = {"labels": "labelled 2-D joints", "predicted": "predicted keypoints",
@@ -104,8 +104,7 @@ def evaluate(enc, gen, body, views, j2d, rotations, teacher=None):
             mu, _, cam, _, orient = enc.lift(j2d[i], valid)
             if teacher is not None:
                 mu, orient = teacher[0][i:i + 1], rot6d(teacher[1][i:i + 1])
-            motion = to_camera(gen(mu, valid)[0], orient, valid)
-            x2d, j = project(body, motion, cam.reshape(1, T, 3))
+            x2d, j = decode_and_project(gen, body, mu, orient, valid, cam)
             errors = clip_errors(body, j, x2d, target, cam, jt2, enc.cfg["image"])
             e3, pa, e2 = e3 + errors[0], pa + errors[1], e2 + errors[2]
             c = ((rot6d_to_matrix(orient)[0].T @ rotations[i]).diagonal().sum().item() - 1) / 2

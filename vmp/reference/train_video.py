@@ -112,12 +112,17 @@ def load_generator(prior, frozen=True):
     return gen, cfg, path
 
 
+def decode_and_project(gen, body, mu, orient, valid, cam):
+    """The latent decoded by the generator, turned into the camera by the clip rotation and posed: (projected
+    joints [B, T, 24, 2], joints [B, T, 24, 3]) as project's; cam [B, T, 3] or anything that reshapes to it."""
+    B, T = valid.shape
+    return project(body, to_camera(gen(mu, valid)[0], orient, valid), cam.reshape(B, T, 3))
+
+
 def decoded_joints_loss(gen, body, mu, orient, cam, joints, valid):
     """The 3-D term of the lifters: the latent decoded by the generator and turned into the camera, its joints
     pelvis-aligned against the true ones [B, T, 24, 3]; squared metres, per joint and frame."""
-    B, T = mu.shape[0], joints.shape[1]
-    motion = to_camera(gen(mu, valid)[0], orient, valid)
-    _, posed = project(body, motion, cam.reshape(B, T, 3))
+    _, posed = decode_and_project(gen, body, mu, orient, valid, cam)
     aligned = [root_aligned(x.flatten(0, 1), [0]) for x in (posed, joints)]
     return ((aligned[0] - aligned[1]) ** 2).sum(-1).mean()
 
