@@ -72,24 +72,42 @@ def load_clip(vmp, path, tmp):
     return torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)
 
 
-def load_dataset(folder):
+def load_dataset(folder, equal_databases=False):
     """(train clips, validation clips, the dataset's summary, the training clips' weights) of a `vmp
     dataset` folder: its .npz clips (SMPL at the dataset's rate, which must be 25 fps) as (poses, trans),
     and each training clip's sampling weight (balanced by source and kind; None in a dataset made
-    before vmp wrote weights)."""
+    before vmp wrote weights). With `equal_databases` each source database weighs the same in total
+    instead of the square root of its minutes."""
     with open(os.path.join(folder, "dataset.json")) as f:
         doc = json.load(f)
     if doc.get("fps") != 25:
         sys.exit(f"train_prior: {folder} is at {doc.get('fps')} fps; the prior trains at 25 (vmp dataset --fps 25)")
-    split, weights = {"train": [], "validation": []}, []
+    split, weights, databases = {"train": [], "validation": []}, [], []
     for c in doc["clips"]:
         d = np.load(os.path.join(folder, c["file"]))
         split[c["split"]].append((torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)))
         if c["split"] == "train":
             weights.append(c.get("weight"))
+            databases.append(database_of(c.get("group", "")))
     if any(w is None for w in weights) or not any(weights):
         weights = None
+    elif equal_databases:
+        weights = equal_database_shares(weights, databases)
     return split["train"], split["validation"], doc["summary"], weights
+
+
+def database_of(group):
+    """The source database of a dataset group: CMU's four conversions are one database."""
+    return "cmu" if group.startswith("cmu") else group
+
+
+def equal_database_shares(weights, databases):
+    """The same weights rescaled so that every database's clips together weigh the same (the kinds and
+    clips within a database keep their proportions)."""
+    totals = {}
+    for w, db in zip(weights, databases):
+        totals[db] = totals.get(db, 0.0) + w
+    return [w / totals[db] / len(totals) for w, db in zip(weights, databases)]
 
 
 CMU_ACKNOWLEDGEMENT = ("The data used in this project was obtained from mocap.cs.cmu.edu. The database was created "
@@ -297,6 +315,9 @@ def main():
                     help="training windows from clips drawn uniformly (clip), or in proportion to their length "
                          "(duration: every second of motion as likely; long takes are not under-weighted), or by the "
                          "dataset's weights (weight: balanced by source and kind of motion, dataset.json's weight_rule)")
+    ap.add_argument("--equal-databases", action="store_true",
+                    help="with --draw weight: every source database (CMU's conversions as one) drawn as often as the others, "
+                         "instead of as the square root of its minutes (kinds and clips within one keep the dataset's weights)")
     ap.add_argument("--rotation-weight", type=float, default=0.0,
                     help="weight of a term on the joints' rotations themselves (rotation_loss), beside L_vmp's "
                          "positions and vertices")
@@ -318,7 +339,7 @@ def main():
         sys.exit("train_prior: give motion files or --dataset, one of the two")
     val_clips, summary, weights = [], None, None
     if args.dataset:
-        clips, val_clips, summary, weights = load_dataset(args.dataset)
+        clips, val_clips, summary, weights = load_dataset(args.dataset, args.equal_databases)
         if not clips:
             sys.exit(f"train_prior: {args.dataset} has no training clips")
     else:
@@ -443,7 +464,8 @@ def main():
                               "sample_scale": args.sample_scale, "init": args.init, "draw": args.draw,
                               "noise": args.noise, "noise_rot": args.noise_rot, "dropout": args.dropout,
                               "weight_decay": args.weight_decay, "cosine": args.cosine, "cosine_steps": horizon,
-                              "noise_trans": args.noise_trans, "rotation_weight": args.rotation_weight})
+                              "noise_trans": args.noise_trans, "rotation_weight": args.rotation_weight,
+                              "equal_databases": args.equal_databases})
     if summary is not None:
         meta["terms"] = data_terms(summary)
     if running is None and os.path.exists(losses_csv):  # resumed at the end: the last logged loss
