@@ -176,6 +176,29 @@ class Body:
         return G_t + trans[:, None], verts
 
 
+def grown_state(module, tensors):
+    """An init's tensors for a module with a wider feed-forward (--ff above the init's): every layer's new hidden
+    units keep the module's own random input weights and get zero output weights, so the grown model computes
+    what the init did and training starts from there (a function-preserving widening, Net2Net's idea)."""
+    state = module.state_dict()
+    out = {}
+    for k, v in tensors.items():
+        v = torch.tensor(np.array(v))
+        mine = state[k]
+        if v.shape != mine.shape:
+            grown = mine.clone()
+            if k.endswith("linear1.weight") or k.endswith("linear1.bias"):
+                grown[: v.shape[0]] = v
+            elif k.endswith("linear2.weight"):
+                grown.zero_()
+                grown[:, : v.shape[1]] = v
+            else:
+                sys.exit(f"train_prior: cannot grow {k} from {tuple(v.shape)} to {tuple(mine.shape)}")
+            v = grown
+        out[k] = v
+    return out
+
+
 def augmented_window(clips, T, rng, cumulative=None):
     """One training clip [T, 157] (translation relative to its first frame, betas 0), from a clip drawn
     uniformly, or with `cumulative` (running totals of the clips' weights) in proportion to its weight."""
@@ -353,11 +376,16 @@ def main():
         for module, name in ((enc, "motion_encoder"), (gen, "motion_generator")):
             tensors, meta = safetensors_io.load(os.path.join(args.init, name + ".safetensors"))
             theirs = json.loads(meta["config"])
-            differ = {k: (theirs.get(k), v) for k, v in cfg.items() if k != "dropout" and theirs.get(k) != v}
+            # A wider feed-forward than the init's is grown into (grown_state); anything else must match.
+            wider = isinstance(theirs.get("ff"), int) and theirs["ff"] < cfg["ff"]
+            differ = {k: (theirs.get(k), v) for k, v in cfg.items()
+                      if k != "dropout" and not (k == "ff" and wider) and theirs.get(k) != v}
             if differ:
                 sys.exit(f"train_prior: --init {args.init}: {name} has another config (theirs, asked): {differ}")
-            module.load_state_dict({k: torch.tensor(np.array(v)) for k, v in tensors.items()})
-        print(f"train_prior: starting from the weights in {args.init}", flush=True)
+            module.load_state_dict(grown_state(module, tensors) if wider else
+                                   {k: torch.tensor(np.array(v)) for k, v in tensors.items()})
+        print(f"train_prior: starting from the weights in {args.init}" +
+              (f" (feed-forward grown from {theirs['ff']} to {cfg['ff']})" if wider else ""), flush=True)
     # Validation: the same windows, noise and latent draws at every check (seeded once), so the curve
     # moves only with the weights.
     val_batches = []
