@@ -81,6 +81,20 @@ string(FIND "${err}" "has another config" at)
 if(rc EQUAL 0 OR at EQUAL -1)
   message(FATAL_ERROR "train_prior.py --init with another config should fail naming it:\n${out}${err}")
 endif()
+# --init from a narrower feed-forward grows it (the engine runs the grown prior); --equal-databases is recorded.
+run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
+    --out ${OUT}/prior_wide --d-model 32 --layers 2 --ff 96 --steps 2 --batch 4 --val-windows 4 --init ${OUT}/prior_ds
+    --draw weight --equal-databases)
+string(FIND "${last_out}" "feed-forward grown from 48 to 96" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "train_prior.py --init with a narrower feed-forward did not grow it:\n${last_out}")
+endif()
+file(READ ${OUT}/prior_wide/motion_generator.safetensors header OFFSET 8 LIMIT 16384)
+string(FIND "${header}" "equal_databases\\\": true" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "train_prior.py --equal-databases is not in the weights' metadata:\n${header}")
+endif()
+run(${VMP} rectify ${walk} -o ${OUT}/rectified_wide.npz --model ${OUT}/prior_wide -q)
 # Coverage: a motion against itself is covered exactly (median nearest-frame distance 0).
 run(${python} ${SOURCE}/vmp/reference/motion_coverage.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --test ${walk} ${walk})
 string(FIND "${last_out}" "median 0.0 /" at)
@@ -107,7 +121,7 @@ if(at EQUAL -1)
 endif()
 # Stage 0, the backbone alone on keypoint heatmaps: held-out rows at steps 0, 2 and 4, --resume appends; its
 # export starts stage II's backbone and, with --heatmap, stage II's heatmap head.
-run(${python} -c "import sys; sys.path.insert(0, '${SOURCE}/vmp/reference'); import train_keypoints, train_video, train_landmarks; train_keypoints.self_check(); train_video.self_check(); train_landmarks.self_check()")
+run(${python} -c "import sys; sys.path.insert(0, '${SOURCE}/vmp/reference'); import train_keypoints, train_video, train_landmarks, train_prior; train_keypoints.self_check(); train_video.self_check(); train_landmarks.self_check(); train_prior.self_check()")
 run(${python} ${SOURCE}/vmp/reference/train_keypoints.py ${OUT}/views --holdout ${OUT}/held --out ${OUT}/keypoints
     --steps 4 --batch 4 --save-every 2)
 expect_said_and_rows("step 4: 2 held-out clips" ${OUT}/keypoints/heldout.csv 4 "train_keypoints.py (held-out rows for steps 0-4)")

@@ -199,6 +199,24 @@ def grown_state(module, tensors):
     return out
 
 
+def self_check():
+    """grown_state keeps what a model computes (encoder and generator, a doubled feed-forward), and
+    equal_database_shares gives every database the same total (tests/training_smoke.cmake runs this)."""
+    torch.manual_seed(0)
+    base = dict(features=FEATURES, d_model=32, heads=4, ff=48, layers=2, mapping_layers=8, dropout=0.0, frames=8)
+    x, z, valid = torch.randn(2, 8, FEATURES), torch.randn(2, 32), torch.ones(2, 8, dtype=torch.bool)
+    for cls, run in ((MotionEncoder, lambda m: m(x, valid)[0]), (MotionGenerator, lambda m: m(z, valid)[0])):
+        small, wide = cls(base).eval(), cls(dict(base, ff=96)).eval()
+        wide.load_state_dict(grown_state(wide, {k: v.numpy() for k, v in small.state_dict().items()}))
+        with torch.no_grad():
+            err = (run(small) - run(wide)).abs().max().item()
+        assert err < 1e-5, f"grown_state changed {cls.__name__}'s output by {err}"
+    shares = equal_database_shares([1.0, 1.0, 2.0, 4.0], ["bandai", "cmu", "cmu", "hdm05"])
+    assert abs(sum(shares[1:3]) - 1 / 3) < 1e-12 and abs(shares[0] - 1 / 3) < 1e-12 and abs(shares[3] - 1 / 3) < 1e-12
+    assert abs(shares[2] / shares[1] - 2.0) < 1e-12, "the clips within a database keep their proportions"
+    print("train_prior self-check: grown feed-forward unchanged, database shares equal", flush=True)
+
+
 def augmented_window(clips, T, rng, cumulative=None):
     """One training clip [T, 157] (translation relative to its first frame, betas 0), from a clip drawn
     uniformly, or with `cumulative` (running totals of the clips' weights) in proportion to its weight."""
