@@ -26,16 +26,28 @@ function(expect_said_and_rows text csv count what)
     message(FATAL_ERROR "${what}: expected it to print '${text}' and ${csv} to have ${count} lines, got ${n}:\n${last_out}")
   endif()
 endfunction()
+# The last run printed `text`.
+function(expect_said text what)
+  string(FIND "${last_out}" "${text}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "${what}:\n${last_out}")
+  endif()
+endfunction()
+# A .safetensors file's header (its metadata first) holds `text`.
+function(expect_in_metadata file text what)
+  file(READ ${file} header OFFSET 8 LIMIT 16384)
+  string(FIND "${header}" "${text}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "${what}:\n${header}")
+  endif()
+endfunction()
 set(walk ${SOURCE}/vmp/data/walk_131_01.npz)
 run(${VMP} init-model --config tiny -o ${OUT}/random)
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --out ${OUT}/prior
     --d-model 32 --layers 2 --ff 48 --steps 30 --batch 4 --save-every 20 ${walk})
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --out ${OUT}/prior
     --d-model 32 --layers 2 --ff 48 --steps 40 --batch 4 --resume ${walk})
-string(FIND "${last_out}" "resumed at step 30" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_prior.py --resume did not continue from the checkpoint:\n${last_out}")
-endif()
+expect_said("resumed at step 30" "train_prior.py --resume did not continue from the checkpoint")
 run(${VMP} rectify ${walk} -o ${OUT}/rectified.npz --model ${OUT}/prior -q)
 # From a `vmp dataset` folder: six takes (copies of the walk), about half held out; the validation
 # loss is reported and written to losses.csv at every check.
@@ -52,27 +64,16 @@ expect_said_and_rows("step 20: validation loss" ${OUT}/prior_ds/losses.csv 3 "tr
 # last logged loss).
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
     --out ${OUT}/prior_ds --d-model 32 --layers 2 --ff 48 --steps 20 --batch 4 --save-every 10 --val-windows 8 --resume)
-file(READ ${OUT}/prior_ds/motion_generator.safetensors header OFFSET 8 LIMIT 16384)
 foreach(want "non-commercial use only" "final_loss")
-  string(FIND "${header}" "${want}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "the dataset-trained weights' metadata lacks '${want}':\n${header}")
-  endif()
+  expect_in_metadata(${OUT}/prior_ds/motion_generator.safetensors "${want}" "the dataset-trained weights' metadata lacks '${want}'")
 endforeach()
 # --init starts from exported weights of the same config, and refuses another config.
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
     --out ${OUT}/prior_init --d-model 32 --layers 2 --ff 48 --steps 2 --batch 4 --val-windows 4 --init ${OUT}/prior_ds
     --draw duration)
-string(FIND "${last_out}" "starting from the weights in" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_prior.py --init did not start from the given weights:\n${last_out}")
-endif()
+expect_said("starting from the weights in" "train_prior.py --init did not start from the given weights")
 # (--draw duration, windows in proportion to the clips' lengths, is recorded with the weights.)
-file(READ ${OUT}/prior_init/motion_generator.safetensors header OFFSET 8 LIMIT 16384)
-string(FIND "${header}" "duration" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_prior.py --draw duration is not in the weights' metadata:\n${header}")
-endif()
+expect_in_metadata(${OUT}/prior_init/motion_generator.safetensors "duration" "train_prior.py --draw duration is not in the weights' metadata")
 execute_process(COMMAND ${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset
                         --body ${OUT}/random/body.safetensors --out ${OUT}/prior_bad --d-model 16 --layers 2 --ff 48
                         --steps 2 --batch 4 --init ${OUT}/prior_ds
@@ -85,40 +86,24 @@ endif()
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
     --out ${OUT}/prior_wide --d-model 32 --layers 2 --ff 96 --steps 2 --batch 4 --val-windows 4 --init ${OUT}/prior_ds
     --draw weight --equal-databases)
-string(FIND "${last_out}" "feed-forward grown from 48 to 96" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_prior.py --init with a narrower feed-forward did not grow it:\n${last_out}")
-endif()
-file(READ ${OUT}/prior_wide/motion_generator.safetensors header OFFSET 8 LIMIT 16384)
-string(FIND "${header}" "equal_databases\\\": true" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_prior.py --equal-databases is not in the weights' metadata:\n${header}")
-endif()
+expect_said("feed-forward grown from 48 to 96" "train_prior.py --init with a narrower feed-forward did not grow it")
+expect_in_metadata(${OUT}/prior_wide/motion_generator.safetensors "equal_databases\\\": true" "train_prior.py --equal-databases is not in the weights' metadata")
 run(${VMP} rectify ${walk} -o ${OUT}/rectified_wide.npz --model ${OUT}/prior_wide -q)
 # Coverage: a motion against itself is covered exactly (median nearest-frame distance 0).
 run(${python} ${SOURCE}/vmp/reference/motion_coverage.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --test ${walk} ${walk})
-string(FIND "${last_out}" "median 0.0 /" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "motion_coverage.py: a motion does not cover itself:\n${last_out}")
-endif()
+expect_said("median 0.0 /" "motion_coverage.py: a motion does not cover itself")
 run(${VMP} synth ${walk} -o ${OUT}/views --views 6 -q)
 run(${VMP} synth ${walk} -o ${OUT}/held --views 2 --seed 9 -q)
 run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
     --out ${OUT}/capture --holdout ${OUT}/held --steps 4 --finetune 2 --batch 2 --save-every 2 --cosine)
-string(FIND "${last_out}" "held-out after training: MPJPE" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_video.py reported no held-out error:\n${last_out}")
-endif()
+expect_said("held-out after training: MPJPE" "train_video.py reported no held-out error")
 # Held-out figures at steps 0, 2 and 4; a resumed run appends to them; --init starts a new run from the weights.
 run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
     --out ${OUT}/capture --holdout ${OUT}/held --steps 6 --finetune 2 --batch 2 --save-every 2 --cosine --resume)
 expect_said_and_rows("resumed at step 4" ${OUT}/capture/heldout.csv 5 "train_video.py --resume (held-out rows for steps 0-6)")
 run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}/prior --body ${OUT}/random/body.safetensors
     --out ${OUT}/capture_init --init ${OUT}/capture --steps 2 --finetune 0 --batch 2)
-string(FIND "${last_out}" "starting the video encoder from" at)
-if(at EQUAL -1)
-  message(FATAL_ERROR "train_video.py --init did not start from the given weights:\n${last_out}")
-endif()
+expect_said("starting the video encoder from" "train_video.py --init did not start from the given weights")
 # Stage 0, the backbone alone on keypoint heatmaps: held-out rows at steps 0, 2 and 4, --resume appends; its
 # export starts stage II's backbone and, with --heatmap, stage II's heatmap head.
 run(${python} -c "import sys; sys.path.insert(0, '${SOURCE}/vmp/reference'); import train_keypoints, train_video, train_landmarks, train_prior; train_keypoints.self_check(); train_video.self_check(); train_landmarks.self_check(); train_prior.self_check()")
@@ -133,10 +118,7 @@ run(${python} ${SOURCE}/vmp/reference/train_video.py ${OUT}/views --prior ${OUT}
     --out ${OUT}/capture_kp --holdout ${OUT}/held --backbone ${OUT}/keypoints --heatmap 1 --latent 1 --orient 1 --half
     --steps 2 --finetune 0 --batch 2)
 foreach(said "starting the backbone from" "the teacher's own held-out errors")
-  string(FIND "${last_out}" "${said}" at)
-  if(at EQUAL -1)
-    message(FATAL_ERROR "train_video.py --backbone --latent --orient did not say '${said}':\n${last_out}")
-  endif()
+  expect_said("${said}" "train_video.py --backbone --latent --orient did not say '${said}'")
 endforeach()
 # The keypoint-lifting encoder's stage II on stage 0's backbone and heatmaps: held-out rows at steps 2 and 4,
 # the teacher's floor first, a whole model folder at the end.
