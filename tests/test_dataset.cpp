@@ -13,6 +13,7 @@
 #include "vmp/body/synthetic_body.h"
 #include "vmp/motion/clips.h"
 #include "vmp/motion/dataset.h"
+#include "vmp/motion/motion_kind.h"
 #include "vmp/motion/smpl_bvh.h"
 
 namespace {
@@ -145,6 +146,8 @@ TEST_F(Dataset, HoldsOutSubjectsAndActionsAndWeighsTheTrainingClips) {
     EXPECT_EQ(c["split"], subject_held ? "validation" : "train") << c["file"];
     validation += c["split"] == "validation";
     EXPECT_FALSE(c["kind"].get<std::string>().empty()) << c["file"];
+    // The database the weights balance: CMU's conversions are one.
+    EXPECT_EQ(c["database"], vmp::database_of(c["group"].get<std::string>())) << c["file"];
     if (c["split"] == "train") {
       EXPECT_GT(c["weight"].get<double>(), 0.0) << c["file"];
       train_weight += c["weight"].get<double>();

@@ -218,7 +218,8 @@ DatasetReport build_dataset(const std::vector<std::string>& roots, const std::st
   json clips = json::array();
   std::map<std::string, json> summary;
   for (const DatasetClip& c : report.clips) {
-    clips.push_back({{"source", c.source}, {"group", c.group}, {"take", c.take}, {"file", c.file}, {"split", c.split},
+    clips.push_back({{"source", c.source}, {"group", c.group}, {"database", database_of(c.group)}, {"take", c.take},
+                     {"file", c.file}, {"split", c.split},
                      {"subject", c.subject}, {"action", c.action}, {"kind", c.kind}, {"weight", c.weight},
                      {"frames", c.frames}, {"minutes", c.minutes}, {"terms", c.terms},
                      {"source_bytes", c.source_bytes}, {"source_mtime", c.source_mtime}});

@@ -76,8 +76,8 @@ def load_dataset(folder, equal_databases=False):
     """(train clips, validation clips, the dataset's summary, the training clips' weights) of a `vmp
     dataset` folder: its .npz clips (SMPL at the dataset's rate, which must be 25 fps) as (poses, trans),
     and each training clip's sampling weight (balanced by source and kind; None in a dataset made
-    before vmp wrote weights). With `equal_databases` each source database weighs the same in total
-    instead of the square root of its minutes."""
+    before vmp wrote weights). With `equal_databases` each source database (dataset.json's `database`, CMU's
+    conversions as one) weighs the same in total instead of the square root of its minutes."""
     with open(os.path.join(folder, "dataset.json")) as f:
         doc = json.load(f)
     if doc.get("fps") != 25:
@@ -88,17 +88,15 @@ def load_dataset(folder, equal_databases=False):
         split[c["split"]].append((torch.tensor(d["poses"], dtype=torch.float32), torch.tensor(d["trans"], dtype=torch.float32)))
         if c["split"] == "train":
             weights.append(c.get("weight"))
-            databases.append(database_of(c.get("group", "")))
+            databases.append(c.get("database"))
     if any(w is None for w in weights) or not any(weights):
         weights = None
     elif equal_databases:
+        if any(db is None for db in databases):
+            sys.exit(f"train_prior: --equal-databases needs a {folder}/dataset.json that names each clip's database "
+                     "(make it again with vmp dataset)")
         weights = equal_database_shares(weights, databases)
     return split["train"], split["validation"], doc["summary"], weights
-
-
-def database_of(group):
-    """The source database of a dataset group: CMU's four conversions are one database."""
-    return "cmu" if group.startswith("cmu") else group
 
 
 def equal_database_shares(weights, databases):
