@@ -175,15 +175,17 @@ class Body:
 
 
 def grown_state(module, tensors):
-    """An init's tensors for a module with a wider feed-forward (--ff above the init's): every layer's new hidden
-    units keep the module's own random input weights and get zero output weights, so the grown model computes
-    what the init did and training starts from there (a function-preserving widening, Net2Net's idea)."""
+    """An init's tensors as torch tensors for `module`. Where the module's feed-forward is wider (--ff above the
+    init's), every layer's new hidden units keep the module's own random input weights and get zero output
+    weights, so the grown model computes what the init did and training starts from there (a
+    function-preserving widening, Net2Net's idea). A name the module lacks passes through, for
+    load_state_dict to name."""
     state = module.state_dict()
     out = {}
     for k, v in tensors.items():
         v = torch.tensor(np.array(v))
-        mine = state[k]
-        if v.shape != mine.shape:
+        mine = state.get(k)
+        if mine is not None and v.shape != mine.shape:
             grown = mine.clone()
             if k.endswith("linear1.weight") or k.endswith("linear1.bias"):
                 grown[: v.shape[0]] = v
@@ -398,8 +400,7 @@ def main():
                       if k != "dropout" and not (k == "ff" and wider) and theirs.get(k) != v}
             if differ:
                 sys.exit(f"train_prior: --init {args.init}: {name} has another config (theirs, asked): {differ}")
-            module.load_state_dict(grown_state(module, tensors) if wider else
-                                   {k: torch.tensor(np.array(v)) for k, v in tensors.items()})
+            module.load_state_dict(grown_state(module, tensors))  # the init's tensors as they are where no width differs
         print(f"train_prior: starting from the weights in {args.init}" +
               (f" (feed-forward grown from {theirs['ff']} to {cfg['ff']})" if wider else ""), flush=True)
     # Validation: the same windows, noise and latent draws at every check (seeded once), so the curve
