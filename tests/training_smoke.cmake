@@ -41,6 +41,14 @@ function(expect_in_metadata file text what)
     message(FATAL_ERROR "${what}:\n${header}")
   endif()
 endfunction()
+# The command fails, and its error output says `text`.
+function(expect_refused text what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  string(FIND "${err}" "${text}" at)
+  if(rc EQUAL 0 OR at EQUAL -1)
+    message(FATAL_ERROR "${what}:\n${out}${err}")
+  endif()
+endfunction()
 set(walk ${SOURCE}/vmp/data/walk_131_01.npz)
 run(${VMP} init-model --config tiny -o ${OUT}/random)
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --vmp ${VMP} --body ${OUT}/random/body.safetensors --out ${OUT}/prior
@@ -74,14 +82,14 @@ run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --
 expect_said("starting from the weights in" "train_prior.py --init did not start from the given weights")
 # (--draw duration, windows in proportion to the clips' lengths, is recorded with the weights.)
 expect_in_metadata(${OUT}/prior_init/motion_generator.safetensors "duration" "train_prior.py --draw duration is not in the weights' metadata")
-execute_process(COMMAND ${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset
-                        --body ${OUT}/random/body.safetensors --out ${OUT}/prior_bad --d-model 16 --layers 2 --ff 48
-                        --steps 2 --batch 4 --init ${OUT}/prior_ds
-                RESULT_VARIABLE rc ERROR_VARIABLE err OUTPUT_VARIABLE out)
-string(FIND "${err}" "has another config" at)
-if(rc EQUAL 0 OR at EQUAL -1)
-  message(FATAL_ERROR "train_prior.py --init with another config should fail naming it:\n${out}${err}")
-endif()
+expect_refused("has another config" "train_prior.py --init with another config should fail naming it"
+               ${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset
+               --body ${OUT}/random/body.safetensors --out ${OUT}/prior_bad --d-model 16 --layers 2 --ff 48
+               --steps 2 --batch 4 --init ${OUT}/prior_ds)
+# --equal-databases rescales the dataset's weights, so it is refused without --draw weight.
+expect_refused("it needs --draw weight" "train_prior.py --equal-databases without --draw weight should fail saying so"
+               ${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset
+               --body ${OUT}/random/body.safetensors --out ${OUT}/prior_bad --equal-databases)
 # --init from a narrower feed-forward grows it (the engine runs the grown prior); --equal-databases is recorded.
 run(${python} ${SOURCE}/vmp/reference/train_prior.py --dataset ${OUT}/dataset --body ${OUT}/random/body.safetensors
     --out ${OUT}/prior_wide --d-model 32 --layers 2 --ff 96 --steps 2 --batch 4 --val-windows 4 --init ${OUT}/prior_ds

@@ -369,6 +369,8 @@ def main():
                                    "with a fresh optimizer; its config must be the one asked for")
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     args = ap.parse_args()
+    if args.equal_databases and args.draw != "weight":
+        sys.exit("train_prior: --equal-databases rescales the dataset's weights: it needs --draw weight")
     if args.threads:
         torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
