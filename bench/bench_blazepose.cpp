@@ -191,7 +191,8 @@ namespace {
 // captured 2-D joints' mean distance from the clip's reference, px) against `bound_px`, then timed.
 void capture_entry(Session& session, const std::string& name, const char* model, const std::string& video,
                    const std::string& missing_why, bool have_reference, double bound_px, const char* against,
-                   const std::function<double(const vmp::VideoMotion&)>& error_px, const char* clip) {
+                   const std::function<double(const vmp::VideoMotion&)>& error_px, const char* clip,
+                   bool mirror_average = true) {
   Row r{name, "pipeline", {}, 0, false};
   ShippedCapture shipped = shipped_capture(session.device(), model);
   if (!shipped.model || !have_reference || !fs::exists(video)) {
@@ -201,7 +202,8 @@ void capture_entry(Session& session, const std::string& name, const char* model,
     return;
   }
   vmp::Model& m = *shipped.model;
-  const vmp::CaptureOptions& o = shipped.options;
+  vmp::CaptureOptions o = shipped.options;
+  o.mirror_average = mirror_average;
   vmp::VideoMotion out = vmp::capture_video(m, video, o);  // builds the graphs; the check
   const double mean = error_px(out);
   r.verified = mean <= bound_px;
@@ -248,7 +250,9 @@ void capture_entries(Session& session) {
   // into build/share/vmp): video at the lifter's own rate, so one lifter frame per video frame where
   // the 5 fps squats clip has five. Verified: all 24 captured joints against the render's true ones.
   const std::string name = "capture, landmark model full (walk.mp4, 25 fps)";
-  if (!session.wants(name)) return;
+  // The same with one lifter pass a window (--no-mirror-average): what the mirror image costs.
+  const std::string single = "capture, landmark model full, no mirror average (walk.mp4, 25 fps)";
+  if (!session.wants(name) && !session.wants(single)) return;
   const nlohmann::json labels =
       nlohmann::json::parse(std::ifstream(std::string(VMP_BINARY_DIR) + "/share/vmp/walk_labels.json"), nullptr, false);
   const auto from_render = [&](const vmp::VideoMotion& out) {
@@ -261,9 +265,12 @@ void capture_entries(Session& session) {
       }
     return count ? error / double(count) : 1e9;
   };
-  capture_entry(session, name, "full", std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4",
-                "build/share/vmp/walk.mp4 or its labels are missing (made by the build)", !labels.is_discarded(), kWalkBoundPx,
-                "the render's joints", from_render, "640x480 at 25 fps");
+  for (bool mirror : {true, false}) {
+    if (!session.wants(mirror ? name : single)) continue;
+    capture_entry(session, mirror ? name : single, "full", std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4",
+                  "build/share/vmp/walk.mp4 or its labels are missing (made by the build)", !labels.is_discarded(), kWalkBoundPx,
+                  "the render's joints", from_render, "640x480 at 25 fps", mirror);
+  }
 }
 
 }  // namespace bench

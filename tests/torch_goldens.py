@@ -322,10 +322,31 @@ def video_encoder(out, seed="1", config="tiny"):
     safetensors_io.save(out, tensors, {"config": json.dumps({**cfg, "batch": B, "frames": T, "seed": seed})})
 
 
+def capture_window(out, folder, seed="1"):
+    """A landmark capture model folder's lifter and generator on one window of random landmark features (its
+    full length, features in BlazePose's ranges), as vmp::capture_detail::capture_window runs it: rows
+    [T, 157 + 3] of the camera-frame motion and the camera, once as the lifter is and once averaged with the
+    window's mirror image (train_landmarks.window_in_camera)."""
+    import model
+    from train_landmarks import window_in_camera
+    from train_video import load_generator
+
+    torch.manual_seed(int(seed))
+    enc, cfg = trained(model.video_encoder, os.path.join(folder, "video_encoder.safetensors"))
+    gen = load_generator(folder)[0]
+    T = cfg["max_frames"]
+    features = landmark_inputs(1, T, cfg["landmarks"])
+    valid = torch.ones(1, T, dtype=torch.bool)
+    with torch.no_grad():
+        rows = {name: torch.cat(window_in_camera(enc, gen, features, valid, mirror), -1)[0]
+                for name, mirror in (("rows", False), ("rows_mirror_average", True))}
+    safetensors_io.save(out, {"features": features[0], **rows}, {"config": json.dumps({"frames": T, "seed": int(seed)})})
+
+
 if __name__ == "__main__":
     cases = {"encoder_layer": encoder_layer, "metrics": metrics, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
              "hrnet_macs": hrnet_macs, "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block,
-             "video_encoder": video_encoder}
+             "video_encoder": video_encoder, "capture_window": capture_window}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
     cases[sys.argv[1]](*sys.argv[2:])

@@ -132,6 +132,7 @@ static std::vector<std::optional<Box>> boxes_of(const CaptureSettings& s) {
 static CaptureOptions options_of(const CaptureSettings& s) {
   CaptureOptions o;
   o.window = s.window, o.overlap = s.overlap, o.context = s.context, o.silhouette = s.silhouette;
+  o.mirror_average = s.mirror_average;
   // A landmark lifter's BlazePose: the shipped full model (what the shipped lifter was trained on).
   const std::string landmarks = shipped_landmarks_folder();
   if (!landmarks.empty()) {

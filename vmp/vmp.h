@@ -85,6 +85,7 @@ struct CaptureSettings {
   float context = 1.2f;  // crop side / the box's longer side
   std::vector<std::optional<PersonBox>> boxes;  // one per frame (none: no person); empty: HOG detector
   bool silhouette = true;  // with the detector: the person's silhouette box where the camera holds still
+  bool mirror_average = true;  // landmark lifter: also each window's mirror image, the two motions averaged
 };
 
 struct CaptureResult {

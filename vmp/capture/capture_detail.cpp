@@ -73,20 +73,45 @@ std::vector<float> mean_betas(const std::vector<float>& rows, uint32_t T) {
   return betas;
 }
 
-std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up) {
-  const Clips clip{1, W, {length}};
-  const VideoCode code = model.encode_video(inputs, clip);
+std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up,
+                                  bool mirror_average) {
+  const uint32_t clips = mirror_average ? 2 : 1;
+  const Clips clip{clips, W, std::vector<uint32_t>(clips, length)};
+  std::vector<float> batch = inputs;
+  if (mirror_average) {
+    // The second clip is the window seen in a mirror: its motion, mirrored back, is a second estimate
+    // of the same motion, whose errors are not the first one's (BlazePose and the lifter are not
+    // symmetric); their mean is 4-5 mm closer on the held-out renders (docs/BLAZEPOSE.md).
+    constexpr size_t F = landmarks::kBodyLandmarks * landmarks::kLandmarkFeatures;
+    if (model.video_config().kind != "landmarks" || inputs.size() != size_t(W) * F)
+      VMP_FAIL("the mirror average is for the landmark lifter's input (" + std::to_string(F) + " floats a frame)");
+    batch.resize(2 * inputs.size());
+    for (uint32_t t = 0; t < W; ++t) landmarks::mirror_landmark_features(&inputs[t * F], &batch[(W + t) * F]);
+  }
+  const VideoCode code = model.encode_video(batch, clip);
   std::vector<float> motion = model.decode(code.z.mu, clip);
   // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
   // the (still) camera the windows agree, so they are blended there.
   to_camera(motion, code.orient, clip);
-  float R[9];
-  rot::rot6d_to_matrix(code.orient.data(), R);
-  up += geo::Vec(R[1], R[4], R[7]) * double(length);  // the prior's up (+y) in the camera frame
   std::vector<float> rows(size_t(length) * kWidth);
-  for (uint32_t t = 0; t < length; ++t) {
-    std::copy_n(&motion[size_t(t) * kMotionFeatures], kMotionFeatures, &rows[size_t(t) * kWidth]);
-    std::copy_n(&code.cam[size_t(t) * 3], 3, &rows[size_t(t) * kWidth + kMotionFeatures]);
+  for (uint32_t c = 0; c < clips; ++c) {
+    float* m = &motion[size_t(c) * W * kMotionFeatures];
+    float R[9];
+    rot::rot6d_to_matrix(&code.orient[size_t(c) * 6], R);
+    geo::Vec u(R[1], R[4], R[7]);  // the prior's up (+y) in the camera frame
+    std::vector<float> cam(code.cam.begin() + long(size_t(c) * W * 3), code.cam.begin() + long(size_t(c) * W * 3 + length * 3));
+    if (c == 1) {  // back through the mirror: the camera frame's x flips
+      mirror_features(m, length);
+      u.x = -u.x;
+      for (uint32_t t = 0; t < length; ++t) cam[t * 3 + 1] = -cam[t * 3 + 1];
+    }
+    const float share = 1.f / float(clips);
+    up += u * double(length) * double(share);
+    for (uint32_t t = 0; t < length; ++t) {
+      float* row = &rows[size_t(t) * kWidth];
+      for (uint32_t k = 0; k < kMotionFeatures; ++k) row[k] += share * m[size_t(t) * kMotionFeatures + k];
+      for (uint32_t k = 0; k < 3; ++k) row[kMotionFeatures + k] += share * cam[t * 3 + k];
+    }
   }
   return rows;
 }

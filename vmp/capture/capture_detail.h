@@ -47,8 +47,12 @@ std::vector<float> window_inputs(const std::vector<float>& rows, size_t F, uint3
 
 // One window through the video encoder and the generator: `inputs` [W, the encoder's floats a frame]
 // of which the first `length` are real; rows [length, kWidth] (the motion in the camera frame, then
-// the camera); `up` gains the prior's up in the camera frame, weighted by the length.
-std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up);
+// the camera); `up` gains the prior's up in the camera frame, weighted by the length. With
+// `mirror_average` (the landmark lifter only) the window also goes through as its mirror image, in the
+// same batch, and the rows are the mean of the two, the mirrored one mirrored back (mirror_features;
+// the camera's cx and the up's x negated).
+std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up,
+                                  bool mirror_average);
 
 // The mean of the betas of T blended rows [T, kWidth]: one body for the whole capture.
 std::vector<float> mean_betas(const std::vector<float>& rows, uint32_t T);

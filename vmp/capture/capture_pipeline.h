@@ -34,6 +34,9 @@ struct CaptureOptions {
   // A video encoder of kind "landmarks" (the landmark lifter) reads BlazePose's landmarks instead of crops:
   // its tracker's weights (the boxes above are then unused; the person's box is the landmarks').
   landmarks::PoseTrackerOptions blazepose;
+  // The landmark lifter also runs on each window's mirror image and the two motions are averaged
+  // (capture_detail::capture_window): 4-5 mm closer on held-out renders for twice the lifter's work.
+  bool mirror_average = true;
   Progress progress;
 };
 

@@ -323,6 +323,9 @@ Command add_capture(CLI::App& app) {
                                               "[x, y, w, h] or null");
   app.add_option("--landmarks", a->landmark_model, "the landmark capture model's BlazePose: lite, full (what it was trained "
                                                    "on), heavy or a converted file")->capture_default_str();
+  app.add_flag_callback("--no-mirror-average", [a] { a->capture.mirror_average = false; },
+                        "landmark lifter: run each window once, not also on its mirror image with the two motions averaged "
+                        "(half the lifter's work; 4-5 mm further from the truth on held-out renders)");
   app.add_flag_callback("--no-silhouette", [a] { a->capture.silhouette = false; },
                "boxes from the HOG detector alone: without this, where the camera holds still the box is the person's "
                "silhouette against the video's median background (the detector's box, or the previous one, picks it)");

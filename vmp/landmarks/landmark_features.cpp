@@ -23,4 +23,22 @@ void landmark_features(const FramePose& p, const LandmarkBox& b, float* f) {
   }
 }
 
+uint32_t mirror_landmark(uint32_t j) {
+  // 1-3 and 4-6 are the left and right eye's points, then the pairs ear, mouth corner, shoulder, elbow,
+  // wrist, pinky, index, thumb, hip, knee, ankle, heel and foot index, left (odd) before right.
+  if (j == 0 || j >= kBodyLandmarks) return j;
+  if (j <= 6) return j <= 3 ? j + 3 : j - 3;
+  return j % 2 ? j + 1 : j - 1;
+}
+
+void mirror_landmark_features(const float* f, float* out) {
+  for (uint32_t j = 0; j < kBodyLandmarks; ++j) {
+    const float* from = f + mirror_landmark(j) * kLandmarkFeatures;
+    float* to = out + j * kLandmarkFeatures;
+    std::copy_n(from, kLandmarkFeatures, to);
+    to[0] = -from[0];
+    to[2] = -from[2];
+  }
+}
+
 }  // namespace vmp::landmarks

@@ -23,4 +23,13 @@ LandmarkBox landmark_box(const FramePose& pose, float context = kLandmarkBoxCont
 // features: kBodyLandmarks * 6 floats in model.py landmark_features' order.
 void landmark_features(const FramePose& pose, const LandmarkBox& box, float* features);
 
+// BlazePose's landmark that is `j`'s mirror image (left <-> right; the nose is its own).
+uint32_t mirror_landmark(uint32_t j);
+
+// One frame's features (kBodyLandmarks * 6 floats) as the frame flipped left-right gives them: left and
+// right landmarks swapped, u and the world point's x negated (the flipped points' box is the flipped
+// box, so u maps exactly). vmp/reference/train_landmarks.py mirrored_features. `features` and
+// `mirrored` must not overlap.
+void mirror_landmark_features(const float* features, float* mirrored);
+
 }  // namespace vmp::landmarks

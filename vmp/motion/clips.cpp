@@ -128,6 +128,27 @@ void rotate_features(float* f, uint32_t frames, const float turn[9]) {
   }
 }
 
+uint32_t mirror_smpl_joint(uint32_t j) {
+  // Pelvis, then left/right hip, spine1, knees, spine2, ankles, spine3, feet, neck, collars, head,
+  // shoulders, elbows, wrists and hands: the sided joints come left before right.
+  static constexpr uint8_t kMirror[24] = {0, 2, 1, 3, 5, 4, 6, 8, 7, 9, 11, 10, 12, 14, 13, 15, 17, 16, 19, 18, 21, 20, 23, 22};
+  return j < 24 ? kMirror[j] : j;
+}
+
+void mirror_features(float* f, uint32_t frames) {
+  // F R F flips the sign of R's entries (i, j) with exactly one of i, j = 0: in the 6D (rows 0 and 1)
+  // entries 1, 2 (row 0) and 3 (row 1).
+  static constexpr float kSign[6] = {1, -1, -1, -1, 1, 1};
+  float rotations[144];
+  for (uint32_t t = 0; t < frames; ++t) {
+    float* row = f + size_t(t) * kMotionFeatures;
+    row[0] = -row[0];
+    std::copy_n(row + 3, 144, rotations);
+    for (uint32_t j = 0; j < 24; ++j)
+      for (int k = 0; k < 6; ++k) row[3 + 6 * j + k] = kSign[k] * rotations[6 * mirror_smpl_joint(j) + k];
+  }
+}
+
 void turn_features(std::vector<float>& f, uint32_t frames, double yaw) {
   float R[9];
   geo::to_rows(geo::yaw_rotation(yaw), R);

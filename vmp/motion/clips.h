@@ -58,6 +58,13 @@ void turn_features(std::vector<float>& features, uint32_t frames, double yaw);
 // the origin): the root's rotation becomes R times it (its 6D made a rotation first), the translation
 // R times it; the joints' own rotations and the betas stay.
 void rotate_features(float* features, uint32_t frames, const float R[9]);
+// SMPL's joint that is `j`'s mirror image (left <-> right; the spine, neck, head and pelvis are their own).
+uint32_t mirror_smpl_joint(uint32_t j);
+// Every one of `frames` rows of features [.., 157] as a mirror that flips x (through the origin) shows
+// the motion: left and right joints swapped, every rotation R made F R F with F = diag(-1, 1, 1), the
+// translation's x negated; the betas stay (the body is taken as symmetric). Twice gives the rows back.
+// vmp/reference/train_prior.py mirrored_motion.
+void mirror_features(float* features, uint32_t frames);
 // Back from features [frames, 157] (translations taken as they are; betas: the frames' mean).
 MotionClip motion_from_features(const std::vector<float>& features, uint32_t frames, double fps);
 

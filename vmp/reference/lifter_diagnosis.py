@@ -15,10 +15,10 @@ Rows (MPJPE pelvis-aligned and PA-MPJPE over SMPL's 24 joints, mean and median o
   - clean landmarks: the lifter on the geometric features of the same views (BlazePose's points placed on the
     body and projected by the view's own camera, world points exact): what the lifter does with a perfect
     detector;
-  - mirror-averaged: the mean of the joints from the features and from their mirror image (mirrored back).
+  - mirror-averaged: what `vmp capture` does by default (train_landmarks.captured): the mean of the camera-frame
+    motions from the features and from their mirror image, the mirrored one mirrored back.
 and the clip rotation's error in degrees (the best rotation between the decoded and true joints over the clip).
 """
-import argparse
 import os
 import sys
 
@@ -27,10 +27,9 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from metrics import mpjpe, pa_mpjpe  # noqa: E402
-from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, load_exported  # noqa: E402
-from train_landmarks import load_rendered, mirrored_features  # noqa: E402
-from train_prior import MIRROR, MIRROR_X, Body  # noqa: E402
-from train_video import decode_and_project, load_generator, prior_encoder  # noqa: E402
+from train_landmarks import captured, held_out_arguments, lifter_and_generator, load_rendered  # noqa: E402
+from train_prior import Body  # noqa: E402
+from train_video import decode_and_project, prior_encoder  # noqa: E402
 
 
 def clip_rotation_error_deg(j, jt):
@@ -44,19 +43,10 @@ def clip_rotation_error_deg(j, jt):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--holdout", required=True, help="held-out views from `vmp synth --landmarks`")
-    ap.add_argument("--model", required=True, help="a landmark capture model folder (video_encoder.safetensors)")
-    ap.add_argument("--prior", required=True, help="model folder with motion_encoder and motion_generator")
-    ap.add_argument("--body", required=True)
-    ap.add_argument("--threads", type=int, default=2)
-    a = ap.parse_args()
+    a = held_out_arguments(__doc__.split("\n\n")[0]).parse_args()
     torch.set_num_threads(a.threads)
-    gen, gen_cfg, _ = load_generator(a.prior)
+    enc, gen = lifter_and_generator(a.model, a.prior)
     body = Body(a.body)
-    enc = LandmarkVideoEncoder(dict(VIDEO_LANDMARKS, d_model=gen_cfg["d_model"]))
-    load_exported(enc, os.path.join(a.model, "video_encoder.safetensors"))
-    enc.eval()
     held = load_rendered(a.holdout, body, prior_encoder(a.prior))
     n, T = held["f_bp"].shape[:2]
     valid = torch.ones(1, T, dtype=torch.bool)
@@ -77,9 +67,9 @@ def main():
             mu_t, orient_t = held["mu"][i:i + 1], held["R"][i:i + 1, :2, :].reshape(1, 6)
             mu, orient = lifted(held["f_bp"][i:i + 1])
             j = joints(mu, orient)
-            mirrored = joints(*lifted(mirrored_features(held["f_bp"][i:i + 1])))[:, MIRROR] @ MIRROR_X
             preds = [j, joints(mu, orient_t), joints(mu_t, orient), joints(mu_t, orient_t),
-                     joints(*lifted(held["f_geo"][i:i + 1])), (j + mirrored) / 2]
+                     joints(*lifted(held["f_geo"][i:i + 1])),
+                     captured(enc, gen, body, held["f_bp"][i:i + 1], valid, mirror_average=True)[1][0]]
             rows.append([[mpjpe(p, jt).item() * 1000, pa_mpjpe(p.double(), jt.double()).item() * 1000] for p in preds])
             rot_err.append(clip_rotation_error_deg(j, jt))
     r = np.array(rows)

@@ -39,12 +39,12 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import body_landmarks  # noqa: E402
 import safetensors_io  # noqa: E402
 from metrics import accel_error, mpjpe, pa_mpjpe  # noqa: E402
-from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, landmark_features, load_exported  # noqa: E402
+from model import VIDEO_LANDMARKS, LandmarkVideoEncoder, landmark_features, load_exported, to_camera  # noqa: E402
 from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from train_prior import (MIRROR, MIRROR_X, Body, augmented_window, cosine_schedule, data_terms, load_dataset,  # noqa: E402
-                         mirror_rotations, rot6d, start_logs)
+                         mirror_rotations, mirrored_motion, rot6d, start_logs)
 from synth_views import camera_from_world, normalized  # noqa: E402
-from train_video import (decode_and_project, decoded_joints_loss, export_lifter, load_generator,  # noqa: E402
+from train_video import (decode_and_project, decoded_joints_loss, export_lifter, load_generator, project,  # noqa: E402
                          prior_encoder, round_to_half, teacher_targets)
 
 BP_SMPL = list(body_landmarks.TO_SMPL.keys())
@@ -220,7 +220,45 @@ def geometric_batch(clips, cumulative, T, n, rng, body, encoder, rendered, noise
     return f, mu, C, j2d, joints
 
 
-def evaluate(enc, gen, body, held):
+def held_out_arguments(description):
+    """The command line of the scripts that score a lifter on held-out views (lifter_diagnosis.py, rescore_lifter.py)."""
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--holdout", required=True, help="held-out views from `vmp synth --landmarks`")
+    ap.add_argument("--model", required=True, help="a landmark capture model folder (video_encoder.safetensors)")
+    ap.add_argument("--prior", required=True, help="model folder with motion_encoder and motion_generator")
+    ap.add_argument("--body", required=True)
+    ap.add_argument("--threads", type=int, default=2)
+    return ap
+
+
+def lifter_and_generator(model, generator_folder):
+    """The lifter of a landmark capture model folder (eval mode) and the frozen generator of `generator_folder`."""
+    gen, gen_cfg, _ = load_generator(generator_folder)
+    enc = LandmarkVideoEncoder(dict(VIDEO_LANDMARKS, d_model=gen_cfg["d_model"]))
+    load_exported(enc, os.path.join(model, "video_encoder.safetensors"))
+    return enc.eval(), gen
+
+
+def window_in_camera(enc, gen, features, valid, mirror_average=False):
+    """What `vmp capture` makes of windows of landmark features [B, T, 33*6] (vmp::capture_detail::capture_window):
+    the camera-frame motion [B, T, 157] (the latent decoded and turned into the camera) and the weak-perspective
+    camera [B, T, 3]. With mirror_average (the engine's default) the windows' mirror images go through too, and
+    both are the mean of the two, the mirrored ones mirrored back (the camera's cx negated)."""
+    mu, _, cam, _, orient = enc(features, valid)
+    motion, cam = to_camera(gen(mu, valid)[0], orient, valid), cam.reshape(*valid.shape, 3)
+    if mirror_average:
+        mu_m, _, cam_m, _, orient_m = enc(mirrored_features(features), valid)
+        motion = (motion + mirrored_motion(to_camera(gen(mu_m, valid)[0], orient_m, valid))) / 2
+        cam = (cam + cam_m.reshape(*valid.shape, 3) * torch.tensor([1.0, -1.0, 1.0])) / 2
+    return motion, cam
+
+
+def captured(enc, gen, body, features, valid, mirror_average=False):
+    """window_in_camera's motion posed and projected with its camera: project's (2-D [B, T, 24, 2], joints)."""
+    return project(body, *window_in_camera(enc, gen, features, valid, mirror_average))
+
+
+def evaluate(enc, gen, body, held, mirror_average=False):
     """Held-out means over the views: the capture's MPJPE (pelvis-aligned), PA-MPJPE, 2-D (crop px), acceleration
     error (mm / frame^2), all 24 joints; then on the 12 points BlazePose shares with SMPL (hips-centred): the
     capture's MPJPE, PA-MPJPE, acceleration error, and BlazePose's world points' own."""
@@ -231,8 +269,7 @@ def evaluate(enc, gen, body, held):
     with torch.no_grad():
         for i in range(n):
             valid = torch.ones(1, T, dtype=torch.bool)
-            mu, _, cam, _, orient = enc(held["f_bp"][i:i + 1], valid)
-            x2d, j = decode_and_project(gen, body, mu, orient, valid, cam)
+            x2d, j = captured(enc, gen, body, held["f_bp"][i:i + 1], valid, mirror_average)
             j, jt = j[0], held["X"][i]
             px = x2d[0] * held["side"][i][:, None, None] / 2 + held["center"][i][:, None]
             hips = lambda x: x - (x[:, 1:2] + x[:, 2:3]) / 2  # noqa: E731
@@ -417,6 +454,8 @@ def main():
         round_to_half(enc)
     e = evaluate(enc, gen, body, held)
     report("final" + (" (float16)" if args.half else ""), e)
+    e_mirror = evaluate(enc, gen, body, held, mirror_average=True)
+    report("final, averaged with the mirror image (vmp capture's default)", e_mirror)
     hrnet = {}
     if args.hrnet:
         h = hrnet_row(args.hrnet, held, body)
@@ -430,6 +469,7 @@ def main():
                               "joints_weight": args.joints_weight, "init": args.init,
                               "float16": args.half, "data_terms": terms,
                               **{"heldout_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES, e)},
+                              **{"heldout_mirror_average_" + n: round(float(x), 3) for n, x in zip(EVAL_NAMES[:7], e_mirror)},
                               **{"heldout_prior_floor_" + n: round(float(x), 3)
                                  for n, x in zip(("mpjpe_mm", "pa_mpjpe_mm", "accel_mm"), floor)}, **hrnet})
     export_lifter(enc, args.out, meta, args.half, gen_path)

@@ -64,6 +64,16 @@ def mirror_rotations(R):
     return (MIRROR_X @ R @ MIRROR_X)[..., MIRROR, :, :]
 
 
+def mirrored_motion(m):
+    """Features [..., 157] of the motion mirrored in x (x -> -x through the origin): mirror_rotations on the 6D
+    rows and the translation's x negated; the betas stay. vmp::mirror_features does the same in C++."""
+    out = m.clone()
+    out[..., 0] = -m[..., 0]
+    d6 = m[..., 3:147].reshape(*m.shape[:-1], 24, 6)[..., MIRROR, :]
+    out[..., 3:147] = (d6 * torch.tensor([1.0, -1.0, -1.0, -1.0, 1.0, 1.0])).flatten(-2)  # F R F on rows 0 and 1
+    return out
+
+
 def load_clip(vmp, path, tmp):
     """(poses [T, 72] axis-angle, trans [T, 3]) at 25 fps, through `vmp convert`."""
     out = os.path.join(tmp, f"clip{abs(hash(path))}.npz")
@@ -214,7 +224,13 @@ def self_check():
     shares = equal_database_shares([1.0, 1.0, 2.0, 4.0], ["bandai", "cmu", "cmu", "hdm05"])
     assert abs(sum(shares[1:3]) - 1 / 3) < 1e-12 and abs(shares[0] - 1 / 3) < 1e-12 and abs(shares[3] - 1 / 3) < 1e-12
     assert abs(shares[2] / shares[1] - 2.0) < 1e-12, "the clips within a database keep their proportions"
-    print("train_prior self-check: grown feed-forward unchanged, database shares equal", flush=True)
+    R = rot6d_to_matrix(torch.randn(3, 24, 6))
+    m = torch.cat([torch.randn(3, 3), R[..., :2, :].flatten(-3), torch.randn(3, 10)], -1)
+    mm = mirrored_motion(m)
+    assert torch.allclose(rot6d_to_matrix(mm[:, 3:147].reshape(3, 24, 6)), mirror_rotations(R), atol=1e-6)
+    assert torch.equal(mirrored_motion(mm), m) and torch.equal(mm[:, 147:], m[:, 147:])
+    print("train_prior self-check: grown feed-forward unchanged, database shares equal, mirrored motion = "
+          "mirror_rotations", flush=True)
 
 
 def augmented_window(clips, T, rng, cumulative=None):
