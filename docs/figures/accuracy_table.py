@@ -22,6 +22,12 @@ def main():
         f"rendered clips of validation takes, randomised scenes and cameras | {f['capture.mpjpe']} mm | {f['capture.pa_mpjpe']} mm "
         f"| accel. error {f['capture.accel']} mm/frame² | no comparable figure: the paper scores real video with 3-D "
         "truth (3DPW, Human3.6M), which this project cannot have |",
+    ]
+    if "capture_single.mpjpe" in f:
+        rows.append(f"| the same without averaging each window with its mirror image (`--no-mirror-average`) | the same clips | "
+                    f"{f['capture_single.mpjpe']} mm | {f['capture_single.pa_mpjpe']} mm | accel. error "
+                    f"{f['capture_single.accel']} mm/frame² | |")
+    rows += [
         f"| the same, on the 12 points BlazePose shares with SMPL | the same clips | {f['capture.mpjpe12']} mm | "
         f"{f['capture.pa_mpjpe12']} mm | accel. error {f['capture.accel12']} mm/frame² | |",
         f"| BlazePose's own world points, the same 12 points | the same clips | {f['blazepose_world.mpjpe12']} mm | "

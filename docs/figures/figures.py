@@ -11,7 +11,8 @@ weights or a new benchmark run that forgets the docs shows up in the diff.
         --rectify-log build/figures/test_rectify_guard.txt --stream-log build/figures/test_capture_stream.txt \\
         --bench docs/bench/vmp_bench.json -o build/figures/figures.json
 
-Names: capture.* (vmp/data/capture's held-out figures, its metadata), walk.* (the quick start's accuracy
+Names: capture.* (vmp/data/capture's held-out figures, its metadata, as `vmp capture` runs it by default) and
+capture_single.* (the lifter alone, `--no-mirror-average`), walk.* (the quick start's accuracy
 clip), squats.px12 (the real clip against MediaPipe), prior.* (the 'all' row of `vmp eval --dataset`),
 agreement.* and tracker.* (test_blazepose's printout), rectify_walk.* (test_rectify_guard's), live.*
 (test_capture_stream's), bench.* (the recorded vmp_bench run; an entry's
@@ -54,9 +55,18 @@ def safetensors_metadata(path):
 
 
 def capture_figures(folder):
+    """capture.* are what `vmp capture` gives by default: each window averaged with its mirror image where the
+    metadata has those figures (heldout_mirror_average_*, train_landmarks.py or rescore_lifter.py), the lifter
+    alone otherwise; capture_single.* the lifter alone (`--no-mirror-average`)."""
     meta = json.loads(safetensors_metadata(os.path.join(folder, "video_encoder.safetensors"))["config"])["trained"]
     out = {"capture.views": str(meta["heldout_views"])}
     out.update({name: f"{meta[key]:.1f}" for key, name in CAPTURE_KEYS.items() if key in meta})
+    mirrored = {name: f"{meta[key.replace('heldout_', 'heldout_mirror_average_', 1)]:.1f}"
+                for key, name in CAPTURE_KEYS.items()
+                if name.startswith("capture.") and key.replace("heldout_", "heldout_mirror_average_", 1) in meta}
+    if mirrored:
+        out.update({name.replace("capture.", "capture_single.", 1): out[name] for name in mirrored})
+        out.update(mirrored)
     return out
 
 
