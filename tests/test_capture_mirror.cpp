@@ -111,6 +111,28 @@ TEST(MotionMirror, ConjugatesTheRotationsOfTheSwappedJoints) {
   EXPECT_EQ(m, f);
 }
 
+// The two passes agree where the mirrored-back clip rotation is within 90 degrees of the window's own.
+TEST(MotionMirror, PassesAgreeWithinNinetyDegrees) {
+  float aa[3] = {0.3f, -1.1f, 0.4f}, R[9];
+  vmp::rot::axis_angle_to_matrix(aa, R);
+  float own[6];
+  vmp::rot::matrix_to_rot6d(R, own);
+  const float F[3] = {-1, 1, 1};
+  for (auto [degrees, agree] : {std::pair{0.0, true}, {80.0, true}, {100.0, false}, {180.0, false}}) {
+    float turn_aa[3] = {0.f, float(degrees * M_PI / 180), 0.f}, Y[9], B[9], mirrored[9], d6[6];
+    vmp::rot::axis_angle_to_matrix(turn_aa, Y);
+    for (int i = 0; i < 3; ++i)  // B = Y R, then seen in the mirror: F B F
+      for (int j = 0; j < 3; ++j) {
+        B[3 * i + j] = 0;
+        for (int k = 0; k < 3; ++k) B[3 * i + j] += Y[3 * i + k] * R[3 * k + j];
+      }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) mirrored[3 * i + j] = F[i] * B[3 * i + j] * F[j];
+    vmp::rot::matrix_to_rot6d(mirrored, d6);
+    EXPECT_EQ(vmp::capture_detail::mirror_agrees(own, d6), agree) << degrees << " degrees apart";
+  }
+}
+
 class CaptureWindowMirror : public vmp_test::DeviceTest {};
 
 // One window of the shipped lifter and its generator, as the lifter is and averaged with its mirror image:

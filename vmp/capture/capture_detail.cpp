@@ -73,6 +73,17 @@ std::vector<float> mean_betas(const std::vector<float>& rows, uint32_t T) {
   return betas;
 }
 
+bool mirror_agrees(const float* orient, const float* mirrored_orient) {
+  float A[9], B[9];
+  rot::rot6d_to_matrix(orient, A);
+  rot::rot6d_to_matrix(mirrored_orient, B);
+  // trace(A^T F B F) with F = diag(-1, 1, 1): F B F flips the entries with exactly one index 0.
+  double trace = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) trace += double(A[3 * i + j]) * B[3 * i + j] * ((i == 0) != (j == 0) ? -1 : 1);
+  return (trace - 1) / 2 > 0;  // the cosine of the angle between them
+}
+
 std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up,
                                   bool mirror_average) {
   const uint32_t clips = mirror_average ? 2 : 1;
@@ -94,7 +105,10 @@ std::vector<float> capture_window(Model& model, const std::vector<float>& inputs
   // the (still) camera the windows agree, so they are blended there.
   to_camera(motion, code.orient, clip);
   std::vector<float> rows(size_t(length) * kWidth);
-  for (uint32_t c = 0; c < clips; ++c) {
+  // Where the two passes disagree on which way the person faces (clip rotations over 90 degrees apart,
+  // one of BlazePose's front-back confusions), their mean would be neither: the window's own pass alone.
+  const uint32_t used = mirror_average && mirror_agrees(code.orient.data(), code.orient.data() + 6) ? 2 : 1;
+  for (uint32_t c = 0; c < used; ++c) {
     float* m = &motion[size_t(c) * W * kMotionFeatures];
     float R[9];
     rot::rot6d_to_matrix(&code.orient[size_t(c) * 6], R);
@@ -105,7 +119,7 @@ std::vector<float> capture_window(Model& model, const std::vector<float>& inputs
       u.x = -u.x;
       for (uint32_t t = 0; t < length; ++t) cam[t * 3 + 1] = -cam[t * 3 + 1];
     }
-    const float share = 1.f / float(clips);
+    const float share = 1.f / float(used);
     up += u * double(length) * double(share);
     for (uint32_t t = 0; t < length; ++t) {
       float* row = &rows[size_t(t) * kWidth];

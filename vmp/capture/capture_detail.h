@@ -45,12 +45,16 @@ CropWindow landmark_input(const landmarks::FramePose& pose, float* features);
 // One window's input: `length` rows of F floats from row `first` of `rows`, zeros up to W rows.
 std::vector<float> window_inputs(const std::vector<float>& rows, size_t F, uint32_t first, uint32_t length, uint32_t W);
 
+// Whether a window's clip rotation and its mirror image's, mirrored back (F R F, F = diag(-1, 1, 1)), are
+// within 90 degrees of each other (6D each): where they are not, capture_window keeps the window's own.
+bool mirror_agrees(const float* orient, const float* mirrored_orient);
+
 // One window through the video encoder and the generator: `inputs` [W, the encoder's floats a frame]
 // of which the first `length` are real; rows [length, kWidth] (the motion in the camera frame, then
 // the camera); `up` gains the prior's up in the camera frame, weighted by the length. With
 // `mirror_average` (the landmark lifter only) the window also goes through as its mirror image, in the
 // same batch, and the rows are the mean of the two, the mirrored one mirrored back (mirror_features;
-// the camera's cx and the up's x negated).
+// the camera's cx and the up's x negated), where the two agree (mirror_agrees).
 std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up,
                                   bool mirror_average);
 

@@ -243,13 +243,18 @@ def window_in_camera(enc, gen, features, valid, mirror_average=False):
     """What `vmp capture` makes of windows of landmark features [B, T, 33*6] (vmp::capture_detail::capture_window):
     the camera-frame motion [B, T, 157] (the latent decoded and turned into the camera) and the weak-perspective
     camera [B, T, 3]. With mirror_average (the engine's default) the windows' mirror images go through too, and
-    both are the mean of the two, the mirrored ones mirrored back (the camera's cx negated)."""
+    both are the mean of the two, the mirrored ones mirrored back (the camera's cx negated), for each window whose
+    two clip rotations are within 90 degrees of each other (vmp::capture_detail::mirror_agrees); the others keep
+    their own pass."""
     mu, _, cam, _, orient = enc(features, valid)
     motion, cam = to_camera(gen(mu, valid)[0], orient, valid), cam.reshape(*valid.shape, 3)
     if mirror_average:
         mu_m, _, cam_m, _, orient_m = enc(mirrored_features(features), valid)
-        motion = (motion + mirrored_motion(to_camera(gen(mu_m, valid)[0], orient_m, valid))) / 2
-        cam = (cam + cam_m.reshape(*valid.shape, 3) * torch.tensor([1.0, -1.0, 1.0])) / 2
+        back = MIRROR_X @ rot6d_to_matrix(orient_m) @ MIRROR_X
+        cosine = ((rot6d_to_matrix(orient).transpose(-1, -2) @ back).diagonal(dim1=-2, dim2=-1).sum(-1) - 1) / 2
+        share = (cosine > 0).to(motion.dtype)[:, None, None] / 2  # the mirrored pass's share of each window
+        motion = (1 - share) * motion + share * mirrored_motion(to_camera(gen(mu_m, valid)[0], orient_m, valid))
+        cam = (1 - share) * cam + share * cam_m.reshape(*valid.shape, 3) * torch.tensor([1.0, -1.0, 1.0])
     return motion, cam
 
 
