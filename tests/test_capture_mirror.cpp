@@ -14,6 +14,7 @@
 #include "tests/torch_golden.h"
 #include "vmp/capture/capture_detail.h"
 #include "vmp/landmarks/landmark_features.h"
+#include "vmp/math/geometry.h"
 #include "vmp/math/rotations.h"
 #include "vmp/model/model_folder.h"
 #include "vmp/motion/clips.h"
@@ -117,17 +118,12 @@ TEST(MotionMirror, PassesAgreeWithinNinetyDegrees) {
   vmp::rot::axis_angle_to_matrix(aa, R);
   float own[6];
   vmp::rot::matrix_to_rot6d(R, own);
-  const float F[3] = {-1, 1, 1};
+  const vmp::geo::Mat F = vmp::geo::rows({-1, 0, 0}, {0, 1, 0}, {0, 0, 1});
   for (auto [degrees, agree] : {std::pair{0.0, true}, {80.0, true}, {100.0, false}, {180.0, false}}) {
-    float turn_aa[3] = {0.f, float(degrees * M_PI / 180), 0.f}, Y[9], B[9], mirrored[9], d6[6];
-    vmp::rot::axis_angle_to_matrix(turn_aa, Y);
-    for (int i = 0; i < 3; ++i)  // B = Y R, then seen in the mirror: F B F
-      for (int j = 0; j < 3; ++j) {
-        B[3 * i + j] = 0;
-        for (int k = 0; k < 3; ++k) B[3 * i + j] += Y[3 * i + k] * R[3 * k + j];
-      }
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) mirrored[3 * i + j] = F[i] * B[3 * i + j] * F[j];
+    // The window turned by `degrees` about the vertical, then seen in the mirror: F (Y R) F.
+    const vmp::geo::Mat turned = vmp::geo::yaw_rotation(degrees * M_PI / 180) * vmp::geo::from_rows(R);
+    float mirrored[9], d6[6];
+    vmp::geo::to_rows(F * turned * F, mirrored);
     vmp::rot::matrix_to_rot6d(mirrored, d6);
     EXPECT_EQ(vmp::capture_detail::mirror_agrees(own, d6), agree) << degrees << " degrees apart";
   }

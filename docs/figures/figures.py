@@ -61,9 +61,9 @@ def capture_figures(folder):
     meta = json.loads(safetensors_metadata(os.path.join(folder, "video_encoder.safetensors"))["config"])["trained"]
     out = {"capture.views": str(meta["heldout_views"])}
     out.update({name: f"{meta[key]:.1f}" for key, name in CAPTURE_KEYS.items() if key in meta})
-    mirrored = {name: f"{meta[key.replace('heldout_', 'heldout_mirror_average_', 1)]:.1f}"
-                for key, name in CAPTURE_KEYS.items()
-                if name.startswith("capture.") and key.replace("heldout_", "heldout_mirror_average_", 1) in meta}
+    averaged = {name: key.replace("heldout_", "heldout_mirror_average_", 1)
+                for key, name in CAPTURE_KEYS.items() if name.startswith("capture.")}
+    mirrored = {name: f"{meta[key]:.1f}" for name, key in averaged.items() if key in meta}
     if mirrored:
         out.update({name.replace("capture.", "capture_single.", 1): out[name] for name in mirrored})
         out.update(mirrored)

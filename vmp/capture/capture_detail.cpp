@@ -77,11 +77,9 @@ bool mirror_agrees(const float* orient, const float* mirrored_orient) {
   float A[9], B[9];
   rot::rot6d_to_matrix(orient, A);
   rot::rot6d_to_matrix(mirrored_orient, B);
-  // trace(A^T F B F) with F = diag(-1, 1, 1): F B F flips the entries with exactly one index 0.
-  double trace = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) trace += double(A[3 * i + j]) * B[3 * i + j] * ((i == 0) != (j == 0) ? -1 : 1);
-  return (trace - 1) / 2 > 0;  // the cosine of the angle between them
+  const geo::Mat F = geo::rows({-1, 0, 0}, {0, 1, 0}, {0, 0, 1});
+  const geo::Mat D = glm::transpose(geo::from_rows(A)) * F * geo::from_rows(B) * F;  // the turn from one to the other
+  return (D[0][0] + D[1][1] + D[2][2] - 1) / 2 > 0;  // the cosine of its angle
 }
 
 std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up,
