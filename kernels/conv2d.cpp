@@ -41,7 +41,7 @@ void fold_batchnorm(std::vector<float>& weight, std::vector<float>& bias, const 
 }
 
 Conv2d::Conv2d(engine::Device& device, Variant variant) : device_(device), variant_(variant) {
-  if (variant_ == Variant::subgroup_full_width) variant_ = Variant::subgroup, narrow_ = false;
+  if (variant_ == Variant::subgroup_full_width) variant_ = Variant::subgroup, narrow_ = false, short_ = false;
   if (variant_ == Variant::automatic) variant_ = subgroup_core_fits(device.caps()) ? Variant::subgroup : Variant::simple;
   if (variant_ == Variant::subgroup) {
     if (!subgroup_core_fits(device.caps())) VMP_FAIL("conv2d: the subgroup variant needs shuffles and subgroups of 8, 16 or 32");
@@ -75,14 +75,25 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
   if (variant_ == Variant::subgroup) {
     const bool ragged = sh.Cin % 4 != 0;
     const bool narrow = narrow_ && sh.Cout <= 2 * sgs_;
-    // The variants kernels/CMakeLists.txt declares: by subgroup size, narrow output, ragged input channels.
-    const std::string name =
-        "conv2d_sg" + std::to_string(sgs_) + (narrow ? "_narrow" : "") + (ragged ? "_ragged" : "");
+    // A short tile where the whole layer has no more output pixels than a subgroup's tile holds
+    // (twice its rows when narrow; every short one is built below the GEMM's TM): a lane
+    // multiply-adds TM rows a k-quad, used or not.
+    uint32_t rows = 0;
+    if (short_ && !ragged)
+      for (uint32_t r : tiles::kConvShortRows)
+        if (!rows && r < subgroup_rows(sgs_) && M <= uint64_t(narrow ? 2 : 1) * r) rows = r;
+    // The variants kernels/CMakeLists.txt declares: by subgroup size, narrow output, ragged input
+    // channels, short tiles.
+    const std::string name = "conv2d_sg" + std::to_string(sgs_) + (narrow ? "_narrow" : "") +
+                             (ragged ? "_ragged" : "") + (rows ? "_rows" + std::to_string(rows) : "");
     desc.spirv = shaders::find(name);
     if (!desc.spirv) VMP_FAIL("conv2d: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
-    SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout);
+    SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout, rows);
+    if (rows)  // one subgroup a workgroup does the work (the others find no pixels), so that lavapipe
+               // spreads the column tiles over its threads rather than running them in one workgroup
+      t = {1, kLocalSize / sgs_, (sh.Cout + 4 * sgs_ - 1) / (4 * sgs_), 1};
     if (narrow) {  // one half-subgroup spans every channel; a subgroup takes twice the pixels
-      const uint64_t tile_rows = uint64_t(kLocalSize / sgs_) * 2 * subgroup_rows(sgs_);
+      const uint64_t tile_rows = uint64_t(kLocalSize / sgs_) * 2 * (rows ? rows : subgroup_rows(sgs_));
       t = {1, kLocalSize / sgs_, 1, (M + tile_rows - 1) / tile_rows};
     }
     p.wn = t.wn;

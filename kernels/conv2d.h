@@ -44,8 +44,9 @@ void fold_batchnorm(std::vector<float>& weight, std::vector<float>& bias, const 
 
 class Conv2d {
  public:
-  // subgroup takes the narrow kernel for Cout <= 2 * subgroup size (conv2d.comp, NARROW);
-  // subgroup_full_width never does (for tests and measurements).
+  // subgroup takes the narrow kernel for Cout <= 2 * subgroup size (conv2d.comp, NARROW) and a short
+  // tile for layers of at most 4 or 16 output pixels; subgroup_full_width takes neither, only the
+  // GEMM's own tile (for tests and measurements).
   enum class Variant { automatic, subgroup, subgroup_full_width, simple };
   explicit Conv2d(engine::Device& device, Variant variant = Variant::automatic);
   // x [N, H, W, round_up4(Cin)], packed weight, bias [Cout] (optional), residual and out
@@ -59,7 +60,7 @@ class Conv2d {
   engine::Device& device_;
   Variant variant_;
   uint32_t sgs_ = 0;
-  bool narrow_ = true;
+  bool narrow_ = true, short_ = true;
 };
 
 // Reference in double: x [N, H, W, Cp] (padding ignored), weight in PyTorch's layout, out

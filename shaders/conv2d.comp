@@ -27,7 +27,9 @@
 // a row's A value comes by two shuffles from the same constant lane (one per half) and a select.
 #define HALVES (NARROW != 0u ? 2u : 1u)
 #define HALF_LANES (SGS / HALVES)
-#define AF (HALVES * TM / SGS)
+// A texels each lane fetches a k-quad: its rows of the subgroup's HALVES x TM pixels. Short tiles
+// (TM < SGS, for layers of few output pixels) still fetch one, of which only TM lanes' are used.
+#define AF ((HALVES * TM + SGS - 1u) / SGS)
 #ifndef C_RAGGED
 #define C_RAGGED 0u  // Cin % 4 != 0: the last channel quad is masked (its padding may hold anything)
 #endif
@@ -107,7 +109,7 @@ void main() {
       b_row += 4 * b_step;
       [[unroll]] for (uint i = 0; i < TM; ++i) {
         vec4 a = subgroupShuffle(av[i / SGS], i % SGS);
-        if (NARROW != 0u) a = mix(a, subgroupShuffle(av[TM / SGS + i / SGS], i % SGS), upper);
+        if (NARROW != 0u) a = mix(a, subgroupShuffle(av[(TM + i) / SGS], (TM + i) % SGS), upper);
         acc[i] += a.x * b0 + a.y * b1 + a.z * b2 + a.w * b3;
       }
     }

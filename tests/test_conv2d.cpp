@@ -90,7 +90,11 @@ TEST_P(Conv2dTest, AwkwardShapes) {
                                shape(1, 7, 7, 256, 40, 3, 1), shape(1, 5, 5, 4, 4, 1, 2), shape(3, 8, 6, 36, 70, 3, 2),
                                // around the narrow kernel's bound, Cout <= 2 * subgroup size (16, 32 or 64)
                                shape(1, 23, 19, 32, 32, 3, 1), shape(2, 9, 7, 12, 17, 3, 1), shape(1, 6, 5, 8, 1, 3, 1),
-                               shape(1, 11, 3, 20, 16, 1, 1), shape(1, 5, 13, 16, 33, 3, 1), shape(1, 4, 4, 8, 63, 3, 1)})
+                               shape(1, 11, 3, 20, 16, 1, 1), shape(1, 5, 13, 16, 33, 3, 1), shape(1, 4, 4, 8, 63, 3, 1),
+                               // the short tiles (at most 4 or 16 output pixels; wider than the narrow kernel)
+                               shape(1, 2, 2, 36, 70, 1, 1), shape(1, 1, 1, 40, 131, 1, 1), shape(3, 2, 3, 20, 67, 3, 2),
+                               shape(1, 3, 5, 52, 97, 3, 1), shape(1, 17, 1, 12, 65, 1, 1), shape(1, 2, 2, 64, 1, 2, 1),
+                               shape(1, 3, 3, 28, 30, 1, 1)})
     check(s, true, false, kernels::Activation::none, GetParam(), seed += 10);
 }
 
