@@ -239,17 +239,22 @@ def lifter_and_generator(model, generator_folder):
     return enc.eval(), gen
 
 
-def window_in_camera(enc, gen, features, valid, mirror_average=False):
+def window_in_camera(enc, gen, features, valid, mirror_average=False, refine=None):
     """What `vmp capture` makes of windows of landmark features [B, T, 33*6] (vmp::capture_detail::capture_window):
     the camera-frame motion [B, T, 157] (the latent decoded and turned into the camera) and the weak-perspective
     camera [B, T, 3]. With mirror_average (the engine's default) the windows' mirror images go through too, and
     both are the mean of the two, the mirrored ones mirrored back (the camera's cx negated), for each window whose
     two clip rotations are within 90 degrees of each other (vmp::capture_detail::mirror_agrees); the others keep
-    their own pass."""
-    mu, _, cam, _, orient = enc(features, valid)
+    their own pass. `refine` (an experiment, not in the engine: fit_landmarks.py) maps (features, mu, cam,
+    orient) to a refined (mu, cam, orient) for each pass before it is decoded."""
+    def lifted(f):
+        mu, _, cam, _, orient = enc(f, valid)
+        return refine(f, mu, cam, orient) if refine else (mu, cam, orient)
+
+    mu, cam, orient = lifted(features)
     motion, cam = to_camera(gen(mu, valid)[0], orient, valid), cam.reshape(*valid.shape, 3)
     if mirror_average:
-        mu_m, _, cam_m, _, orient_m = enc(mirrored_features(features), valid)
+        mu_m, cam_m, orient_m = lifted(mirrored_features(features))
         back = MIRROR_X @ rot6d_to_matrix(orient_m) @ MIRROR_X
         cosine = ((rot6d_to_matrix(orient).transpose(-1, -2) @ back).diagonal(dim1=-2, dim2=-1).sum(-1) - 1) / 2
         share = (cosine > 0).to(motion.dtype)[:, None, None] / 2  # the mirrored pass's share of each window
@@ -258,12 +263,12 @@ def window_in_camera(enc, gen, features, valid, mirror_average=False):
     return motion, cam
 
 
-def captured(enc, gen, body, features, valid, mirror_average=False):
+def captured(enc, gen, body, features, valid, mirror_average=False, refine=None):
     """window_in_camera's motion posed and projected with its camera: project's (2-D [B, T, 24, 2], joints)."""
-    return project(body, *window_in_camera(enc, gen, features, valid, mirror_average))
+    return project(body, *window_in_camera(enc, gen, features, valid, mirror_average, refine))
 
 
-def evaluate(enc, gen, body, held, mirror_average=False):
+def evaluate(enc, gen, body, held, mirror_average=False, refine=None):
     """Held-out means over the views: the capture's MPJPE (pelvis-aligned), PA-MPJPE, 2-D (crop px), acceleration
     error (mm / frame^2), all 24 joints; then on the 12 points BlazePose shares with SMPL (hips-centred): the
     capture's MPJPE, PA-MPJPE, acceleration error, and BlazePose's world points' own."""
@@ -274,7 +279,7 @@ def evaluate(enc, gen, body, held, mirror_average=False):
     with torch.no_grad():
         for i in range(n):
             valid = torch.ones(1, T, dtype=torch.bool)
-            x2d, j = captured(enc, gen, body, held["f_bp"][i:i + 1], valid, mirror_average)
+            x2d, j = captured(enc, gen, body, held["f_bp"][i:i + 1], valid, mirror_average, refine)
             j, jt = j[0], held["X"][i]
             px = x2d[0] * held["side"][i][:, None, None] / 2 + held["center"][i][:, None]
             hips = lambda x: x - (x[:, 1:2] + x[:, 2:3]) / 2  # noqa: E731
