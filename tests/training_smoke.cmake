@@ -159,6 +159,10 @@ run(${python} ${SOURCE}/vmp/reference/train_landmarks.py --dataset ${OUT}/datase
     --steps 2 --batch 2 --save-every 2 --joints-weight 1 --half --mirror)
 expect_said_and_rows("the prior's own floor on the held-out views" ${OUT}/landmark_lifter/heldout.csv 2
                      "train_landmarks.py (a held-out row for step 2)")
+# The image-point fit beside the lifter (fit_landmarks.py, an experiment in the reference), briefly.
+run(${python} ${SOURCE}/vmp/reference/fit_landmarks.py --holdout ${OUT}/lm_held --model ${OUT}/landmark_lifter
+    --prior ${OUT}/prior --body ${OUT}/random/body.safetensors --steps 2)
+expect_said("step both passes fitted, then averaged" "fit_landmarks.py (its four rows)")
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_landmarks --model ${OUT}/landmark_lifter --landmarks lite -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_lifter --model ${OUT}/lifter -q)
