@@ -15,7 +15,11 @@ void bench_gemm(Session& session) {
   // Transformer shapes (1024 tokens = 16 clips x 64 frames, width 256, ff 1024) and the square case;
   // tiny keeps the widths and takes 64 tokens.
   const uint32_t M = session.tiny() ? 64 : 1024;
-  const Shape shapes[] = {{M, 256, 256}, {M, 768, 256}, {M, 1024, 256}, {M, 256, 1024}, {M, 1024, 1024}};
+  // Then the landmark lifter's own (vmp capture's default): one window and its mirror image, 2 x (32
+  // frames + the cls token) = 66 tokens at width 128: the frame embedding (198 -> 128), attention's
+  // in-projection, its out-projection and the feed-forward pair (ff 512).
+  const Shape shapes[] = {{M, 256, 256}, {M, 768, 256}, {M, 1024, 256}, {M, 256, 1024}, {M, 1024, 1024},
+                          {66, 128, 198}, {66, 384, 128}, {66, 128, 128}, {66, 512, 128}, {66, 128, 512}};
   kernels::Gemm gemm(dev);
   const std::string variant = gemm.variant() == kernels::Gemm::Variant::subgroup
                                   ? "subgroup-" + std::to_string(gemm.subgroup_size())
@@ -25,8 +29,11 @@ void bench_gemm(Session& session) {
     const std::string name = "linear M=" + std::to_string(sh.M) + " N=" + std::to_string(sh.N) + " K=" +
                              std::to_string(sh.K);
     if (!session.wants(name)) continue;
-    auto x = random_floats(size_t(sh.M) * sh.K, 3), w = random_floats(size_t(sh.N) * sh.K, 4),
-         b = random_floats(sh.N, 5);
+    // Activations rows are round_up4(K) floats apart, as the engine lays them out (the padding zero).
+    const uint32_t lda = kernels::round_up4(sh.K);
+    auto x = random_floats(size_t(sh.M) * lda, 3), w = random_floats(size_t(sh.N) * sh.K, 4), b = random_floats(sh.N, 5);
+    for (size_t i = 0; i < x.size(); ++i)
+      if (i % lda >= sh.K) x[i] = 0.f;
     engine::Buffer bx(dev, x.size() * 4, engine::MemoryKind::device, "x");
     engine::Buffer by(dev, size_t(sh.M) * sh.N * 4, engine::MemoryKind::device, "y");
     dev.upload(bx, 0, x.data(), x.size() * 4);
@@ -44,7 +51,7 @@ void bench_gemm(Session& session) {
     std::vector<float> got(size_t(sh.M) * sh.N), want(got.size());
     dev.download(by, 0, got.data(), got.size() * 4);
     const uint32_t zero[3] = {0, 0, 0};
-    kernels::gemm_ref(gs, {x.data(), 0, sh.K, {0, 0, 0}}, {w.data(), 0, sh.K, {0, 0, 0}}, want.data(), 0, sh.N, zero,
+    kernels::gemm_ref(gs, {x.data(), 0, lda, {0, 0, 0}}, {w.data(), 0, sh.K, {0, 0, 0}}, want.data(), 0, sh.N, zero,
                       b.data(), nullptr, {});
     session.verify(r, got, want, 1e-4f);
     if (r.ok) r.timing = time_work(dev, repeat, rec);

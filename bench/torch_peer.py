@@ -187,9 +187,11 @@ def main():
 
     m = 64 if args.config == "tiny" else 1024
     clips = 2 if args.config == "tiny" else 16
-    for n, k in [(256, 256), (768, 256), (1024, 256), (256, 1024), (1024, 1024)]:
-        if wants(f"linear M={m} N={n} K={k}"):
-            entries[f"linear M={m} N={n} K={k}"] = best_of_modes(torch.nn.Linear(k, n), [torch.randn(m, k)], args.repeat)
+    # vmp_bench's GEMM shapes: the transformer's, then the landmark lifter's (66 tokens, bench_gemm.cpp).
+    for m_, n, k in [(m, n, k) for n, k in [(256, 256), (768, 256), (1024, 256), (256, 1024), (1024, 1024)]] + \
+            [(66, 128, 198), (66, 384, 128), (66, 128, 128), (66, 512, 128), (66, 128, 512)]:
+        if wants(f"linear M={m_} N={n} K={k}"):
+            entries[f"linear M={m_} N={n} K={k}"] = best_of_modes(torch.nn.Linear(k, n), [torch.randn(m_, k)], args.repeat)
 
     qkv = [torch.randn(clips, 4, 64, 64) for _ in range(3)]
     attention = Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / 8.0, dim=-1) @ v)
