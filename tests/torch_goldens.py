@@ -343,10 +343,47 @@ def capture_window(out, folder, seed="1"):
     safetensors_io.save(out, {"features": features[0], **rows}, {"config": json.dumps({"frames": T, "seed": int(seed)})})
 
 
+def capture_window_fit(out, folder, seed, body_path):
+    """capture_window with the fit to the image points (vmp::fit_image_points, fit_landmarks.gauss_newton_fit, 2
+    steps) on one window whose image points are the lifter's own decoded points, projected by its camera, plus
+    noise (the world points and visibility random): rows as capture_window's, once as the lifter is and once
+    averaged with the mirror image; the body is the file the test wrote (the model's stand-in body)."""
+    import model
+    from fit_landmarks import BODY_POINTS, gauss_newton_fit
+    import body_landmarks
+    from smpl import rot6d_to_matrix
+    from train_landmarks import window_in_camera
+    from train_prior import Body
+    from train_video import load_generator
+
+    torch.manual_seed(int(seed))
+    enc, cfg = trained(model.video_encoder, os.path.join(folder, "video_encoder.safetensors"))
+    gen = load_generator(folder)[0]
+    body = Body(body_path)
+    T = cfg["max_frames"]
+    features = landmark_inputs(1, T, cfg["landmarks"])
+    valid = torch.ones(1, T, dtype=torch.bool)
+    with torch.no_grad():
+        mu, _, cam, _, orient = enc(features, valid)
+        motion = model.to_camera(gen(mu, valid)[0], orient, valid)
+        R = rot6d_to_matrix(motion[..., 3:147].reshape(T, 24, 6))
+        P = body_landmarks.landmarks_3d(body, R, motion[0, :, 147:147 + body.S])
+        cam = cam.reshape(T, 3)
+        box = cam[:, None, :1] * (P[..., :2] + cam[:, None, 1:]) + 0.02 * torch.randn(T, 33, 2)
+        f = features.reshape(T, 33, 6).clone()
+        f[:, BODY_POINTS, :2] = box[:, BODY_POINTS]
+        features = f.reshape(1, T, -1)
+        fit = gauss_newton_fit(gen, body, iterations=2)
+        rows = {name: torch.cat(window_in_camera(enc, gen, features, valid, mirror, fit), -1)[0]
+                for name, mirror in (("rows", False), ("rows_mirror_average", True))}
+    safetensors_io.save(out, {"features": features[0], **rows}, {"config": json.dumps({"frames": T, "seed": int(seed)})})
+
+
 if __name__ == "__main__":
     cases = {"encoder_layer": encoder_layer, "metrics": metrics, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
              "hrnet_macs": hrnet_macs, "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block,
-             "video_encoder": video_encoder, "capture_window": capture_window}
+             "video_encoder": video_encoder, "capture_window": capture_window,
+             "capture_window_fit": capture_window_fit}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
     cases[sys.argv[1]](*sys.argv[2:])

@@ -133,6 +133,7 @@ static CaptureOptions options_of(const CaptureSettings& s) {
   CaptureOptions o;
   o.window = s.window, o.overlap = s.overlap, o.context = s.context, o.silhouette = s.silhouette;
   o.mirror_average = s.mirror_average;
+  o.fit.iterations = s.fit_iterations;
   // A landmark lifter's BlazePose: the shipped full model (what the shipped lifter was trained on).
   const std::string landmarks = shipped_landmarks_folder();
   if (!landmarks.empty()) {

@@ -6,6 +6,7 @@
 
 #include "engine/error.h"
 #include "vmp/capture/capture_pipeline.h"
+#include "vmp/capture/image_point_fit.h"
 #include "vmp/math/rotations.h"
 #include "vmp/motion/clips.h"
 
@@ -83,21 +84,24 @@ bool mirror_agrees(const float* orient, const float* mirrored_orient) {
 }
 
 std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up,
-                                  bool mirror_average) {
+                                  bool mirror_average, const ImagePointFitOptions* fit) {
   const uint32_t clips = mirror_average ? 2 : 1;
   const Clips clip{clips, W, std::vector<uint32_t>(clips, length)};
   std::vector<float> batch = inputs;
+  const bool fitting = fit && fit->iterations > 0;
+  constexpr size_t F = landmarks::kBodyLandmarks * landmarks::kLandmarkFeatures;
+  if ((mirror_average || fitting) && (model.video_config().kind != "landmarks" || inputs.size() != size_t(W) * F))
+    VMP_FAIL(std::string(mirror_average ? "the mirror average" : "fitting to the image points") +
+             " is for the landmark lifter's input (" + std::to_string(F) + " floats a frame)");
   if (mirror_average) {
     // The second clip is the window seen in a mirror: its motion, mirrored back, is a second estimate
     // of the same motion, whose errors are not the first one's (BlazePose and the lifter are not
     // symmetric); their mean is 4-5 mm closer on the held-out renders (docs/BLAZEPOSE.md).
-    constexpr size_t F = landmarks::kBodyLandmarks * landmarks::kLandmarkFeatures;
-    if (model.video_config().kind != "landmarks" || inputs.size() != size_t(W) * F)
-      VMP_FAIL("the mirror average is for the landmark lifter's input (" + std::to_string(F) + " floats a frame)");
     batch.resize(2 * inputs.size());
     for (uint32_t t = 0; t < W; ++t) landmarks::mirror_landmark_features(&inputs[t * F], &batch[(W + t) * F]);
   }
-  const VideoCode code = model.encode_video(batch, clip);
+  VideoCode code = model.encode_video(batch, clip);
+  if (fitting) fit_image_points(model, batch, clip, code.z.mu, code.orient, code.cam, *fit);
   std::vector<float> motion = model.decode(code.z.mu, clip);
   // Each window's motion is at the prior's canonical heading, which turns with the person; seen from
   // the (still) camera the windows agree, so they are blended there.

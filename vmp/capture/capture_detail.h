@@ -13,6 +13,7 @@
 
 namespace vmp {
 struct CaptureOptions;
+struct ImagePointFitOptions;
 }
 
 namespace vmp::capture_detail {
@@ -55,8 +56,10 @@ bool mirror_agrees(const float* orient, const float* mirrored_orient);
 // `mirror_average` (the landmark lifter only) the window also goes through as its mirror image, in the
 // same batch, and the rows are the mean of the two, the mirrored one mirrored back (mirror_features;
 // the camera's cx and the up's x negated), where the two agree (mirror_agrees).
+// With `fit` (iterations > 0; the landmark lifter only) each pass's latent, clip rotation and camera are
+// fitted to BlazePose's image points first (vmp/capture/image_point_fit.h).
 std::vector<float> capture_window(Model& model, const std::vector<float>& inputs, uint32_t length, uint32_t W, geo::Vec& up,
-                                  bool mirror_average);
+                                  bool mirror_average, const ImagePointFitOptions* fit = nullptr);
 
 // The mean of the betas of T blended rows [T, kWidth]: one body for the whole capture.
 std::vector<float> mean_betas(const std::vector<float>& rows, uint32_t T);

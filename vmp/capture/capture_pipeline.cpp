@@ -63,13 +63,14 @@ std::vector<float> blend_windows(Model& model, VideoMotion& r, uint32_t T, const
   r.windows = windows.size();
   const size_t frame_floats = model.video_config().input_floats();
   const bool mirror = o.mirror_average && model.video_config().kind == "landmarks";
+  const ImagePointFitOptions* fit = o.fit.iterations && model.video_config().kind == "landmarks" ? &o.fit : nullptr;
   WindowBlender blend(T, kWidth, 0);
   up = geo::Vec(0.0);
   report(o, "capture", 0, T);
   for (const Window& w : windows) {
     std::vector<float> images(size_t(W) * frame_floats, 0.f);
     inputs(w.first, w.length, images.data());
-    std::vector<float> rows = capture_window(model, images, w.length, W, up, mirror);
+    std::vector<float> rows = capture_window(model, images, w.length, W, up, mirror, fit);
     blend.add(w, std::move(rows), overlap, true);
     report(o, "capture", w.first + w.length, T);
   }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "vmp/capture/image_point_fit.h"
 #include "vmp/capture/person_track.h"
 #include "vmp/capture/video_frames.h"
 #include "vmp/landmarks/pose_tracker.h"
@@ -37,6 +38,9 @@ struct CaptureOptions {
   // The landmark lifter also runs on each window's mirror image and the two motions are averaged
   // (capture_detail::capture_window): 4-5 mm closer on held-out renders for twice the lifter's work.
   bool mirror_average = true;
+  // The landmark lifter: each pass's latent, clip rotation and camera fitted to BlazePose's image points
+  // under the prior (vmp/capture/image_point_fit.h); off by default (0 iterations).
+  ImagePointFitOptions fit{0};
   Progress progress;
 };
 

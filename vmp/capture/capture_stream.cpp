@@ -77,7 +77,8 @@ void CaptureStream::make_ticks() {
 void CaptureStream::run_window(uint32_t first, uint32_t length) {
   const size_t F = model_.video_config().input_floats();
   std::vector<float> rows =
-      capture_detail::capture_window(model_, capture_detail::window_inputs(ticks_, F, first, length, window_), length, window_, up_, options_.mirror_average);
+      capture_detail::capture_window(model_, capture_detail::window_inputs(ticks_, F, first, length, window_), length, window_, up_, options_.mirror_average,
+                                     options_.fit.iterations ? &options_.fit : nullptr);
   if (blend_->frames() < first + length) blend_->grow(first + length);
   blend_->add({first, length}, std::move(rows), overlap_, true);
 }
@@ -159,7 +160,8 @@ std::vector<StreamFrame> CaptureStream::provisional() {
   const uint32_t length = uint32_t(std::min<size_t>(window_, N)), first = uint32_t(N - length);
   const size_t F = model_.video_config().input_floats();
   std::vector<float> rows =
-      capture_detail::capture_window(model_, capture_detail::window_inputs(ticks_, F, first, length, window_), length, window_, up, options_.mirror_average);
+      capture_detail::capture_window(model_, capture_detail::window_inputs(ticks_, F, first, length, window_), length, window_, up, options_.mirror_average,
+                                     options_.fit.iterations ? &options_.fit : nullptr);
   if (blend.frames() < N) blend.grow(uint32_t(N));
   blend.add({first, length}, std::move(rows), overlap_, true);
   return frames_from(blend, N, true, up, true);

@@ -60,6 +60,94 @@ def image_point_fit(gen, body, steps=80, lr=0.02, wz=0.01, scale=0.03):
     return refine
 
 
+def _rotation_of(w):
+    """exp([w]x) [B, 3, 3] for w [B, 3] (Rodrigues), as image_point_fit.cpp's rotation_of."""
+    angle = w.norm(dim=-1)
+    k = w / angle.clamp(min=1e-12)[:, None]
+    K = torch.zeros(w.shape[0], 3, 3, dtype=w.dtype)
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K = K - K.transpose(1, 2)
+    R = torch.eye(3, dtype=w.dtype) + torch.sin(angle)[:, None, None] * K + (1 - torch.cos(angle))[:, None, None] * K @ K
+    return torch.where((angle < 1e-12)[:, None, None], torch.eye(3, dtype=w.dtype).expand_as(R), R)
+
+
+def gauss_newton_fit(gen, body, iterations=4, wz=0.01, scale=0.03, step=5e-2, damping=1e-3, attempts=4):
+    """The engine's fit (vmp/capture/image_point_fit.cpp), as a `refine`: the same objective as image_point_fit's
+    (the engine's generator gives each clip the mean of its frames' betas, so the points are posed with it here
+    too) by Levenberg-Marquardt: the latent's Jacobian by forward differences of `step`, the turn's (a rotation
+    applied before the clip's) and the camera's by hand; a step is taken where it lowers the window's objective,
+    else tried again with the damping 4 times larger (at most `attempts` times an iteration; a third after a
+    success)."""
+    def points_of(mu, R):
+        B, T = mu.shape[0], points_of.T
+        valid = torch.ones(B, T, dtype=torch.bool)
+        motion = gen(mu, valid)[0]
+        motion = torch.cat([motion[..., :147], motion[..., 147:].mean(1, keepdim=True).expand_as(motion[..., 147:])], -1)
+        motion = to_camera(motion, R[:, :2, :].reshape(B, 6).float(), valid)
+        Rm = rot6d_to_matrix(motion[..., 3:147].reshape(B * T, 24, 6))
+        betas = motion[..., 147:147 + body.S].reshape(B * T, -1)
+        P = body_landmarks.landmarks_3d(body, Rm, betas).reshape(B, T, 33, 3)[:, :, BODY_POINTS]
+        J0 = body.bones(Rm, betas)[0][:, 0].reshape(B, T, 3)
+        return P.double(), J0.double()
+
+    def refine(features, mu0, cam0, orient0):
+        B, T = features.shape[:2]
+        points_of.T = T
+        K, Z = len(BODY_POINTS), mu0.shape[1]
+        seen = features.reshape(B, T, 33, 6)[:, :, BODY_POINTS].double()
+        uv, vis = seen[..., :2], seen[..., 5]
+        mu, R, cam = mu0.clone(), rot6d_to_matrix(orient0).double(), cam0.reshape(B, T, 3).double()
+
+        def objective(P, cam, mu):
+            r2 = ((cam[..., None, :1] * (P[..., :2] + cam[..., None, 1:]) - uv) ** 2).sum(-1)
+            return ((r2 / (r2 + scale ** 2)) * vis).sum((1, 2)) / T + wz * ((mu - mu0).double() ** 2).sum(-1)
+
+        with torch.no_grad():
+            P, J0 = points_of(mu, R)
+            loss, lam = objective(P, cam, mu), torch.full((B,), damping, dtype=torch.double)
+            for _ in range(iterations):
+                Pp, _ = points_of((mu[:, None, :] + step * torch.eye(Z)[None]).reshape(B * Z, Z), R.repeat_interleave(Z, 0))
+                s = cam[..., 0][:, :, None, None]                                              # [B, T, 1, 1]
+                e = s * (P[..., :2] + cam[..., None, 1:]) - uv                                 # [B, T, K, 2]
+                J = torch.zeros(B, T, K, 2, Z + 3 + 3 * T, dtype=torch.double)
+                J[..., :Z] = (s[:, None] * (Pp.reshape(B, Z, T, K, 3)[..., :2] - P[:, None, ..., :2]) / step).permute(0, 2, 3, 4, 1)
+                Q = P - J0[:, :, None]
+                for a in range(3):
+                    J[..., Z + a] = s * torch.cross(torch.eye(3, dtype=torch.double)[a].expand_as(Q), Q, dim=-1)[..., :2]
+                for t in range(T):
+                    J[:, t, :, :, Z + 3 + 3 * t] = P[:, t, :, :2] + cam[:, t, None, 1:]
+                    J[:, t, :, 0, Z + 4 + 3 * t] = cam[:, t, None, 0]
+                    J[:, t, :, 1, Z + 5 + 3 * t] = cam[:, t, None, 0]
+                r2 = (e ** 2).sum(-1, keepdim=True)
+                w = (vis[..., None] * scale ** 2 / (r2 + scale ** 2) ** 2 / T).expand(B, T, K, 2).reshape(B, -1)
+                Jf = J.reshape(B, T * K * 2, -1)
+                H = Jf.transpose(1, 2) @ (w[..., None] * Jf)
+                g = (Jf.transpose(1, 2) @ (w * e.reshape(B, -1))[..., None])[..., 0]
+                H[:, range(Z), range(Z)] += wz
+                g[:, :Z] += wz * (mu - mu0).double()
+                pending = torch.ones(B, dtype=torch.bool)
+                for _ in range(attempts):
+                    if not pending.any():
+                        break
+                    diag = torch.diagonal(H, dim1=1, dim2=2)
+                    A = H + torch.diag_embed(lam[:, None] * diag + 1e-9)
+                    d = -torch.linalg.solve(A, g[..., None])[..., 0]
+                    mu_t = mu + d[:, :Z].float()
+                    R_t = _rotation_of(d[:, Z:Z + 3]) @ R
+                    cam_t = cam + d[:, Z + 3:].reshape(B, T, 3)
+                    P_t, J0_t = points_of(mu_t, R_t)
+                    loss_t = objective(P_t, cam_t, mu_t)
+                    better = pending & (loss_t < loss)
+                    b3 = better[:, None, None]
+                    mu, R, cam = torch.where(better[:, None], mu_t, mu), torch.where(b3, R_t, R), torch.where(b3, cam_t, cam)
+                    P, J0 = torch.where(better[:, None, None, None], P_t, P), torch.where(b3, J0_t, J0)
+                    loss = torch.where(better, loss_t, loss)
+                    lam = torch.where(better, lam / 3, torch.where(pending, lam * 4, lam))
+                    pending = pending & ~better
+        return mu, cam.float().reshape(cam0.shape), R[:, :2, :].reshape(B, 6).float()
+    return refine
+
+
 def main():
     ap = held_out_arguments(__doc__.split("\n\n")[0])
     ap.add_argument("--steps", type=int, default=80, help="Adam steps a window")
@@ -67,6 +155,8 @@ def main():
     ap.add_argument("--wz", type=float, default=0.01, help="weight of |mu - mu_lifter|^2")
     ap.add_argument("--scale", type=float, default=0.03, help="the robust loss's scale, box units")
     ap.add_argument("--limit", type=int, default=0, help="only the first N views")
+    ap.add_argument("--gauss-newton", type=int, default=0, metavar="N",
+                    help="fit as the engine does (`vmp capture --fit N`): N Gauss-Newton steps instead of Adam")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     enc, gen = lifter_and_generator(a.model, a.prior)
@@ -74,9 +164,13 @@ def main():
         p.requires_grad_(False)
     body = Body(a.body)
     held = load_rendered(a.holdout, body, prior_encoder(a.prior), limit=a.limit)
-    fit = image_point_fit(gen, body, a.steps, a.lr, a.wz, a.scale)
-    print(f"{held['f_bp'].shape[0]} views of {a.holdout}, the lifter {a.model}, {a.steps} Adam steps a window "
-          f"(lr {a.lr}, wz {a.wz}, scale {a.scale})")
+    if a.gauss_newton:
+        fit = gauss_newton_fit(gen, body, a.gauss_newton, a.wz, a.scale)
+        how = f"{a.gauss_newton} Gauss-Newton steps a window (wz {a.wz}, scale {a.scale})"
+    else:
+        fit = image_point_fit(gen, body, a.steps, a.lr, a.wz, a.scale)
+        how = f"{a.steps} Adam steps a window (lr {a.lr}, wz {a.wz}, scale {a.scale})"
+    print(f"{held['f_bp'].shape[0]} views of {a.holdout}, the lifter {a.model}, {how}")
     for name, mirror, refine in (("as the lifter is", False, None), ("fitted", False, fit),
                                  ("averaged with the mirror image", True, None),
                                  ("both passes fitted, then averaged", True, fit)):
