@@ -165,6 +165,7 @@ run(${python} ${SOURCE}/vmp/reference/fit_landmarks.py --holdout ${OUT}/lm_held 
 expect_said("step both passes fitted, then averaged" "fit_landmarks.py (its four rows)")
 run(${VMP} render ${walk} -o ${OUT}/walk.avi --seconds 0.4 --width 160 --height 120 -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_landmarks --model ${OUT}/landmark_lifter --landmarks lite -q)
+run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_fitted --model ${OUT}/landmark_lifter --landmarks lite --fit 1 -q)
 run(${VMP} capture ${OUT}/walk.avi -o ${OUT}/captured_lifter --model ${OUT}/lifter -q)
 if(NOT EXISTS ${OUT}/captured_lifter/motion.npz)
   message(FATAL_ERROR "vmp capture with the keypoint lifter wrote no motion:\n${last_out}")
@@ -178,7 +179,8 @@ if(rc EQUAL 0 OR at EQUAL -1 OR EXISTS ${OUT}/too_long)
 endif()
 foreach(f prior/motion_encoder.safetensors prior/motion_generator.safetensors capture/video_encoder.safetensors
           capture/motion_generator.safetensors captured/motion.npz rectified.npz
-          landmark_lifter/video_encoder.safetensors landmark_lifter/motion_generator.safetensors captured_landmarks/motion.npz)
+          landmark_lifter/video_encoder.safetensors landmark_lifter/motion_generator.safetensors captured_landmarks/motion.npz
+          captured_fitted/motion.npz)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "${f} was not written")
   endif()

@@ -155,6 +155,7 @@ def main():
     ap.add_argument("--wz", type=float, default=0.01, help="weight of |mu - mu_lifter|^2")
     ap.add_argument("--scale", type=float, default=0.03, help="the robust loss's scale, box units")
     ap.add_argument("--limit", type=int, default=0, help="only the first N views")
+    ap.add_argument("--batch", type=int, default=1, help="views fitted together (each on its own)")
     ap.add_argument("--gauss-newton", type=int, default=0, metavar="N",
                     help="fit as the engine does (`vmp capture --fit N`): N Gauss-Newton steps instead of Adam")
     a = ap.parse_args()
@@ -175,7 +176,7 @@ def main():
                                  ("averaged with the mirror image", True, None),
                                  ("both passes fitted, then averaged", True, fit)):
         t0 = time.time()
-        e = evaluate(enc, gen, body, held, mirror_average=mirror, refine=refine)
+        e = evaluate(enc, gen, body, held, mirror_average=mirror, refine=refine, batch=a.batch)
         report(f"{name} ({time.time() - t0:.0f} s)", e)
 
 

@@ -268,20 +268,24 @@ def captured(enc, gen, body, features, valid, mirror_average=False, refine=None)
     return project(body, *window_in_camera(enc, gen, features, valid, mirror_average, refine))
 
 
-def evaluate(enc, gen, body, held, mirror_average=False, refine=None):
+def evaluate(enc, gen, body, held, mirror_average=False, refine=None, batch=1):
     """Held-out means over the views: the capture's MPJPE (pelvis-aligned), PA-MPJPE, 2-D (crop px), acceleration
     error (mm / frame^2), all 24 joints; then on the 12 points BlazePose shares with SMPL (hips-centred): the
-    capture's MPJPE, PA-MPJPE, acceleration error, and BlazePose's world points' own."""
+    capture's MPJPE, PA-MPJPE, acceleration error, and BlazePose's world points' own. `batch` views go through
+    together (each window on its own, as capture runs them)."""
     enc.eval()
     n = held["f_bp"].shape[0]
     T = held["f_bp"].shape[1]
     sums = np.zeros(10)
     with torch.no_grad():
+        out = []
+        for i0 in range(0, n, batch):
+            valid = torch.ones(min(batch, n - i0), T, dtype=torch.bool)
+            out += list(zip(*captured(enc, gen, body, held["f_bp"][i0:i0 + batch], valid, mirror_average, refine)))
         for i in range(n):
-            valid = torch.ones(1, T, dtype=torch.bool)
-            x2d, j = captured(enc, gen, body, held["f_bp"][i:i + 1], valid, mirror_average, refine)
-            j, jt = j[0], held["X"][i]
-            px = x2d[0] * held["side"][i][:, None, None] / 2 + held["center"][i][:, None]
+            x2d, j = out[i]
+            jt = held["X"][i]
+            px = x2d * held["side"][i][:, None, None] / 2 + held["center"][i][:, None]
             hips = lambda x: x - (x[:, 1:2] + x[:, 2:3]) / 2  # noqa: E731
             sub, sub_t = hips(j)[:, SMPL_BP], hips(jt)[:, SMPL_BP]
             bp = held["bp_world"][i][:, BP_SMPL]
