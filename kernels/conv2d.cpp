@@ -88,10 +88,10 @@ void Conv2d::record(engine::Stream& s, const Conv2dShape& sh, const engine::Bind
                              (ragged ? "_ragged" : "") + (rows ? "_rows" + std::to_string(rows) : "");
     desc.spirv = shaders::find(name);
     if (!desc.spirv) VMP_FAIL("conv2d: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
-    SubgroupTiling t = subgroup_tiling(sgs_, M, sh.Cout, rows);
-    if (rows)  // one subgroup a workgroup does the work (the others find no pixels), so that lavapipe
-               // spreads the column tiles over its threads rather than running them in one workgroup
-      t = {1, kLocalSize / sgs_, (sh.Cout + 4 * sgs_ - 1) / (4 * sgs_), 1};
+    // A short tile: one subgroup a workgroup does the work (the others find no pixels), so that lavapipe
+    // spreads the column tiles over its threads rather than running them in one workgroup.
+    SubgroupTiling t = rows ? SubgroupTiling{1, kLocalSize / sgs_, (sh.Cout + 4 * sgs_ - 1) / (4 * sgs_), 1}
+                            : subgroup_tiling(sgs_, M, sh.Cout);
     if (narrow) {  // one half-subgroup spans every channel; a subgroup takes twice the pixels
       const uint64_t tile_rows = uint64_t(kLocalSize / sgs_) * 2 * (rows ? rows : subgroup_rows(sgs_));
       t = {1, kLocalSize / sgs_, 1, (M + tile_rows - 1) / tile_rows};
