@@ -6,6 +6,7 @@
 // (tests/data/blazepose). Its peer: that runtime (@tensorflow/tfjs-tflite's WASM build with XNNPACK,
 // in Node, one thread: its Node build has no threads without web workers), run on the same crops
 // when Node and vmp/landmarks/upstream's packages are there. Then the whole default capture on that clip.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -192,7 +193,7 @@ namespace {
 void capture_entry(Session& session, const std::string& name, const char* model, const std::string& video,
                    const std::string& missing_why, bool have_reference, double bound_px, const char* against,
                    const std::function<double(const vmp::VideoMotion&)>& error_px, const char* clip,
-                   bool mirror_average = true) {
+                   bool mirror_average = true, bool fit = true) {
   Row r{name, "pipeline", {}, 0, false};
   ShippedCapture shipped = shipped_capture(session.device(), model);
   if (!shipped.model || !have_reference || !fs::exists(video)) {
@@ -204,6 +205,7 @@ void capture_entry(Session& session, const std::string& name, const char* model,
   vmp::Model& m = *shipped.model;
   vmp::CaptureOptions o = shipped.options;
   o.mirror_average = mirror_average;
+  if (!fit) o.fit.iterations = 0;
   vmp::VideoMotion out = vmp::capture_video(m, video, o);  // builds the graphs; the check
   const double mean = error_px(out);
   r.verified = mean <= bound_px;
@@ -249,10 +251,16 @@ void capture_entries(Session& session) {
   // The quick start's accuracy clip (CMU 35_03 drawn on the stand-in body, 640x480 at 25 fps, built
   // into build/share/vmp): video at the lifter's own rate, so one lifter frame per video frame where
   // the 5 fps squats clip has five. Verified: all 24 captured joints against the render's true ones.
-  const std::string name = "capture, landmark model full (walk.mp4, 25 fps)";
-  // The same with one lifter pass a window (--no-mirror-average): what the mirror image costs.
-  const std::string single = "capture, landmark model full, no mirror average (walk.mp4, 25 fps)";
-  if (!session.wants(name) && !session.wants(single)) return;
+  // The same without the fit to the image points (--fit 0), and with one lifter pass a window as well
+  // (--fit 0 --no-mirror-average): what the fit and the mirror image cost.
+  struct Form {
+    std::string name;
+    bool mirror, fit;
+  };
+  const Form forms[] = {{"capture, landmark model full (walk.mp4, 25 fps)", true, true},
+                        {"capture, landmark model full, no fit (walk.mp4, 25 fps)", true, false},
+                        {"capture, landmark model full, no fit, no mirror average (walk.mp4, 25 fps)", false, false}};
+  if (std::none_of(std::begin(forms), std::end(forms), [&](const Form& f) { return session.wants(f.name); })) return;
   const nlohmann::json labels =
       nlohmann::json::parse(std::ifstream(std::string(VMP_BINARY_DIR) + "/share/vmp/walk_labels.json"), nullptr, false);
   const auto from_render = [&](const vmp::VideoMotion& out) {
@@ -265,11 +273,11 @@ void capture_entries(Session& session) {
       }
     return count ? error / double(count) : 1e9;
   };
-  for (bool mirror : {true, false}) {
-    if (!session.wants(mirror ? name : single)) continue;
-    capture_entry(session, mirror ? name : single, "full", std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4",
+  for (const Form& f : forms) {
+    if (!session.wants(f.name)) continue;
+    capture_entry(session, f.name, "full", std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4",
                   "build/share/vmp/walk.mp4 or its labels are missing (made by the build)", !labels.is_discarded(), kWalkBoundPx,
-                  "the render's joints", from_render, "640x480 at 25 fps", mirror);
+                  "the render's joints", from_render, "640x480 at 25 fps", f.mirror, f.fit);
   }
 }
 

@@ -90,12 +90,15 @@ TEST_F(LiveCapture, EqualsBatchCaptureWhileTheFramesArrive) {
   // The same windows and blend; only the world and the betas differ (fixed from the first windows here,
   // from the whole video in batch capture).
   if (settle == vmp::CaptureStream::kSettleWindows) {
-    // Measured with lifter run 5: 0.90 px mean, 7.9 px max, 4.1 mm (settling on 1 window: 1.6 px, 9.1 px, 4.8 mm);
-    // run 3 gave 0.90 / 3.6 / 3.9. The max is one coordinate of one joint in one frame and moves with the
-    // weights; the mean is the measure.
-    EXPECT_LT(px, 1.5);
+    // Measured with lifter run 5 and the fit to the image points (capture's default since 2026-12-24): 1.70 px
+    // mean, 10.3 px max, 6.3 mm (settling on 1 window: 0.65 px, 3.7 px, 2.4 mm); without the fit (--fit 0) 0.93 /
+    // 8.1 / 3.8 (1 window: 1.66 / 9.5 / 4.6). The fit moves each window's latent on its own, and with it the
+    // window's betas (not measured apart): what the stream keeps from its first windows can differ more from what
+    // batch capture takes from the whole video. The max is one
+    // coordinate of one joint in one frame and moves with the weights; the mean is the measure.
+    EXPECT_LT(px, 2.0);
     EXPECT_LT(px_max, 12.0);
-    EXPECT_LT(mm, 5.0);
+    EXPECT_LT(mm, 7.5);
   }
   }
 }

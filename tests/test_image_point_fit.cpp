@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The landmark lifter's windows fitted to BlazePose's image points (vmp/capture/image_point_fit.h): the
 // fitted window against the PyTorch reference (fit_landmarks.gauss_newton_fit), with and without the mirror
-// image, and the fit bringing the body's points closer to the image points it was given.
+// image, along the model's fit directions and along every latent axis, and the fit bringing the body's points
+// closer to the image points it was given.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -57,13 +58,18 @@ TEST_F(ImagePointFit, FittedWindowMatchesTheReferenceAndComesCloserToTheImagePoi
   std::unique_ptr<vmp::Model> model = vmp::open_model(dev(), folder, "", "", nullptr);
   ASSERT_NE(model->body(), nullptr);
   const vmp::RestJoints rest = vmp::rest_joints_linear(*model->body());
-  vmp::ImagePointFitOptions fit;
-  fit.iterations = 2;
-  for (bool mirror : {false, true}) {
+  // The shipped folder's fit directions (fewer than the latent's axes: the fit's cheap form), then every axis.
+  EXPECT_FALSE(model->fit_directions().empty()) << folder << " has no fit_directions.safetensors";
+  EXPECT_LT(model->fit_directions().size(), size_t(model->motion_config().d_model) * model->motion_config().d_model);
+  for (const char* form : {"rows", "rows_mirror_average", "rows_every_axis"}) {
+    const bool mirror = form == std::string("rows_mirror_average");
+    vmp::ImagePointFitOptions fit;
+    fit.iterations = 2;
+    fit.every_axis = form == std::string("rows_every_axis");
     vmp::geo::Vec up(0.0), up_lifted(0.0);
     const std::vector<float> rows = vmp::capture_detail::capture_window(*model, features, T, T, up, mirror, &fit);
     const std::vector<float> lifted = vmp::capture_detail::capture_window(*model, features, T, T, up_lifted, mirror);
-    const std::vector<float> want = golden.read_f32(mirror ? "rows_mirror_average" : "rows");
+    const std::vector<float> want = golden.read_f32(form);
     // The betas (columns 147-156) left out, as in test_capture_mirror: the engine's generator gives each clip
     // the mean of its frames' betas, the reference each frame its own (the fit poses with the mean in both).
     std::vector<float> got_cols, want_cols;
@@ -77,10 +83,9 @@ TEST_F(ImagePointFit, FittedWindowMatchesTheReferenceAndComesCloserToTheImagePoi
     // whose float32 differences from PyTorch's, over the step, come back in each Gauss-Newton step.
     vmp_test::Tol tol = vmp_test::model_tolerance();
     tol.abs = tol.rel = 3e-3, tol.nmse = 1e-6;
-    EXPECT_TRUE(vmp_test::compare(got_cols, want_cols, tol,
-                                  mirror ? "fitted window averaged with its mirror image" : "fitted window"));
+    EXPECT_TRUE(vmp_test::compare(got_cols, want_cols, tol, form));
     const double before = image_point_distance(rest, lifted, features, T), after = image_point_distance(rest, rows, features, T);
-    EXPECT_LT(after, 0.8 * before) << (mirror ? "with the mirror image: " : "") << before << " -> " << after;
+    EXPECT_LT(after, 0.8 * before) << form << ": " << before << " -> " << after;
   }
   std::remove(path.c_str());
   std::remove(body_path.c_str());

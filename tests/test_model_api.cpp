@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 
@@ -110,6 +111,29 @@ TEST_F(ModelApiTest, MissingWeightsAndBadSizesAreClearErrors) {
   std::vector<float> j, v;
   EXPECT_NE(message([&] { model.pose(std::vector<float>(157), 1, j, v); }).find("no body model"), std::string::npos);
   std::remove(gen_path.c_str());
+}
+
+TEST(FitDirections, LoadedAndCheckedForShapeAndOrthonormalRows) {
+  const std::string path = testing::TempDir() + "/vmp_fit_directions.safetensors";
+  const auto write = [&](const std::vector<uint64_t>& shape, const std::vector<float>& values) {
+    engine::write_safetensors(path, {{"directions", shape, values, {}, {}}}, {});
+  };
+  // Two orthonormal rows of a 3-D latent: a rotation's first rows.
+  const float c = std::cos(0.3f), s = std::sin(0.3f);
+  write({2, 3}, {c, -s, 0, s, c, 0});
+  const std::vector<float> d = vmp::load_fit_directions(path, 3);
+  ASSERT_EQ(d.size(), 6u);
+  EXPECT_FLOAT_EQ(d[1], -s);
+  const auto message = [&](uint32_t latent) { return vmp_test::error_of([&] { vmp::load_fit_directions(path, latent); }); };
+  EXPECT_NE(message(4).find("must be [k, 4]"), std::string::npos) << message(4);
+  write({2, 3}, {1, 0, 0, 0.1f, 1, 0});
+  EXPECT_NE(message(3).find("not orthonormal (rows 0 and 1"), std::string::npos) << message(3);
+  write({1, 3}, {2, 0, 0});
+  EXPECT_NE(message(3).find("not orthonormal (rows 0 and 0"), std::string::npos) << message(3);
+  write({3}, {1, 0, 0});
+  EXPECT_NE(message(3).find("must be [k, 3]"), std::string::npos) << message(3);
+  std::remove(path.c_str());
+  EXPECT_NE(message(3).find(path), std::string::npos) << message(3);
 }
 
 TEST(ModelConfig, BadConfigsAreClearErrors) {

@@ -347,9 +347,10 @@ def capture_window_fit(out, folder, seed, body_path):
     """capture_window with the fit to the image points (vmp::fit_image_points, fit_landmarks.gauss_newton_fit, 2
     steps) on one window whose image points are the lifter's own decoded points, projected by its camera, plus
     noise (the world points and visibility random): rows as capture_window's, once as the lifter is and once
-    averaged with the mirror image; the body is the file the test wrote (the model's stand-in body)."""
+    averaged with the mirror image, along the folder's fit directions; and once along every latent axis. The
+    body is the file the test wrote (the model's stand-in body)."""
     import model
-    from fit_landmarks import BODY_POINTS, gauss_newton_fit
+    from fit_landmarks import BODY_POINTS, gauss_newton_fit, load_directions
     import body_landmarks
     from smpl import rot6d_to_matrix
     from train_landmarks import window_in_camera
@@ -373,9 +374,15 @@ def capture_window_fit(out, folder, seed, body_path):
         f = features.reshape(T, 33, 6).clone()
         f[:, BODY_POINTS, :2] = box[:, BODY_POINTS]
         features = f.reshape(1, T, -1)
-        fit = gauss_newton_fit(gen, body, iterations=2)
+        # The latent moves along the folder's fit directions where it has them (as vmp::Model loads them), and
+        # once along every axis (ImagePointFitOptions::every_axis).
+        path = os.path.join(folder, "fit_directions.safetensors")
+        directions = load_directions(path) if os.path.exists(path) else None
+        fit = gauss_newton_fit(gen, body, iterations=2, directions=directions)
         rows = {name: torch.cat(window_in_camera(enc, gen, features, valid, mirror, fit), -1)[0]
                 for name, mirror in (("rows", False), ("rows_mirror_average", True))}
+        every_axis = gauss_newton_fit(gen, body, iterations=2)
+        rows["rows_every_axis"] = torch.cat(window_in_camera(enc, gen, features, valid, False, every_axis), -1)[0]
     safetensors_io.save(out, {"features": features[0], **rows}, {"config": json.dumps({"frames": T, "seed": int(seed)})})
 
 

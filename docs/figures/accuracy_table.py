@@ -23,8 +23,12 @@ def main():
         f"| accel. error {f['capture.accel']} mm/frame² | no comparable figure: the paper scores real video with 3-D "
         "truth (3DPW, Human3.6M), which this project cannot have |",
     ]
-    if "capture_single.mpjpe" in f:
-        rows.append(f"| the same without averaging each window with its mirror image (`--no-mirror-average`) | the same clips | "
+    if "capture_fit.mpjpe" in f:
+        rows.append(f"| the same without fitting each window to BlazePose's image points (`--fit 0`) | the same clips | "
+                    f"{f['capture_mirror.mpjpe']} mm | {f['capture_mirror.pa_mpjpe']} mm | accel. error "
+                    f"{f['capture_mirror.accel']} mm/frame² | |")
+    if "capture_mirror.mpjpe" in f:
+        rows.append(f"| ... nor averaging each window with its mirror image (`--fit 0 --no-mirror-average`) | the same clips | "
                     f"{f['capture_single.mpjpe']} mm | {f['capture_single.pa_mpjpe']} mm | accel. error "
                     f"{f['capture_single.accel']} mm/frame² | |")
     rows += [

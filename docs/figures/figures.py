@@ -11,8 +11,9 @@ weights or a new benchmark run that forgets the docs shows up in the diff.
         --rectify-log build/figures/test_rectify_guard.txt --stream-log build/figures/test_capture_stream.txt \\
         --bench docs/bench/vmp_bench.json -o build/figures/figures.json
 
-Names: capture.* (vmp/data/capture's held-out figures, its metadata, as `vmp capture` runs it by default) and
-capture_single.* (the lifter alone, `--no-mirror-average`), walk.* (the quick start's accuracy
+Names: capture.* (vmp/data/capture's held-out figures, its metadata, as `vmp capture` runs it by default),
+capture_fit.* (the same: the fit to the image points), capture_mirror.* (the mirror average alone, `--fit 0`) and
+capture_single.* (the lifter alone, `--fit 0 --no-mirror-average`), walk.* (the quick start's accuracy
 clip), squats.px12 (the real clip against MediaPipe), prior.* (the 'all' row of `vmp eval --dataset`),
 agreement.* and tracker.* (test_blazepose's printout), rectify_walk.* (test_rectify_guard's), live.*
 (test_capture_stream's), bench.* (the recorded vmp_bench run; an entry's
@@ -55,18 +56,24 @@ def safetensors_metadata(path):
 
 
 def capture_figures(folder):
-    """capture.* are what `vmp capture` gives by default: each window averaged with its mirror image where the
-    metadata has those figures (heldout_mirror_average_*, train_landmarks.py or rescore_lifter.py), the lifter
-    alone otherwise; capture_single.* the lifter alone (`--no-mirror-average`)."""
+    """capture.* are what `vmp capture` gives by default: both passes of each window (its own and its mirror
+    image's) fitted to BlazePose's image points, then averaged, where the metadata has those figures
+    (heldout_fit_*, rescore_lifter.py); capture_mirror.* the mirror average without the fit (`--fit 0`);
+    capture_single.* the lifter alone (`--fit 0 --no-mirror-average`). A model scored before a way of running
+    it existed gives capture.* from the next simpler one."""
     meta = json.loads(safetensors_metadata(os.path.join(folder, "video_encoder.safetensors"))["config"])["trained"]
     out = {"capture.views": str(meta["heldout_views"])}
     out.update({name: f"{meta[key]:.1f}" for key, name in CAPTURE_KEYS.items() if key in meta})
-    averaged = {name: key.replace("heldout_", "heldout_mirror_average_", 1)
-                for key, name in CAPTURE_KEYS.items() if name.startswith("capture.")}
-    mirrored = {name: f"{meta[key]:.1f}" for name, key in averaged.items() if key in meta}
-    if mirrored:
-        out.update({name.replace("capture.", "capture_single.", 1): out[name] for name in mirrored})
-        out.update(mirrored)
+    single = {name: out[name] for name in CAPTURE_KEYS.values() if name.startswith("capture.") and name in out}
+    out.update({name.replace("capture.", "capture_single.", 1): v for name, v in single.items()})
+    for form, prefix in (("capture_mirror.", "heldout_mirror_average_"), ("capture_fit.", "heldout_fit_")):
+        got = {name: f"{meta[key.replace('heldout_', prefix, 1)]:.1f}" for key, name in CAPTURE_KEYS.items()
+               if name.startswith("capture.") and key.replace("heldout_", prefix, 1) in meta}
+        out.update({name.replace("capture.", form, 1): v for name, v in got.items()})
+        out.update(got)  # capture.*: the last way of running it that has figures, the default
+    if "heldout_fit_iterations" in meta:
+        out["capture_fit.iterations"] = str(meta["heldout_fit_iterations"])
+        out["capture_fit.directions"] = str(meta["heldout_fit_directions"])
     return out
 
 

@@ -39,8 +39,8 @@ struct CaptureOptions {
   // (capture_detail::capture_window): 4-5 mm closer on held-out renders for twice the lifter's work.
   bool mirror_average = true;
   // The landmark lifter: each pass's latent, clip rotation and camera fitted to BlazePose's image points
-  // under the prior (vmp/capture/image_point_fit.h); off by default (0 iterations).
-  ImagePointFitOptions fit{0};
+  // under the prior (vmp/capture/image_point_fit.h), 4 Gauss-Newton steps by default (0: off).
+  ImagePointFitOptions fit;
   Progress progress;
 };
 

@@ -6,6 +6,7 @@
 
 #include "engine/error.h"
 #include "vmp/landmarks/landmark_features.h"
+#include "vmp/math/geometry.h"
 #include "vmp/math/rotations.h"
 #include "vmp/motion/clips.h"
 
@@ -30,32 +31,6 @@ namespace {
 
 constexpr uint32_t kFirst = 11, kCount = 22;  // the body points: shoulders to toes (the face is left out)
 constexpr uint32_t kAttempts = 4;             // Levenberg-Marquardt tries a step this often, more damped each time
-
-using Mat3 = std::array<double, 9>;
-
-Mat3 mul(const Mat3& a, const Mat3& b) {
-  Mat3 c{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) c[3 * i + j] += a[3 * i + k] * b[3 * k + j];
-  return c;
-}
-
-void apply(const Mat3& R, const double* v, double* out) {
-  for (int i = 0; i < 3; ++i) out[i] = R[3 * i] * v[0] + R[3 * i + 1] * v[1] + R[3 * i + 2] * v[2];
-}
-
-// exp([w]x): Rodrigues.
-Mat3 rotation_of(const double* w) {
-  const double angle = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-  Mat3 R{1, 0, 0, 0, 1, 0, 0, 0, 1};
-  if (angle < 1e-12) return R;
-  const double x = w[0] / angle, y = w[1] / angle, z = w[2] / angle, s = std::sin(angle), c = 1 - std::cos(angle);
-  const Mat3 K{0, -z, y, z, 0, -x, -y, x, 0};
-  const Mat3 K2 = mul(K, K);
-  for (int i = 0; i < 9; ++i) R[i] += s * K[i] + c * K2[i];
-  return R;
-}
 
 // Solves (A) x = b in place for a symmetric positive definite A [n, n] (Cholesky); false if it is not.
 bool solve_spd(std::vector<double>& A, std::vector<double>& b, size_t n) {
@@ -87,15 +62,15 @@ bool solve_spd(std::vector<double>& A, std::vector<double>& b, size_t n) {
 struct ClipFit {
   uint32_t length = 0;
   std::vector<float> mu0, mu;
-  Mat3 R{};
-  std::vector<double> cam;             // [length, 3]
+  geo::Mat R{1.0};
+  std::vector<double> cam0, cam;       // [length, 3]: the lifter's, the current
   std::vector<double> points, pelvis;  // [length, kCount, 3], [length, 3]: the current state posed
   double loss = 0, damping = 0;
 };
 
 // The latents `mus` [n, d], each turned by its rotation, decoded and posed: points [n][length, kCount, 3] and
 // the rest pelvis [n][length, 3].
-void decode_points(Model& model, const RestJoints& rest, const std::vector<float>& mus, const std::vector<Mat3>& turns,
+void decode_points(Model& model, const RestJoints& rest, const std::vector<float>& mus, const std::vector<geo::Mat>& turns,
                    const std::vector<uint32_t>& lengths, uint32_t frames, std::vector<std::vector<double>>& points,
                    std::vector<std::vector<double>>& pelvis) {
   const uint32_t n = uint32_t(turns.size());
@@ -104,7 +79,7 @@ void decode_points(Model& model, const RestJoints& rest, const std::vector<float
   std::vector<float> orient(size_t(n) * 6);
   for (uint32_t b = 0; b < n; ++b) {
     float R[9];
-    for (int i = 0; i < 9; ++i) R[i] = float(turns[b][i]);
+    geo::to_rows(turns[b], R);
     rot::matrix_to_rot6d(R, &orient[size_t(b) * 6]);
   }
   to_camera(motion, orient, c);
@@ -141,9 +116,10 @@ double loss_of(const ClipFit& f, const std::vector<double>& points, const std::v
       const double r2 = ex * ex + ey * ey;
       sum += q[5] * r2 / (r2 + s2);
     }
-  double prior = 0;
+  double prior = 0, moved = 0;
   for (size_t i = 0; i < mu.size(); ++i) prior += double(mu[i] - f.mu0[i]) * double(mu[i] - f.mu0[i]);
-  return sum / f.length + o.latent_weight * prior;
+  for (size_t i = 0; i < cam.size(); ++i) moved += (cam[i] - f.cam0[i]) * (cam[i] - f.cam0[i]);
+  return (sum + o.camera_weight * moved) / f.length + o.latent_weight * prior;
 }
 
 }  // namespace
@@ -168,30 +144,27 @@ void landmarks_on_body(const RestJoints& rest, const float* motion, uint32_t fir
   for (int i = 0; i < 72; ++i) J[i] = rest.base[i];
   for (size_t k = 0; k < rest.dirs.size(); ++k)
     for (int i = 0; i < 72; ++i) J[i] += double(motion[147 + k]) * rest.dirs[k][i];
-  Mat3 G[24];
-  double X[72];
+  geo::Mat G[24];
+  geo::Vec X[24];
   for (int j = 0; j < 24; ++j) {
     float r[9];
     rot::rot6d_to_matrix(&motion[3 + 6 * j], r);
-    Mat3 R;
-    for (int i = 0; i < 9; ++i) R[i] = r[i];
+    const geo::Mat R = geo::from_rows(r);
+    const geo::Vec Jj(J[3 * j], J[3 * j + 1], J[3 * j + 2]);
     const int p = rest.parents[j];
     if (p < 0) {
-      G[j] = R;
-      for (int i = 0; i < 3; ++i) X[3 * j + i] = J[3 * j + i];
+      G[j] = R, X[j] = Jj;
     } else {
-      G[j] = mul(G[p], R);
-      const double d[3] = {J[3 * j] - J[3 * p], J[3 * j + 1] - J[3 * p + 1], J[3 * j + 2] - J[3 * p + 2]};
-      apply(G[p], d, &X[3 * j]);
-      for (int i = 0; i < 3; ++i) X[3 * j + i] += X[3 * p + i];
+      G[j] = G[p] * R;
+      X[j] = X[p] + G[p] * (Jj - geo::Vec(J[3 * p], J[3 * p + 1], J[3 * p + 2]));
     }
   }
   for (uint32_t k = 0; k < count; ++k) {
     const BodyLandmark& l = kBodyLandmarkPlaces[first + k];
-    double local[3];
+    geo::Vec local;
     for (int i = 0; i < 3; ++i) local[i] = J[3 * l.anchor + i] + l.offset[i] - J[3 * l.bone + i];
-    apply(G[l.bone], local, &points[3 * k]);
-    for (int i = 0; i < 3; ++i) points[3 * k + i] += X[3 * l.bone + i];
+    const geo::Vec q = X[l.bone] + G[l.bone] * local;
+    for (int i = 0; i < 3; ++i) points[3 * k + i] = q[i];
   }
   for (int i = 0; i < 3; ++i) pelvis[i] = J[i];
 }
@@ -207,13 +180,35 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
       features.size() != size_t(n) * W * F)
     VMP_FAIL("fit_image_points: the latents, rotations, cameras and features do not match the clips");
   const uint32_t Z = uint32_t(mu.size() / n);
+  // The directions the latent moves along, orthonormal rows [K, Z]: the model's (fit_directions.py's principal
+  // directions of the prior's latents), else every axis.
+  std::vector<double> D;
+  const std::vector<float>& given = model.fit_directions();
+  if (!given.empty() && !o.every_axis) {
+    if (given.size() % Z) VMP_FAIL("fit_image_points: the model's fit directions are not of the latent's size");
+    D.assign(given.begin(), given.end());
+  } else {
+    D.assign(size_t(Z) * Z, 0.0);
+    for (uint32_t i = 0; i < Z; ++i) D[size_t(i) * Z + i] = 1.0;
+  }
+  const uint32_t K = uint32_t(D.size() / Z);
+  // mu + sum_i d_i D_i: a step along the directions, in the latent's own coordinates.
+  const auto moved = [&](const std::vector<float>& m, const double* d) {
+    std::vector<float> out = m;
+    for (uint32_t c = 0; c < Z; ++c) {
+      double sum = 0;
+      for (uint32_t i = 0; i < K; ++i) sum += d[i] * D[size_t(i) * Z + c];
+      out[c] += float(sum);
+    }
+    return out;
+  };
   const RestJoints rest = rest_joints_linear(*body);
   const Seen seen{features.data(), W};
   const double s2 = double(o.scale) * o.scale, h = o.step;
 
   std::vector<ClipFit> fit(n);
   std::vector<float> all_mu;
-  std::vector<Mat3> turns;
+  std::vector<geo::Mat> turns;
   std::vector<uint32_t> lengths;
   for (uint32_t b = 0; b < n; ++b) {
     ClipFit& f = fit[b];
@@ -222,12 +217,13 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
     f.mu = f.mu0;
     float R[9];
     rot::rot6d_to_matrix(&orient[size_t(b) * 6], R);
-    for (int i = 0; i < 9; ++i) f.R[i] = R[i];
+    f.R = geo::from_rows(R);
     f.cam.assign(cam.begin() + long(size_t(b) * W * 3), cam.begin() + long(size_t(b) * W * 3 + f.length * 3));
+    f.cam0 = f.cam;
     f.damping = o.damping;
   }
   auto decode_states = [&](const std::vector<uint32_t>& which, const std::vector<const std::vector<float>*>& mus,
-                           const std::vector<Mat3>& rs, std::vector<std::vector<double>>& P, std::vector<std::vector<double>>& J0) {
+                           const std::vector<geo::Mat>& rs, std::vector<std::vector<double>>& P, std::vector<std::vector<double>>& J0) {
     all_mu.clear(), lengths.clear();
     for (size_t i = 0; i < which.size(); ++i) {
       all_mu.insert(all_mu.end(), mus[i]->begin(), mus[i]->end());
@@ -248,15 +244,16 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
     }
   }
   for (uint32_t it = 0; it < o.iterations; ++it) {
-    // The latent's Jacobian: every clip's Z directions in one batch.
+    // The latent's Jacobian: every clip's K directions in one batch.
     std::vector<uint32_t> which;
     std::vector<std::vector<float>> perturbed;
-    perturbed.reserve(size_t(n) * Z);
+    perturbed.reserve(size_t(n) * K);
     turns.clear();
     for (uint32_t b = 0; b < n; ++b)
-      for (uint32_t i = 0; i < Z; ++i) {
-        perturbed.push_back(fit[b].mu);
-        perturbed.back()[i] += float(h);
+      for (uint32_t i = 0; i < K; ++i) {
+        std::vector<double> e(K, 0.0);
+        e[i] = h;
+        perturbed.push_back(moved(fit[b].mu, e.data()));
         which.push_back(b), turns.push_back(fit[b].R);
       }
     std::vector<const std::vector<float>*> mus;
@@ -264,11 +261,11 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
     std::vector<std::vector<double>> Pp, J0p;
     decode_states(which, mus, turns, Pp, J0p);
 
-    // Each clip's normal equations: parameters [the latent (Z), the turn (3), the camera per frame (3 T)].
+    // Each clip's normal equations: parameters [the latent (K directions), the turn (3), the camera per frame (3 T)].
     std::vector<std::vector<double>> H(n), g(n);
     for (uint32_t b = 0; b < n; ++b) {
       const ClipFit& f = fit[b];
-      const uint32_t T = f.length, NP = Z + 3 + 3 * T;
+      const uint32_t T = f.length, NP = K + 3 + 3 * T;
       H[b].assign(size_t(NP) * NP, 0.0);
       g[b].assign(NP, 0.0);
       std::vector<double> row(NP);
@@ -284,15 +281,15 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
           const double Q[3] = {p[0] - f.pelvis[3 * t], p[1] - f.pelvis[3 * t + 1], p[2] - f.pelvis[3 * t + 2]};
           for (int axis = 0; axis < 2; ++axis) {
             std::fill(row.begin(), row.end(), 0.0);
-            for (uint32_t i = 0; i < Z; ++i) {
-              const double moved = Pp[size_t(b) * Z + i][(size_t(t) * kCount + k) * 3 + axis];
-              row[i] = c[0] * (moved - p[axis]) / h;
+            for (uint32_t i = 0; i < K; ++i) {
+              const double there = Pp[size_t(b) * K + i][(size_t(t) * kCount + k) * 3 + axis];
+              row[i] = c[0] * (there - p[axis]) / h;
             }
             // The turn, a small rotation w applied before the clip's: d p / d w_a = e_a x Q.
-            if (axis == 0) row[Z] = 0, row[Z + 1] = c[0] * Q[2], row[Z + 2] = -c[0] * Q[1];
-            else row[Z] = -c[0] * Q[2], row[Z + 1] = 0, row[Z + 2] = c[0] * Q[0];
-            row[Z + 3 + 3 * t] = p[axis] + c[1 + axis];
-            row[Z + 3 + 3 * t + 1 + axis] = c[0];
+            if (axis == 0) row[K] = 0, row[K + 1] = c[0] * Q[2], row[K + 2] = -c[0] * Q[1];
+            else row[K] = -c[0] * Q[2], row[K + 1] = 0, row[K + 2] = c[0] * Q[0];
+            row[K + 3 + 3 * t] = p[axis] + c[1 + axis];
+            row[K + 3 + 3 * t + 1 + axis] = c[0];
             nonzero.clear();
             for (uint32_t i = 0; i < NP; ++i)
               if (row[i] != 0.0) nonzero.push_back(i);
@@ -302,9 +299,16 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
             }
           }
         }
-      for (uint32_t i = 0; i < Z; ++i) {
+      // The prior term along the directions (orthonormal: its Hessian is latent_weight I).
+      for (uint32_t i = 0; i < K; ++i) {
+        double along = 0;
+        for (uint32_t c = 0; c < Z; ++c) along += D[size_t(i) * Z + c] * double(f.mu[c] - f.mu0[c]);
         H[b][size_t(i) * NP + i] += o.latent_weight;
-        g[b][i] += o.latent_weight * double(f.mu[i] - f.mu0[i]);
+        g[b][i] += o.latent_weight * along;
+      }
+      for (uint32_t i = 0; i < 3 * T; ++i) {
+        H[b][size_t(K + 3 + i) * NP + K + 3 + i] += double(o.camera_weight) / T;
+        g[b][K + 3 + i] += double(o.camera_weight) / T * (f.cam[i] - f.cam0[i]);
       }
     }
     // Levenberg-Marquardt: a step is taken where it lowers the clip's loss, else tried again more damped.
@@ -312,7 +316,7 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
     for (uint32_t b = 0; b < n; ++b) pending[b] = b;
     for (uint32_t attempt = 0; attempt < kAttempts && !pending.empty(); ++attempt) {
       std::vector<std::vector<float>> trial_mu;
-      std::vector<Mat3> trial_R;
+      std::vector<geo::Mat> trial_R;
       std::vector<std::vector<double>> trial_cam;
       std::vector<uint32_t> solved;
       for (uint32_t b : pending) {
@@ -321,12 +325,13 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
         std::vector<double> A = H[b], d(NP);
         for (size_t i = 0; i < NP; ++i) A[i * NP + i] += f.damping * H[b][i * NP + i] + 1e-9, d[i] = -g[b][i];
         if (!solve_spd(A, d, NP)) continue;
-        std::vector<float> m = f.mu;
-        for (uint32_t i = 0; i < Z; ++i) m[i] += float(d[i]);
-        trial_mu.push_back(std::move(m));
-        trial_R.push_back(mul(rotation_of(&d[Z]), f.R));
+        trial_mu.push_back(moved(f.mu, d.data()));
+        const float w[3] = {float(d[K]), float(d[K + 1]), float(d[K + 2])};
+        float turn[9];
+        rot::axis_angle_to_matrix(w, turn);
+        trial_R.push_back(geo::from_rows(turn) * f.R);
         std::vector<double> c = f.cam;
-        for (size_t i = 0; i < c.size(); ++i) c[i] += d[Z + 3 + i];
+        for (size_t i = 0; i < c.size(); ++i) c[i] += d[K + 3 + i];
         trial_cam.push_back(std::move(c));
         solved.push_back(b);
       }
@@ -355,7 +360,7 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
     const ClipFit& f = fit[b];
     std::copy(f.mu.begin(), f.mu.end(), mu.begin() + long(size_t(b) * Z));
     float R[9];
-    for (int i = 0; i < 9; ++i) R[i] = float(f.R[i]);
+    geo::to_rows(f.R, R);
     rot::matrix_to_rot6d(R, &orient[size_t(b) * 6]);
     for (uint32_t i = 0; i < f.length * 3; ++i) cam[size_t(b) * W * 3 + i] = float(f.cam[i]);
   }

@@ -18,9 +18,16 @@ namespace vmp {
 struct ImagePointFitOptions {
   uint32_t iterations = 4;     // Gauss-Newton steps a window (0: none)
   float latent_weight = 0.01f;  // of |mu - mu_lifter|^2
+  // Of |cam - cam_lifter|^2, averaged over the frames: the robust loss stops pulling once a window's points are
+  // all far off, and without this a Levenberg-Marquardt step could then fling the camera away (a 2,000 px error
+  // in one of 119 training renders).
+  float camera_weight = 1.0f;
   float scale = 0.03f;          // the robust loss's scale (Geman-McClure), in box units
   float step = 5e-2f;           // the latent's forward-difference step (smaller: the generator's float32 noise, over the step, grows)
   float damping = 1e-3f;        // Levenberg-Marquardt's starting damping, relative to the diagonal
+  // The latent moves along the model's fit directions (Model::fit_directions, a few principal directions) where
+  // it has them: a decode per direction a step. every_axis: along all of the latent's axes, as without them.
+  bool every_axis = false;
 };
 
 // BlazePose's 33 landmarks on the body (vmp/reference/body_landmarks.py): each rides on one bone, its rest

@@ -2,6 +2,7 @@
 #include "vmp/model/model.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "engine/buffer.h"
 #include "engine/error.h"
@@ -88,6 +89,7 @@ Model::Model(engine::Device& device, const ModelFiles& files)
   }
   check_latent_sizes();
   if (!files.body.empty()) body_ = std::make_shared<BodyModel>(load_body_model(files.body));
+  if (!files.fit_directions.empty()) fit_directions_ = load_fit_directions(files.fit_directions, motion_cfg_.d_model);
 }
 
 Model::Model(engine::Device& device, ModelSources s)
@@ -109,6 +111,25 @@ uint64_t Model::weight_bytes() const {
   uint64_t sum = 0;
   for (const auto& [key, stage] : stages_) sum += stage->executor->weight_bytes();
   return sum;
+}
+
+std::vector<float> load_fit_directions(const std::string& path, uint32_t latent) {
+  const engine::SafetensorsFile file(path);
+  const engine::TensorInfo& info = file.info("directions");
+  if (info.shape.size() != 2 || info.shape[0] == 0 || info.shape[1] != latent)
+    VMP_FAIL("'" + path + "': 'directions' must be [k, " + std::to_string(latent) + "] (the latent's size), k >= 1");
+  std::vector<float> d = file.read_f32("directions");
+  const size_t k = size_t(info.shape[0]);
+  // The fit takes the directions as an orthonormal basis (its prior term and its step both assume it).
+  for (size_t i = 0; i < k; ++i)
+    for (size_t j = 0; j <= i; ++j) {
+      double dot = 0;
+      for (size_t c = 0; c < latent; ++c) dot += double(d[i * latent + c]) * d[j * latent + c];
+      if (std::fabs(dot - (i == j ? 1.0 : 0.0)) > 1e-4)
+        VMP_FAIL("'" + path + "': the rows of 'directions' are not orthonormal (rows " + std::to_string(j) + " and " +
+                 std::to_string(i) + ": dot product " + std::to_string(dot) + ")");
+    }
+  return d;
 }
 
 void Model::check_latent_sizes() const {

@@ -28,8 +28,10 @@ namespace vmp {
 
 // Weight blobs written by vmp/reference/model.py's export() (the config travels in the metadata) and
 // a body model (vmp/body/body_model.h). Any may be empty: the calls that need a missing one say so.
+// fit_directions: the latent directions the fit to image points moves along (vmp/capture/image_point_fit.h;
+// vmp/reference/fit_directions.py writes them): tensor "directions" [k, d], orthonormal rows.
 struct ModelFiles {
-  std::string motion_encoder, motion_generator, video_encoder, body;
+  std::string motion_encoder, motion_generator, video_encoder, body, fit_directions;
 };
 
 // Weights already in memory (or made up, as vmp_bench does): a source per stage with its config.
@@ -62,6 +64,9 @@ struct VideoCode {
 // rot6d_to_matrix(orient[b]) (vmp/reference/model.py to_camera); padded frames are left zero.
 void to_camera(std::vector<float>& motion, const std::vector<float>& orient, const Clips& clips);
 
+// ModelFiles::fit_directions' tensor [k, latent], checked: its shape and that its rows are orthonormal.
+std::vector<float> load_fit_directions(const std::string& path, uint32_t latent);
+
 struct Capture {
   std::vector<float> motion;    // [clips, frames, 157] in the camera frame (x right, y down, z forward): to_camera
                                 // of the decoded video mu; [translation | 24 x 6D rotations | betas], padding zeroed
@@ -92,6 +97,8 @@ class Model {
   bool has_stage(const std::string& kind) const { return source(kind) != nullptr; }
   const VideoEncoderConfig& video_config() const { return video_cfg_; }
   engine::Device& device() const { return device_; }
+  // The latent directions of ModelFiles::fit_directions, [k, d] row-major (empty: none were given).
+  const std::vector<float>& fit_directions() const { return fit_directions_; }
 
   // motion [clips, frames, 157] -> the clips' latent distribution.
   Latent encode_motion(const std::vector<float>& motion, const Clips& clips);
@@ -127,6 +134,7 @@ class Model {
   std::map<std::string, engine::WeightSource> sources_;
   std::map<std::tuple<std::string, uint32_t, uint32_t>, std::unique_ptr<Stage>> stages_;
   std::shared_ptr<const BodyModel> body_;
+  std::vector<float> fit_directions_;
   struct Body;
   std::unique_ptr<Body> posing_;
 };

@@ -40,7 +40,7 @@ ModelFiles model_folder(const std::string& dir) {
     return fs::is_regular_file(p, ec) ? p.string() : std::string();
   };
   ModelFiles f{file("motion_encoder.safetensors"), file("motion_generator.safetensors"),
-               file("video_encoder.safetensors"), file("body.safetensors")};
+               file("video_encoder.safetensors"), file("body.safetensors"), file("fit_directions.safetensors")};
   if (f.motion_encoder.empty() && f.motion_generator.empty() && f.video_encoder.empty())
     VMP_FAIL("model folder '" + dir + "' holds none of motion_encoder.safetensors, motion_generator.safetensors, "
              "video_encoder.safetensors");

@@ -23,8 +23,9 @@ import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import body_landmarks  # noqa: E402
+import safetensors_io  # noqa: E402
 from model import to_camera  # noqa: E402
-from smpl import rot6d_to_matrix  # noqa: E402
+from smpl import axis_angle_to_matrix, rot6d_to_matrix  # noqa: E402
 from train_landmarks import evaluate, held_out_arguments, lifter_and_generator, load_rendered, report  # noqa: E402
 from train_prior import Body  # noqa: E402
 from train_video import prior_encoder  # noqa: E402
@@ -60,24 +61,21 @@ def image_point_fit(gen, body, steps=80, lr=0.02, wz=0.01, scale=0.03):
     return refine
 
 
-def _rotation_of(w):
-    """exp([w]x) [B, 3, 3] for w [B, 3] (Rodrigues), as image_point_fit.cpp's rotation_of."""
-    angle = w.norm(dim=-1)
-    k = w / angle.clamp(min=1e-12)[:, None]
-    K = torch.zeros(w.shape[0], 3, 3, dtype=w.dtype)
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
-    K = K - K.transpose(1, 2)
-    R = torch.eye(3, dtype=w.dtype) + torch.sin(angle)[:, None, None] * K + (1 - torch.cos(angle))[:, None, None] * K @ K
-    return torch.where((angle < 1e-12)[:, None, None], torch.eye(3, dtype=w.dtype).expand_as(R), R)
+def load_directions(path):
+    """fit_directions.py's directions [k, d] (what vmp::Model loads as its fit directions)."""
+    return torch.tensor(safetensors_io.load(path)[0]["directions"])
 
 
-def gauss_newton_fit(gen, body, iterations=4, wz=0.01, scale=0.03, step=5e-2, damping=1e-3, attempts=4):
+def gauss_newton_fit(gen, body, iterations=4, wz=0.01, scale=0.03, step=5e-2, damping=1e-3, attempts=4, directions=None,
+                     wc=1.0):
     """The engine's fit (vmp/capture/image_point_fit.cpp), as a `refine`: the same objective as image_point_fit's
     (the engine's generator gives each clip the mean of its frames' betas, so the points are posed with it here
     too) by Levenberg-Marquardt: the latent's Jacobian by forward differences of `step`, the turn's (a rotation
     applied before the clip's) and the camera's by hand; a step is taken where it lowers the window's objective,
     else tried again with the damping 4 times larger (at most `attempts` times an iteration; a third after a
-    success)."""
+    success). The latent moves along the orthonormal rows of `directions` [k, d] (fit_directions.py), or along
+    every axis where it is None. Beyond image_point_fit's objective, wc (1/T) sum_t |cam_t - cam_lifter_t|^2: once all
+    of a window's points are far off the robust loss stops pulling, and a step could fling the camera away."""
     def points_of(mu, R):
         B, T = mu.shape[0], points_of.T
         valid = torch.ones(B, T, dtype=torch.bool)
@@ -93,20 +91,24 @@ def gauss_newton_fit(gen, body, iterations=4, wz=0.01, scale=0.03, step=5e-2, da
     def refine(features, mu0, cam0, orient0):
         B, T = features.shape[:2]
         points_of.T = T
-        K, Z = len(BODY_POINTS), mu0.shape[1]
+        D = torch.eye(mu0.shape[1]) if directions is None else directions.float()
+        K, Z = len(BODY_POINTS), D.shape[0]
         seen = features.reshape(B, T, 33, 6)[:, :, BODY_POINTS].double()
         uv, vis = seen[..., :2], seen[..., 5]
         mu, R, cam = mu0.clone(), rot6d_to_matrix(orient0).double(), cam0.reshape(B, T, 3).double()
 
+        cam_0 = cam.clone()
+
         def objective(P, cam, mu):
             r2 = ((cam[..., None, :1] * (P[..., :2] + cam[..., None, 1:]) - uv) ** 2).sum(-1)
-            return ((r2 / (r2 + scale ** 2)) * vis).sum((1, 2)) / T + wz * ((mu - mu0).double() ** 2).sum(-1)
+            return (((r2 / (r2 + scale ** 2)) * vis).sum((1, 2)) / T + wz * ((mu - mu0).double() ** 2).sum(-1)
+                    + wc * ((cam - cam_0) ** 2).sum((1, 2)) / T)
 
         with torch.no_grad():
             P, J0 = points_of(mu, R)
             loss, lam = objective(P, cam, mu), torch.full((B,), damping, dtype=torch.double)
             for _ in range(iterations):
-                Pp, _ = points_of((mu[:, None, :] + step * torch.eye(Z)[None]).reshape(B * Z, Z), R.repeat_interleave(Z, 0))
+                Pp, _ = points_of((mu[:, None, :] + step * D[None]).reshape(B * Z, -1), R.repeat_interleave(Z, 0))
                 s = cam[..., 0][:, :, None, None]                                              # [B, T, 1, 1]
                 e = s * (P[..., :2] + cam[..., None, 1:]) - uv                                 # [B, T, K, 2]
                 J = torch.zeros(B, T, K, 2, Z + 3 + 3 * T, dtype=torch.double)
@@ -124,7 +126,10 @@ def gauss_newton_fit(gen, body, iterations=4, wz=0.01, scale=0.03, step=5e-2, da
                 H = Jf.transpose(1, 2) @ (w[..., None] * Jf)
                 g = (Jf.transpose(1, 2) @ (w * e.reshape(B, -1))[..., None])[..., 0]
                 H[:, range(Z), range(Z)] += wz
-                g[:, :Z] += wz * (mu - mu0).double()
+                g[:, :Z] += wz * ((mu - mu0) @ D.T).double()
+                n = H.shape[1]
+                H[:, range(Z + 3, n), range(Z + 3, n)] += wc / T
+                g[:, Z + 3:] += wc / T * (cam - cam_0).reshape(B, -1)
                 pending = torch.ones(B, dtype=torch.bool)
                 for _ in range(attempts):
                     if not pending.any():
@@ -132,8 +137,8 @@ def gauss_newton_fit(gen, body, iterations=4, wz=0.01, scale=0.03, step=5e-2, da
                     diag = torch.diagonal(H, dim1=1, dim2=2)
                     A = H + torch.diag_embed(lam[:, None] * diag + 1e-9)
                     d = -torch.linalg.solve(A, g[..., None])[..., 0]
-                    mu_t = mu + d[:, :Z].float()
-                    R_t = _rotation_of(d[:, Z:Z + 3]) @ R
+                    mu_t = mu + d[:, :Z].float() @ D
+                    R_t = axis_angle_to_matrix(d[:, Z:Z + 3].float()).double() @ R
                     cam_t = cam + d[:, Z + 3:].reshape(B, T, 3)
                     P_t, J0_t = points_of(mu_t, R_t)
                     loss_t = objective(P_t, cam_t, mu_t)
@@ -158,6 +163,11 @@ def main():
     ap.add_argument("--batch", type=int, default=1, help="views fitted together (each on its own)")
     ap.add_argument("--gauss-newton", type=int, default=0, metavar="N",
                     help="fit as the engine does (`vmp capture --fit N`): N Gauss-Newton steps instead of Adam")
+    ap.add_argument("--directions", metavar="FILE",
+                    help="with --gauss-newton: move the latent along these directions (fit_directions.py's file) only")
+    ap.add_argument("--k", type=int, default=0, help="with --directions: only the first k of them")
+    ap.add_argument("--wc", type=float, default=1.0,
+                    help="with --gauss-newton: weight of |cam - cam_lifter|^2, averaged over the frames")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     enc, gen = lifter_and_generator(a.model, a.prior)
@@ -166,8 +176,12 @@ def main():
     body = Body(a.body)
     held = load_rendered(a.holdout, body, prior_encoder(a.prior), limit=a.limit)
     if a.gauss_newton:
-        fit = gauss_newton_fit(gen, body, a.gauss_newton, a.wz, a.scale)
-        how = f"{a.gauss_newton} Gauss-Newton steps a window (wz {a.wz}, scale {a.scale})"
+        directions = None
+        if a.directions:
+            directions = load_directions(a.directions)[: a.k or None]
+        fit = gauss_newton_fit(gen, body, a.gauss_newton, a.wz, a.scale, directions=directions, wc=a.wc)
+        how = (f"{a.gauss_newton} Gauss-Newton steps a window (wz {a.wz}, scale {a.scale}, latent directions "
+               f"{'all' if directions is None else directions.shape[0]})")
     else:
         fit = image_point_fit(gen, body, a.steps, a.lr, a.wz, a.scale)
         how = f"{a.steps} Adam steps a window (lr {a.lr}, wz {a.wz}, scale {a.scale})"
