@@ -18,7 +18,8 @@ def main():
     rows = [
         "| shipped model | measured on | MPJPE | PA-MPJPE | other | seed paper |",
         "|---|---|---|---|---|---|",
-        f"| capture, `vmp/data/capture` (BlazePose full, the landmark lifter, the prior; the default) | {f['capture.views']} "
+        f"| capture, `vmp/data/capture` (BlazePose full, the landmark lifter, the prior, fitted to BlazePose's image points; the "
+        f"default) | {f['capture.views']} "
         f"rendered clips of validation takes, randomised scenes and cameras | {f['capture.mpjpe']} mm | {f['capture.pa_mpjpe']} mm "
         f"| accel. error {f['capture.accel']} mm/frame² | no comparable figure: the paper scores real video with 3-D "
         "truth (3DPW, Human3.6M), which this project cannot have |",

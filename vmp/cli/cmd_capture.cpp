@@ -328,8 +328,8 @@ Command add_capture(CLI::App& app) {
                         "(half the lifter's work; 4-5 mm further from the truth on held-out renders)");
   app.add_option("--fit", a->capture.fit.iterations,
                  "landmark lifter: fit each window's latent, clip rotation and camera to BlazePose's image points under "
-                 "the prior, this many Gauss-Newton steps along the model's 16 principal latent directions (0: off, "
-                 "11 mm further from the truth on held-out renders and FIT_SAVING faster)")->capture_default_str();
+                 "the prior, this many Gauss-Newton steps along the model's principal latent directions (0: off: "
+                 "10 mm further from the truth on held-out renders, about a quarter less time)")->capture_default_str();
   app.add_flag_callback("--no-silhouette", [a] { a->capture.silhouette = false; },
                "boxes from the HOG detector alone: without this, where the camera holds still the box is the person's "
                "silhouette against the video's median background (the detector's box, or the previous one, picks it)");
