@@ -32,8 +32,10 @@ void LayerNorm::record(engine::Stream& s, const LayerNormArgs& a) const {
   if (needs_mod && (!a.gamma || !a.beta)) VMP_FAIL("layernorm: affine and adain modes need gamma and beta");
   if ((a.gamma_off | a.beta_off | a.mod_ld) % 4) VMP_FAIL("layernorm: gamma/beta offsets must be multiples of 4");
   if (a.mode == NormMode::adain && a.rows_per_sample == 0) VMP_FAIL("layernorm: rows_per_sample must be positive");
+  if (a.residual_repeat == 0 || a.rows % a.residual_repeat) VMP_FAIL("layernorm: residual_repeat must divide rows");
   const uint64_t x_need = (uint64_t(a.rows - 1) * ldx + a.C) * 4, o_need = (uint64_t(a.rows - 1) * ldo + a.C) * 4;
-  if (a.x.range < x_need || a.out.range < o_need || (a.residual && a.residual->range < x_need))
+  const uint64_t r_need = (uint64_t(a.rows / a.residual_repeat - 1) * ldx + a.C) * 4;
+  if (a.x.range < x_need || a.out.range < o_need || (a.residual && a.residual->range < r_need))
     VMP_FAIL("layernorm: x, residual or out is smaller than rows x C");
   if (needs_mod) {
     const uint32_t samples = a.mode == NormMode::adain ? (a.rows + a.rows_per_sample - 1) / a.rows_per_sample : 1;
@@ -43,7 +45,7 @@ void LayerNorm::record(engine::Stream& s, const LayerNormArgs& a) const {
   }
   LayerNormPush p{a.rows, a.C, ldx, ldo, static_cast<uint32_t>(a.mode), a.residual ? 1u : 0u, a.eps,
                   a.mode == NormMode::adain ? a.rows_per_sample : 1u, a.gamma_off, a.beta_off,
-                  a.mode == NormMode::adain ? a.mod_ld : 0u};
+                  a.mode == NormMode::adain ? a.mod_ld : 0u, a.residual_repeat};
   const uint32_t rows_per_group = kLocal / device_.caps().subgroup_size;
   // The mode and the residual are fixed per pipeline (layernorm.comp, vmp_flags).
   const engine::Pipeline& pipeline = device_.pipeline(engine::PipelineDesc{
@@ -66,7 +68,7 @@ using namespace adapter;
 //   affine (default): (x, gamma [C], beta [C] [, residual])
 //   plain / rms:      (x [, residual])         rms = normalize_2nd_moment (eps 1e-8 in StyleGAN)
 //   adain:            (x [B, T, C], mod [B, 2C] [, residual]): x_hat (1 + mod[:, :C]) + mod[:, C:]
-// and attrs eps, residual.
+// and attrs eps, residual. The residual is x's shape, or [B, 1, C] for x [B, T, C]: added to each of the T tokens.
 class LayerNormOp : public engine::OpKernel {
  public:
   LayerNormOp(engine::Device& d, const Graph& g, const Node& n) : op_(d) {
@@ -95,7 +97,14 @@ class LayerNormOp : public engine::OpKernel {
       args_.beta_off = x.last();
       args_.mod_ld = m.row_stride();
     }
-    if (residual_) expect_same(in_desc(g, n, want - 1), x);
+    if (residual_) {
+      const TensorDesc& r = in_desc(g, n, want - 1);
+      if (x.shape.size() == 3 && r.shape.size() == 3 && r.shape[0] == x.shape[0] && r.shape[1] == 1 &&
+          r.shape[2] == x.shape[2])
+        args_.residual_repeat = x.shape[1];
+      else
+        expect_same(r, x);
+    }
     args_.rows = static_cast<uint32_t>(x.rows());
     args_.C = x.last();
     args_.eps = static_cast<float>(n.attrs.number("eps", args_.mode == NormMode::rms ? 1e-8 : 1e-5));

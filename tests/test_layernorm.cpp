@@ -16,8 +16,9 @@ using vmp_test::Tensors;
 class LayerNormTest : public vmp_test::DeviceTest {};
 
 void check(uint32_t rows, uint32_t C, NormMode mode, bool residual, uint32_t rows_per_sample, uint32_t seed,
-           float offset = 0.f) {
+           float offset = 0.f, uint32_t residual_repeat = 1) {
   kernels::LayerNormArgs a;
+  a.residual_repeat = residual_repeat;
   a.rows = rows;
   a.C = C;
   a.ldx = C + 8;  // padded rows
@@ -37,11 +38,11 @@ void check(uint32_t rows, uint32_t C, NormMode mode, bool residual, uint32_t row
   const size_t mod_n = mode == NormMode::adain ? size_t(samples) * 2 * C : 2 * C;
   // An offset tests the two-pass variance (a one-pass E[x^2] - E[x]^2 loses it).
   Tensors in = {vmp_test::random_uniform(size_t(rows) * a.ldx, seed, offset - 1.f, offset + 1.f),
-                vmp_test::random_uniform(size_t(rows) * a.ldx, seed + 1),
+                vmp_test::random_uniform(size_t(rows / residual_repeat) * a.ldx, seed + 1),
                 vmp_test::random_uniform(mod_n, seed + 2)};
   std::ostringstream name;
   name << "layernorm rows=" << rows << " C=" << C << " mode=" << int(mode) << " residual=" << residual
-       << " rows_per_sample=" << rows_per_sample << " offset=" << offset;
+       << " rows_per_sample=" << rows_per_sample << " offset=" << offset << " residual_repeat=" << residual_repeat;
   kernels::LayerNorm op(vmp_test::device());
   vmp_test::OpCase c{name.str(), in, {size_t(rows) * a.ldo}, {}};
   if (offset != 0.f) c.tol.abs = c.tol.rel = 1e-4;  // |x| ~ 100: fp32 sums carry 1e-7 * 100
@@ -74,6 +75,15 @@ TEST_F(LayerNormTest, AllModesAwkwardShapes) {
 TEST_F(LayerNormTest, AdaInBroadcastsOverTokensOfEachSample) {
   check(16 * 3, 256, NormMode::adain, true, 16, 500);  // 3 clips of 16 frames
   check(5, 256, NormMode::adain, false, 1, 501);        // one token per sample (the mapping network)
+}
+
+// One residual row a sample, added to each of its tokens (the generator's cross-attention to its one memory
+// token): 3 clips of 7 frames, one clip of 13, and a single token.
+TEST_F(LayerNormTest, ResidualRowAddedToEveryTokenOfASample) {
+  check(21, 36, NormMode::adain, true, 7, 700, 0.f, 7);
+  check(13, 12, NormMode::adain, true, 13, 701, 0.f, 13);
+  check(13, 4, NormMode::plain, true, 1, 702, 0.f, 13);
+  check(1, 256, NormMode::adain, true, 1, 703, 0.f, 1);
 }
 
 TEST_F(LayerNormTest, LargeMeanIsStable) { check(33, 256, NormMode::plain, false, 1, 600, 100.f); }

@@ -192,6 +192,19 @@ std::vector<OpCase> cases() {
                    }
                  return o;
                }});
+  v.push_back({"layernorm", "adain, x [3, 5, 8], mod [3, 16], residual [3, 1, 8] added to each token",
+               {{{3, 5, 8}}, {{3, 16}}, {{3, 1, 8}}}, {3, 5, 8}, numbers({{"residual", 1}}, {{"mode", "adain"}}),
+               [normalise](const Values& in) {
+                 Dense o(3 * 5 * 8);
+                 std::vector<double> y;
+                 for (uint32_t b = 0; b < 3; ++b)
+                   for (uint32_t t = 0; t < 5; ++t) {
+                     const uint32_t r = b * 5 + t;
+                     normalise(&in[0][r * 8], &in[2][b * 8], 8, 1e-5, false, y);
+                     for (uint32_t c = 0; c < 8; ++c) o[r * 8 + c] = y[c] * (1 + in[1][b * 16 + c]) + in[1][b * 16 + 8 + c];
+                   }
+                 return o;
+               }});
   v.push_back({"softmax", "11 rows of 7, scale 0.5", {{{11, 7}}}, {11, 7}, numbers({{"scale", 0.5}}), [](const Values& in) {
                  Dense o(77);
                  for (uint32_t r = 0; r < 11; ++r) {

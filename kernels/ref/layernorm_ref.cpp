@@ -10,7 +10,7 @@ void layernorm_ref(const LayerNormArgs& a, const float* x, const float* residual
   const uint32_t ldx = a.ldx ? a.ldx : a.C, ldo = a.ldo ? a.ldo : a.C;
   for (uint32_t r = 0; r < a.rows; ++r) {
     auto in = [&](uint32_t c) {
-      return double(x[size_t(r) * ldx + c]) + (residual ? double(residual[size_t(r) * ldx + c]) : 0.0);
+      return double(x[size_t(r) * ldx + c]) + (residual ? double(residual[size_t(r / a.residual_repeat) * ldx + c]) : 0.0);
     };
     double mean = 0, ss = 0;
     if (a.mode != NormMode::rms) {

@@ -102,23 +102,21 @@ MotionGeneratorOutputs add_motion_generator(engine::Graph& g, engine::TensorId z
     g.add("linear", {sa, w_(p + ".self_attn.out_proj.weight", {C, C}), w_(p + ".self_attn.out_proj.bias", {C})},
           {sa_out}, {}, p + ".self_attn.out_proj");
     h = norm("norm1", sa_out, h);
-    // Cross-attention to w as the one memory token: q from the queries, k and v from w (rows of the
-    // packed in_proj).
-    engine::Attributes q_rows, kv_rows;
-    q_rows.numbers = {{"row_start", 0}, {"rows", C}};
-    kv_rows.numbers = {{"row_start", C}, {"rows", 2 * C}};
+    // Cross-attention to w as the one memory token: a softmax over one key is 1 for every query, so each
+    // head's output is that token's value whatever the query, and the block's output is out_proj(v(w)),
+    // one row a clip that the norm adds to each of its tokens (layernorm's [B, 1, C] residual). Exact, and
+    // the queries' projection and the attention are not computed at all (they were a quarter of the
+    // generator's time on lavapipe).
+    engine::Attributes v_rows;
+    v_rows.numbers = {{"row_start", 2 * C}, {"rows", C}};
     const engine::TensorId ipw = w_(p + ".multihead_attn.in_proj_weight", {3 * C, C});
     const engine::TensorId ipb = w_(p + ".multihead_attn.in_proj_bias", {3 * C});
-    const engine::TensorId q = t("cross_q", C);
-    g.add("linear", {h, ipw, ipb}, {q}, q_rows, p + ".multihead_attn.q");
-    const engine::TensorId kv = g.tensor(p + ".cross_kv", {B, 1, 2 * C});
-    g.add("linear", {w, ipw, ipb}, {kv}, kv_rows, p + ".multihead_attn.kv");
-    const engine::TensorId ca = t("cross_attn", C);
-    g.add("cross_attention", {q, kv}, {ca}, heads, p + ".multihead_attn");
-    const engine::TensorId ca_out = t("cross_attn.out", C);
-    g.add("linear", {ca, w_(p + ".multihead_attn.out_proj.weight", {C, C}), w_(p + ".multihead_attn.out_proj.bias", {C})},
+    const engine::TensorId v = g.tensor(p + ".cross_v", {B, 1, C});
+    g.add("linear", {w, ipw, ipb}, {v}, v_rows, p + ".multihead_attn.v");
+    const engine::TensorId ca_out = g.tensor(p + ".cross_attn.out", {B, 1, C});
+    g.add("linear", {v, w_(p + ".multihead_attn.out_proj.weight", {C, C}), w_(p + ".multihead_attn.out_proj.bias", {C})},
           {ca_out}, {}, p + ".multihead_attn.out_proj");
-    h = norm("norm2", ca_out, h);
+    h = norm("norm2", h, ca_out);
     // Feed-forward.
     const engine::TensorId f1 = t("ff_hidden", c.ff);
     g.add("linear", {h, w_(p + ".linear1.weight", {c.ff, C}), w_(p + ".linear1.bias", {c.ff})}, {f1}, gelu, p + ".linear1");
