@@ -177,6 +177,11 @@ std::unique_ptr<Model> open_capture_model(engine::Device& device, const CaptureA
   auto model = open_model(device, a.common, weights, DefaultModel::capture);
   if (!model->has_stage("video_encoder") || !model->has_stage("motion_generator"))
     VMP_FAIL("capture needs the video encoder and the motion generator; '" + a.common.model + "' lacks one of them");
+  if (model->video_config().kind == "landmarks" && a.capture.fit.iterations && model->fit_directions().empty())
+    std::fprintf(stderr, "vmp: the model has no fit_directions.safetensors: --fit moves the latent along every one of "
+                         "its %u axes, several times slower (vmp/reference/fit_directions.py writes the file; --fit 0 "
+                         "turns the fit off)\n",
+                 model->motion_config().d_model);
   return model;
 }
 
