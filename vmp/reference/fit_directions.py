@@ -12,6 +12,7 @@ mirrored, speed-changed, canonical), through the prior's motion encoder; the top
 their mu (centred), unit rows [k, d], largest variance first. Validation takes are never read.
 """
 import argparse
+import itertools
 import json
 import os
 import random
@@ -47,14 +48,7 @@ def main():
     rng = random.Random(a.seed)
     encoder = prior_encoder(a.prior)
     clips, _, _, weights = load_dataset(a.dataset)
-    keep = [i for i, c in enumerate(clips) if c[0].shape[0] >= 2]
-    clips = [clips[i] for i in keep]
-    cumulative = None
-    if weights is not None:
-        cumulative, total = [], 0.0
-        for i in keep:
-            total += weights[i]
-            cumulative.append(total)
+    cumulative = None if weights is None else list(itertools.accumulate(weights))  # as train_prior --draw weight
     mus = []
     with torch.no_grad():
         for start in range(0, a.windows, 512):
