@@ -8,6 +8,8 @@
 #include "vmp/landmarks/landmark_features.h"
 #include "vmp/math/geometry.h"
 #include "vmp/math/rotations.h"
+#include "vmp/math/spd_solve.h"
+#include "vmp/model/latent_basis.h"
 #include "vmp/motion/clips.h"
 
 namespace vmp {
@@ -31,33 +33,6 @@ namespace {
 
 constexpr uint32_t kFirst = 11, kCount = 22;  // the body points: shoulders to toes (the face is left out)
 constexpr uint32_t kAttempts = 4;             // Levenberg-Marquardt tries a step this often, more damped each time
-
-// Solves (A) x = b in place for a symmetric positive definite A [n, n] (Cholesky); false if it is not.
-bool solve_spd(std::vector<double>& A, std::vector<double>& b, size_t n) {
-  for (size_t j = 0; j < n; ++j) {
-    double d = A[j * n + j];
-    for (size_t k = 0; k < j; ++k) d -= A[j * n + k] * A[j * n + k];
-    if (!(d > 0)) return false;
-    d = std::sqrt(d);
-    A[j * n + j] = d;
-    for (size_t i = j + 1; i < n; ++i) {
-      double s = A[i * n + j];
-      for (size_t k = 0; k < j; ++k) s -= A[i * n + k] * A[j * n + k];
-      A[i * n + j] = s / d;
-    }
-  }
-  for (size_t i = 0; i < n; ++i) {
-    double s = b[i];
-    for (size_t k = 0; k < i; ++k) s -= A[i * n + k] * b[k];
-    b[i] = s / A[i * n + i];
-  }
-  for (size_t i = n; i-- > 0;) {
-    double s = b[i];
-    for (size_t k = i + 1; k < n; ++k) s -= A[k * n + i] * b[k];
-    b[i] = s / A[i * n + i];
-  }
-  return true;
-}
 
 struct ClipFit {
   uint32_t length = 0;
@@ -124,41 +99,12 @@ double loss_of(const ClipFit& f, const std::vector<double>& points, const std::v
 
 }  // namespace
 
-RestJoints rest_joints_linear(const BodyModel& body, uint32_t betas) {
-  RestJoints r;
-  r.base = rest_joints_of(body);
-  r.parents = body.arrays.parents;
-  for (uint32_t k = 0; k < betas; ++k) {
-    std::vector<float> e(betas, 0.f);
-    e[k] = 1.f;
-    std::vector<float> d = rest_joints_of(body, e);
-    for (size_t i = 0; i < d.size(); ++i) d[i] -= r.base[i];
-    r.dirs.push_back(std::move(d));
-  }
-  return r;
-}
-
 void landmarks_on_body(const RestJoints& rest, const float* motion, uint32_t first, uint32_t count, double* points,
                        double* pelvis) {
   double J[72];
-  for (int i = 0; i < 72; ++i) J[i] = rest.base[i];
-  for (size_t k = 0; k < rest.dirs.size(); ++k)
-    for (int i = 0; i < 72; ++i) J[i] += double(motion[147 + k]) * rest.dirs[k][i];
   geo::Mat G[24];
   geo::Vec X[24];
-  for (int j = 0; j < 24; ++j) {
-    float r[9];
-    rot::rot6d_to_matrix(&motion[3 + 6 * j], r);
-    const geo::Mat R = geo::from_rows(r);
-    const geo::Vec Jj(J[3 * j], J[3 * j + 1], J[3 * j + 2]);
-    const int p = rest.parents[j];
-    if (p < 0) {
-      G[j] = R, X[j] = Jj;
-    } else {
-      G[j] = G[p] * R;
-      X[j] = X[p] + G[p] * (Jj - geo::Vec(J[3 * p], J[3 * p + 1], J[3 * p + 2]));
-    }
-  }
+  pose_bones(rest, motion, J, G, X);
   for (uint32_t k = 0; k < count; ++k) {
     const BodyLandmark& l = kBodyLandmarkPlaces[first + k];
     geo::Vec local;
@@ -180,28 +126,9 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
       features.size() != size_t(n) * W * F)
     VMP_FAIL("fit_image_points: the latents, rotations, cameras and features do not match the clips");
   const uint32_t Z = uint32_t(mu.size() / n);
-  // The directions the latent moves along, orthonormal rows [K, Z]: the model's (fit_directions.py's principal
-  // directions of the prior's latents), else every axis.
-  std::vector<double> D;
-  const std::vector<float>& given = model.fit_directions();
-  if (!given.empty() && !o.every_axis) {
-    if (given.size() % Z) VMP_FAIL("fit_image_points: the model's fit directions are not of the latent's size");
-    D.assign(given.begin(), given.end());
-  } else {
-    D.assign(size_t(Z) * Z, 0.0);
-    for (uint32_t i = 0; i < Z; ++i) D[size_t(i) * Z + i] = 1.0;
-  }
-  const uint32_t K = uint32_t(D.size() / Z);
-  // mu + sum_i d_i D_i: a step along the directions, in the latent's own coordinates.
-  const auto moved = [&](const std::vector<float>& m, const double* d) {
-    std::vector<float> out = m;
-    for (uint32_t c = 0; c < Z; ++c) {
-      double sum = 0;
-      for (uint32_t i = 0; i < K; ++i) sum += d[i] * D[size_t(i) * Z + c];
-      out[c] += float(sum);
-    }
-    return out;
-  };
+  const LatentBasis basis = latent_basis(model, Z, o.every_axis, "fit_image_points");
+  const uint32_t K = basis.K;
+  const auto moved = [&](const std::vector<float>& m, const double* d) { return basis.moved(m, d); };
   const RestJoints rest = rest_joints_linear(*body);
   const Seen seen{features.data(), W};
   const double s2 = double(o.scale) * o.scale, h = o.step;
@@ -300,9 +227,10 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
           }
         }
       // The prior term along the directions (orthonormal: its Hessian is latent_weight I).
+      std::vector<double> diff(Z);
+      for (uint32_t c = 0; c < Z; ++c) diff[c] = double(f.mu[c]) - double(f.mu0[c]);
       for (uint32_t i = 0; i < K; ++i) {
-        double along = 0;
-        for (uint32_t c = 0; c < Z; ++c) along += D[size_t(i) * Z + c] * double(f.mu[c] - f.mu0[c]);
+        const double along = basis.along(i, diff);
         H[b][size_t(i) * NP + i] += o.latent_weight;
         g[b][i] += o.latent_weight * along;
       }

@@ -12,6 +12,7 @@
 
 #include "vmp/body/body_model.h"
 #include "vmp/model/model.h"
+#include "vmp/motion/posed_joints.h"
 
 namespace vmp {
 
@@ -37,14 +38,6 @@ struct BodyLandmark {
   float offset[3];
 };
 extern const BodyLandmark kBodyLandmarkPlaces[33];
-
-// The body's rest joints as a linear function of its shape: J(betas) = J0 + sum_k betas[k] dirs[k].
-struct RestJoints {
-  std::vector<float> base;                // [24 * 3]
-  std::vector<std::vector<float>> dirs;   // [betas][24 * 3]
-  std::vector<int32_t> parents;
-};
-RestJoints rest_joints_linear(const BodyModel& body, uint32_t betas = 10);
 
 // One frame of camera-frame motion (157 floats: translation, 24 x 6D, betas) posed without translation:
 // BlazePose's points `first`..`first + count - 1` [count, 3] and the rest pelvis (where the root turns).
