@@ -123,6 +123,8 @@ vmp_test(test_motion_model test_motion_model.cpp)
 target_compile_definitions(test_motion_model PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmp_test(test_capture_mirror test_capture_mirror.cpp)
 vmp_test(test_image_point_fit test_image_point_fit.cpp)
+vmp_test(test_motion_fit test_motion_fit.cpp)
+target_compile_definitions(test_motion_fit PRIVATE VMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmp_test(test_motion_files test_motion_files.cpp)
 vmp_test(test_parser_errors test_parser_errors.cpp)
 # The fuzz targets' own entry points, built without libFuzzer, replay the inputs kept in

@@ -386,11 +386,50 @@ def capture_window_fit(out, folder, seed, body_path):
     safetensors_io.save(out, {"features": features[0], **rows}, {"config": json.dumps({"frames": T, "seed": int(seed)})})
 
 
+def motion_window_fit(out, folder, seed, body_path, clip_path):
+    """The prior's latent fitted to a motion (vmp::fit_motion_latents, fit_motion.gauss_newton_motion_fit, one
+    step): two windows of a real clip (the second 19 frames of the window, padded), at canonical heading, with
+    rotation noise, from the encoder's mean; along the folder's fit directions and once along every axis. The body
+    is the file the test wrote (the model's stand-in body)."""
+    from fit_motion import gauss_newton_motion_fit
+    from smpl import axis_angle_to_matrix
+    from train_prior import Body, canonical, rot6d
+    from train_video import load_generator, prior_encoder
+
+    torch.manual_seed(int(seed))
+    enc, gen = prior_encoder(folder), load_generator(folder)[0]
+    body = Body(body_path)
+    T = enc.cfg["frames"]
+    d = np.load(clip_path)
+    poses, trans = torch.tensor(d["poses"]).float(), torch.tensor(d["trans"]).float()
+    betas = torch.tensor(d["betas"]).float()[:10]
+    lengths = [T, 19]
+    windows = []
+    for start, length in zip((0, 40), lengths):
+        R = axis_angle_to_matrix(poses[start:start + length].reshape(-1, 24, 3))
+        R = axis_angle_to_matrix(0.05 * torch.randn(length * 24, 3)).reshape(length, 24, 3, 3) @ R
+        R, tr = canonical(R, trans[start:start + length] - trans[start])
+        w = torch.cat([tr, rot6d(R).reshape(length, 144), betas.expand(length, 10)], 1)
+        windows.append(torch.cat([w, torch.zeros(T - length, 157)]))
+    target = torch.stack(windows)
+    valid = torch.arange(T)[None] < torch.tensor(lengths)[:, None]
+    with torch.no_grad():
+        mu = enc(target, valid)[0]
+    path = os.path.join(folder, "fit_directions.safetensors")
+    directions = torch.tensor(np.array(safetensors_io.load(path)[0]["directions"])) if os.path.exists(path) else None
+    fitted = gauss_newton_motion_fit(gen, body, target, lengths, mu, directions, iterations=1)
+    every_axis = gauss_newton_motion_fit(gen, body, target, lengths, mu, None, iterations=1)
+    safetensors_io.save(out, {"target": target.reshape(-1, 157), "lengths": torch.tensor(lengths, dtype=torch.float32),
+                              "mu": mu, "fitted": fitted, "fitted_every_axis": every_axis},
+                        {"config": json.dumps({"frames": T, "seed": int(seed)})})
+
+
 if __name__ == "__main__":
     cases = {"encoder_layer": encoder_layer, "metrics": metrics, "hrnet_small": hrnet_small, "smpl": smpl, "smpl_on_body": smpl_on_body,
              "hrnet_macs": hrnet_macs, "motion_encoder": motion_encoder, "motion_generator": motion_generator, "ste_block": ste_block,
              "video_encoder": video_encoder, "capture_window": capture_window,
-             "capture_window_fit": capture_window_fit}
+             "capture_window_fit": capture_window_fit,
+             "motion_window_fit": motion_window_fit}
     if len(sys.argv) < 3 or sys.argv[1] not in cases:
         sys.exit(f"usage: {sys.argv[0]} {'|'.join(cases)} OUT.safetensors [INPUT]")
     cases[sys.argv[1]](*sys.argv[2:])

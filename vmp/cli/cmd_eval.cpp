@@ -137,7 +137,13 @@ int run_capture_accuracy(const EvalArgs& a) {
 }
 
 // The held-out report as a Markdown table (what the README carries).
+std::string fit_description(const WindowOptions& w) {
+  return w.fit.iterations ? "fitted to the motion in " + std::to_string(w.fit.iterations) + " Gauss-Newton steps (--fit)"
+                          : "the encoder's mean (--fit 0)";
+}
+
 std::string markdown(const HeldoutReport& r, const EvalArgs& a) {
+  const std::string fit = fit_description(a.heldout.window);
   std::ostringstream s;
   char buf[512];
   for (const auto* table : {&r.rows, &r.kind_rows}) {
@@ -158,11 +164,11 @@ std::string markdown(const HeldoutReport& r, const EvalArgs& a) {
   }
   s << "| *seed paper's VAE on AMASS (Table 3), clean reconstruction* | | | *42.1* | *31.6* | *49.4* | | | | | | | | | | |\n";
   std::snprintf(buf, sizeof buf,
-                "\nRectify %s. Noise: %.3g rad on every axis-angle component, %.3g m on the translation (seed %llu). Samples: %u of %u "
+                "\nRectify %s, each window's latent %s. Noise: %.3g rad on every axis-angle component, %.3g m on the translation (seed %llu). Samples: %u of %u "
                 "frames, APD %.2f m (held-out windows: %.2f m), mean |accel| %.1f mm/frame^2 (held-out: %.1f). "
                 "Interpolation %s -> %s, %zu steps: mean |accel| %.1f mm/frame^2 (its clean ends: %.1f).\n",
                 a.heldout.window.guard.enabled ? "guarded (vmp/motion/rectify_guard.h)" : "by the prior alone (--no-guard)",
-                a.heldout.noise.rot, a.heldout.noise.trans, static_cast<unsigned long long>(a.heldout.noise.seed), a.heldout.samples,
+                fit.c_str(), a.heldout.noise.rot, a.heldout.noise.trans, static_cast<unsigned long long>(a.heldout.noise.seed), a.heldout.samples,
                 r.samples.empty() ? 0u : r.samples[0].frames, r.apd_samples, r.apd_heldout, r.accel_samples, r.accel_heldout,
                 r.interpolation_from.c_str(), r.interpolation_to.c_str(), r.interpolation.size(), r.accel_interpolation,
                 r.accel_ends);
@@ -181,9 +187,10 @@ int run_heldout(EvalArgs& a) {
   a.heldout.progress = [&](size_t done, size_t total) { progress.update("evaluating", done, total, "clips"); };
   const HeldoutReport r = evaluate_prior_heldout(*model, a.dataset, a.heldout);
   progress.done();
-  std::printf("%s on the '%s' split of %s (errors in mm against the clean clips; accel in mm/frame^2; rectify %s)\n",
+  std::printf("%s on the '%s' split of %s (errors in mm against the clean clips; accel in mm/frame^2; rectify %s; the "
+              "latent %s)\n",
               describe.c_str(), a.heldout.split.c_str(), a.dataset.c_str(),
-              a.heldout.window.guard.enabled ? "guarded" : "without the guard");
+              a.heldout.window.guard.enabled ? "guarded" : "without the guard", fit_description(a.heldout.window).c_str());
   std::printf("%-14s %5s %7s | %-27s | %-17s | %-17s | %-17s | %-17s\n", "", "", "", "reconstruction (clean in)", "noisy input",
               "rectified", "rectified/noisy", "smoothed alone");
   for (const auto* table : {&r.rows, &r.kind_rows}) {
@@ -241,6 +248,10 @@ Command add_eval(CLI::App& app) {
   app.add_option("--seed", a->heldout.noise.seed, "with --dataset: the noise's seed")->capture_default_str();
   app.add_flag("!--no-guard", a->heldout.window.guard.enabled,
                "with --dataset: rectify the noisy clips with the prior alone (the clean reconstruction always is)");
+  app.add_option("--fit", a->heldout.window.fit.iterations,
+                 "with --dataset: Gauss-Newton steps fitting each window's latent to the motion (reconstruction and rectify; "
+                 "0: the encoder's mean, as the paper)")
+      ->capture_default_str();
   app.add_option("--samples", a->heldout.samples, "with --dataset: motions sampled for APD and the picture")
       ->capture_default_str()
       ->check(CLI::Range(2u, 256u));

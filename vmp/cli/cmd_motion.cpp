@@ -56,6 +56,11 @@ int run_rectify(RectifyArgs& a) {
   auto device = open_device(a.common);
   auto model = open_model(*device, a.common, nullptr, DefaultModel::prior);
   require_prior(*model, a.common.model, true);
+  if (a.window.fit.iterations && model->fit_directions().empty() && !a.common.quiet)
+    std::fprintf(stderr, "vmp: the model has no fit_directions.safetensors: --fit moves each window's latent along every "
+                         "one of its %u axes, several times slower (vmp/reference/fit_directions.py writes the file; "
+                         "--fit 0 turns the fit off)\n",
+                 model->motion_config().d_model);
   const std::optional<RigMap> rig = rig_option(a.rig);
   const MotionClip in = load_motion(a.input, *model->body(), rig ? &*rig : nullptr);
   RectifyResidual residual;
@@ -167,6 +172,10 @@ constexpr const char* kGltfHelp =
 void add_window_options(CLI::App& app, WindowOptions& w) {
   app.add_option("--window", w.window, "frames per window at the model's rate (default: the model config's frames)");
   app.add_option("--overlap", w.overlap, "frames shared by neighbouring windows (default: a quarter of the window)");
+  app.add_option("--fit", w.fit.iterations,
+                 "Gauss-Newton steps fitting each window's latent to the motion, from the encoder's mean (0: the "
+                 "encoder's mean as it is, the paper's rectify; docs/MODEL.md)")
+      ->capture_default_str();
   app.add_flag("!--no-guard", w.guard.enabled,
                "the prior's reconstruction as it is: no falling back on the (denoised) input where the prior cannot "
                "reconstruct the motion (vmp/motion/rectify_guard.h)");

@@ -4,7 +4,7 @@ vmp_library(vmp_model_config SOURCES config.cpp PUBLIC vmp_base PRIVATE nlohmann
 # vmp_model: the networks as engine graphs (transformer, HRNet, motion VAE, video encoder), weights
 # and model folders, and what the prior does with whole motions (rectify, sample, interpolate, eval).
 vmp_library(vmp_model
-            SOURCES hrnet.cpp latent_basis.cpp model.cpp model_folder.cpp motion_vae.cpp prior_eval.cpp prior_heldout.cpp prior_tools.cpp random_weights.cpp
+            SOURCES hrnet.cpp latent_basis.cpp model.cpp model_folder.cpp motion_fit.cpp motion_vae.cpp prior_eval.cpp prior_heldout.cpp prior_tools.cpp random_weights.cpp
                     transformer.cpp video_encoder.cpp
             PUBLIC vmp_engine vmp_kernels vmp_motion vmp_model_config)
 target_include_directories(vmp_model PUBLIC $<BUILD_INTERFACE:${VMP_VERSION_INCLUDE_DIR}>)

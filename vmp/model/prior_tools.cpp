@@ -33,18 +33,34 @@ MotionClip rectify_motion(Model& model, const MotionClip& in, const WindowOption
   const double duration = (in.frames - 1) / in.fps;
   const MotionClip slow = resample(in, o.model_fps, uint32_t(std::ceil(duration * o.model_fps - 1e-6)) + 1);
   WindowBlender blend(slow.frames, kMotionFeatures, 0);
-  for (const Window& w : plan_windows(slow.frames, W, overlap)) {
-    const Clips clip{1, W, {w.length}};
-    std::vector<float> in_window = padded_features(slow, w.first, w.length, W);
-    const double heading = canonical_heading(in_window);
-    turn_features(in_window, w.length, -heading);  // the prior sees every window facing +z
-    const Latent z = model.encode_motion(in_window, clip);
-    std::vector<float> rows = model.decode(z.mu, clip);
-    rows.resize(size_t(w.length) * kMotionFeatures);
-    turn_features(rows, w.length, heading);
-    for (uint32_t t = 0; t < w.length; ++t)
-      for (int k = 0; k < 3; ++k) rows[size_t(t) * kMotionFeatures + k] += slow.trans[size_t(w.first) * 3 + k];
-    blend.add(w, std::move(rows), overlap, false);
+  const std::vector<Window> windows = plan_windows(slow.frames, W, overlap);
+  // Windows go through the prior a few at a time: one batch through the encoder, the fit and the generator.
+  constexpr size_t kBatch = 8;
+  for (size_t first = 0; first < windows.size(); first += kBatch) {
+    const size_t count = std::min(kBatch, windows.size() - first);
+    Clips batch{uint32_t(count), W, {}};
+    std::vector<float> in_windows;
+    std::vector<double> headings;
+    for (size_t i = first; i < first + count; ++i) {
+      const Window& w = windows[i];
+      std::vector<float> in_window = padded_features(slow, w.first, w.length, W);
+      headings.push_back(canonical_heading(in_window));
+      turn_features(in_window, w.length, -headings.back());  // the prior sees every window facing +z
+      in_windows.insert(in_windows.end(), in_window.begin(), in_window.end());
+      batch.lengths.push_back(w.length);
+    }
+    Latent z = model.encode_motion(in_windows, batch);
+    fit_motion_latents(model, in_windows, batch, z.mu, o.fit);
+    const std::vector<float> decoded = model.decode(z.mu, batch);
+    for (size_t i = 0; i < count; ++i) {
+      const Window& w = windows[first + i];
+      const auto begin = decoded.begin() + long(i * W * kMotionFeatures);
+      std::vector<float> rows(begin, begin + long(size_t(w.length) * kMotionFeatures));
+      turn_features(rows, w.length, headings[i]);
+      for (uint32_t t = 0; t < w.length; ++t)
+        for (int k = 0; k < 3; ++k) rows[size_t(t) * kMotionFeatures + k] += slow.trans[size_t(w.first) * 3 + k];
+      blend.add(w, std::move(rows), overlap, false);
+    }
   }
   MotionClip out = resample(motion_from_features(blend.result(), slow.frames, o.model_fps), in.fps, in.frames);
   out.betas = in.betas;

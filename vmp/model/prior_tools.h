@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vmp/model/model.h"
+#include "vmp/model/motion_fit.h"
 #include "vmp/motion/clips.h"
 #include "vmp/motion/rectify_guard.h"
 
@@ -17,9 +18,11 @@ struct WindowOptions {
   uint32_t overlap = 0;     // 0: a quarter of the window
   double model_fps = 25;    // the rate the prior was trained at: motions are resampled to it and back
   RectifyGuard guard;       // rectify: give the input back where the prior cannot reconstruct it
+  MotionFitOptions fit;     // each window's latent fitted to the motion, from the encoder's mean (iterations 0: not)
 };
 
-// The motion encoded into the latent space (z = mu) and decoded, window by window, blended, at the
+// The motion encoded into the latent space (z = mu, then fitted to the window: options.fit,
+// vmp/model/motion_fit.h) and decoded, window by window, blended, at the
 // input's frame rate and frame count, then guarded (options.guard, vmp/motion/rectify_guard.h): where
 // the reconstruction lies far beyond the input's own noise from it, the input is kept. Each window
 // keeps the input's translation at its first frame (the prior's translation is relative to it);
