@@ -17,7 +17,7 @@
 #   - the speed tables of README.md (<!-- speed:begin -->) and docs/PERFORMANCE.md (<!-- speed-all:begin -->)
 #     from the recorded run docs/bench/vmp_bench.json; with --bench, `vmp_bench all --torch` first
 #     rewrites that file (about 8 more minutes; run it on a quiet machine)
-# Work files go to build/figures/. About 5 minutes on 2 cores. Look at every picture afterwards.
+# Work files go to build/figures/. About 12 minutes on 2 cores. Look at every picture afterwards.
 #   bash docs/make_figures.sh [--bench]   (after bash .ci/build; chromium from .ci/install-deps --with-browser)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -63,6 +63,7 @@ step "the shipped prior on the held-out takes (vmp eval --dataset), samples and 
 $VMP dataset "$DATA" -o build/dataset -q --hold-out "cmu 131_01" --hold-out-subject "hdm05 mm" \
     --hold-out-action rotateArmsBothBackward1Reps   # the split the shipped prior was trained on (docs/TRAINING.md)
 $VMP eval --dataset build/dataset --samples 8 --report $OUT/prior_heldout.md --pictures $OUT/prior -q
+$VMP eval --dataset build/dataset --samples 8 --fit 0 --report $OUT/prior_heldout_fit0.md -q  # the encoder's mean, as the paper
 $PY docs/figures/fill_block.py docs/TRAINING.md prior-heldout $OUT/prior_heldout.md
 cp $OUT/prior/samples.png $IMG/prior_samples.png
 cp $OUT/prior/interpolation.png $IMG/prior_interpolation.png
@@ -82,7 +83,8 @@ if [[ ${1:-} == --bench ]]; then
 fi
 step "the figures in README.md and docs/ (<!--f:NAME--> and the accuracy table)"
 $PY docs/figures/figures.py --capture vmp/data/capture --squats $OUT/squats/motion.json \
-  --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md --walk-eval $OUT/walk_eval.txt \
+  --mediapipe vmp/data/video/pose_squats.full.json --prior-report $OUT/prior_heldout.md \
+  --prior-report-fit0 $OUT/prior_heldout_fit0.md --walk-eval $OUT/walk_eval.txt \
   --blazepose-log $OUT/test_blazepose.txt --rectify-log $OUT/test_rectify_guard.txt \
   --stream-log $OUT/test_capture_stream.txt --bench docs/bench/vmp_bench.json -o $OUT/figures.json
 $PY docs/figures/accuracy_table.py $OUT/figures.json > $OUT/accuracy.md

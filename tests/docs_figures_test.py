@@ -20,7 +20,7 @@ import fill_inline  # noqa: E402
 
 FILL = [sys.executable, os.path.join(SOURCE, "docs", "figures", "fill_inline.py")]
 # Names measured by make_figures.sh itself (captures, vmp eval, the tests it runs): checked there, not here.
-MEASURED = ("walk.", "squats.", "prior.", "agreement.", "tracker.", "rectify_walk.", "live.")
+MEASURED = ("walk.", "squats.", "prior.", "prior_fit0.", "agreement.", "tracker.", "rectify_walk.", "live.")
 failures = []
 
 

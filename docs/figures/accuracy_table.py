@@ -48,11 +48,16 @@ def main():
         f"motion | {f['walk.mpjpe']} mm | {f['walk.pa_mpjpe']} mm | 2-D {f['walk.px']} px | |",
         f"| capture of a real person, `pose_squats.mp4` | MediaPipe's own landmarks (tfjs-models' tests) | | | the 12 points "
         f"{f['squats.px12']} px from them (720x1280 frames) | |",
-        f"| motion prior, `vmp/data/prior` (rectify, sample, interpolate) | {f['prior.clips']} validation takes, "
+        f"| motion prior, `vmp/data/prior` (rectify, sample, interpolate; each window's latent fitted to the motion, the "
+        f"default) | {f['prior.clips']} validation takes, "
         f"{f['prior.minutes']} min | {f['prior.recon_mpjpe']} mm | {f['prior.recon_pa_mpjpe']} mm | rectify (guarded): "
         f"{f['prior.noisy_mpjpe']} -> {f['prior.rectified_mpjpe']} mm under 0.1 rad / 2 cm noise, accel. error "
         f"{f['prior.noisy_accel_err']} -> {f['prior.rectified_accel_err']} mm/frame² (smoothing alone: "
         f"{f['prior.smoothed_mpjpe']} mm, {f['prior.smoothed_accel_err']}) | VAE on AMASS: 42.1 / 31.6 mm (Table 3) |",
+        f"| the same with the encoder's mean, as the paper (`--fit 0`) | the same takes | {f['prior_fit0.recon_mpjpe']} mm | "
+        f"{f['prior_fit0.recon_pa_mpjpe']} mm | rectify (guarded): {f['prior_fit0.noisy_mpjpe']} -> "
+        f"{f['prior_fit0.rectified_mpjpe']} mm, accel. error {f['prior_fit0.noisy_accel_err']} -> "
+        f"{f['prior_fit0.rectified_accel_err']} mm/frame² | |",
     ]
     print("\n".join(rows))
 

@@ -7,14 +7,15 @@ weights or a new benchmark run that forgets the docs shows up in the diff.
 
     python3 docs/figures/figures.py --capture vmp/data/capture --squats build/figures/squats/motion.json \\
         --mediapipe vmp/data/video/pose_squats.full.json --prior-report build/figures/prior_heldout.md \\
-        --walk-eval build/figures/walk_eval.txt --blazepose-log build/figures/test_blazepose.txt \\
+        --prior-report-fit0 build/figures/prior_heldout_fit0.md --walk-eval build/figures/walk_eval.txt \\
+        --blazepose-log build/figures/test_blazepose.txt \\
         --rectify-log build/figures/test_rectify_guard.txt --stream-log build/figures/test_capture_stream.txt \\
         --bench docs/bench/vmp_bench.json -o build/figures/figures.json
 
 Names: capture.* (vmp/data/capture's held-out figures, its metadata, as `vmp capture` runs it by default),
 capture_fit.* (the same: the fit to the image points), capture_mirror.* (the mirror average alone, `--fit 0`) and
 capture_single.* (the lifter alone, `--fit 0 --no-mirror-average`), walk.* (the quick start's accuracy
-clip), squats.px12 (the real clip against MediaPipe), prior.* (the 'all' row of `vmp eval --dataset`),
+clip), squats.px12 (the real clip against MediaPipe), prior.* (the 'all' row of `vmp eval --dataset`; prior_fit0.* with --fit 0),
 agreement.* and tracker.* (test_blazepose's printout), rectify_walk.* (test_rectify_guard's), live.*
 (test_capture_stream's), bench.* (the recorded vmp_bench run; an entry's
 name in lower case with runs of other characters as '_').
@@ -94,14 +95,14 @@ def walk_figures(eval_txt):
     return {"walk.mpjpe": m[1], "walk.pa_mpjpe": m[2], "walk.px": m[3]}
 
 
-def prior_figures(report):
-    """The 'all' row of `vmp eval --dataset --report`, as prior.<column> (lower case, '_' for other characters)."""
+def prior_figures(report, prefix="prior."):
+    """The 'all' row of `vmp eval --dataset --report`, as <prefix><column> (lower case, '_' for other characters)."""
     rows = [[c.strip() for c in line.strip().strip("|").split("|")] for line in open(report) if line.startswith("|")]
     # The two "ratio" columns are named after the column before each: rectified_mpjpe_ratio, rectified_accel_err_ratio.
     names = [slug(h) if h != "ratio" else slug(rows[0][i - 1]) + "_ratio" for i, h in enumerate(rows[0])]
     for r in rows[2:]:
         if r[0].strip("*") == "all":
-            return {"prior." + n: c.strip("*") for n, c in zip(names, r)}
+            return {prefix + n: c.strip("*") for n, c in zip(names, r)}
     fail(f"no 'all' row in {report}")
 
 
@@ -188,6 +189,7 @@ def main():
     ap.add_argument("--squats", required=True, help="motion.json of the capture of pose_squats.mp4")
     ap.add_argument("--mediapipe", required=True, help="MediaPipe's landmarks for the same clip")
     ap.add_argument("--prior-report", required=True, help="`vmp eval --dataset --report` of the shipped prior")
+    ap.add_argument("--prior-report-fit0", required=True, help="the same with --fit 0 (the encoder's mean), as prior_fit0.*")
     ap.add_argument("--walk-eval", required=True, help="`vmp eval --capture` of the quick start's walk: its last line")
     ap.add_argument("--blazepose-log", required=True, help="what ./build/tests/test_blazepose printed")
     ap.add_argument("--rectify-log", required=True, help="what ./build/tests/test_rectify_guard printed")
@@ -197,7 +199,7 @@ def main():
     a = ap.parse_args()
     figures = {}
     for part in (capture_figures(a.capture), squats_px(a.squats, a.mediapipe), walk_figures(a.walk_eval),
-                 prior_figures(a.prior_report), blazepose_figures(a.blazepose_log), rectify_guard_figures(a.rectify_log),
+                 prior_figures(a.prior_report), prior_figures(a.prior_report_fit0, "prior_fit0."), blazepose_figures(a.blazepose_log), rectify_guard_figures(a.rectify_log),
                  capture_stream_figures(a.stream_log), bench_figures(a.bench)):
         figures.update(part)
     with open(a.out + ".tmp", "w") as f:
