@@ -128,7 +128,6 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
   const uint32_t Z = uint32_t(mu.size() / n);
   const LatentBasis basis = latent_basis(model, Z, o.every_axis, "fit_image_points");
   const uint32_t K = basis.K;
-  const auto moved = [&](const std::vector<float>& m, const double* d) { return basis.moved(m, d); };
   const RestJoints rest = rest_joints_linear(*body);
   const Seen seen{features.data(), W};
   const double s2 = double(o.scale) * o.scale, h = o.step;
@@ -180,7 +179,7 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
       for (uint32_t i = 0; i < K; ++i) {
         std::vector<double> e(K, 0.0);
         e[i] = h;
-        perturbed.push_back(moved(fit[b].mu, e.data()));
+        perturbed.push_back(basis.moved(fit[b].mu, e.data()));
         which.push_back(b), turns.push_back(fit[b].R);
       }
     std::vector<const std::vector<float>*> mus;
@@ -253,7 +252,7 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
         std::vector<double> A = H[b], d(NP);
         for (size_t i = 0; i < NP; ++i) A[i * NP + i] += f.damping * H[b][i * NP + i] + 1e-9, d[i] = -g[b][i];
         if (!solve_spd(A, d, NP)) continue;
-        trial_mu.push_back(moved(f.mu, d.data()));
+        trial_mu.push_back(basis.moved(f.mu, d.data()));
         const float w[3] = {float(d[K]), float(d[K + 1]), float(d[K + 2])};
         float turn[9];
         rot::axis_angle_to_matrix(w, turn);

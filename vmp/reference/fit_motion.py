@@ -10,8 +10,9 @@ the clip's last frame):
         --every 12 [--noise] [--iterations 4] [--wz 3e-5] [--wr 0.01]
 
 prints the mean joint error (pelvis-aligned, posed without translation, mm) and the mean turn of the joints'
-rotations (degrees) of the encoder's mean and of the fitted latent per source, against the clean windows (with --noise, the windows are the README's noisy copy:
-0.1 rad on every axis-angle component, 2 cm on the translation, and the fit is to them).
+rotations (degrees) of the encoder's mean and of the fitted latent per source, against the clean windows (with
+--noise, the windows are the README's noisy copy: 0.1 rad on every axis-angle component, 2 cm on the
+translation, and the fit is to them).
 
 The objective, per window of T frames: (1/T) sum_t |r_t(z) - r_t(target)|^2 + wz |z|^2, r_t the joints 1-23
 posed without translation minus the pelvis (metres; the target's shape for both), the translation, and sqrt(wr)
@@ -59,19 +60,20 @@ def gauss_newton_motion_fit(gen, body, target, lengths, mu0, directions=None, it
     mask = valid[..., None].double()
     want = residuals(body, target, shape, wr) * mask
 
-    def decoded(mu, rows):
-        v = valid.repeat_interleave(len(mu) // B, 0)
-        return residuals(body, gen(mu, v)[0], shape.repeat_interleave(len(mu) // B, 0), wr) * mask.repeat_interleave(len(mu) // B, 0)
+    def decoded(mu):
+        per = len(mu) // B  # latents a window: 1, or K perturbed ones
+        v = valid.repeat_interleave(per, 0)
+        return residuals(body, gen(mu, v)[0], shape.repeat_interleave(per, 0), wr) * mask.repeat_interleave(per, 0)
 
     def objective(now, mu):
         return ((now - want) ** 2).sum((1, 2)) / frames + wz * (mu.double() ** 2).sum(-1)
 
     with torch.no_grad():
         mu = mu0.clone()
-        now = decoded(mu, B)
+        now = decoded(mu)
         loss, lam = objective(now, mu), torch.full((B,), damping, dtype=torch.double)
         for _ in range(iterations):
-            there = decoded((mu[:, None, :] + step * D[None]).reshape(B * K, -1), B * K).reshape(B, K, -1)
+            there = decoded((mu[:, None, :] + step * D[None]).reshape(B * K, -1)).reshape(B, K, -1)
             J = (there - now.reshape(B, 1, -1)) / step                                    # [B, K, R]
             H = J @ J.transpose(1, 2) / frames[:, None, None]
             g = (J @ (now - want).reshape(B, -1, 1))[..., 0] / frames[:, None]
@@ -84,7 +86,7 @@ def gauss_newton_motion_fit(gen, body, target, lengths, mu0, directions=None, it
                 A = H + torch.diag_embed(lam[:, None] * torch.diagonal(H, dim1=1, dim2=2) + 1e-9)
                 d = -torch.linalg.solve(A, g[..., None])[..., 0]
                 mu_t = mu + d.float() @ D
-                now_t = decoded(mu_t, B)
+                now_t = decoded(mu_t)
                 loss_t = objective(now_t, mu_t)
                 better = pending & (loss_t < loss)
                 mu = torch.where(better[:, None], mu_t, mu)
