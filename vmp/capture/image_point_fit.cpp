@@ -43,14 +43,14 @@ struct ClipFit {
   double loss = 0, damping = 0;
 };
 
-// The latents `mus` [n, d], each turned by its rotation, decoded and posed: points [n][length, kCount, 3] and
-// the rest pelvis [n][length, 3].
+// The latents `mus` [n, d], each turned by its rotation, decoded (on the generator's stage of at least `batch`
+// latents: Model::decode) and posed: points [n][length, kCount, 3] and the rest pelvis [n][length, 3].
 void decode_points(Model& model, const RestJoints& rest, const std::vector<float>& mus, const std::vector<geo::Mat>& turns,
-                   const std::vector<uint32_t>& lengths, uint32_t frames, std::vector<std::vector<double>>& points,
-                   std::vector<std::vector<double>>& pelvis) {
+                   const std::vector<uint32_t>& lengths, uint32_t frames, uint32_t batch,
+                   std::vector<std::vector<double>>& points, std::vector<std::vector<double>>& pelvis) {
   const uint32_t n = uint32_t(turns.size());
   const Clips c{n, frames, lengths};
-  std::vector<float> motion = model.decode(mus, c);
+  std::vector<float> motion = model.decode(mus, c, batch);
   std::vector<float> orient(size_t(n) * 6);
   for (uint32_t b = 0; b < n; ++b) {
     float R[9];
@@ -155,7 +155,7 @@ void fit_image_points(Model& model, const std::vector<float>& features, const Cl
       all_mu.insert(all_mu.end(), mus[i]->begin(), mus[i]->end());
       lengths.push_back(fit[which[i]].length);
     }
-    decode_points(model, rest, all_mu, rs, lengths, W, P, J0);
+    decode_points(model, rest, all_mu, rs, lengths, W, n, P, J0);
   };
   {
     std::vector<uint32_t> every(n);

@@ -203,6 +203,21 @@ std::vector<float> Model::decode(const std::vector<float>& z, const Clips& c) {
   return finish_motion(ex.output("raw_motion"), valid, c.count, c.frames, motion_cfg_.features, kBetas);
 }
 
+std::vector<float> Model::decode(const std::vector<float>& z, const Clips& c, uint32_t batch) {
+  if (batch <= c.count) return decode(z, c);
+  if (c.count == 0 || z.size() != size_t(c.count) * motion_cfg_.d_model)
+    VMP_FAIL("decode: z must hold clips x " + std::to_string(motion_cfg_.d_model) + " floats");
+  Clips padded{batch, c.frames, c.lengths.empty() ? std::vector<uint32_t>(c.count, c.frames) : c.lengths};
+  std::vector<float> zz = z;
+  for (uint32_t i = c.count; i < batch; ++i) {
+    zz.insert(zz.end(), z.end() - long(motion_cfg_.d_model), z.end());
+    padded.lengths.push_back(padded.lengths.back());
+  }
+  std::vector<float> motion = decode(zz, padded);
+  motion.resize(size_t(c.count) * c.frames * kMotionFeatures);
+  return motion;
+}
+
 VideoCode Model::encode_video(const std::vector<float>& images, const Clips& c) {
   if (!source("video_encoder")) VMP_FAIL("video_encoder: no weights were given for it (vmp::ModelFiles::video_encoder)");
   const uint32_t S = video_cfg_.image, T = c.frames;

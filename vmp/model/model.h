@@ -104,6 +104,10 @@ class Model {
   Latent encode_motion(const std::vector<float>& motion, const Clips& clips);
   // z [clips, d] -> motion [clips, frames, 157] (padded frames zeroed, betas averaged over valid frames).
   std::vector<float> decode(const std::vector<float>& z, const Clips& clips);
+  // The same, run on the generator's stage of `batch` clips (batch >= clips.count), the extra ones copies of the
+  // last: a stage of a new batch size is a new executor (its memory and weights), dearer than a few more latents
+  // where an iterative fit decodes batches of varying size. Returns the clips.count clips asked for.
+  std::vector<float> decode(const std::vector<float>& z, const Clips& clips, uint32_t batch);
   // images [clips * frames, image, image, 3] (normalised RGB, each clip's frames contiguous).
   VideoCode encode_video(const std::vector<float>& images, const Clips& clips);
   // encode_video, decode its mu, turn it to the camera (to_camera), and pose the body model with it.
