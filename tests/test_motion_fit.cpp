@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The prior's latent fitted to a motion (vmp/model/motion_fit.h): a step of the fit against the PyTorch
 // reference (fit_motion.gauss_newton_motion_fit) along the shipped prior's fit directions and along every axis,
-// every step lowering the objective, the fit bringing a motion back towards the latent that made it, and its
-// errors.
+// and two steps sharing one Jacobian (Broyden's update); every step lowering the objective, the fit bringing a
+// motion back towards the latent that made it, and its errors.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,6 +92,22 @@ TEST_F(MotionFit, FittedLatentsMatchTheReferenceAndComeCloserToTheMotion) {
     std::printf("%s: objective %.5f / %.5f -> %.5f / %.5f (1 step) -> %.5f / %.5f (4 steps); %.3f mm from the "
                 "reference's step\n", form, start[0], start[1], one[0], one[1], four[0], four[1], apart * 1000);
   }
+  {
+    // Two steps with the first's Jacobian carried into the second by Broyden's update (jacobian_every 2): the
+    // second step is where the secant update acts, so a wrong update, or none, moves the result off the
+    // reference's.
+    vmp::MotionFitOptions o;
+    o.iterations = 2;
+    o.jacobian_every = 2;
+    std::vector<float> z = mu;
+    vmp::fit_motion_latents(*model, target, clips, z, o);
+    const double apart = joint_distance(*model, z, model->decode(golden.read_f32("fitted_broyden"), clips), clips);
+    EXPECT_LT(apart, 0.5e-3) << "Broyden: " << apart * 1000 << " mm from the reference's fit";
+    const std::vector<double> two = vmp::motion_fit_objective(*model, target, clips, z, o);
+    for (uint32_t b = 0; b < n; ++b) EXPECT_LE(two[b], start[b]) << "Broyden, window " << b;
+    std::printf("Broyden: objective %.5f / %.5f -> %.5f / %.5f (2 steps, 1 Jacobian); %.3f mm from the reference\n",
+                start[0], start[1], two[0], two[1], apart * 1000);
+  }
   std::remove(path.c_str());
   std::remove(body_path.c_str());
 }
@@ -108,6 +124,9 @@ TEST_F(MotionFit, ComesBackTowardsTheLatentThatMadeTheMotion) {
   for (float& v : z_true) v = normal(rng);
   for (size_t i = 0; i < z.size(); ++i) z[i] = z_true[i] + 0.5f * normal(rng);
   const std::vector<float> target = model.decode(z_true, clips);
+  // The fits decode trials on a stage of one latent a window (Model::decode's batch): the clips asked for come
+  // back as a decode of them alone would give them.
+  EXPECT_EQ(model.decode(z_true, clips, 5), target);
   const double before = joint_distance(model, z, target, clips);
   std::vector<float> unchanged = z;
   vmp::MotionFitOptions none;
@@ -118,6 +137,19 @@ TEST_F(MotionFit, ComesBackTowardsTheLatentThatMadeTheMotion) {
   vmp::fit_motion_latents(model, target, clips, z, o);
   const double after = joint_distance(model, z, target, clips);
   EXPECT_LT(after, 0.7 * before) << before * 1000 << " -> " << after * 1000 << " mm";
+  // The steps after a Jacobian, on Broyden's update of it, come closer than the step on it alone.
+  vmp::MotionFitOptions plain, secant;
+  plain.iterations = 1;
+  secant.iterations = 3, secant.jacobian_every = 3;
+  std::vector<float> z_plain = unchanged, z_secant = unchanged;
+  vmp::fit_motion_latents(model, target, clips, z_plain, plain);
+  vmp::fit_motion_latents(model, target, clips, z_secant, secant);
+  const std::vector<double> at_plain = vmp::motion_fit_objective(model, target, clips, z_plain, plain);
+  const std::vector<double> at_secant = vmp::motion_fit_objective(model, target, clips, z_secant, secant);
+  for (uint32_t b = 0; b < 3; ++b) {
+    std::printf("window %u: objective %.5f after 1 step, %.5f after 3 on its Jacobian\n", b, at_plain[b], at_secant[b]);
+    EXPECT_LT(at_secant[b], at_plain[b]) << "window " << b;
+  }
   std::vector<float> short_target(target.begin(), target.end() - 1);
   EXPECT_THROW(vmp::fit_motion_latents(model, short_target, clips, z, o), engine::Error);
   const vmp::Clips too_long{3, W, {13, 14, 7}};

@@ -389,7 +389,8 @@ def capture_window_fit(out, folder, seed, body_path):
 def motion_window_fit(out, folder, seed, body_path, clip_path):
     """The prior's latent fitted to a motion (vmp::fit_motion_latents, fit_motion.gauss_newton_motion_fit, one
     step): two windows of a real clip (the second 19 frames of the window, padded), at canonical heading, with
-    rotation noise, from the encoder's mean; along the folder's fit directions and once along every axis. The body
+    rotation noise, from the encoder's mean; along the folder's fit directions and once along every axis; and two
+    steps along the directions with the Jacobian of the first kept for the second by Broyden's update. The body
     is the file the test wrote (the model's stand-in body)."""
     from fit_motion import gauss_newton_motion_fit
     from smpl import axis_angle_to_matrix
@@ -419,8 +420,10 @@ def motion_window_fit(out, folder, seed, body_path, clip_path):
     directions = torch.tensor(np.array(safetensors_io.load(path)[0]["directions"])) if os.path.exists(path) else None
     fitted = gauss_newton_motion_fit(gen, body, target, lengths, mu, directions, iterations=1)
     every_axis = gauss_newton_motion_fit(gen, body, target, lengths, mu, None, iterations=1)
+    broyden = gauss_newton_motion_fit(gen, body, target, lengths, mu, directions, iterations=2, jacobian_every=2)
     safetensors_io.save(out, {"target": target.reshape(-1, 157), "lengths": torch.tensor(lengths, dtype=torch.float32),
-                              "mu": mu, "fitted": fitted, "fitted_every_axis": every_axis},
+                              "mu": mu, "fitted": fitted, "fitted_every_axis": every_axis,
+                              "fitted_broyden": broyden},
                         {"config": json.dumps({"frames": T, "seed": int(seed)})})
 
 

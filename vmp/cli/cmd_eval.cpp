@@ -138,8 +138,12 @@ int run_capture_accuracy(const EvalArgs& a) {
 
 // The held-out report as a Markdown table (what the README carries).
 std::string fit_description(const WindowOptions& w) {
-  return w.fit.iterations ? "fitted to the motion in " + std::to_string(w.fit.iterations) + " Gauss-Newton steps (--fit)"
-                          : "the encoder's mean (--fit 0)";
+  if (!w.fit.iterations) return "the encoder's mean (--fit 0)";
+  std::string s = "fitted to the motion in " + std::to_string(w.fit.iterations) + " Gauss-Newton steps (--fit)";
+  if (w.fit.jacobian_every > 1)
+    s += ", the Jacobian by forward differences every " + std::to_string(w.fit.jacobian_every) +
+         " steps and Broyden's updates between";
+  return s;
 }
 
 std::string markdown(const HeldoutReport& r, const EvalArgs& a) {
@@ -252,6 +256,11 @@ Command add_eval(CLI::App& app) {
                  "with --dataset: Gauss-Newton steps fitting each window's latent to the motion (reconstruction and rectify; "
                  "0: the encoder's mean, as the paper)")
       ->capture_default_str();
+  app.add_option("--fit-jacobian-every", a->heldout.window.fit.jacobian_every,
+                 "with --dataset --fit: the latent's Jacobian by forward differences every N steps, Broyden's updates "
+                 "between")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1000u));
   app.add_option("--samples", a->heldout.samples, "with --dataset: motions sampled for APD and the picture")
       ->capture_default_str()
       ->check(CLI::Range(2u, 256u));

@@ -176,6 +176,11 @@ void add_window_options(CLI::App& app, WindowOptions& w) {
                  "Gauss-Newton steps fitting each window's latent to the motion, from the encoder's mean (0: the "
                  "encoder's mean as it is, the paper's rectify; docs/MODEL.md)")
       ->capture_default_str();
+  app.add_option("--fit-jacobian-every", w.fit.jacobian_every,
+                 "with --fit: the latent's Jacobian by forward differences every N steps (one decode a latent "
+                 "direction), Broyden's updates between (one decode a step)")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1000u));
   app.add_flag("!--no-guard", w.guard.enabled,
                "the prior's reconstruction as it is: no falling back on the (denoised) input where the prior cannot "
                "reconstruct the motion (vmp/motion/rectify_guard.h)");

@@ -46,6 +46,7 @@ struct WindowFit {
   uint32_t length = 0;
   std::vector<float> mu;
   std::vector<double> target, now;  // residual rows of the target and of the current decode
+  std::vector<double> Jt;           // the Jacobian along the K directions, transposed: [K, residuals]
   double loss = 0, damping = 0;
 };
 
@@ -84,33 +85,18 @@ class MotionFitProblem {
   }
 
   // One Gauss-Newton step of every window (Levenberg-Marquardt: a step is taken where it lowers the window's
-  // loss, else tried again more damped).
-  void step() {
+  // loss, else tried again more damped). The Jacobian by forward differences on the steps `fresh` asks for, else
+  // the last one as Broyden's secant updates left it.
+  void step(bool fresh) {
     const uint32_t K = basis_.K, n = n_;
-    const double h = o_.step;
-    // The latent's Jacobian: every window's K directions in one batch.
-    std::vector<uint32_t> which;
-    std::vector<std::vector<float>> perturbed;
-    perturbed.reserve(size_t(n) * K);
-    for (uint32_t b = 0; b < n; ++b)
-      for (uint32_t i = 0; i < K; ++i) {
-        std::vector<double> e(K, 0.0);
-        e[i] = h;
-        perturbed.push_back(basis_.moved(fit_[b].mu, e.data()));
-        which.push_back(b);
-      }
-    std::vector<const std::vector<float>*> mus;
-    for (const auto& m : perturbed) mus.push_back(&m);
-    const std::vector<std::vector<double>> there = decode_residuals(which, mus);
+    if (fresh) jacobians();
 
     // Each window's normal equations in the K directions: (1/T) J^T J + latent_weight I, (1/T) J^T r + latent_weight D z.
     std::vector<std::vector<double>> H(n), g(n);
     for (uint32_t b = 0; b < n; ++b) {
       const WindowFit& f = fit_[b];
       const size_t R = f.now.size();
-      std::vector<double> Jt(size_t(K) * R);  // the Jacobian, transposed: [K, R]
-      for (uint32_t i = 0; i < K; ++i)
-        for (size_t r = 0; r < R; ++r) Jt[i * R + r] = (there[size_t(b) * K + i][r] - f.now[r]) / h;
+      const std::vector<double>& Jt = f.Jt;
       H[b].assign(size_t(K) * K, 0.0);
       g[b].assign(K, 0.0);
       for (uint32_t i = 0; i < K; ++i) {
@@ -133,12 +119,14 @@ class MotionFitProblem {
     for (uint32_t b = 0; b < n; ++b) pending[b] = b;
     for (uint32_t attempt = 0; attempt < kAttempts && !pending.empty(); ++attempt) {
       std::vector<std::vector<float>> trial;
+      std::vector<std::vector<double>> steps;
       std::vector<uint32_t> solved;
       for (uint32_t b : pending) {
         std::vector<double> A = H[b], d(K);
         for (uint32_t i = 0; i < K; ++i) A[size_t(i) * K + i] += fit_[b].damping * H[b][size_t(i) * K + i] + 1e-9, d[i] = -g[b][i];
         if (!solve_spd(A, d, K)) continue;
         trial.push_back(basis_.moved(fit_[b].mu, d.data()));
+        steps.push_back(std::move(d));
         solved.push_back(b);
       }
       if (solved.empty()) break;
@@ -148,6 +136,7 @@ class MotionFitProblem {
       std::vector<uint32_t> still;
       for (size_t i = 0; i < solved.size(); ++i) {
         WindowFit& f = fit_[solved[i]];
+        if (o_.jacobian_every > 1) secant_update(f, steps[i], now[i]);
         const double loss = loss_of(now[i], solved[i], trial[i]);
         if (loss < f.loss) {
           f.mu = std::move(trial[i]), f.now = std::move(now[i]), f.loss = loss;
@@ -164,6 +153,49 @@ class MotionFitProblem {
   const std::vector<WindowFit>& windows() const { return fit_; }
 
  private:
+  // Every window's Jacobian along the K directions by forward differences, all of them in one batch.
+  void jacobians() {
+    const uint32_t K = basis_.K, n = n_;
+    const double h = o_.step;
+    std::vector<uint32_t> which;
+    std::vector<std::vector<float>> perturbed;
+    perturbed.reserve(size_t(n) * K);
+    for (uint32_t b = 0; b < n; ++b)
+      for (uint32_t i = 0; i < K; ++i) {
+        std::vector<double> e(K, 0.0);
+        e[i] = h;
+        perturbed.push_back(basis_.moved(fit_[b].mu, e.data()));
+        which.push_back(b);
+      }
+    std::vector<const std::vector<float>*> mus;
+    for (const auto& m : perturbed) mus.push_back(&m);
+    const std::vector<std::vector<double>> there = decode_residuals(which, mus);
+    for (uint32_t b = 0; b < n; ++b) {
+      WindowFit& f = fit_[b];
+      const size_t R = f.now.size();
+      f.Jt.assign(size_t(K) * R, 0.0);
+      for (uint32_t i = 0; i < K; ++i)
+        for (size_t r = 0; r < R; ++r) f.Jt[i * R + r] = (there[size_t(b) * K + i][r] - f.now[r]) / h;
+    }
+  }
+
+  // Broyden's rank-one update: the Jacobian made to carry the current point's residuals to a trial's
+  // (`moved` the step in the K directions, `there` the trial's residual rows), whether the trial is taken or not.
+  static void secant_update(WindowFit& f, const std::vector<double>& moved, const std::vector<double>& there) {
+    const size_t K = moved.size(), R = f.now.size();
+    double norm = 0;
+    for (double d : moved) norm += d * d;
+    if (!(norm > 0)) return;
+    std::vector<double> miss(R);
+    for (size_t r = 0; r < R; ++r) {
+      double predicted = 0;
+      for (size_t i = 0; i < K; ++i) predicted += f.Jt[i * R + r] * moved[i];
+      miss[r] = there[r] - f.now[r] - predicted;
+    }
+    for (size_t i = 0; i < K; ++i)
+      for (size_t r = 0; r < R; ++r) f.Jt[i * R + r] += moved[i] * miss[r] / norm;
+  }
+
   const float* shape_of(uint32_t b) const { return &target_[size_t(b) * W_ * kMotionFeatures + 147]; }
 
   // The residual rows of latents `mus` (one per entry of `which`, a window's index), decoded in one batch.
@@ -175,7 +207,8 @@ class MotionFitProblem {
       all.insert(all.end(), mus[i]->begin(), mus[i]->end());
       lengths.push_back(fit_[which[i]].length);
     }
-    const std::vector<float> motion = model_.decode(all, Clips{uint32_t(which.size()), W_, lengths});
+    // The trials of the windows still pending are decoded on the stage of one latent a window.
+    const std::vector<float> motion = model_.decode(all, Clips{uint32_t(which.size()), W_, lengths}, n_);
     std::vector<std::vector<double>> out;
     for (size_t i = 0; i < which.size(); ++i)
       out.push_back(residuals_of(rest_, &motion[i * W_ * kMotionFeatures], lengths[i], shape_of(which[i]), rotation_scale_));
@@ -207,7 +240,8 @@ void fit_motion_latents(Model& model, const std::vector<float>& target, const Cl
                         const MotionFitOptions& o) {
   if (o.iterations == 0) return;
   MotionFitProblem problem(model, target, clips, mu, o);
-  for (uint32_t it = 0; it < o.iterations; ++it) problem.step();
+  const uint32_t every = std::max(1u, o.jacobian_every);
+  for (uint32_t it = 0; it < o.iterations; ++it) problem.step(it % every == 0);
   const uint32_t Z = uint32_t(mu.size() / clips.count);
   for (uint32_t b = 0; b < clips.count; ++b) {
     const std::vector<float>& m = problem.windows()[b].mu;

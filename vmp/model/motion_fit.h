@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: MIT
 // The prior's latent fitted to a motion (docs/MODEL.md, "Rectify"): the motion encoder's mean is a guess, and
 // on motions unlike most of its training data it is a poor one (the generator can make a closer motion than the
-// encoder finds: HDM05's validation takes 82.5 mm reconstructed from the encoder's mean, 58.5 mm after four
-// steps of this fit, docs/TRAINING.md). Each window's latent, from the encoder's mean, moves to put the
+// encoder finds: HDM05's validation clips 85.2 mm reconstructed from the encoder's mean, 58.7 mm after this
+// fit's default steps, docs/TRAINING.md). Each window's latent, from the encoder's mean, moves to put the
 // decoded motion's joints where the given motion's are, under the prior's N(0, I): Gauss-Newton
 // (Levenberg-Marquardt) with the latent's Jacobian by forward differences along the model's fit directions,
-// all of them in one batch through the generator, the normal equations on the host. The same steps as
-// vmp/reference/fit_motion.py gauss_newton_motion_fit.
+// all of them in one batch through the generator, and between those Jacobians Broyden's secant update of the
+// last; the normal equations on the host. The same steps as vmp/reference/fit_motion.py
+// gauss_newton_motion_fit.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -16,7 +17,11 @@
 namespace vmp {
 
 struct MotionFitOptions {
-  uint32_t iterations = 4;      // Gauss-Newton steps a window (0: the encoder's mean as it is)
+  uint32_t iterations = 12;     // Gauss-Newton steps a window (0: the encoder's mean as it is)
+  // The Jacobian by forward differences (K decodes a window) every this many steps; the steps between update it
+  // by Broyden's secant from each trial (one decode a trial). 1: forward differences every step. 12 steps with
+  // a fresh Jacobian every 3 cost about what 4 plain steps did and come closer (docs/MODEL.md §10).
+  uint32_t jacobian_every = 3;
   // Of |z|^2 (the prior's N(0, I)) against the mean over frames of the squared joint and translation error (m^2).
   float latent_weight = 3e-5f;
   // Of each joint's rotation matrix against the motion's (|R - R_input|_F^2, 2 theta^2 for a small turn theta),

@@ -7,7 +7,7 @@ settings, on a split's windows (non-overlapping 32-frame windows at canonical he
 the clip's last frame):
 
     /usr/bin/python3 vmp/reference/fit_motion.py --dataset build/dataset --prior vmp/data/prior --split train \\
-        --every 12 [--noise] [--iterations 4] [--wz 3e-5] [--wr 0.01]
+        --every 12 [--noise] [--iterations 12] [--jacobian-every 3] [--wz 3e-5] [--wr 0.01]
 
 prints the mean joint error (pelvis-aligned, posed without translation, mm) and the mean turn of the joints'
 rotations (degrees) of the encoder's mean and of the fitted latent per source, against the clean windows (with
@@ -19,7 +19,10 @@ posed without translation minus the pelvis (metres; the target's shape for both)
 times each joint's rotation matrix (the hands', feet's and head's own turns move no joint).
 Levenberg-Marquardt: the Jacobian by forward differences of `step` along the orthonormal rows of `directions`
 (fit_directions.py) or every axis; a step is taken where it lowers the window's objective, else tried again
-with the damping 4 times larger (at most 4 times an iteration; a third after a success).
+with the damping 4 times larger (at most 4 times an iteration; a third after a success). The Jacobian is taken
+afresh every `jacobian_every` steps and carried through the steps between by Broyden's rank-one update: each
+trial's residuals give the secant J <- J + (dr - J d) d^T / |d|^2 (Madsen, Nielsen and Tingleff, "Methods for
+non-linear least squares problems", 2004, section 3.4), one decode a trial in place of K.
 """
 import argparse
 import json
@@ -48,9 +51,11 @@ def residuals(body, motion, shape, wr=0.0):
     return torch.cat([joints, motion[..., :3], math.sqrt(wr) * R.reshape(B, T, 216)], -1).double()
 
 
-def gauss_newton_motion_fit(gen, body, target, lengths, mu0, directions=None, iterations=4, wz=3e-5, wr=0.01, step=5e-2,
-                            damping=1e-3, attempts=4):
-    """target [B, T, 157], lengths [B] (each window's real frames), mu0 [B, d] -> the fitted latents [B, d]."""
+def gauss_newton_motion_fit(gen, body, target, lengths, mu0, directions=None, iterations=12, wz=3e-5, wr=0.01,
+                            step=5e-2, damping=1e-3, attempts=4, jacobian_every=3):
+    """target [B, T, 157], lengths [B] (each window's real frames), mu0 [B, d] -> the fitted latents [B, d].
+    The Jacobian by forward differences every `jacobian_every` steps; in the steps between, Broyden's rank-one
+    update of it from each trial step (the secant through the trial's residuals)."""
     B, T = target.shape[:2]
     valid = torch.arange(T)[None] < torch.as_tensor(lengths)[:, None]
     frames = valid.sum(1).double()
@@ -72,9 +77,10 @@ def gauss_newton_motion_fit(gen, body, target, lengths, mu0, directions=None, it
         mu = mu0.clone()
         now = decoded(mu)
         loss, lam = objective(now, mu), torch.full((B,), damping, dtype=torch.double)
-        for _ in range(iterations):
-            there = decoded((mu[:, None, :] + step * D[None]).reshape(B * K, -1)).reshape(B, K, -1)
-            J = (there - now.reshape(B, 1, -1)) / step                                    # [B, K, R]
+        for it in range(iterations):
+            if it % jacobian_every == 0:
+                there = decoded((mu[:, None, :] + step * D[None]).reshape(B * K, -1)).reshape(B, K, -1)
+                J = (there - now.reshape(B, 1, -1)) / step                                # [B, K, R]
             H = J @ J.transpose(1, 2) / frames[:, None, None]
             g = (J @ (now - want).reshape(B, -1, 1))[..., 0] / frames[:, None]
             H = H + wz * torch.eye(K, dtype=torch.double)
@@ -88,6 +94,10 @@ def gauss_newton_motion_fit(gen, body, target, lengths, mu0, directions=None, it
                 mu_t = mu + d.float() @ D
                 now_t = decoded(mu_t)
                 loss_t = objective(now_t, mu_t)
+                if jacobian_every > 1:  # the secant from the current point through the trial (Broyden)
+                    miss = (now_t - now).reshape(B, -1) - (d[:, None, :] @ J)[:, 0]
+                    upd = d[:, :, None] * miss[:, None, :] / (d * d).sum(-1)[:, None, None]
+                    J = J + torch.where(pending[:, None, None], upd, torch.zeros_like(upd))
                 better = pending & (loss_t < loss)
                 mu = torch.where(better[:, None], mu_t, mu)
                 now = torch.where(better[:, None, None], now_t, now)
@@ -139,10 +149,11 @@ def main():
     ap.add_argument("--split", default="train")
     ap.add_argument("--every", type=int, default=1, help="every n-th clip of the split")
     ap.add_argument("--noise", action="store_true")
-    ap.add_argument("--iterations", type=int, default=4)
+    ap.add_argument("--iterations", type=int, default=12)
     ap.add_argument("--wz", type=float, default=3e-5)
     ap.add_argument("--wr", type=float, default=0.01, help="the rotations' weight")
     ap.add_argument("--every-axis", action="store_true")
+    ap.add_argument("--jacobian-every", type=int, default=3, help="forward differences every N steps, Broyden between")
     ap.add_argument("--threads", type=int, default=2)
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
@@ -162,7 +173,8 @@ def main():
         mu = torch.cat([enc(fed[i:i + 256], valid[i:i + 256])[0] for i in range(0, N, 256)])
         truth = residuals(body, clean, clean[:, 0, 147:157])[..., :69].reshape(N, T, 23, 3)
     fitted = torch.cat([gauss_newton_motion_fit(gen, body, fed[i:i + 128], [T] * len(fed[i:i + 128]), mu[i:i + 128],
-                                                directions, a.iterations, a.wz, a.wr) for i in range(0, N, 128)])
+                                                directions, a.iterations, a.wz, a.wr,
+                                                jacobian_every=a.jacobian_every) for i in range(0, N, 128)])
 
     def error(z):
         with torch.no_grad():
