@@ -15,6 +15,9 @@ Rows (MPJPE pelvis-aligned and PA-MPJPE over SMPL's 24 joints, mean and median o
   - clean landmarks: the lifter on the geometric features of the same views (BlazePose's points placed on the
     body and projected by the view's own camera, world points exact): what the lifter does with a perfect
     detector;
+  - geometric image points: BlazePose's world points and visibility, the image points of the clean landmarks;
+  - exact world points: BlazePose's image points and visibility, the world points of the clean landmarks (which
+    of BlazePose's two outputs costs the lifter more);
   - mirror-averaged: what `vmp capture` does by default (train_landmarks.captured): the mean of the camera-frame
     motions from the features and from their mirror image, the mirrored one mirrored back.
 and the clip rotation's error in degrees (the best rotation between the decoded and true joints over the clip).
@@ -58,8 +61,15 @@ def main():
         mu, _, _, _, orient = enc(features, valid)
         return mu, orient
 
+    def swapped(i, group):
+        """View i's BlazePose features with one group of channels (image: u, v; world: wx, wy, wz) geometric."""
+        f, g = held["f_bp"][i:i + 1].reshape(1, T, 33, 6).clone(), held["f_geo"][i:i + 1].reshape(1, T, 33, 6)
+        channels = slice(0, 2) if group == "image" else slice(2, 5)
+        f[..., channels] = g[..., channels]
+        return f.flatten(-2)
+
     names = ["as scored", "the true clip rotation", "the true latent", "the prior's floor (both true)",
-             "clean landmarks (geometric features)", "mirror-averaged"]
+             "clean landmarks (geometric features)", "geometric image points", "exact world points", "mirror-averaged"]
     rows, rot_err = [], []
     with torch.no_grad():
         for i in range(n):
@@ -68,7 +78,8 @@ def main():
             mu, orient = lifted(held["f_bp"][i:i + 1])
             j = joints(mu, orient)
             preds = [j, joints(mu, orient_t), joints(mu_t, orient), joints(mu_t, orient_t),
-                     joints(*lifted(held["f_geo"][i:i + 1])),
+                     joints(*lifted(held["f_geo"][i:i + 1])), joints(*lifted(swapped(i, "image"))),
+                     joints(*lifted(swapped(i, "world"))),
                      captured(enc, gen, body, held["f_bp"][i:i + 1], valid, mirror_average=True)[1][0]]
             rows.append([[mpjpe(p, jt).item() * 1000, pa_mpjpe(p.double(), jt.double()).item() * 1000] for p in preds])
             rot_err.append(clip_rotation_error_deg(j, jt))

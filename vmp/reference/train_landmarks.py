@@ -95,6 +95,13 @@ def mirrored_features(f):
     return g.flatten(-2)
 
 
+def without_world(f):
+    """Landmark features [..., 33*6] with the world points (wx, wy, wz) zeroed."""
+    g = f.reshape(*f.shape[:-1], 33, 6).clone()
+    g[..., 2:5] = 0
+    return g.flatten(-2)
+
+
 def mirrored_camera(yaw, pitch, roll):
     """The camera that sees the world mirrored in x (x -> -x) as C(yaw, pitch, roll) sees it, mirrored in the
     camera's x: diag(-1, 1, 1) C = C(-yaw, pitch, -roll) diag(-1, 1, 1), since the reflection turns rotations
@@ -383,6 +390,9 @@ def main():
                          "turned by orient, against the true ones (train_lifter.py's): mu's errors weighed by what they "
                          "do to the pose")
     ap.add_argument("--init", help="start from this model folder's video_encoder.safetensors (a landmark lifter)")
+    ap.add_argument("--no-world", action="store_true",
+                    help="an experiment: BlazePose's world points left out of every view's features (zeros), so that the "
+                         "lifter reads the image points and visibility alone")
     ap.add_argument("--half", action="store_true", help="export float16 (scored after rounding)")
     ap.add_argument("--hrnet", help="also score this HRNet capture model folder (vmp/data/capture_hrnet) on the held-out views")
     ap.add_argument("--seed", type=int, default=0)
@@ -405,6 +415,9 @@ def main():
     t0 = time.time()
     rendered = load_rendered(args.rendered, body, encoder, mirror=args.mirror)
     held = load_rendered(args.holdout, body, encoder)
+    if args.no_world:
+        for views in (rendered, held):
+            views["f_bp"], views["f_geo"] = without_world(views["f_bp"]), without_world(views["f_geo"])
     T = rendered["f_bp"].shape[1]
     if T > cfg["max_frames"]:
         sys.exit(f"train_landmarks: {T}-frame views, more than max_frames {cfg['max_frames']}")
@@ -435,6 +448,8 @@ def main():
         idx = torch.randint(0, rendered["f_bp"].shape[0], (nr,))
         fg, mug, Rg, j2dg, Xg = geometric_batch(clips, cumulative, T, ng, rng, body, encoder, None if args.clean else rendered,
                                                 args.noise)
+        if args.no_world:
+            fg = without_world(fg)
         f = torch.cat([rendered["f_bp"][idx], fg])
         mu_t = torch.cat([rendered["mu"][idx], mug])
         R_t = torch.cat([rendered["R"][idx], Rg])
