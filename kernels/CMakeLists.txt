@@ -55,15 +55,26 @@ endforeach()
 vmp_kernel(gemm GRAPH_OPS SHADERS gemm_simple)
 
 vmp_kernel(softmax GRAPH_OPS SHADERS softmax)
-# Fused attention: by subgroup size (TM query rows) x column groups of 4 * SGS head channels.
+# Fused attention: by subgroup size (TM query rows) x column groups of 4 * SGS head channels, each
+# with 4 or 2 keys a lane (_k2: at most 2 * SGS keys); and for heads of at most 2 * SGS channels one
+# group of 2 channels a lane (_c2), again with 4 or 2 keys a lane.
 set(VMP_ATTENTION_TILES 8:16 16:32 32:32)
 set(VMP_ATTENTION_COLUMN_GROUPS 2)  # variants dg1 .. dgN: head_dim <= N * 4 * SGS
 foreach(tile IN LISTS VMP_ATTENTION_TILES)
   string(REPLACE ":" ";" sgs_tm ${tile})
   list(GET sgs_tm 0 sgs)
   list(GET sgs_tm 1 tm)
-  foreach(dg RANGE 1 ${VMP_ATTENTION_COLUMN_GROUPS})
-    vmp_shader(NAME attention_fused_sg${sgs}_dg${dg} SOURCE ${VMP_SHADER_DIR}/attention_fused.comp DEFINES SGS=${sgs} TM=${tm} DG=${dg})
+  foreach(kpl 4 2)
+    set(keys "")
+    if(kpl EQUAL 2)
+      set(keys "_k2")
+    endif()
+    foreach(dg RANGE 1 ${VMP_ATTENTION_COLUMN_GROUPS})
+      vmp_shader(NAME attention_fused_sg${sgs}_dg${dg}${keys} SOURCE ${VMP_SHADER_DIR}/attention_fused.comp
+                 DEFINES SGS=${sgs} TM=${tm} DG=${dg} KPL=${kpl} CPL=4)
+    endforeach()
+    vmp_shader(NAME attention_fused_sg${sgs}_dg1${keys}_c2 SOURCE ${VMP_SHADER_DIR}/attention_fused.comp
+               DEFINES SGS=${sgs} TM=${tm} DG=1 KPL=${kpl} CPL=2)
   endforeach()
 endforeach()
 vmp_kernel(attention GRAPH_OPS)  # the fused shader above, and the GEMM and softmax launchers

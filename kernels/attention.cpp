@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "kernels/attention.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -67,8 +68,12 @@ void Attention::record_fused(engine::Stream& s, const AttentionArgs& a, float sc
     if (a.mask_ld % 4 || a.mask_ld < a.kv_len) VMP_FAIL("attention: mask row stride must be a multiple of 4 and at least kv_len");
     if (a.key_padding_mask->range < uint64_t(a.batch) * a.mask_ld * 4) VMP_FAIL("attention: mask holds fewer than batch * mask_ld floats");
   }
-  const uint32_t groups = (a.head_dim + 4 * sgs_ - 1) / (4 * sgs_);
-  const std::string name = "attention_fused_sg" + std::to_string(sgs_) + "_dg" + std::to_string(groups);
+  // Short sequences and narrow heads take the variants of 2 keys or 2 channels a lane, which do not
+  // score or multiply-add the half of a block past its end (the generator: 32 keys of 32 channels).
+  const bool short_keys = a.kv_len <= 2 * sgs_, narrow = a.head_dim <= 2 * sgs_;
+  const uint32_t groups = narrow ? 1 : (a.head_dim + 4 * sgs_ - 1) / (4 * sgs_);
+  const std::string name = "attention_fused_sg" + std::to_string(sgs_) + "_dg" + std::to_string(groups) +
+                           (short_keys ? "_k2" : "") + (narrow ? "_c2" : "");
   const engine::SpirvBlob* blob = shaders::find(name);
   if (!blob) VMP_FAIL("attention: no shader variant " + name + " is built (kernels/CMakeLists.txt)");
 
@@ -96,10 +101,15 @@ void Attention::record_fused(engine::Stream& s, const AttentionArgs& a, float sc
       {BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f, BindingKind::texel_rgba32f,
        BindingKind::storage},
       sizeof(AttentionPush), {kLocalSize, 1, 1}, epilogue_spec(0, p.flags)});
-  const uint32_t rows_per_group = (kLocalSize / sgs_) * tiles::attention_tile_rows(sgs_);
-  const uint64_t z = uint64_t(a.batch) * a.inner * a.heads;
-  if (z > 0xFFFFu) VMP_FAIL("attention: batch * inner * heads is past the fused path's grid");
-  const engine::Groups g{(a.q_len + rows_per_group - 1) / rows_per_group, 1, static_cast<uint32_t>(z)};
+  // One subgroup a block of query rows of a sequence, kLocalSize / subgroup size of them a workgroup.
+  const uint32_t tm = tiles::attention_tile_rows(sgs_), per_group = kLocalSize / sgs_;
+  const uint64_t sequences = uint64_t(a.batch) * a.inner * a.heads;
+  const uint64_t tasks = sequences * ((a.q_len + tm - 1) / tm), groups_needed = (tasks + per_group - 1) / per_group;
+  if (sequences > 0xFFFFFFFFu || groups_needed > uint64_t(0xFFFF) * 0xFFFF)
+    VMP_FAIL("attention: batch * inner * heads * query rows is past the fused path's grid");
+  p.sequences = uint32_t(sequences);
+  const uint32_t gx = uint32_t(std::min<uint64_t>(groups_needed, 0xFFFF));
+  const engine::Groups g{gx, uint32_t((groups_needed + gx - 1) / gx), 1};
   s.dispatch(pipe, {a.q.binding, a.k.binding, a.v.binding, a.key_padding_mask ? *a.key_padding_mask : a.q.binding,
                     a.out.binding},
              p, g);

@@ -39,11 +39,12 @@ struct AttentionPush {  // mirrors `Push` in shaders/attention_fused.comp
   uint32_t q_len, kv_len, head_dim, inner, heads, mask_ld;
   float scale;
   uint32_t flags;
+  uint32_t sequences;  // batch * inner * heads
   struct View {
     uint32_t off, ld, s0, s1;
   } q, k, v, o;
 };
-static_assert(sizeof(AttentionPush) == 96, "push block layout");
+static_assert(sizeof(AttentionPush) == 100, "push block layout");
 
 class Attention {
  public:

@@ -170,6 +170,12 @@ TEST_P(AttentionTest, SelfAndCrossAttentionWithMasks) {
       // Several key blocks of the fused kernel (64 keys a block at 16 lanes), the online softmax's
       // rescaling with masked tails, and a second column group of head channels.
       {2, 2, 33, 131, 16, false, 1}, {1, 2, 70, 70, 128, true, 2}, {2, 1, 3, 200, 100, false, 1, 8.f},
+      // The variants of 2 keys and 2 head channels a lane (at most 2 x subgroup size keys, head
+      // channels; kernels/attention.cpp): the generator's 32 frames of 32 channels a head, exactly
+      // one block and one column group at 16 lanes (2 a lane) and at 8 (4 a lane); keys and channels
+      // short of the block's and the group's end; 2 keys a lane with 4 channels, and 4 keys with 2.
+      {2, 4, 32, 32, 32, true, 1},   {3, 2, 30, 30, 28, true, 2},  {1, 3, 9, 14, 12, false, 1},
+      {2, 2, 21, 26, 44, false, 1},  {1, 2, 35, 35, 20, true, 2},
   };
   uint32_t seed = 10;
   for (const AttnCase& a : cases) check_attention(a, GetParam(), seed += 10);
