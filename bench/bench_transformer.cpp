@@ -34,15 +34,65 @@ struct Dev {
   }
 };
 
+// softmax(Q K^T / sqrt(dh)) V on packed qkv [B, T, 3C] (self-attention, as the models run it), checked
+// against the CPU reference before it is timed.
+struct AttentionBench {
+  Dev& h;
+  std::vector<float> qkv;
+  engine::Buffer qkv_b, att_b, scores;
+  kernels::AttentionArgs args;
+  std::vector<float> want;
+
+  AttentionBench(Dev& dev, uint32_t B, uint32_t T, uint32_t C, uint32_t H)
+      : h(dev), qkv(random_floats(size_t(B) * T * 3 * C, 11)), qkv_b(h.make(qkv, "qkv")),
+        att_b(h.zeros(size_t(B) * T * C, "att")) {
+    args.batch = B;
+    args.heads = H;
+    args.q_len = args.kv_len = T;
+    args.head_dim = C / H;
+    args.q = {qkv_b.all(), 0, 3 * C};
+    args.k = {qkv_b.all(), C, 3 * C};
+    args.v = {qkv_b.all(), 2 * C, 3 * C};
+    args.out = {att_b.all(), 0, C};
+    scores = h.zeros(kernels::Attention::scores_floats(args), "scores");
+    args.scores = scores.all();
+  }
+
+  void entry(Session& session, const std::string& name, const kernels::Attention& launcher) {
+    if (!session.wants(name)) return;
+    const uint32_t B = args.batch, T = args.q_len, C = args.heads * args.head_dim;
+    if (want.empty()) {
+      want.resize(size_t(B) * T * C);
+      kernels::attention_ref(B, args.heads, T, T, args.head_dim, {qkv.data(), 0, 3 * C, 0}, {qkv.data(), C, 3 * C, 0},
+                             {qkv.data(), 2 * C, 3 * C, 0}, want.data(), 0, C, 0, nullptr, 0, 0.f);
+    }
+    Row r{name, "kernels", {}, kernels::Attention::flops(args), false};
+    auto rec = [&](engine::Stream& s) { launcher.record(s, args); };
+    engine::Stream check(h.d);
+    rec(check);
+    check.submit_and_wait();
+    session.verify(r, h.read(att_b, want.size()), want, 1e-4f);
+    if (r.ok) r.timing = time_work(h.d, session.repeat(), rec);
+    session.emit(std::move(r));
+  }
+};
+
 }  // namespace
 
 void bench_transformer(Session& session) {
   engine::Device& dev = session.device();
   const int repeat = session.repeat();
   const std::string attn_name = session.tiny() ? "attention B=2 H=4 L=64 dh=64" : "attention B=16 H=4 L=64 dh=64";
+  // The generator's self-attention (d 128, 4 heads, 32 frames) as rectify's fit decodes it: a window's 32
+  // latent directions a batch of 32 clips, 8 windows at a time.
+  const uint32_t gen_clips = session.tiny() ? 8 : 256;
+  const std::string gen_name = "generator attention B=" + std::to_string(gen_clips) + " H=4 L=32 dh=32";
   const std::string layer_name =
       session.tiny() ? "TransformerEncoderLayer 2x64x256 ff1024" : "TransformerEncoderLayer 16x64x256 ff1024";
-  if (!session.wants(attn_name) && !session.wants(attn_name + ", three dispatches") && !session.wants(layer_name)) return;
+  const std::string unfused_name = attn_name + ", three dispatches", gen_unfused_name = gen_name + ", three dispatches";
+  if (!session.wants(attn_name) && !session.wants(unfused_name) && !session.wants(gen_name) &&
+      !session.wants(gen_unfused_name) && !session.wants(layer_name))
+    return;
   session.section("kernels: attention and a transformer layer (ratio to the arithmetic ceiling)");
   Dev h{dev};
   kernels::Gemm gemm(dev);
@@ -50,43 +100,20 @@ void bench_transformer(Session& session) {
   kernels::LayerNorm layernorm(dev);
   const uint32_t B = session.tiny() ? 2 : 16, T = 64, C = 256, H = 4, F = 1024, N = B * T;
 
-  // --- attention alone: softmax(Q K^T / sqrt(64)) V on packed qkv [B, T, 3C]
-  auto qkv = random_floats(size_t(N) * 3 * C, 11);
-  engine::Buffer qkv_b = h.make(qkv, "qkv"), att_b = h.zeros(size_t(N) * C, "att");
-  kernels::AttentionArgs args;
-  args.batch = B;
-  args.heads = H;
-  args.q_len = args.kv_len = T;
-  args.head_dim = C / H;
-  args.q = {qkv_b.all(), 0, 3 * C};
-  args.k = {qkv_b.all(), C, 3 * C};
-  args.v = {qkv_b.all(), 2 * C, 3 * C};
-  args.out = {att_b.all(), 0, C};
-  engine::Buffer scores = h.zeros(kernels::Attention::scores_floats(args), "scores");
-  args.scores = scores.all();
-  // The fused one-pass kernel (the default), and the three-dispatch path it replaces beside it.
+  // --- attention alone: the fused one-pass kernel (the default), and the three-dispatch path it replaces
+  // beside it
   kernels::Attention unfused(dev, gemm, kernels::Attention::Path::unfused);
-  const std::string unfused_name = attn_name + ", three dispatches";
-  std::vector<float> want;
-  if (session.wants(attn_name) || session.wants(unfused_name)) {
-    want.resize(size_t(N) * C);
-    kernels::attention_ref(B, H, T, T, C / H, {qkv.data(), 0, 3 * C, 0}, {qkv.data(), C, 3 * C, 0},
-                           {qkv.data(), 2 * C, 3 * C, 0}, want.data(), 0, C, 0, nullptr, 0, 0.f);
+  AttentionBench wide(h, B, T, C, H);
+  wide.entry(session, attn_name, attention);
+  wide.entry(session, unfused_name, unfused);
+  if (session.wants(gen_name) || session.wants(gen_unfused_name)) {
+    AttentionBench generator(h, gen_clips, 32, 128, 4);
+    generator.entry(session, gen_name, attention);
+    generator.entry(session, gen_unfused_name, unfused);
   }
-  auto attention_entry = [&](const std::string& name, const kernels::Attention& launcher) {
-    if (!session.wants(name)) return;
-    Row r{name, "kernels", {}, kernels::Attention::flops(args), false};
-    auto rec = [&](engine::Stream& s) { launcher.record(s, args); };
-    engine::Stream check(dev);
-    rec(check);
-    check.submit_and_wait();
-    session.verify(r, h.read(att_b, want.size()), want, 1e-4f);
-    if (r.ok) r.timing = time_work(dev, repeat, rec);
-    session.emit(std::move(r));
-  };
-  attention_entry(attn_name, attention);
-  attention_entry(unfused_name, unfused);
   if (!session.wants(layer_name)) return;
+  const kernels::AttentionArgs& args = wide.args;
+  const engine::Buffer &qkv_b = wide.qkv_b, &att_b = wide.att_b;
 
   // --- the encoder layer
   const float s_in = 1.f / std::sqrt(float(C)), s_ff = 1.f / std::sqrt(float(F));

@@ -22,6 +22,7 @@ core count, eval mode, dropout 0, OpenMP's wait policy as PyTorch leaves it (vmp
 import argparse
 import copy
 import json
+import math
 import os
 import statistics
 import time
@@ -197,6 +198,12 @@ def main():
     attention = Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / 8.0, dim=-1) @ v)
     if wants(f"attention B={clips} H=4 L=64 dh=64"):
         entries[f"attention B={clips} H=4 L=64 dh=64"] = best_of_modes(attention, qkv, args.repeat)
+    # The generator's self-attention as rectify's fit batches it (bench_transformer.cpp).
+    gen_clips = 8 if args.config == "tiny" else 256
+    gen_name = f"generator attention B={gen_clips} H=4 L=32 dh=32"
+    if wants(gen_name):
+        short = Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(32.0), dim=-1) @ v)
+        entries[gen_name] = best_of_modes(short, [torch.randn(gen_clips, 4, 32, 32) for _ in range(3)], args.repeat)
 
     # (T, B, C), batch_first=False as ACTOR uses it; batch_first=True (PyTorch's fused fast path in
     # inference) is a mode of its own.

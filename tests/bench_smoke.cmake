@@ -9,7 +9,7 @@ set(expected
   "scaled_add n=1M" "copy (shader) n=1M"
   "linear M=64 N=256 K=256" "linear M=64 N=768 K=256" "linear M=64 N=1024 K=256"
   "linear M=64 N=256 K=1024" "linear M=64 N=1024 K=1024" "gemm B[N,K] 64x1024x1024"
-  "attention B=2 H=4 L=64 dh=64" "TransformerEncoderLayer 2x64x256 ff1024"
+  "attention B=2 H=4 L=64 dh=64" "generator attention B=8 H=4 L=32 dh=32" "TransformerEncoderLayer 2x64x256 ff1024"
   "TransformerEncoderLayer 2x64x256 ff1024 (graph)"
   "conv3x3 64->64 @14x14" "conv1x1 64->32 @14x14" "stem conv3x3 s2 3->64 @32x32"
   "HRNet-W8 64x64 batch 1" "HRNet-W8 64x64 batch 4"
