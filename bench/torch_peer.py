@@ -195,15 +195,16 @@ def main():
             entries[f"linear M={m_} N={n} K={k}"] = best_of_modes(torch.nn.Linear(k, n), [torch.randn(m_, k)], args.repeat)
 
     qkv = [torch.randn(clips, 4, 64, 64) for _ in range(3)]
-    attention = Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / 8.0, dim=-1) @ v)
+    def attention(head_dim):
+        return Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(head_dim), dim=-1) @ v)
     if wants(f"attention B={clips} H=4 L=64 dh=64"):
-        entries[f"attention B={clips} H=4 L=64 dh=64"] = best_of_modes(attention, qkv, args.repeat)
+        entries[f"attention B={clips} H=4 L=64 dh=64"] = best_of_modes(attention(64), qkv, args.repeat)
     # The generator's self-attention as rectify's fit batches it (bench_transformer.cpp).
     gen_clips = 8 if args.config == "tiny" else 256
     gen_name = f"generator attention B={gen_clips} H=4 L=32 dh=32"
     if wants(gen_name):
-        short = Fn(lambda q, k, v: torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(32.0), dim=-1) @ v)
-        entries[gen_name] = best_of_modes(short, [torch.randn(gen_clips, 4, 32, 32) for _ in range(3)], args.repeat)
+        entries[gen_name] = best_of_modes(attention(32), [torch.randn(gen_clips, 4, 32, 32) for _ in range(3)],
+                                          args.repeat)
 
     # (T, B, C), batch_first=False as ACTOR uses it; batch_first=True (PyTorch's fused fast path in
     # inference) is a mode of its own.

@@ -105,7 +105,8 @@ void Attention::record_fused(engine::Stream& s, const AttentionArgs& a, float sc
   const uint32_t tm = tiles::attention_tile_rows(sgs_), per_group = kLocalSize / sgs_;
   const uint64_t sequences = uint64_t(a.batch) * a.inner * a.heads;
   const uint64_t tasks = sequences * ((a.q_len + tm - 1) / tm), groups_needed = (tasks + per_group - 1) / per_group;
-  if (sequences > 0xFFFFFFFFu || groups_needed > uint64_t(0xFFFF) * 0xFFFF)
+  // The shader numbers every subgroup of the grid in 32 bits (and so the sequences, fewer than the tasks).
+  if (groups_needed * per_group > 0xFFFFFFFFu)
     VMP_FAIL("attention: batch * inner * heads * query rows is past the fused path's grid");
   p.sequences = uint32_t(sequences);
   const uint32_t gx = uint32_t(std::min<uint64_t>(groups_needed, 0xFFFF));

@@ -182,10 +182,11 @@ void main() {
       }
     }
     // Keys past the end and masked keys take no part (a select: their scores may be anything). The
-    // mask's texel holds 4 keys; where KPL is 2 the lane's pair is one half of it.
-    bvec4 keep4 = lessThan(uvec4(kb + 4u * (lane / uint(4 / KPL))) + uvec4(0u, 1u, 2u, 3u), uvec4(Lk));
+    // mask's texel holds the 4 keys from `quad`; where KPL is 2 the lane's pair is one half of it.
+    const uint quad = j0 & ~3u;
+    bvec4 keep4 = lessThan(uvec4(quad) + uvec4(0u, 1u, 2u, 3u), uvec4(Lk));
     if (masked) {
-      const bvec4 open = lessThanEqual(texelFetch(mask_tex, mask_base + int(min(j0, (Lk - 1u) & ~3u) >> 2)), vec4(0.5));
+      const bvec4 open = lessThanEqual(texelFetch(mask_tex, mask_base + int(min(quad, (Lk - 1u) & ~3u) >> 2)), vec4(0.5));
       keep4 = notEqual(uvec4(keep4) & uvec4(open), uvec4(0u));
     }
 #if KPL == 4
