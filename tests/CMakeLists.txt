@@ -155,6 +155,10 @@ add_test(NAME training_smoke
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/training_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/training_smoke.cmake)
 set_tests_properties(training_smoke PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 600
                      SKIP_REGULAR_EXPRESSION "SKIPPED:")
+add_test(NAME synth_jobs
+         COMMAND ${CMAKE_COMMAND} -DVMP=$<TARGET_FILE:vmp> -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/synth_jobs -P ${CMAKE_CURRENT_SOURCE_DIR}/synth_jobs.cmake)
+set_tests_properties(synth_jobs PROPERTIES ENVIRONMENT "VMP_VALIDATE=sync;VMP_LOG=warn" TIMEOUT 300)
 vmp_test(test_reliability test_reliability.cpp)
 vmp_test(test_batch test_batch.cpp)
 vmp_test(test_gltf test_gltf.cpp)

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 # The `vmp` command.
-add_executable(vmp main.cpp common.cpp cmd_capture.cpp cmd_capture_live.cpp cmd_motion.cpp cmd_render.cpp cmd_eval.cpp cmd_synth.cpp cmd_view.cpp cmd_dataset.cpp cmd_plot.cpp cmd_tflite.cpp cmd_landmarks.cpp cmd_frames.cpp)
+add_executable(vmp main.cpp common.cpp cmd_capture.cpp cmd_capture_live.cpp cmd_motion.cpp cmd_render.cpp cmd_eval.cpp cmd_synth.cpp child_jobs.cpp cmd_view.cpp cmd_dataset.cpp cmd_plot.cpp cmd_tflite.cpp cmd_landmarks.cpp cmd_frames.cpp)
 target_link_libraries(vmp PRIVATE vmp_capture vmp_view vmp_plot vmp_tflite vmp_landmarks CLI11::CLI11 nlohmann_json::nlohmann_json vmp_warnings)
 # build/vmp/vmp, where the README, the quick start and the training scripts run it from.
 set_target_properties(vmp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/vmp)

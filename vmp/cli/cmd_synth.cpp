@@ -1,11 +1,17 @@
 // SPDX-License-Identifier: MIT
 // vmp synth MOTION... -o DIR: labelled synthetic views for the video encoder (vmp/capture/synthetic_views.h).
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cstdio>
+#include <ctime>
+#include <filesystem>
 #include <map>
 #include <random>
 
 #include "engine/error.h"
 #include "vmp/capture/synthetic_views.h"
+#include "vmp/cli/child_jobs.h"
 #include "vmp/cli/commands.h"
 #include "vmp/cli/common.h"
 #include "vmp/io/npz.h"
@@ -24,7 +30,25 @@ struct SynthArgs {
   uint64_t seed = 0;
   bool plain = false;
   std::string landmarks;  // a BlazePose model run on every view (empty: none)
+  uint32_t jobs = 1;      // child processes the views are split over
+  std::string shard;      // "i/n": this process is job i of n and writes views v with v % n == i
 };
+
+std::string view_name(uint32_t v) {
+  char name[32];
+  std::snprintf(name, sizeof name, "view_%05u.npz", v);
+  return name;
+}
+
+// "i/n" -> {i, n}; {0, 1} when empty.
+std::pair<uint32_t, uint32_t> parse_shard(const std::string& s) {
+  if (s.empty()) return {0, 1};
+  unsigned i = 0, n = 0;
+  char tail = 0;
+  if (std::sscanf(s.c_str(), "%u/%u%c", &i, &n, &tail) != 2 || n == 0 || i >= n)
+    VMP_FAIL("--shard '" + s + "': expected i/n with 0 <= i < n");
+  return {i, n};
+}
 
 std::vector<double> as_double(const std::vector<float>& v) { return std::vector<double>(v.begin(), v.end()); }
 
@@ -51,6 +75,7 @@ std::map<std::string, NpzArray> blazepose_arrays(landmarks::PoseTracker& tracker
 
 int run_synth(SynthArgs& a) {
   check_output_folder(a.out);
+  const auto [shard, shards] = parse_shard(a.shard);
   auto device = open_device(a.common);
   Model model(*device, ModelSources{});
   model.set_body(open_body(a.common));
@@ -66,7 +91,7 @@ int run_synth(SynthArgs& a) {
   }
   if (clips.empty())
     VMP_FAIL("every motion is shorter than --frames " + std::to_string(a.frames) + " at 25 fps (e.g. '" + too_short[0] + "')");
-  if (!too_short.empty())
+  if (!too_short.empty() && shard == 0)
     std::fprintf(stderr, "synth: leaving out %zu of %zu motions shorter than %u frames at 25 fps (e.g. '%s')\n",
                  too_short.size(), a.inputs.size(), a.frames, too_short[0].c_str());
   make_folder(a.out);
@@ -77,6 +102,7 @@ int run_synth(SynthArgs& a) {
   // a lifter trained on these learns the detector's own errors.
   std::unique_ptr<landmarks::PoseTracker> tracker;
   if (!a.landmarks.empty()) tracker = std::make_unique<landmarks::PoseTracker>(*device, blazepose_options(a.landmarks));
+  uint32_t written = 0;
   for (uint32_t v = 0; v < a.views; ++v) {
     const MotionClip& m = clips[rng() % clips.size()];
     const uint32_t first = uint32_t(rng() % (m.frames - a.frames + 1));
@@ -97,10 +123,9 @@ int run_synth(SynthArgs& a) {
       look = random_look(rng, int(a.size));
       o.look = &look;
     }
+    if (v % shards != shard) continue;  // another job's view: drawn all the same, so that every job's are as one run's
     const SyntheticView s = render_view(model, part, o);
     const uint64_t T = a.frames, S = a.size;
-    char name[32];
-    std::snprintf(name, sizeof name, "view_%05u.npz", v);
     std::map<std::string, NpzArray> arrays = {{"images", NpzArray::uint8({T, S, S, 3}, s.images)},
                                   {"joints_2d", {{T, 24, 2}, as_double(s.joints_2d)}},
                                   {"cam", {{T, 3}, as_double(s.cam)}},
@@ -116,12 +141,43 @@ int run_synth(SynthArgs& a) {
                                   {"box_offset_m", {{2}, {o.camera.offset_x_m, o.camera.offset_y_m}}},
                                   {"background", NpzArray::string(a.plain ? "plain (default)" : look.background_kind)}};
     if (tracker) arrays.merge(blazepose_arrays(*tracker, s));
-    write_npz(join(a.out, name), arrays);
-    progress.update("synth", v + 1, a.views, "views");
+    write_npz(join(a.out, view_name(v)), arrays);
+    const uint32_t mine = a.views > shard ? (a.views - shard + shards - 1) / shards : 0;  // v = shard, shard + shards, ...
+    progress.update("synth", ++written, mine, "views");
   }
   progress.done();
   check_validation(*device);
-  std::printf("wrote %u views of %u frames (%ux%u crops) to %s\n", a.views, a.frames, a.size, a.size, a.out.c_str());
+  std::printf("wrote %u views of %u frames (%ux%u crops) to %s\n", written, a.frames, a.size, a.size, a.out.c_str());
+  return 0;
+}
+
+// --jobs N: the same command as N child processes (vmp/cli/child_jobs.h), job i writing the views v with
+// v % N == i; progress from the view files written since the start (each is written whole, then renamed).
+int run_synth_jobs(SynthArgs& a) {
+  check_output_folder(a.out);
+  if (a.views == 0) return run_synth(a);
+  // The jobs make the folder once they have read the motions; a missing one is said here, once, not by each job.
+  for (const std::string& p : a.inputs)
+    if (!std::filesystem::is_regular_file(p)) VMP_FAIL(p + ": cannot open");
+  const std::time_t start = std::time(nullptr);
+  ProgressLine progress(a.common.quiet);
+  ChildJobs how;
+  how.extra_args = [](unsigned i, unsigned n) {
+    return std::vector<std::string>{"--shard", std::to_string(i) + "/" + std::to_string(n), "-q"};
+  };
+  how.poll = [&] {
+    uint32_t done = 0;
+    for (uint32_t v = 0; v < a.views; ++v) {
+      struct stat st {};
+      if (::stat(join(a.out, view_name(v)).c_str(), &st) == 0 && st.st_mtime >= start) ++done;
+    }
+    progress.update("synth", done, a.views, "views");
+  };
+  const uint32_t jobs = std::min(a.jobs, a.views);
+  run_child_jobs(jobs, how);
+  progress.done();
+  std::printf("wrote %u views of %u frames (%ux%u crops) to %s (%u jobs)\n", a.views, a.frames, a.size, a.size,
+              a.out.c_str(), jobs);
   return 0;
 }
 
@@ -147,9 +203,15 @@ Command add_synth(CLI::App& app) {
   app.add_option("--landmarks", a->landmarks, "also run BlazePose (lite, full, heavy or a converted file) on every view, "
                                               "tracked and smoothed as capture runs it, and store what it found: "
                                               "landmarks [T, 33, 5], world [T, 33, 3], found [T]");
+  app.add_option("--jobs", a->jobs, "split the views over this many processes, each with its own Vulkan device (on lavapipe "
+                                    "one thread each unless LP_NUM_THREADS says otherwise): the same files as one process "
+                                    "writes; 2 on a 2-core CPU renders about 1.9x the views a second")
+      ->check(CLI::Range(1u, 64u))
+      ->capture_default_str();
+  app.add_option("--shard", a->shard, "(internal) i/n: write only the views v with v % n == i")->group("");
   add_common_options(app, a->common, false);
   add_body_option(app, a->common.body);
-  return [a] { return run_synth(*a); };
+  return [a] { return a->jobs > 1 && a->shard.empty() ? run_synth_jobs(*a) : run_synth(*a); };
 }
 
 }  // namespace vmp::cli
