@@ -193,7 +193,7 @@ namespace {
 void capture_entry(Session& session, const std::string& name, const char* model, const std::string& video,
                    const std::string& missing_why, bool have_reference, double bound_px, const char* against,
                    const std::function<double(const vmp::VideoMotion&)>& error_px, const char* clip,
-                   bool mirror_average = true, bool fit = true) {
+                   bool mirror_average = true, bool fit = true, bool mirrored_crop = true) {
   Row r{name, "pipeline", {}, 0, false};
   ShippedCapture shipped = shipped_capture(session.device(), model);
   if (!shipped.model || !have_reference || !fs::exists(video)) {
@@ -205,6 +205,7 @@ void capture_entry(Session& session, const std::string& name, const char* model,
   vmp::Model& m = *shipped.model;
   vmp::CaptureOptions o = shipped.options;
   o.mirror_average = mirror_average;
+  o.blazepose.average_mirrored_crop = mirrored_crop;
   if (!fit) o.fit.iterations = 0;
   vmp::VideoMotion out = vmp::capture_video(m, video, o);  // builds the graphs; the check
   const double mean = error_px(out);
@@ -251,15 +252,17 @@ void capture_entries(Session& session) {
   // The quick start's accuracy clip (CMU 35_03 drawn on the stand-in body, 640x480 at 25 fps, built
   // into build/share/vmp): video at the lifter's own rate, so one lifter frame per video frame where
   // the 5 fps squats clip has five. Verified: all 24 captured joints against the render's true ones.
-  // The same without the fit to the image points (--fit 0), and with one lifter pass a window as well
-  // (--fit 0 --no-mirror-average): what the fit and the mirror image cost.
+  // The same with one landmark pass a frame (--no-mirrored-crop), without the fit to the image points
+  // (--fit 0), and with one lifter pass a window as well (--fit 0 --no-mirror-average): what the
+  // mirrored crop, the fit and the mirror image cost.
   struct Form {
     std::string name;
-    bool mirror, fit;
+    bool mirror, fit, mirrored_crop;
   };
-  const Form forms[] = {{"capture, landmark model full (walk.mp4, 25 fps)", true, true},
-                        {"capture, landmark model full, no fit (walk.mp4, 25 fps)", true, false},
-                        {"capture, landmark model full, no fit, no mirror average (walk.mp4, 25 fps)", false, false}};
+  const Form forms[] = {{"capture, landmark model full (walk.mp4, 25 fps)", true, true, true},
+                        {"capture, landmark model full, one crop (walk.mp4, 25 fps)", true, true, false},
+                        {"capture, landmark model full, no fit (walk.mp4, 25 fps)", true, false, true},
+                        {"capture, landmark model full, no fit, no mirror average (walk.mp4, 25 fps)", false, false, true}};
   if (std::none_of(std::begin(forms), std::end(forms), [&](const Form& f) { return session.wants(f.name); })) return;
   const nlohmann::json labels =
       nlohmann::json::parse(std::ifstream(std::string(VMP_BINARY_DIR) + "/share/vmp/walk_labels.json"), nullptr, false);
@@ -277,7 +280,7 @@ void capture_entries(Session& session) {
     if (!session.wants(f.name)) continue;
     capture_entry(session, f.name, "full", std::string(VMP_BINARY_DIR) + "/share/vmp/walk.mp4",
                   "build/share/vmp/walk.mp4 or its labels are missing (made by the build)", !labels.is_discarded(), kWalkBoundPx,
-                  "the render's joints", from_render, "640x480 at 25 fps", f.mirror, f.fit);
+                  "the render's joints", from_render, "640x480 at 25 fps", f.mirror, f.fit, f.mirrored_crop);
   }
 }
 

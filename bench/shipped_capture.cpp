@@ -19,6 +19,7 @@ ShippedCapture shipped_capture(engine::Device& device, const std::string& landma
   c.model->set_body(vmp::open_body("", folder));
   c.options.blazepose.landmark_weights = weights;
   c.options.blazepose.detector_weights = landmarks + "/pose_detection.safetensors";
+  c.options.blazepose.average_mirrored_crop = true;  // as vmp capture runs it by default
   return c;
 }
 

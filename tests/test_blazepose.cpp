@@ -346,7 +346,8 @@ struct PipelineErrors {
   int frames = 0, lost = 0, detections = 0;
 };
 
-PipelineErrors run_pipeline_on_squats(engine::Device& device, const std::string& model, bool refine) {
+PipelineErrors run_pipeline_on_squats(engine::Device& device, const std::string& model, bool refine,
+                                      bool mirrored_crop = false) {
   const std::string video = kSource + "/vmp/data/video/pose_squats.mp4";
   const json want = json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats.full.json"));
   const json want3d = json::parse(std::ifstream(kSource + "/vmp/data/video/pose_squats_3d.full.json"));
@@ -354,6 +355,7 @@ PipelineErrors run_pipeline_on_squats(engine::Device& device, const std::string&
   o.landmark_weights = kSource + "/vmp/data/landmarks/pose_landmark_" + model + ".safetensors";
   o.detector_weights = kDetectorWeights;
   o.refine_with_heatmap = refine;
+  o.average_mirrored_crop = mirrored_crop;
   vmp::landmarks::PoseTracker tracker(device, o);
   cv::VideoCapture cap(video);
   PipelineErrors e;
@@ -403,6 +405,66 @@ TEST_F(BlazePoseTest, PipelineMatchesMediaPipeOnARealClip) {
   std::printf("  per landmark, mean / max px:");
   for (size_t j = 0; j < 33; ++j) std::printf(" %zu: %.1f/%.1f", j, e.per_landmark_mean[j], e.per_landmark_max[j]);
   std::printf("\n");
+}
+
+// vmp capture's default, not MediaPipe's: the crop's mirror image averaged in. Not the same outputs as
+// MediaPipe's, so only near them, on the same clip.
+TEST_F(BlazePoseTest, MirroredCropAverageStaysNearMediaPipeOnARealClip) {
+  const PipelineErrors e = run_pipeline_on_squats(dev(), "full", true, true);
+  EXPECT_EQ(e.lost, 0);
+  EXPECT_LE(e.mean_px, 4.5) << "on average (measured 3.7 px, as without it)";
+  EXPECT_LE(e.mean_world, 0.035) << "world points on average (measured 0.023 m; 0.026 m without it)";
+  std::printf("pose_squats.mp4, full model, mirrored crop averaged in: |vmp - MediaPipe| mean %.2f px, max %.2f px; "
+              "world mean %.4f m, max %.4f m\n", e.mean_px, e.max_px, e.mean_world, e.max_world);
+}
+
+TEST(PoseGeometry, MirroredCropAndItsAverage) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> U(-1.f, 1.f);
+  const uint32_t S = 256;
+  // The mirrored crop's pixel u samples where the crop's S - 1 - u does, for any affine.
+  for (int t = 0; t < 5; ++t) {
+    std::array<float, 6> m{};
+    for (float& x : m) x = 100 * U(rng);
+    const auto f = vmp::landmarks::mirrored_crop_affine(m, S);
+    const float u = 37, v = 201;
+    EXPECT_NEAR(f[0] * u + f[1] * v + f[2], m[0] * (S - 1 - u) + m[1] * v + m[2], 1e-2);
+    EXPECT_NEAR(f[3] * u + f[4] * v + f[5], m[3] * (S - 1 - u) + m[4] * v + m[5], 1e-2);
+  }
+  // A pose averaged with its own mirror image is itself; with another's, the mean of the two.
+  auto random_pose = [&] {
+    vmp::landmarks::CropPose p;
+    for (auto& l : p.points) l = {0.5f + 0.4f * U(rng), 0.5f + 0.4f * U(rng), 0.2f * U(rng), 0.5f + 0.5f * U(rng), 0.5f + 0.5f * U(rng)};
+    for (float& w : p.world) w = U(rng);
+    return p;
+  };
+  auto mirror_image = [&](const vmp::landmarks::CropPose& p) {  // the pose the model would give on the mirrored crop
+    vmp::landmarks::CropPose q;
+    for (uint32_t j = 0; j < kLandmarks; ++j) {
+      const auto& l = p.points[j];
+      q.points[vmp::landmarks::mirror_landmark(j)] = {float(S - 1) / S - l.x, l.y, l.z, l.visibility, l.presence};
+    }
+    for (uint32_t j = 0; j < vmp::landmarks::kBodyLandmarks; ++j) {
+      const uint32_t k = vmp::landmarks::mirror_landmark(j);
+      q.world[k * 3] = -p.world[j * 3], q.world[k * 3 + 1] = p.world[j * 3 + 1], q.world[k * 3 + 2] = p.world[j * 3 + 2];
+    }
+    return q;
+  };
+  const vmp::landmarks::CropPose a = random_pose(), b = random_pose();
+  vmp::landmarks::CropPose self = a, mean = a;
+  vmp::landmarks::average_with_mirrored(self, mirror_image(a), S);
+  vmp::landmarks::average_with_mirrored(mean, mirror_image(b), S);
+  for (uint32_t j = 0; j < kLandmarks; ++j) {
+    EXPECT_NEAR(self.points[j].x, a.points[j].x, 1e-6) << j;
+    EXPECT_NEAR(self.points[j].y, a.points[j].y, 1e-6) << j;
+    EXPECT_NEAR(mean.points[j].x, 0.5f * (a.points[j].x + b.points[j].x), 1e-6) << j;
+    EXPECT_NEAR(mean.points[j].z, 0.5f * (a.points[j].z + b.points[j].z), 1e-6) << j;
+    EXPECT_NEAR(mean.points[j].visibility, 0.5f * (a.points[j].visibility + b.points[j].visibility), 1e-6) << j;
+  }
+  for (size_t i = 0; i < a.world.size(); ++i) {
+    EXPECT_NEAR(self.world[i], a.world[i], 1e-6) << i;
+    EXPECT_NEAR(mean.world[i], 0.5f * (a.world[i] + b.world[i]), 1e-6) << i;
+  }
 }
 
 TEST(PoseGeometry, RegionsCropsRefinementAndSmoothing) {

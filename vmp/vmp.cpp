@@ -140,6 +140,7 @@ static CaptureOptions options_of(const CaptureSettings& s) {
     o.blazepose.landmark_weights = landmarks + "/pose_landmark_full.safetensors";
     o.blazepose.detector_weights = landmarks + "/pose_detection.safetensors";
   }
+  o.blazepose.average_mirrored_crop = s.mirrored_crop;
   return o;
 }
 

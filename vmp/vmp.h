@@ -86,6 +86,7 @@ struct CaptureSettings {
   std::vector<std::optional<PersonBox>> boxes;  // one per frame (none: no person); empty: HOG detector
   bool silhouette = true;  // with the detector: the person's silhouette box where the camera holds still
   bool mirror_average = true;  // landmark lifter: also each window's mirror image, the two motions averaged
+  bool mirrored_crop = true;   // landmark lifter: BlazePose also on each crop mirrored, the two poses averaged
   uint32_t fit_iterations = 4;  // landmark lifter: Gauss-Newton steps fitting each window to BlazePose's image points (0: off)
 };
 

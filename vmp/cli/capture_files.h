@@ -19,6 +19,7 @@ struct CaptureArgs {
   std::string manifest, shard;
   bool gltf = false, html = false;
   std::string landmark_model = "full";  // the landmark lifter's BlazePose model
+  bool mirrored_crop = true;            // BlazePose also on each crop mirrored, the two averaged (PoseTrackerOptions)
   CaptureOptions capture;
   // --live
   bool live = false;

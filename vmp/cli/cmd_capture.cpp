@@ -133,7 +133,10 @@ Captured capture_to_folder(Model& model, const CaptureArgs& a, const std::string
                            const std::string& overlay, const std::string& weights, ProgressLine& progress) {
   const auto start = std::chrono::steady_clock::now();
   CaptureOptions options = a.capture;
-  if (model.video_config().kind == "landmarks") options.blazepose = blazepose_options(a.landmark_model);
+  if (model.video_config().kind == "landmarks") {
+    options.blazepose = blazepose_options(a.landmark_model);
+    options.blazepose.average_mirrored_crop = a.mirrored_crop;
+  }
   options.progress = [&](const char* stage, size_t done, size_t total) { progress.update(stage, done, total); };
   const VideoMotion r = capture_video(model, input, options);
   progress.done();
@@ -328,6 +331,10 @@ Command add_capture(CLI::App& app) {
                                               "[x, y, w, h] or null");
   app.add_option("--landmarks", a->landmark_model, "the landmark capture model's BlazePose: lite, full (what it was trained "
                                                    "on), heavy or a converted file")->capture_default_str();
+  app.add_flag_callback("--no-mirrored-crop", [a] { a->mirrored_crop = false; },
+                        "landmark lifter: run BlazePose once a frame, as MediaPipe does, not also on the crop mirrored "
+                        "left to right with the two averaged (the landmark model's work halved; on held-out renders "
+                        "7.8 mm further from the truth)");
   app.add_flag_callback("--no-mirror-average", [a] { a->capture.mirror_average = false; },
                         "landmark lifter: run each window once, not also on its mirror image with the two motions averaged "
                         "(half the lifter's work; 4-5 mm further from the truth on held-out renders)");

@@ -149,6 +149,7 @@ int run_live(CaptureArgs& a) {
     VMP_FAIL("live capture needs the landmark capture model (the default); '" + a.common.model + "' is an image model");
   CaptureOptions options = a.capture;
   options.blazepose = blazepose_options(a.landmark_model);
+  options.blazepose.average_mirrored_crop = a.mirrored_crop;
   CaptureStream stream(*model, options);
   std::fprintf(stderr, "vmp: live capture of %s: a frame is final about %.2f s after it arrives (the first ones %.2f s), "
                        "computing not included; Ctrl-C ends it and keeps what is final\n",

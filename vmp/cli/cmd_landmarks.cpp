@@ -41,6 +41,7 @@ struct LandmarksArgs {
   double fps = 25;
   size_t max_frames = 0;
   bool no_smooth = false, no_refine = false;
+  bool mirrored_crop = false;
 };
 
 int run_landmarks(LandmarksArgs& a) {
@@ -52,6 +53,7 @@ int run_landmarks(LandmarksArgs& a) {
   landmarks::PoseTrackerOptions o = blazepose_options(a.model, a.detector);
   o.smooth = !a.no_smooth;
   o.refine_with_heatmap = !a.no_refine;
+  o.average_mirrored_crop = a.mirrored_crop;
   FrameSource frames(a.video, a.fps);
   std::unique_ptr<engine::Device> device = open_device(a.common);
   landmarks::PoseTracker tracker(*device, o);
@@ -132,6 +134,9 @@ Command add_landmarks(CLI::App& app) {
   app.add_option("--fps", a->fps, "the frame rate of a folder of frames (a video has its own; default 25)");
   app.add_flag("--no-smooth", a->no_smooth, "every frame on its own: no one-euro smoothing of the points");
   app.add_flag("--no-refine", a->no_refine, "skip MediaPipe's heatmap refinement of the landmarks (faster)");
+  app.add_flag("--mirrored-crop", a->mirrored_crop, "also run the landmark model on each crop mirrored left to right and "
+                                                    "average the two (not MediaPipe's; twice the landmark model's work, "
+                                                    "as vmp capture runs it)");
   add_common_options(app, a->common, false);
   return [a] { return run_landmarks(*a); };
 }

@@ -30,6 +30,7 @@ struct SynthArgs {
   uint64_t seed = 0;
   bool plain = false;
   std::string landmarks;  // a BlazePose model run on every view (empty: none)
+  bool mirrored_crop = true;  // BlazePose also on each crop mirrored, as capture runs it
   uint32_t jobs = 1;      // child processes the views are split over
   std::string shard;      // "i/n": this process is job i of n and writes views v with v % n == i
 };
@@ -101,7 +102,11 @@ int run_synth(SynthArgs& a) {
   // BlazePose on each view as capture runs it on a video (tracked and smoothed; a new track per view), so that
   // a lifter trained on these learns the detector's own errors.
   std::unique_ptr<landmarks::PoseTracker> tracker;
-  if (!a.landmarks.empty()) tracker = std::make_unique<landmarks::PoseTracker>(*device, blazepose_options(a.landmarks));
+  if (!a.landmarks.empty()) {
+    landmarks::PoseTrackerOptions o = blazepose_options(a.landmarks);
+    o.average_mirrored_crop = a.mirrored_crop;
+    tracker = std::make_unique<landmarks::PoseTracker>(*device, o);
+  }
   uint32_t written = 0;
   for (uint32_t v = 0; v < a.views; ++v) {
     const MotionClip& m = clips[rng() % clips.size()];
@@ -203,6 +208,9 @@ Command add_synth(CLI::App& app) {
   app.add_option("--landmarks", a->landmarks, "also run BlazePose (lite, full, heavy or a converted file) on every view, "
                                               "tracked and smoothed as capture runs it, and store what it found: "
                                               "landmarks [T, 33, 5], world [T, 33, 3], found [T]");
+  app.add_flag_callback("--no-mirrored-crop", [a] { a->mirrored_crop = false; },
+                        "with --landmarks: BlazePose once a frame, not also on the crop mirrored with the two averaged "
+                        "(vmp capture --no-mirrored-crop)");
   app.add_option("--jobs", a->jobs, "split the views over this many processes, each with its own Vulkan device (on lavapipe "
                                     "one thread each unless LP_NUM_THREADS says otherwise): the same files as one process "
                                     "writes; 2 on a 2-core CPU renders about 1.9x the views a second")

@@ -6,6 +6,7 @@
 
 #include "engine/error.h"
 #include "kernels/crop.h"
+#include "vmp/landmarks/landmark_features.h"
 
 namespace vmp::landmarks {
 
@@ -24,6 +25,26 @@ std::array<float, 6> region_affine(const PoseRegion& r, uint32_t crop_size) {
   // (Sampling at pixel centres, (u + 1/2) / S, moved the pose_squats figures by < 0.3 px either way.)
   return {c * step, -s * step, r.cx - 0.5f * r.size * c + 0.5f * r.size * s,
           s * step, c * step,  r.cy - 0.5f * r.size * s - 0.5f * r.size * c};
+}
+
+std::array<float, 6> mirrored_crop_affine(const std::array<float, 6>& m, uint32_t crop_size) {
+  const float last = float(crop_size - 1);
+  return {-m[0], m[1], m[2] + last * m[0], -m[3], m[4], m[5] + last * m[3]};
+}
+
+void average_with_mirrored(CropPose& a, const CropPose& mirrored, uint32_t crop_size) {
+  const float flip = float(crop_size - 1) / float(crop_size);
+  for (uint32_t j = 0; j < kLandmarks; ++j) {
+    const Landmark& q = mirrored.points[mirror_landmark(j)];
+    Landmark& p = a.points[j];
+    p.x = 0.5f * (p.x + (flip - q.x)), p.y = 0.5f * (p.y + q.y), p.z = 0.5f * (p.z + q.z);
+    p.visibility = 0.5f * (p.visibility + q.visibility), p.presence = 0.5f * (p.presence + q.presence);
+  }
+  for (uint32_t j = 0; j < kBodyLandmarks; ++j) {
+    const float* q = &mirrored.world[mirror_landmark(j) * 3];
+    float* w = &a.world[j * 3];
+    w[0] = 0.5f * (w[0] - q[0]), w[1] = 0.5f * (w[1] + q[1]), w[2] = 0.5f * (w[2] + q[2]);
+  }
 }
 
 PoseRegion region_from_points(float x0, float y0, float x1, float y1) {
@@ -91,6 +112,7 @@ FramePose PoseTracker::process(const uint8_t* bgr, uint32_t width, uint32_t heig
     detector_ = std::make_unique<PersonDetector>(device_, options_.detector_weights, width, height);
     LandmarkModelOptions lo;
     lo.heatmap = options_.refine_with_heatmap;
+    lo.batch = options_.average_mirrored_crop ? 2 : 1;
     lo.crop = {width, height, 1, true, 1.f, 0.f};
     landmarks_ = std::make_unique<LandmarkModel>(device_, options_.landmark_weights, lo);
   }
@@ -105,22 +127,32 @@ FramePose PoseTracker::process(const uint8_t* bgr, uint32_t width, uint32_t heig
     out.from_detector = true;
     landmark_filters_.clear(), aux_filters_.clear(), world_filters_.clear();  // a new track
   }
-  kernels::CropAffine a;
-  a.m = region_affine(region, kCropSize);
-  const LandmarkOutput r = landmarks_->run_on_frames(bgr, kernels::pack_affines({a})).front();
-  out.pose_flag = r.pose_flag;
+  std::vector<kernels::CropAffine> crops(1);
+  crops[0].m = region_affine(region, kCropSize);
+  if (options_.average_mirrored_crop) crops.push_back({mirrored_crop_affine(crops[0].m, kCropSize), 0});
+  const std::vector<LandmarkOutput> rs = landmarks_->run_on_frames(bgr, kernels::pack_affines(crops));
+  const float flag = rs.size() > 1 ? 0.5f * (rs[0].pose_flag + rs[1].pose_flag) : rs[0].pose_flag;
+  out.pose_flag = flag;
   out.region = region;
-  if (r.pose_flag < options_.min_pose_flag) {
+  if (flag < options_.min_pose_flag) {
     tracking_ = false;
     return out;
   }
-  // Landmarks normalised to the crop, refined, then turned and scaled into the frame.
-  std::array<Landmark, kLandmarks> n{};
-  for (uint32_t j = 0; j < kLandmarks; ++j) {
-    const float* v = &r.landmarks[j * 5];
-    n[j] = {v[0] / kCropSize, v[1] / kCropSize, v[2] / kCropSize, sigmoid(v[3]), sigmoid(v[4])};
-  }
-  if (options_.refine_with_heatmap) refine_with_heatmap(n, r.heatmap);
+  // Landmarks normalised to the crop and refined (each crop's with its own heatmaps), the mirrored
+  // crop's averaged in, then turned and scaled into the frame.
+  auto in_crop = [&](const LandmarkOutput& r) {
+    CropPose p;
+    for (uint32_t j = 0; j < kLandmarks; ++j) {
+      const float* v = &r.landmarks[j * 5];
+      p.points[j] = {v[0] / kCropSize, v[1] / kCropSize, v[2] / kCropSize, sigmoid(v[3]), sigmoid(v[4])};
+    }
+    if (options_.refine_with_heatmap) refine_with_heatmap(p.points, r.heatmap);
+    std::copy(r.world.begin(), r.world.begin() + kBodyLandmarks * 3, p.world.begin());
+    return p;
+  };
+  CropPose pose = in_crop(rs[0]);
+  if (rs.size() > 1) average_with_mirrored(pose, in_crop(rs[1]), kCropSize);
+  const std::array<Landmark, kLandmarks>& n = pose.points;
   const float c = std::cos(region.rotation), s = std::sin(region.rotation);
   for (uint32_t j = 0; j < kLandmarks; ++j) {
     const float x = n[j].x - 0.5f, y = n[j].y - 0.5f;
@@ -128,10 +160,10 @@ FramePose PoseTracker::process(const uint8_t* bgr, uint32_t width, uint32_t heig
                         n[j].z * region.size, n[j].visibility, n[j].presence};
   }
   for (uint32_t j = 0; j < kBodyLandmarks; ++j) {
-    const float x = r.world[j * 3], y = r.world[j * 3 + 1];
+    const float x = pose.world[j * 3], y = pose.world[j * 3 + 1];
     out.world[j * 3] = c * x - s * y;
     out.world[j * 3 + 1] = s * x + c * y;
-    out.world[j * 3 + 2] = r.world[j * 3 + 2];
+    out.world[j * 3 + 2] = pose.world[j * 3 + 2];
   }
   out.found = true;
   if (options_.smooth) smooth(out, seconds);

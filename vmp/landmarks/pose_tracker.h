@@ -10,7 +10,11 @@
 // MediaPipe's default (smooth_landmarks): one-euro filters on the landmarks in pixels (min cutoff
 // 0.05, beta 80, speeds over the body's size: twice the 33-34 distance), on the two alignment points
 // the next region comes from (0.01, 10) and on the world points (0.1, 40, unscaled); a new track
-// restarts them. Not implemented: visibility smoothing (a low-pass of 0.1 on the visibility
+// restarts them. Not MediaPipe's, and off unless asked for (average_mirrored_crop): the landmark
+// model also runs on the crop mirrored left to right, and the two are averaged, the mirrored one
+// mapped back (its x flipped, left and right swapped). Its errors on the two pictures are partly
+// independent: on held-out renders its world points 119.5 -> 112.7 mm PA-MPJPE (docs/BLAZEPOSE.md).
+// Not implemented: visibility smoothing (a low-pass of 0.1 on the visibility
 // numbers, which nothing downstream reads as more than a weight) and segmentation (nothing uses it).
 #pragma once
 #include <array>
@@ -32,6 +36,8 @@ struct PoseRegion {
 };
 // The crop's affine map (output pixel -> frame pixel) for a region and a crop side.
 std::array<float, 6> region_affine(const PoseRegion& r, uint32_t crop_size);
+// The affine of the same crop mirrored left to right: crop pixel u samples where u' = S - 1 - u did.
+std::array<float, 6> mirrored_crop_affine(const std::array<float, 6>& m, uint32_t crop_size);
 // The region two alignment points give (centre point, scale-and-rotation point) in pixels, with
 // MediaPipe's 1.25 enlargement.
 PoseRegion region_from_points(float x0, float y0, float x1, float y1);
@@ -50,12 +56,24 @@ struct FramePose {
   std::array<float, kBodyLandmarks * 3> world{};  // metres, hip-centred, turned to the frame
 };
 
+// The landmark model's points as fractions of its crop (x, y, z over the crop side) and its world
+// points (metres, the crop's axes).
+struct CropPose {
+  std::array<Landmark, kLandmarks> points{};
+  std::array<float, kBodyLandmarks * 3> world{};
+};
+// `a` becomes the mean of itself and `mirrored`, the landmark model's pose on the same crop mirrored
+// left to right (mirrored_crop_affine), mapped back: each point j from mirrored's mirror_landmark(j),
+// x -> (S - 1) / S - x in the crop, world x -> -x.
+void average_with_mirrored(CropPose& a, const CropPose& mirrored, uint32_t crop_size);
+
 struct PoseTrackerOptions {
   std::string landmark_weights;  // a converted pose_landmark_{lite,full,heavy}
   std::string detector_weights;  // the converted pose_detection
   bool refine_with_heatmap = true;
   bool smooth = true;  // MediaPipe's one-euro filters (off: every frame on its own, as for stills)
   float min_pose_flag = 0.5f, min_detection_score = 0.5f;
+  bool average_mirrored_crop = false;  // also run on the mirrored crop and average (above); twice the landmark model's work
 };
 
 class PoseTracker {
