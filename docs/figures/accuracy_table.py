@@ -18,8 +18,8 @@ def main():
     rows = [
         "| shipped model | measured on | MPJPE | PA-MPJPE | other | seed paper |",
         "|---|---|---|---|---|---|",
-        f"| capture, `vmp/data/capture` (BlazePose full, the landmark lifter, the prior, fitted to BlazePose's image points; the "
-        f"default) | {f['capture.views']} "
+        f"| capture, `vmp/data/capture` (BlazePose full, each crop's mirror image averaged in; the landmark lifter, the prior, "
+        f"fitted to BlazePose's image points; the default) | {f['capture.views']} "
         f"rendered clips of validation takes, randomised scenes and cameras | {f['capture.mpjpe']} mm | {f['capture.pa_mpjpe']} mm "
         f"| accel. error {f['capture.accel']} mm/frame² | no comparable figure: the paper scores real video with 3-D "
         "truth (3DPW, Human3.6M), which this project cannot have |",
@@ -35,7 +35,7 @@ def main():
     rows += [
         f"| the same, on the 12 points BlazePose shares with SMPL | the same clips | {f['capture.mpjpe12']} mm | "
         f"{f['capture.pa_mpjpe12']} mm | accel. error {f['capture.accel12']} mm/frame² | |",
-        f"| BlazePose's own world points, the same 12 points | the same clips | {f['blazepose_world.mpjpe12']} mm | "
+        f"| BlazePose's own world points (as capture runs it, the mirrored crop averaged in), the same 12 points | the same clips | {f['blazepose_world.mpjpe12']} mm | "
         f"{f['blazepose_world.pa_mpjpe12']} mm | accel. error {f['blazepose_world.accel12']} mm/frame² | |",
         f"| the prior's own floor (its encoder's latent of the true motion, the true rotation) | the same clips | "
         f"{f['capture_floor.mpjpe']} mm | {f['capture_floor.pa_mpjpe']} mm | | |",
