@@ -104,6 +104,7 @@ TEST_F(CaptureLive, StandardInputGivesEveryFrameAsBatchCaptureDoes) {
   vmp::CaptureOptions o;
   o.blazepose.landmark_weights = vmp::shipped_landmarks_folder() + "/pose_landmark_full.safetensors";
   o.blazepose.detector_weights = vmp::shipped_landmarks_folder() + "/pose_detection.safetensors";
+  o.blazepose.average_mirrored_crop = true;  // as vmp capture runs it by default
   vmp::FrameSource memory(frames, fps);
   const vmp::VideoMotion batch = vmp::capture_video(*model, memory, o);
   double px = 0;
