@@ -61,12 +61,16 @@ std::string how_it_ended(int status) {
 void run_child_jobs(unsigned jobs, const ChildJobs& how) {
   const std::vector<std::string> base = own_command_line();
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency() / std::max(1u, jobs));
-  std::vector<pid_t> running;
+  struct Job {
+    pid_t pid;
+    unsigned index;
+  };
+  std::vector<Job> running;
   auto stop_all = [&] {
-    for (pid_t p : running) kill(p, SIGTERM);
-    for (pid_t p : running) {
+    for (const Job& j : running) kill(j.pid, SIGTERM);
+    for (const Job& j : running) {
       int status = 0;
-      while (waitpid(p, &status, 0) < 0 && errno == EINTR) {
+      while (waitpid(j.pid, &status, 0) < 0 && errno == EINTR) {
       }
     }
     running.clear();
@@ -80,18 +84,15 @@ void run_child_jobs(unsigned jobs, const ChildJobs& how) {
       stop_all();
       VMP_FAIL("cannot start job " + std::to_string(i + 1) + " of " + std::to_string(jobs) + " (fork failed)");
     }
-    running.push_back(pid);
+    running.push_back({pid, i});
   }
-  std::vector<unsigned> job_of(running.size());
-  for (unsigned i = 0; i < jobs; ++i) job_of[i] = i;
   while (!running.empty()) {
     int status = 0;
     const pid_t done = waitpid(-1, &status, WNOHANG);
     if (done > 0) {
-      const auto at = std::find(running.begin(), running.end(), done);
+      const auto at = std::find_if(running.begin(), running.end(), [&](const Job& j) { return j.pid == done; });
       if (at == running.end()) continue;
-      const unsigned job = job_of[size_t(at - running.begin())];
-      job_of.erase(job_of.begin() + (at - running.begin()));
+      const unsigned job = at->index;
       running.erase(at);
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         stop_all();

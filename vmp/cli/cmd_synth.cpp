@@ -107,6 +107,7 @@ int run_synth(SynthArgs& a) {
     o.average_mirrored_crop = a.mirrored_crop;
     tracker = std::make_unique<landmarks::PoseTracker>(*device, o);
   }
+  const uint32_t mine = a.views > shard ? (a.views - shard + shards - 1) / shards : 0;  // v = shard, shard + shards, ...
   uint32_t written = 0;
   for (uint32_t v = 0; v < a.views; ++v) {
     const MotionClip& m = clips[rng() % clips.size()];
@@ -147,7 +148,6 @@ int run_synth(SynthArgs& a) {
                                   {"background", NpzArray::string(a.plain ? "plain (default)" : look.background_kind)}};
     if (tracker) arrays.merge(blazepose_arrays(*tracker, s));
     write_npz(join(a.out, view_name(v)), arrays);
-    const uint32_t mine = a.views > shard ? (a.views - shard + shards - 1) / shards : 0;  // v = shard, shard + shards, ...
     progress.update("synth", ++written, mine, "views");
   }
   progress.done();
